@@ -1,0 +1,67 @@
+cmake_minimum_required(VERSION 3.20)
+project(graspmap VERSION 0.1.0 LANGUAGES C CXX)
+
+# Release by default: the engine is a number cruncher.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(GRASPMAP_BUILD_TESTS "Build the test suite" ON)
+option(GRASPMAP_BUILD_BENCH "Build the micro-benchmarks" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+include(GNUInstallDirs)
+
+# Every path that computes a score must round identically (spec section 7):
+# no fused multiply-add contraction, no fast-math, anywhere.
+add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra)
+
+# Build tree mirrors the install tree, so the plugin search relative to the
+# executable (../lib/graspmap/plugins) works in both.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(GRASPMAP_PLUGIN_SUBDIR ${CMAKE_INSTALL_LIBDIR}/graspmap/plugins)
+set(GRASPMAP_PLUGIN_BUILD_DIR ${CMAKE_BINARY_DIR}/${GRASPMAP_PLUGIN_SUBDIR})
+
+find_package(OpenMP REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(octomap REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(OpenSSL REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+
+add_subdirectory(engine)
+add_subdirectory(io)
+add_subdirectory(plugins)
+add_subdirectory(apps)
+if(GRASPMAP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(GRASPMAP_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# ---- install: the ABI headers and a find_package(graspmap) config ----------
+include(CMakePackageConfigHelpers)
+install(FILES engine/include/graspmap/plugin_abi.h engine/include/graspmap/scoring.h
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/graspmap)
+install(TARGETS graspmap_plugin_api EXPORT graspmapTargets)
+install(EXPORT graspmapTargets NAMESPACE graspmap:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/graspmap)
+configure_package_config_file(cmake/graspmapConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/graspmapConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/graspmap
+  PATH_VARS GRASPMAP_PLUGIN_SUBDIR)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/graspmapConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/graspmapConfig.cmake ${CMAKE_BINARY_DIR}/graspmapConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/graspmap)

@@ -1,0 +1,84 @@
+#include "job.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+
+#include "graspmap/io/atomic_file.hpp"
+#include "graspmap/io/gripper_file.hpp"
+#include "graspmap/io/sha256.hpp"
+
+namespace graspmap::app {
+
+using namespace graspmap::io;
+
+namespace {
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_signal(int) { g_interrupted.store(true); }
+}  // namespace
+
+const std::atomic<bool>& interrupted() { return g_interrupted; }
+
+std::string fmt(double v, int precision) {
+  std::ostringstream o;
+  o.precision(precision);
+  o << v;
+  return o.str();
+}
+
+void report_plugin_notes(const PluginRegistry& reg, bool quiet) {
+  if (quiet) return;
+  for (const PluginNote& n : reg.notes())
+    std::fprintf(stderr, "graspmap: warning: plugin %s: %s\n", n.path.c_str(), n.message.c_str());
+}
+
+void validate_options(const RunOptions& o) {
+  if (o.rolls < 1 || o.rolls > 255) throw std::runtime_error("--rolls " + std::to_string(o.rolls) + " is out of range: use 1 to 255");
+  if (o.top < 1) throw std::runtime_error("--top must be at least 1");
+  if (o.threads < 0) throw std::runtime_error("--threads must be >= 0 (0 = all cores)");
+  if (!std::isfinite(o.standoff)) throw std::runtime_error("--standoff must be a finite number of metres");
+  if (!std::isnan(o.nms_radius) && !(o.nms_radius >= 0 && std::isfinite(o.nms_radius)))
+    throw std::runtime_error("--nms-radius must be a finite number >= 0 (metres)");
+  if (o.normal_radius < 1 || o.normal_radius > 8) throw std::runtime_error("--normal-radius must be 1 to 8 voxels");
+  if (!std::isnan(o.leaf) && !(o.leaf > 0 && std::isfinite(o.leaf))) throw std::runtime_error("--leaf must be a finite number > 0 (metres)");
+  if (!o.roi.empty()) {
+    for (double v : o.roi)
+      if (!std::isfinite(v)) throw std::runtime_error("--roi values must be finite");
+    if (o.roi[0] > o.roi[3] || o.roi[1] > o.roi[4] || o.roi[2] > o.roi[5])
+      throw std::runtime_error("--roi XMIN YMIN ZMIN XMAX YMAX ZMAX needs each min <= max");
+  }
+}
+
+std::unique_ptr<Job> prepare_job(const RunOptions& o, bool with_metrics) {
+  validate_options(o);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  auto job = std::make_unique<Job>();
+  job->plugins.discover(o.plugin_dirs);
+  report_plugin_notes(job->plugins, o.quiet);
+  if (with_metrics) job->metrics = select_metrics(job->plugins, o.metric, o.params);
+
+  auto t0 = std::chrono::steady_clock::now();
+  TargetRequest req{o.target, o.reader, {}};
+  if (!std::isnan(o.leaf)) req.options.push_back({"leaf", fmt(o.leaf, 17)});
+  std::string reader;
+  VoxelSet set = read_target(job->plugins, req, &reader);
+  double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  job->input_sha256 = o.target.rfind("builtin:", 0) == 0 ? string_sha256(o.target) : file_sha256(o.target);
+
+  job->gripper = resolve_gripper(o.gripper, set.leaf);
+  for (const std::string& w : check_resolution(set.leaf, job->gripper))
+    if (!o.quiet) std::fprintf(stderr, "graspmap: warning: %s\n", w.c_str());
+  NormalParams np;
+  np.radius = o.normal_radius;
+  job->target = prepare_target(std::move(set), job->gripper, o.standoff, np, o.threads);
+  job->target.source = o.target;
+  job->target.reader = reader;
+  job->target.seconds_load = load_s;
+  return job;
+}
+
+}  // namespace graspmap::app

@@ -1,0 +1,39 @@
+// Wiring shared by plan, local and info: plugins, target, gripper, guard.
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "graspmap/gripper.hpp"
+#include "graspmap/metric_set.hpp"
+#include "graspmap/plugin_host.hpp"
+#include "graspmap/target.hpp"
+#include "options.hpp"
+
+namespace graspmap::app {
+
+struct Job {
+  PluginRegistry plugins;
+  std::vector<SelectedMetric> metrics;
+  Gripper gripper;
+  PreparedTarget target;
+  std::string input_sha256;
+};
+
+// Prints plugin refusals to stderr (one line each) unless quiet.
+void report_plugin_notes(const PluginRegistry& reg, bool quiet);
+
+// Validates the numeric options that CLI11 cannot (ranges); throws.
+void validate_options(const RunOptions& o);
+
+// Everything up to the sweep. `with_metrics` false for `info`.
+std::unique_ptr<Job> prepare_job(const RunOptions& o, bool with_metrics);
+
+// True once SIGINT or SIGTERM arrived (installed by prepare_job).
+const std::atomic<bool>& interrupted();
+
+std::string fmt(double v, int precision = 6);
+
+}  // namespace graspmap::app

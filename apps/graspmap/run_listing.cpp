@@ -1,0 +1,97 @@
+// `graspmap plugins`, `graspmap grippers`, `graspmap info`.
+#include <cstdio>
+
+#include "graspmap/gripper.hpp"
+#include "graspmap/probes.hpp"
+#include "graspmap/sweep.hpp"
+#include "job.hpp"
+
+namespace graspmap::app {
+
+static std::string needs_text(uint32_t n) {
+  std::string s;
+  auto add = [&](uint32_t bit, const char* name) {
+    if (n & bit) s += (s.empty() ? "" : ",") + std::string(name);
+  };
+  add(GM_NEEDS_REGION, "region");
+  add(GM_NEEDS_BODY, "body");
+  add(GM_NEEDS_RAYS, "rays");
+  add(GM_NEEDS_NORMALS, "normals");
+  return s;
+}
+
+int run_plugins(const std::vector<std::string>& dirs) {
+  PluginRegistry reg;
+  reg.discover(dirs);
+  std::printf("searched, in order:\n");
+  for (const std::string& d : reg.searched()) std::printf("  %s\n", d.c_str());
+  std::printf("\nmetrics:\n");
+  for (const LoadedPlugin& p : reg.plugins())
+    if (const gm_metric_api* m = p.metric()) {
+      std::printf("  %-28s id %d  v%s  needs %s\n      %s\n      params:", p.info->name, m->id,
+                  p.info->version, needs_text(m->needs).c_str(), p.path.c_str());
+      for (uint32_t i = 0; i < m->param_count; ++i)
+        std::printf(" %s=%s", m->params[i].name, fmt(m->params[i].default_value).c_str());
+      std::printf("\n");
+    }
+  std::printf("\nreaders:\n");
+  for (const LoadedPlugin& p : reg.plugins())
+    if (const gm_reader_api* r = p.reader())
+      std::printf("  %-28s v%s  reads %s%s%s\n      %s\n", p.info->name, p.info->version,
+                  r->extensions && *r->extensions ? r->extensions : "",
+                  r->prefixes && *r->prefixes && r->extensions && *r->extensions ? " " : "",
+                  r->prefixes ? r->prefixes : "", p.path.c_str());
+  if (!reg.notes().empty()) {
+    std::printf("\nrefused or ignored:\n");
+    for (const PluginNote& n : reg.notes()) std::printf("  %s: %s\n", n.path.c_str(), n.message.c_str());
+  }
+  return 0;
+}
+
+int run_grippers() {
+  std::printf("presets (metres; `simple` and `yumi` bodies are one voxel of the target's leaf h):\n");
+  for (const std::string& n : gripper_preset_names()) {
+    Gripper g = gripper_preset(n, 0.01);
+    std::printf("  %-14s W %-7s D %-7s T %-7s %zu body boxes  %s\n", n.c_str(), fmt(g.width).c_str(),
+                fmt(g.depth).c_str(), fmt(g.thickness).c_str(), g.body.size(),
+                gripper_preset_summary(n).c_str());
+  }
+  std::printf("\nor a JSON file: {\"name\": ..., \"region\": {\"width\": W, \"depth\": D, \"thickness\": T},\n"
+              "                \"body\": [{\"min\": [x,y,z], \"max\": [x,y,z]}, ...]}  (docs/grippers.md)\n");
+  return 0;
+}
+
+int run_info(const RunOptions& o) {
+  auto job = prepare_job(o, false);
+  const PreparedTarget& t = job->target;
+  const double h = t.leaf;
+  const GridShape& s = t.grid.shape();
+  Index3 lo{INT32_MAX, INT32_MAX, INT32_MAX}, hi{INT32_MIN, INT32_MIN, INT32_MIN};
+  for (const Index3& v : t.surface.voxels) {
+    lo = {std::min(lo.i, v.i), std::min(lo.j, v.j), std::min(lo.k, v.k)};
+    hi = {std::max(hi.i, v.i), std::max(hi.j, v.j), std::max(hi.k, v.k)};
+  }
+  const uint64_t ns = t.surface.voxels.size(), cands = ns * o.rolls;
+  // Surface: index, key, normal; per candidate: terms and one score per metric.
+  const uint64_t surface_bytes = ns * (sizeof(Index3) + 8 + sizeof(Vec3));
+  const uint64_t sweep_bytes = cands * (sizeof(ProbeTerms) + 8);
+  std::printf("target        %s (reader %s)\n", t.source.c_str(), t.reader.c_str());
+  std::printf("resolution    %s m\n", fmt(h, 17).c_str());
+  std::printf("occupied      %llu voxels\n", (unsigned long long)t.occupied);
+  std::printf("surface       %llu voxels\n", (unsigned long long)ns);
+  std::printf("bounding box  index [%d %d %d] .. [%d %d %d]\n", lo.i, lo.j, lo.k, hi.i, hi.j, hi.k);
+  std::printf("              metres [%s %s %s] .. [%s %s %s]\n", fmt(lo.i * h).c_str(), fmt(lo.j * h).c_str(),
+              fmt(lo.k * h).c_str(), fmt((hi.i + 1) * h).c_str(), fmt((hi.j + 1) * h).c_str(),
+              fmt((hi.k + 1) * h).c_str());
+  std::printf("grid          %lld x %lld x %lld voxels with a %d-voxel margin for %s: %s\n",
+              (long long)s.nx, (long long)s.ny, (long long)s.nz, grid_margin(job->gripper, h, o.standoff),
+              job->gripper.name.c_str(), format_bytes(s.bytes()).c_str());
+  std::printf("plan needs    about %s (grid %s, surface %s, %llu candidates x %u rolls: %s per metric)\n",
+              format_bytes(s.bytes() + surface_bytes + sweep_bytes).c_str(), format_bytes(s.bytes()).c_str(),
+              format_bytes(surface_bytes).c_str(), (unsigned long long)ns, o.rolls,
+              format_bytes(sweep_bytes).c_str());
+  std::printf("available     %s\n", format_bytes(available_memory_bytes()).c_str());
+  return 0;
+}
+
+}  // namespace graspmap::app

@@ -1,0 +1,261 @@
+// `graspmap plan` and `graspmap local`: sweep, then one set of outputs per metric.
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <stdexcept>
+
+#include "graspmap/io/colormap.hpp"
+#include "graspmap/io/grasps_json.hpp"
+#include "graspmap/io/map_ply.hpp"
+#include "graspmap/io/octree_write.hpp"
+#include "graspmap/pose.hpp"
+#include "graspmap/sweep.hpp"
+#include "job.hpp"
+#include "progress.hpp"
+
+namespace graspmap::app {
+
+using namespace graspmap::io;
+
+namespace {
+
+void make_dirs(const std::string& path) {
+  std::string cur;
+  for (size_t i = 0; i <= path.size(); ++i) {
+    if (i == path.size() || path[i] == '/') {
+      if (!cur.empty() && cur != "." && mkdir(cur.c_str(), 0755) != 0 && errno != EEXIST)
+        throw std::runtime_error("cannot create output folder '" + cur + "': " + std::strerror(errno));
+    }
+    if (i < path.size()) cur += path[i];
+  }
+  struct stat st;
+  if (stat(path.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
+    throw std::runtime_error("output path '" + path + "' is not a folder");
+}
+
+GraspsDocument base_document(const Job& job, const RunOptions& o, const SelectedMetric& m,
+                             const SweepResult& r, double nms) {
+  GraspsDocument d;
+  d.version = GRASPMAP_VERSION;
+  d.threads = r.threads;
+  d.command = o.command;
+  d.input_sha256 = job.input_sha256;
+  d.source = job.target.source;
+  d.reader = job.target.reader;
+  d.leaf = job.target.leaf;
+  d.occupied = job.target.occupied;
+  d.surface = job.target.surface.voxels.size();
+  d.normal_estimator = normal_estimator_name();
+  NormalParams np;
+  np.radius = o.normal_radius;
+  d.normal_params = normal_estimator_params(np);
+  d.gripper = job.gripper;
+  d.metric = m.name;
+  d.metric_id = m.id;
+  d.params = m.params();
+  d.rolls = o.rolls;
+  d.standoff = o.standoff;
+  d.nms_radius = nms;
+  d.top_k = o.top;
+  d.candidates = r.candidates();
+  d.s_load = job.target.seconds_load;
+  d.s_prepare = job.target.seconds_prepare;
+  d.s_score = r.seconds;
+  return d;
+}
+
+GraspRecord record_of(const Job& job, const SweepResult& r, const std::vector<double>& scores,
+                      uint64_t c, const Frame& f, uint32_t rank) {
+  GraspRecord g;
+  g.rank = rank;
+  g.score = scores[c];
+  g.voxel = job.target.surface.voxels[r.voxels[c / r.rolls]];
+  g.frame = f;
+  g.quaternion_wxyz = frame_quaternion(f);
+  g.roll_index = uint32_t(c % r.rolls);
+  g.roll_deg = roll_degrees(g.roll_index, r.rolls);
+  g.terms = r.terms[c];
+  return g;
+}
+
+MapPlyData map_data(const Job& job, const RunOptions& o, const SelectedMetric& m,
+                    const SweepResult& r, const std::vector<double>& scores, double nms) {
+  MapPlyData d;
+  d.leaf = job.target.leaf;
+  d.rolls = r.rolls;
+  MapValues mv = reduce_map(scores, r.rolls);
+  for (uint32_t si : r.voxels) {
+    d.voxels.push_back(job.target.surface.voxels[si]);
+    d.normals.push_back(job.target.surface.normals[si]);
+  }
+  d.value = mv.value;
+  d.best_roll = mv.best_roll;
+  d.roll_scores = scores;
+  auto& c = d.comments;
+  c.push_back({"metric", m.name});
+  c.push_back({"metric_id", std::to_string(m.id)});
+  c.push_back({"resolution", fmt(job.target.leaf, 17)});
+  for (const auto& kv : m.params()) c.push_back({kv.first, fmt(kv.second, 17)});
+  c.push_back({"gripper", job.gripper.name});
+  c.push_back({"gripper_width", fmt(job.gripper.width, 17)});
+  c.push_back({"gripper_depth", fmt(job.gripper.depth, 17)});
+  c.push_back({"gripper_thickness", fmt(job.gripper.thickness, 17)});
+  c.push_back({"rolls", std::to_string(r.rolls)});
+  c.push_back({"standoff", fmt(o.standoff, 17)});
+  c.push_back({"nms_radius", fmt(nms, 17)});
+  c.push_back({"normal_estimator", normal_estimator_name()});
+  NormalParams np;
+  np.radius = o.normal_radius;
+  for (const auto& kv : normal_estimator_params(np)) c.push_back({"normal_" + kv.first, fmt(kv.second, 17)});
+  c.push_back({"source", job.target.source});
+  c.push_back({"colormap", "viridis"});
+  return d;
+}
+
+std::vector<uint32_t> candidate_voxels(const Job& job, const RunOptions& o) {
+  std::vector<uint32_t> v;
+  const Surface& s = job.target.surface;
+  for (uint32_t i = 0; i < s.voxels.size(); ++i) {
+    if (!o.roi.empty()) {
+      Vec3 c = voxel_centre(s.voxels[i], job.target.leaf);
+      if (c.x < o.roi[0] || c.y < o.roi[1] || c.z < o.roi[2] || c.x > o.roi[3] || c.y > o.roi[4] ||
+          c.z > o.roi[5])
+        continue;
+    }
+    v.push_back(i);
+  }
+  return v;
+}
+
+SweepResult sweep(const Job& job, const RunOptions& o, const std::vector<uint32_t>& voxels,
+                  const ProbeSetup& setup) {
+  ProgressBar bar(!o.quiet && isatty(2));
+  SweepOptions so;
+  so.rolls = o.rolls;
+  so.standoff = o.standoff;
+  so.threads = o.threads;
+  so.cancel = &interrupted();
+  so.progress = [&](uint64_t d, uint64_t t) { bar.update(d, t); };
+  return run_sweep(job.target.grid, job.target.surface, setup, job.metrics, voxels, so);
+}
+
+}  // namespace
+
+int run_plan(const RunOptions& o) {
+  auto job = prepare_job(o, true);
+  const double h = job->target.leaf;
+  std::vector<uint32_t> voxels = candidate_voxels(*job, o);
+  if (voxels.empty())
+    throw std::runtime_error(o.roi.empty() ? "the target has no surface voxel"
+                                           : "no surface voxel lies inside --roi; widen it (see `graspmap info`)");
+  ProbeSetup setup = make_probe_setup(job->gripper, h, metric_needs(job->metrics));
+  SweepResult r = sweep(*job, o, voxels, setup);
+  if (r.cancelled || interrupted()) {
+    std::fprintf(stderr, "graspmap: interrupted; no output was written\n");
+    return 3;
+  }
+  const double nms = std::isnan(o.nms_radius) ? job->gripper.width / 2 : o.nms_radius;
+  if (!o.quiet) {
+    std::printf("target   %s (reader %s), leaf %s m, %llu occupied, %zu surface voxels\n",
+                job->target.source.c_str(), job->target.reader.c_str(), fmt(h).c_str(),
+                (unsigned long long)job->target.occupied, job->target.surface.voxels.size());
+    std::printf("gripper  %s (W %s, D %s, T %s m), %u rolls\n", job->gripper.name.c_str(),
+                fmt(job->gripper.width).c_str(), fmt(job->gripper.depth).c_str(),
+                fmt(job->gripper.thickness).c_str(), o.rolls);
+    std::printf("scored   %llu candidates in %.3f s on %d threads: %.0f candidates/s (%.0f per thread)\n",
+                (unsigned long long)r.candidates(), r.seconds, r.threads,
+                r.seconds > 0 ? double(r.candidates()) / r.seconds : 0.0,
+                r.seconds > 0 ? double(r.candidates()) / r.seconds / r.threads : 0.0);
+  }
+  for (size_t m = 0; m < job->metrics.size(); ++m) {
+    const SelectedMetric& met = job->metrics[m];
+    const std::string dir = job->metrics.size() > 1 ? o.out + "/" + met.name : o.out;
+    make_dirs(dir);
+    auto tw = std::chrono::steady_clock::now();
+    std::vector<Grasp> best = best_grasps(r, r.scores[m], job->target.surface, h, o.standoff, o.top, nms);
+    GraspsDocument doc = base_document(*job, o, met, r, nms);
+    for (size_t g = 0; g < best.size(); ++g)
+      doc.grasps.push_back(record_of(*job, r, r.scores[m], best[g].candidate, best[g].frame, uint32_t(g + 1)));
+    MapPlyData ply = map_data(*job, o, met, r, r.scores[m], nms);
+    write_map_ply(dir + "/map.ply", ply);
+    std::vector<std::array<uint8_t, 3>> colours;
+    for (double v : ply.value) colours.push_back(viridis(v));
+    write_color_octree(dir + "/map.ot", h, ply.voxels, colours);
+    doc.s_write = std::chrono::duration<double>(std::chrono::steady_clock::now() - tw).count();
+    write_grasps_json(dir + "/grasps.json", doc);
+    if (!o.quiet) {
+      std::printf("\nmetric   %s (%d): best grasps\n", met.name.c_str(), met.id);
+      std::printf("  rank  score     position (m)                        roll\n");
+      for (const GraspRecord& g : doc.grasps)
+        std::printf("  %4u  %.6f  (%9.4f, %9.4f, %9.4f)  %6.1f deg\n", g.rank, g.score, g.frame.o.x,
+                    g.frame.o.y, g.frame.o.z, g.roll_deg);
+      if (doc.grasps.empty()) std::printf("  (no candidate scored above 0)\n");
+      std::printf("  wrote %s/grasps.json, %s/map.ply, %s/map.ot\n", dir.c_str(), dir.c_str(), dir.c_str());
+    }
+  }
+  return 0;
+}
+
+int run_local(const RunOptions& o) {
+  auto job = prepare_job(o, true);
+  const double h = job->target.leaf;
+  const Surface& s = job->target.surface;
+  Index3 v{int32_t(cell_of(o.at[0], h)), int32_t(cell_of(o.at[1], h)), int32_t(cell_of(o.at[2], h))};
+  int64_t idx = s.find(job->target.grid, v.i, v.j, v.k);
+  if (idx < 0) {
+    double best = INFINITY;
+    Index3 near{};
+    for (const Index3& q : s.voxels) {
+      double d = norm(voxel_centre(q, h) - Vec3{o.at[0], o.at[1], o.at[2]});
+      if (d < best) best = d, near = q;
+    }
+    Vec3 c = voxel_centre(near, h);
+    throw std::runtime_error("the point (" + fmt(o.at[0]) + ", " + fmt(o.at[1]) + ", " + fmt(o.at[2]) +
+                             ") is not in a surface voxel; the nearest surface voxel's centre is (" +
+                             fmt(c.x, 17) + ", " + fmt(c.y, 17) + ", " + fmt(c.z, 17) + ")");
+  }
+  ProbeSetup setup = make_probe_setup(job->gripper, h, metric_needs(job->metrics));
+  SweepResult r = sweep(*job, o, {uint32_t(idx)}, setup);
+  if (r.cancelled || interrupted()) return 3;
+  const double nms = std::isnan(o.nms_radius) ? job->gripper.width / 2 : o.nms_radius;
+  for (size_t m = 0; m < job->metrics.size(); ++m) {
+    const SelectedMetric& met = job->metrics[m];
+    const std::string dir = job->metrics.size() > 1 ? o.out + "/" + met.name : o.out;
+    make_dirs(dir);
+    GraspsDocument doc = base_document(*job, o, met, r, nms);
+    doc.local = true;
+    doc.at = {o.at[0], o.at[1], o.at[2]};
+    // Rank of each roll by score (ties: lower roll first), entries in roll order.
+    std::vector<uint32_t> order(r.rolls);
+    for (uint32_t k = 0; k < r.rolls; ++k) order[k] = k;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](uint32_t a, uint32_t b) { return r.scores[m][a] > r.scores[m][b]; });
+    std::vector<uint32_t> rank(r.rolls);
+    for (uint32_t p = 0; p < r.rolls; ++p) rank[order[p]] = p + 1;
+    const Vec3 c = voxel_centre(v, h);
+    for (uint32_t k = 0; k < r.rolls; ++k) {
+      Frame f = candidate_frame(c, s.normals[size_t(idx)], o.standoff, k, r.rolls);
+      doc.grasps.push_back(record_of(*job, r, r.scores[m], k, f, rank[k]));
+    }
+    write_grasps_json(dir + "/grasps.json", doc);
+    if (!o.quiet) {
+      std::printf("local analysis of voxel (%d, %d, %d), metric %s\n", v.i, v.j, v.k, met.name.c_str());
+      std::printf("  roll    score     rank  region occ/total  collisions  hits L/R  with normal\n");
+      for (const GraspRecord& g : doc.grasps)
+        std::printf("  %5.1f  %.6f  %4u  %6u/%-6u  %10u  %4u/%-4u %6u\n", g.roll_deg, g.score, g.rank,
+                    g.terms.region_occupied, g.terms.region_total, g.terms.collisions, g.terms.hits_left,
+                    g.terms.hits_right, g.terms.hits_with_normal);
+      std::printf("  wrote %s/grasps.json\n", dir.c_str());
+    }
+  }
+  return 0;
+}
+
+}  // namespace graspmap::app

@@ -1,0 +1,6 @@
+find_package(benchmark REQUIRED)
+file(GLOB GRASPMAP_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(GRASPMAP_BENCH_SOURCES)
+  add_executable(graspmap_micro ${GRASPMAP_BENCH_SOURCES})
+  target_link_libraries(graspmap_micro PRIVATE graspmap_engine graspmap_io benchmark::benchmark)
+endif()

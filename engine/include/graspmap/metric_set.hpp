@@ -1,0 +1,35 @@
+// The metrics of one run and their effective parameters (spec section 6: one
+// flat namespace; an unknown name or an invalid value is an error).
+#pragma once
+
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "graspmap/plugin_host.hpp"
+
+namespace graspmap {
+
+struct SelectedMetric {
+  const LoadedPlugin* plugin = nullptr;
+  const gm_metric_api* api = nullptr;
+  std::string name;
+  int32_t id = 0;
+  std::vector<double> values;  // in the order of api->params
+  std::vector<std::pair<std::string, double>> params() const;
+};
+
+// Parses a strict number: the whole string, finite. Throws naming `what`.
+double parse_number(const std::string& text, const std::string& what);
+
+// Checks `value` against a parameter's declared range; returns the reason or "".
+std::string param_range_error(const gm_param_info& p, double value);
+
+// Resolves "--metric 1,5,7" and "--param k=v" into selected metrics.
+std::vector<SelectedMetric> select_metrics(const PluginRegistry& reg, const std::string& metric_list,
+                                           const std::vector<std::string>& params);
+
+uint32_t metric_needs(const std::vector<SelectedMetric>& m);
+
+}  // namespace graspmap

@@ -1,0 +1,65 @@
+// The sweep: every candidate (surface voxel x roll) posed, probed and scored
+// by every selected metric, in parallel over surface voxels with OpenMP.
+// Results go into pre-sized arrays by index, so no thread count changes a bit.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "graspmap/grid.hpp"
+#include "graspmap/metric_set.hpp"
+#include "graspmap/probes.hpp"
+#include "graspmap/surface.hpp"
+
+namespace graspmap {
+
+struct SweepOptions {
+  uint32_t rolls = 4;
+  double standoff = 0;
+  int threads = 0;                   // 0: all cores
+  const std::atomic<bool>* cancel = nullptr;
+  // Called from one thread now and then with (candidates done, total).
+  std::function<void(uint64_t, uint64_t)> progress;
+};
+
+struct SweepResult {
+  std::vector<uint32_t> voxels;      // surface indices scored, ascending
+  uint32_t rolls = 0;
+  std::vector<ProbeTerms> terms;     // voxels.size() * rolls, candidate c = v*rolls + k
+  std::vector<std::vector<double>> scores;  // per selected metric, same indexing
+  int threads = 1;
+  double seconds = 0;
+  bool cancelled = false;
+  uint64_t candidates() const { return uint64_t(voxels.size()) * rolls; }
+};
+
+// Threads a request for `threads` resolves to (0 = all cores).
+int resolve_threads(int threads);
+
+SweepResult run_sweep(const OccupancyGrid& g, const Surface& s, const ProbeSetup& setup,
+                      const std::vector<SelectedMetric>& metrics, const std::vector<uint32_t>& voxels,
+                      const SweepOptions& opt);
+
+// The map value of each scored voxel: max over rolls, lowest roll on ties.
+struct MapValues {
+  std::vector<double> value;
+  std::vector<uint8_t> best_roll;
+};
+MapValues reduce_map(const std::vector<double>& scores, uint32_t rolls);
+
+// Spec section 7: ordered by score (ties: voxel order, then lower roll),
+// greedy non-maximum suppression on candidate origins, the first K positive.
+struct Grasp {
+  uint64_t candidate = 0;   // v*rolls + k in the sweep
+  uint32_t surface_index = 0;
+  uint32_t roll = 0;
+  double score = 0;
+  Frame frame;
+};
+std::vector<Grasp> best_grasps(const SweepResult& r, const std::vector<double>& scores,
+                               const Surface& s, double leaf, double standoff, uint32_t top_k,
+                               double nms_radius);
+
+}  // namespace graspmap

@@ -1,0 +1,49 @@
+// From a source (file or builtin:name) to a prepared target: reader plugin ->
+// voxel boxes -> dense grid -> surface voxels -> normals. The reader's boxes
+// are released as soon as the grid is built.
+#pragma once
+
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "graspmap/grid.hpp"
+#include "graspmap/gripper.hpp"
+#include "graspmap/normals.hpp"
+#include "graspmap/plugin_host.hpp"
+#include "graspmap/surface.hpp"
+#include "graspmap/voxel_set.hpp"
+
+namespace graspmap {
+
+struct TargetRequest {
+  std::string source;                                      // path or builtin:name
+  std::string reader;                                      // empty: by prefix or extension
+  std::vector<std::pair<std::string, std::string>> options;  // reader options (e.g. leaf)
+};
+
+// Runs the reader plugin; throws with its message (naming the source).
+VoxelSet read_target(const PluginRegistry& reg, const TargetRequest& req, std::string* reader_name);
+
+// Spec section 8: refuses h > W/2 (throws), returns warnings for h > W/6, > D, > T.
+std::vector<std::string> check_resolution(double leaf, const Gripper& g);
+
+// Voxels of margin the grid needs around the target for this gripper.
+int32_t grid_margin(const Gripper& g, double leaf, double standoff);
+
+struct PreparedTarget {
+  std::string source, reader;
+  std::map<std::string, std::string> info;
+  double leaf = 0;
+  OccupancyGrid grid;
+  Surface surface;
+  uint64_t occupied = 0;
+  double seconds_load = 0, seconds_prepare = 0;
+};
+
+// Builds grid, surface and normals from a read voxel set (consumed).
+PreparedTarget prepare_target(VoxelSet&& set, const Gripper& g, double standoff,
+                              const NormalParams& normals, int threads);
+
+}  // namespace graspmap

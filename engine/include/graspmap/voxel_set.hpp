@@ -1,0 +1,39 @@
+// What a reader produces: occupied voxels as boxes of whole voxels, before
+// the dense grid exists. A pruned octree leaf is one cube, a run one row.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "graspmap/geometry.hpp"
+#include "graspmap/grid.hpp"
+
+namespace graspmap {
+
+struct VoxelBox {
+  Index3 min;
+  uint32_t size[3] = {1, 1, 1};
+};
+
+struct VoxelSet {
+  double leaf = 0;
+  std::vector<VoxelBox> boxes;
+  std::map<std::string, std::string> info;  // provenance from the reader
+};
+
+struct IndexBounds {
+  Index3 lo, hi;  // inclusive
+  bool empty = true;
+};
+
+IndexBounds bounds_of(const VoxelSet& set);
+
+// The grid shape over `b` grown by `margin` voxels on every side.
+GridShape shape_with_margin(const IndexBounds& b, int32_t margin);
+
+// Allocates (after require_memory) and fills the dense grid.
+OccupancyGrid build_grid(const VoxelSet& set, int32_t margin);
+
+}  // namespace graspmap

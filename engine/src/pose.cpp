@@ -1,0 +1,70 @@
+#include "graspmap/pose.hpp"
+
+#include <cmath>
+
+namespace graspmap {
+
+Frame candidate_frame(const Vec3& c, const Vec3& n, double standoff, uint32_t k, uint32_t R) {
+  Frame f;
+  f.o = {c.x - standoff * n.x, c.y - standoff * n.y, c.z - standoff * n.z};
+  f.y = n;
+  // Reference tangent: the world axis with the smallest |component| of n
+  // (exact comparison, ties x before y before z), projected and normalised.
+  double ax = std::fabs(n.x), ay = std::fabs(n.y), az = std::fabs(n.z);
+  Vec3 e{1, 0, 0};
+  if (ay < ax && ay <= az)
+    e = {0, 1, 0};
+  else if (az < ax && az < ay)
+    e = {0, 0, 1};
+  double en = dot(e, n);
+  Vec3 t0 = normalized(Vec3{e.x - en * n.x, e.y - en * n.y, e.z - en * n.z});
+  Vec3 t1 = cross(n, t0);
+  double theta = double(k) * M_PI / double(R);
+  double ct = std::cos(theta), st = std::sin(theta);
+  f.x = {ct * t0.x + st * t1.x, ct * t0.y + st * t1.y, ct * t0.z + st * t1.z};
+  f.z = cross(f.x, f.y);
+  return f;
+}
+
+double roll_degrees(uint32_t k, uint32_t R) { return double(k) * 180.0 / double(R); }
+
+std::array<double, 4> frame_quaternion(const Frame& f) {
+  // Rotation matrix with columns x, y, z; Shepperd's method picks the
+  // numerically largest pivot.
+  const double m00 = f.x.x, m10 = f.x.y, m20 = f.x.z;
+  const double m01 = f.y.x, m11 = f.y.y, m21 = f.y.z;
+  const double m02 = f.z.x, m12 = f.z.y, m22 = f.z.z;
+  double tr = m00 + m11 + m22;
+  double w, x, y, z;
+  if (tr > 0) {
+    double s = std::sqrt(tr + 1.0) * 2;
+    w = 0.25 * s;
+    x = (m21 - m12) / s;
+    y = (m02 - m20) / s;
+    z = (m10 - m01) / s;
+  } else if (m00 > m11 && m00 > m22) {
+    double s = std::sqrt(1.0 + m00 - m11 - m22) * 2;
+    w = (m21 - m12) / s;
+    x = 0.25 * s;
+    y = (m01 + m10) / s;
+    z = (m02 + m20) / s;
+  } else if (m11 > m22) {
+    double s = std::sqrt(1.0 + m11 - m00 - m22) * 2;
+    w = (m02 - m20) / s;
+    x = (m01 + m10) / s;
+    y = 0.25 * s;
+    z = (m12 + m21) / s;
+  } else {
+    double s = std::sqrt(1.0 + m22 - m00 - m11) * 2;
+    w = (m10 - m01) / s;
+    x = (m02 + m20) / s;
+    y = (m12 + m21) / s;
+    z = 0.25 * s;
+  }
+  double nq = std::sqrt(w * w + x * x + y * y + z * z);
+  w /= nq, x /= nq, y /= nq, z /= nq;
+  if (w < 0) w = -w, x = -x, y = -y, z = -z;
+  return {w, x, y, z};
+}
+
+}  // namespace graspmap

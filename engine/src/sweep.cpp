@@ -1,0 +1,130 @@
+#include "graspmap/sweep.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "graspmap/pose.hpp"
+
+namespace graspmap {
+
+int resolve_threads(int threads) { return threads > 0 ? threads : omp_get_num_procs(); }
+
+SweepResult run_sweep(const OccupancyGrid& g, const Surface& s, const ProbeSetup& setup,
+                      const std::vector<SelectedMetric>& metrics, const std::vector<uint32_t>& voxels,
+                      const SweepOptions& opt) {
+  auto t0 = std::chrono::steady_clock::now();
+  SweepResult r;
+  r.voxels = voxels;
+  r.rolls = opt.rolls;
+  r.threads = resolve_threads(opt.threads);
+  const uint64_t n = voxels.size();
+  const uint32_t R = opt.rolls;
+  r.terms.assign(n * R, ProbeTerms{});
+  r.scores.assign(metrics.size(), std::vector<double>(n * R, 0.0));
+  const uint32_t nrays = setup.rays();
+  const gm_metric_context ctx = setup.context();
+  const double h = g.leaf();
+  std::atomic<uint64_t> done{0};
+  std::atomic<bool> failed{false};
+  std::string failure;
+  auto last_report = std::chrono::steady_clock::now();
+
+#pragma omp parallel num_threads(r.threads)
+  {
+    // Per-thread buffers, sized once: no allocation per candidate.
+    std::vector<gm_ray> rays(size_t(R) * std::max<uint32_t>(nrays, 1));
+    std::vector<gm_probes> probes(R);
+    std::vector<double> scratch(size_t(std::max<uint32_t>(nrays, 2)));
+    char err[512];
+#pragma omp for schedule(dynamic, 16)
+    for (int64_t v = 0; v < int64_t(n); ++v) {
+      if (failed.load(std::memory_order_relaxed) ||
+          (opt.cancel && opt.cancel->load(std::memory_order_relaxed)))
+        continue;
+      const uint32_t si = voxels[size_t(v)];
+      const Vec3 c = voxel_centre(s.voxels[si], h);
+      for (uint32_t k = 0; k < R; ++k) {
+        Frame f = candidate_frame(c, s.normals[si], opt.standoff, k, R);
+        probe_fast(g, s, setup, f, probes[k], rays.data() + size_t(k) * nrays);
+        r.terms[size_t(v) * R + k] = terms_of(probes[k]);
+      }
+      for (size_t m = 0; m < metrics.size(); ++m) {
+        err[0] = 0;
+        int rc = metrics[m].api->score(metrics[m].values.data(), &ctx, probes.data(), R,
+                                       r.scores[m].data() + size_t(v) * R, scratch.data(), err,
+                                       sizeof err);
+        if (rc != GM_OK) {
+#pragma omp critical(graspmap_sweep_failure)
+          if (!failed.exchange(true))
+            failure = "metric '" + metrics[m].name + "' failed: " + (err[0] ? err : "no message");
+        }
+      }
+      uint64_t d = done.fetch_add(R, std::memory_order_relaxed) + R;
+      if (opt.progress && omp_get_thread_num() == 0) {
+        auto now = std::chrono::steady_clock::now();
+        if (now - last_report > std::chrono::milliseconds(200)) {
+          last_report = now;
+          opt.progress(d, n * R);
+        }
+      }
+    }
+  }
+  if (failed) throw std::runtime_error(failure);
+  r.cancelled = opt.cancel && opt.cancel->load();
+  if (opt.progress && !r.cancelled) opt.progress(n * R, n * R);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+MapValues reduce_map(const std::vector<double>& scores, uint32_t R) {
+  MapValues m;
+  const size_t n = R ? scores.size() / R : 0;
+  m.value.resize(n);
+  m.best_roll.resize(n);
+  for (size_t v = 0; v < n; ++v) {
+    uint32_t best = 0;
+    for (uint32_t k = 1; k < R; ++k)
+      if (scores[v * R + k] > scores[v * R + best]) best = k;
+    m.value[v] = scores[v * R + best];
+    m.best_roll[v] = uint8_t(best);
+  }
+  return m;
+}
+
+std::vector<Grasp> best_grasps(const SweepResult& r, const std::vector<double>& scores,
+                               const Surface& s, double h, double standoff, uint32_t top_k,
+                               double nms_radius) {
+  std::vector<uint64_t> order;
+  for (uint64_t c = 0; c < scores.size(); ++c)
+    if (scores[c] > 0) order.push_back(c);
+  // Candidate index order is voxel order, then roll: the spec's tie-breaks.
+  std::stable_sort(order.begin(), order.end(),
+                   [&](uint64_t a, uint64_t b) { return scores[a] > scores[b]; });
+  const double radius = nms_radius + 1e-6 * h;
+  std::vector<Grasp> kept;
+  for (uint64_t c : order) {
+    if (kept.size() >= top_k) break;
+    Grasp gsp;
+    gsp.candidate = c;
+    gsp.surface_index = r.voxels[c / r.rolls];
+    gsp.roll = uint32_t(c % r.rolls);
+    gsp.score = scores[c];
+    gsp.frame = candidate_frame(voxel_centre(s.voxels[gsp.surface_index], h),
+                                s.normals[gsp.surface_index], standoff, gsp.roll, r.rolls);
+    bool near = false;
+    for (const Grasp& k : kept)
+      if (norm(gsp.frame.o - k.frame.o) <= radius) {
+        near = true;
+        break;
+      }
+    if (!near) kept.push_back(gsp);
+  }
+  return kept;
+}
+
+}  // namespace graspmap

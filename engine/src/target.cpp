@@ -1,0 +1,117 @@
+#include "graspmap/target.hpp"
+
+#include <omp.h>
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace graspmap {
+
+namespace {
+
+struct SinkState {
+  VoxelSet* set;
+  bool have_leaf = false;
+  std::string error;
+};
+
+int sink_set_resolution(void* host, double leaf) {
+  auto* s = static_cast<SinkState*>(host);
+  if (!(std::isfinite(leaf) && leaf > 0)) {
+    s->error = "the reader reported resolution " + std::to_string(leaf) + ", which is not > 0";
+    return GM_ERROR;
+  }
+  s->set->leaf = leaf;
+  s->have_leaf = true;
+  return GM_OK;
+}
+
+int sink_add_box(void* host, const int32_t min[3], const uint32_t size[3]) {
+  auto* s = static_cast<SinkState*>(host);
+  if (!s->have_leaf) {
+    s->error = "the reader sent voxels before its resolution";
+    return GM_ERROR;
+  }
+  for (int a = 0; a < 3; ++a)
+    if (size[a] == 0 || int64_t(min[a]) + int64_t(size[a]) - 1 > INT32_MAX) {
+      s->error = "the reader sent an empty or out-of-range voxel box";
+      return GM_ERROR;
+    }
+  VoxelBox b;
+  b.min = {min[0], min[1], min[2]};
+  b.size[0] = size[0], b.size[1] = size[1], b.size[2] = size[2];
+  s->set->boxes.push_back(b);
+  return GM_OK;
+}
+
+void sink_set_info(void* host, const char* key, const char* value) {
+  auto* s = static_cast<SinkState*>(host);
+  if (key && value) s->set->info[key] = value;
+}
+
+}  // namespace
+
+VoxelSet read_target(const PluginRegistry& reg, const TargetRequest& req, std::string* reader_name) {
+  const LoadedPlugin& p = reg.reader_for(req.source, req.reader);
+  if (reader_name) *reader_name = p.info->name;
+  VoxelSet set;
+  SinkState st{&set, false, {}};
+  gm_voxel_sink sink{&st, sink_set_resolution, sink_add_box, sink_set_info};
+  std::vector<gm_option> opts;
+  for (const auto& kv : req.options) opts.push_back({kv.first.c_str(), kv.second.c_str()});
+  char err[1024] = {0};
+  int rc = p.reader()->read(req.source.c_str(), opts.data(), opts.size(), &sink, err, sizeof err);
+  if (rc != GM_OK || !st.error.empty()) {
+    std::string msg = st.error.empty() ? std::string(err[0] ? err : "the reader failed without a message") : st.error;
+    throw std::runtime_error("cannot read '" + req.source + "' (reader " + p.info->name + "): " + msg);
+  }
+  if (!st.have_leaf) throw std::runtime_error("cannot read '" + req.source + "': the reader gave no resolution");
+  if (set.boxes.empty())
+    throw std::runtime_error("'" + req.source + "' holds no occupied voxel; nothing to grasp (check the file or its occupancy threshold)");
+  return set;
+}
+
+static std::string num(double v) {
+  std::ostringstream o;
+  o.precision(6);
+  o << v;
+  return o.str();
+}
+
+std::vector<std::string> check_resolution(double h, const Gripper& g) {
+  if (h > g.width / 2)
+    throw std::runtime_error("leaf size " + num(h) + " m is larger than half the opening width W/2 = " +
+                             num(g.width / 2) + " m of gripper '" + g.name +
+                             "': the map would alias into noise; use a finer target or a wider gripper (a gripper file)");
+  std::vector<std::string> w;
+  if (h > g.width / 6) w.push_back("leaf size " + num(h) + " m is larger than W/6 = " + num(g.width / 6) + " m");
+  if (h > g.depth) w.push_back("leaf size " + num(h) + " m is larger than the jaw depth D = " + num(g.depth) + " m");
+  if (h > g.thickness) w.push_back("leaf size " + num(h) + " m is larger than the jaw thickness T = " + num(g.thickness) + " m");
+  return w;
+}
+
+int32_t grid_margin(const Gripper& g, double h, double standoff) {
+  return int32_t(std::ceil((g.reach() + std::fabs(standoff)) / h)) + 2;
+}
+
+PreparedTarget prepare_target(VoxelSet&& set, const Gripper& g, double standoff,
+                              const NormalParams& np, int threads) {
+  auto t0 = std::chrono::steady_clock::now();
+  PreparedTarget t;
+  t.leaf = set.leaf;
+  t.info = set.info;
+  t.grid = build_grid(set, grid_margin(g, set.leaf, standoff));
+  VoxelSet().boxes.swap(set.boxes);  // release the reader's boxes now
+  t.occupied = t.grid.count_all();
+  t.surface = extract_surface(t.grid);
+  int saved = omp_get_max_threads();
+  omp_set_num_threads(threads > 0 ? threads : omp_get_num_procs());
+  estimate_normals(t.grid, t.surface, np);
+  omp_set_num_threads(saved);
+  t.seconds_prepare = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return t;
+}
+
+}  // namespace graspmap

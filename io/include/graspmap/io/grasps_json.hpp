@@ -1,0 +1,57 @@
+// grasps.json (outputs.md): the best grasps of a run, or the rolls of a local
+// analysis. Doubles are written in the shortest form that reads back to the
+// same double (nlohmann::json's number serialiser).
+#pragma once
+
+#include <array>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "graspmap/geometry.hpp"
+#include "graspmap/gripper.hpp"
+#include "graspmap/probes.hpp"
+
+namespace graspmap::io {
+
+struct GraspRecord {
+  uint32_t rank = 0;
+  double score = 0;
+  Index3 voxel;
+  Frame frame;
+  std::array<double, 4> quaternion_wxyz{};
+  uint32_t roll_index = 0;
+  double roll_deg = 0;
+  ProbeTerms terms;
+};
+
+struct GraspsDocument {
+  std::string version, backend = "cpu";
+  int threads = 1;
+  std::vector<std::string> command;
+  std::string input_sha256;
+  std::string source, reader;
+  double leaf = 0;
+  uint64_t occupied = 0, surface = 0;
+  std::string normal_estimator;
+  std::map<std::string, double> normal_params;
+  Gripper gripper;
+  std::string metric;
+  int32_t metric_id = 0;
+  std::vector<std::pair<std::string, double>> params;
+  uint32_t rolls = 0;
+  double standoff = 0, nms_radius = 0;
+  uint32_t top_k = 0;
+  uint64_t candidates = 0;
+  double s_load = 0, s_prepare = 0, s_score = 0, s_write = 0;
+  std::vector<GraspRecord> grasps;
+  // Local analysis only: the queried point.
+  bool local = false;
+  Vec3 at;
+};
+
+std::string encode_grasps_json(const GraspsDocument& d);
+void write_grasps_json(const std::string& path, const GraspsDocument& d);
+
+}  // namespace graspmap::io

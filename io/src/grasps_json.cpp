@@ -1,0 +1,68 @@
+#include "graspmap/io/grasps_json.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include "graspmap/io/atomic_file.hpp"
+
+namespace graspmap::io {
+
+using ojson = nlohmann::ordered_json;
+
+static ojson vec(const Vec3& v) { return ojson::array({v.x, v.y, v.z}); }
+
+std::string encode_grasps_json(const GraspsDocument& d) {
+  ojson j;
+  j["format_version"] = 1;
+  j["engine"] = {{"name", "graspmap"}, {"version", d.version}, {"backend", d.backend}, {"threads", d.threads}};
+  j["run"] = {{"command", d.command}, {"input_sha256", d.input_sha256}};
+  j["target"] = {{"source", d.source},     {"reader", d.reader},           {"resolution", d.leaf},
+                 {"occupied_voxels", d.occupied}, {"surface_voxels", d.surface}};
+  ojson np = ojson::object();
+  for (const auto& kv : d.normal_params) np[kv.first] = kv.second;
+  j["normals"] = {{"estimator", d.normal_estimator}, {"params", np}};
+  ojson body = ojson::array();
+  for (const Box& b : d.gripper.body) body.push_back({{"min", vec(b.lo)}, {"max", vec(b.hi)}});
+  j["gripper"] = {{"name", d.gripper.name},   {"source", d.gripper.source}, {"width", d.gripper.width},
+                  {"depth", d.gripper.depth}, {"thickness", d.gripper.thickness}, {"body", body}};
+  ojson params = ojson::object();
+  for (const auto& kv : d.params) params[kv.first] = kv.second;
+  j["metric"] = {{"name", d.metric}, {"id", d.metric_id}, {"params", params}};
+  j["rolls"] = d.rolls;
+  j["standoff"] = d.standoff;
+  j["nms_radius"] = d.nms_radius;
+  j["top_k"] = d.top_k;
+  j["candidates_evaluated"] = d.candidates;
+  if (d.local) j["local"] = {{"at", vec(d.at)}};
+  j["seconds"] = {{"load", d.s_load}, {"prepare", d.s_prepare}, {"score", d.s_score}, {"write", d.s_write}};
+  ojson gs = ojson::array();
+  for (const GraspRecord& g : d.grasps) {
+    const ProbeTerms& t = g.terms;
+    gs.push_back({{"rank", g.rank},
+                  {"score", g.score},
+                  {"voxel", {g.voxel.i, g.voxel.j, g.voxel.k}},
+                  {"position", vec(g.frame.o)},
+                  {"approach", vec(g.frame.y)},
+                  {"closing", vec(g.frame.x)},
+                  {"binormal", vec(g.frame.z)},
+                  {"quaternion_wxyz", g.quaternion_wxyz},
+                  {"roll_index", g.roll_index},
+                  {"roll_deg", g.roll_deg},
+                  {"terms",
+                   {{"region_total", t.region_total},
+                    {"region_occupied", t.region_occupied},
+                    {"collisions", t.collisions},
+                    {"rays", t.rays},
+                    {"hits", t.hits},
+                    {"hits_left", t.hits_left},
+                    {"hits_right", t.hits_right},
+                    {"hits_with_normal", t.hits_with_normal}}}});
+  }
+  j["grasps"] = gs;
+  return j.dump(2) + "\n";
+}
+
+void write_grasps_json(const std::string& path, const GraspsDocument& d) {
+  write_file_atomically(path, encode_grasps_json(d));
+}
+
+}  // namespace graspmap::io

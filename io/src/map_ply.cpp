@@ -1,0 +1,58 @@
+#include "graspmap/io/map_ply.hpp"
+
+#include <cstring>
+#include <stdexcept>
+
+#include "graspmap/io/atomic_file.hpp"
+#include "graspmap/io/colormap.hpp"
+
+namespace graspmap::io {
+
+namespace {
+template <class T>
+void put(std::string& out, T v) {
+  static_assert(sizeof(T) <= 8, "scalar");
+  char b[sizeof(T)];
+  std::memcpy(b, &v, sizeof(T));  // x86-64 and aarch64 are little-endian
+  out.append(b, sizeof(T));
+}
+}  // namespace
+
+std::string encode_map_ply(const MapPlyData& d) {
+  const size_t n = d.voxels.size();
+  if (d.normals.size() != n || d.value.size() != n || d.best_roll.size() != n ||
+      d.roll_scores.size() != n * d.rolls)
+    throw std::logic_error("map.ply: inconsistent array sizes");
+  std::string h = "ply\nformat binary_little_endian 1.0\n";
+  for (const auto& kv : d.comments) {
+    std::string k = kv.first, v = kv.second;
+    for (char& c : v)
+      if (c == '\n' || c == '\r') c = ' ';
+    h += "comment graspmap " + k + "=" + v + "\n";
+  }
+  h += "element vertex " + std::to_string(n) + "\n";
+  h += "property float x\nproperty float y\nproperty float z\n";
+  h += "property double nx\nproperty double ny\nproperty double nz\n";
+  h += "property double score\nproperty uchar best_roll\n";
+  for (uint32_t k = 0; k < d.rolls; ++k) h += "property double score_r" + std::to_string(k) + "\n";
+  h += "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n";
+  std::string out = h;
+  out.reserve(h.size() + n * (12 + 24 + 8 + 1 + 8 * d.rolls + 3));
+  for (size_t v = 0; v < n; ++v) {
+    Vec3 c = voxel_centre(d.voxels[v], d.leaf);
+    put(out, float(c.x)), put(out, float(c.y)), put(out, float(c.z));
+    put(out, d.normals[v].x), put(out, d.normals[v].y), put(out, d.normals[v].z);
+    put(out, d.value[v]);
+    put(out, d.best_roll[v]);
+    for (uint32_t k = 0; k < d.rolls; ++k) put(out, d.roll_scores[v * d.rolls + k]);
+    auto rgb = viridis(d.value[v]);
+    put(out, rgb[0]), put(out, rgb[1]), put(out, rgb[2]);
+  }
+  return out;
+}
+
+void write_map_ply(const std::string& path, const MapPlyData& d) {
+  write_file_atomically(path, encode_map_ply(d));
+}
+
+}  // namespace graspmap::io

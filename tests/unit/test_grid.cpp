@@ -1,0 +1,107 @@
+// The dense grid: layout, row-span popcounts, accessor, surface extraction.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "graspmap/grid.hpp"
+#include "graspmap/surface.hpp"
+#include "test_grids.hpp"
+
+using namespace graspmap;
+
+TEST(Grid, RowSpanCountMatchesBruteForce) {
+  GridShape s;
+  s.min = {-70, 3, -2};
+  s.nx = 200;
+  s.ny = 3;
+  s.nz = 2;
+  OccupancyGrid g(0.01, s);
+  std::mt19937 rng(7);
+  std::vector<bool> ref(200);
+  for (int i = 0; i < 200; ++i)
+    if (rng() % 3 == 0) {
+      ref[size_t(i)] = true;
+      g.set(-70 + i, 4, -1);
+    }
+  for (int trial = 0; trial < 2000; ++trial) {
+    int a = int(rng() % 260) - 100, b = int(rng() % 260) - 100;  // also outside the grid
+    if (a > b) std::swap(a, b);
+    uint64_t n = 0;
+    for (int i = a; i <= b; ++i)
+      if (i >= -70 && i < 130 && ref[size_t(i + 70)]) ++n;
+    ASSERT_EQ(g.count_span(a, b, 4, -1), n) << a << " " << b;
+  }
+  EXPECT_EQ(g.count_span(-1000, 1000, 3, -1), 0u);  // an empty row
+  EXPECT_EQ(g.count_span(-1000, 1000, 99, -1), 0u); // a row outside the grid
+}
+
+TEST(Grid, SetSpanAndAccessor) {
+  GridShape s;
+  s.min = {0, 0, 0};
+  s.nx = 130;
+  s.ny = 2;
+  s.nz = 2;
+  OccupancyGrid g(0.01, s);
+  g.set_span(60, 70, 1, 1);
+  g.set_span(-5, 2, 0, 0);     // clipped at the grid's start
+  g.set_span(128, 400, 0, 1);  // clipped at its end
+  EXPECT_EQ(g.count_all(), 11u + 3u + 2u);
+  GridAccessor acc(g);
+  for (int i = -2; i < 140; ++i) {
+    bool want = (i >= 60 && i <= 70);
+    EXPECT_EQ(acc.occupied(i, 1, 1), want) << i;
+    EXPECT_EQ(g.occupied(i, 1, 1), want) << i;
+  }
+  EXPECT_FALSE(acc.occupied(65, 5, 1));
+  EXPECT_EQ(s.bytes(), 3u * 4u * 8u);
+}
+
+TEST(Grid, MemoryGuardRefusesWithEstimate) {
+  try {
+    require_memory(uint64_t(1) << 62, "a test grid");
+    FAIL() << "a 4 EiB grid was accepted";
+  } catch (const std::runtime_error& e) {
+    std::string m = e.what();
+    EXPECT_NE(m.find("a test grid needs"), std::string::npos) << m;
+    EXPECT_NE(m.find("GiB"), std::string::npos) << m;
+  }
+  EXPECT_GT(available_memory_bytes(), 0u);
+}
+
+TEST(Grid, BuildGridRefusesAbsurdTargets) {
+  VoxelSet s;
+  s.leaf = 0.001;
+  VoxelBox a, b;
+  a.min = {-2000000000, 0, 0};
+  b.min = {2000000000, 2000000000, 2000000000};
+  s.boxes = {a, b};
+  EXPECT_THROW(build_grid(s, 10), std::runtime_error);
+}
+
+TEST(Surface, SolidBlockHasOnlyItsShell) {
+  OccupancyGrid g = build_grid(test::voxel_block(0.01, {0, 0, 0}, {9, 6, 4}), 3);
+  Surface s = extract_surface(g);
+  // 10 x 7 x 5 block: all minus the 8 x 5 x 3 interior.
+  EXPECT_EQ(s.voxels.size(), size_t(10 * 7 * 5 - 8 * 5 * 3));
+  EXPECT_EQ(g.count_all(), uint64_t(10 * 7 * 5));
+  for (size_t v = 1; v < s.keys.size(); ++v) EXPECT_LT(s.keys[v - 1], s.keys[v]);  // voxel order
+  EXPECT_GE(s.find(g, 0, 0, 0), 0);
+  EXPECT_EQ(s.find(g, 4, 3, 2), -1);  // interior
+  EXPECT_EQ(s.find(g, 50, 3, 2), -1); // outside
+}
+
+TEST(Surface, DiagonalNeighboursCount) {
+  // A voxel whose only free neighbour is a corner one is still surface
+  // (26-neighbourhood): a 3x3x3 block minus one corner leaves the centre exposed.
+  VoxelSet set = test::voxel_block(0.01, {0, 0, 0}, {2, 2, 2});
+  OccupancyGrid full = build_grid(set, 2);
+  EXPECT_EQ(extract_surface(full).voxels.size(), 26u);
+  GridShape sh = full.shape();
+  OccupancyGrid g(0.01, sh);
+  for (int k = 0; k < 3; ++k)
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 3; ++i)
+        if (!(i == 0 && j == 0 && k == 0)) g.set(i, j, k);
+  EXPECT_EQ(extract_surface(g).voxels.size(), 26u);
+  EXPECT_GE(extract_surface(g).find(g, 1, 1, 1), 0);
+}

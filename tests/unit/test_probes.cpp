@@ -1,0 +1,201 @@
+// Probes of one candidate: counts derived by hand, the spec's tie rules, and
+// the fast row-span path against the plain reference path on random poses.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "graspmap/pose.hpp"
+#include "graspmap/probes.hpp"
+#include "octree_oracle.hpp"
+#include "test_grids.hpp"
+
+using namespace graspmap;
+
+namespace {
+
+Gripper small_simple(double h) {
+  Gripper g{"small", "test", 0.05, 0.02, 0.01, {}};
+  g.body.push_back({{0.025, 0, -0.005}, {0.025 + h, 0.02, 0.005}});
+  g.body.push_back({{-0.025 - h, 0, -0.005}, {-0.025, 0.02, 0.005}});
+  g.body.push_back({{-0.025 - h, -h, -0.005}, {0.025 + h, 0, 0.005}});
+  return g;
+}
+
+// Approach straight down onto the voxel (30, 30, 9): x = +x, y = -z, z = +y.
+Frame down_at(double h) {
+  Frame f = candidate_frame(voxel_centre(Index3{30, 30, 9}, h), {0, 0, -1}, 0, 0, 4);
+  return f;
+}
+
+struct Probe {
+  gm_probes p;
+  std::vector<gm_ray> rays;
+};
+
+Probe fast(const OccupancyGrid& g, const Surface& s, const ProbeSetup& st, const Frame& f) {
+  Probe r;
+  r.rays.resize(st.rays() + 1);
+  probe_fast(g, s, st, f, r.p, r.rays.data());
+  return r;
+}
+
+}  // namespace
+
+TEST(Probes, FrameOfADownwardNormal) {
+  Frame f = down_at(0.01);
+  EXPECT_EQ(f.x.x, 1.0);
+  EXPECT_EQ(f.y.z, -1.0);
+  EXPECT_EQ(f.z.y, 1.0);
+}
+
+TEST(Probes, HandDerivedCountsOnASlab) {
+  const double h = 0.01;
+  OccupancyGrid g = build_grid(test::voxel_block(h, {0, 0, 0}, {59, 59, 9}), 8);
+  Surface s = extract_surface(g);
+  s.normals.assign(s.voxels.size(), Vec3{0, 0, -1});
+  ProbeSetup st = make_probe_setup(small_simple(h), h, GM_NEEDS_REGION | GM_NEEDS_BODY | GM_NEEDS_RAYS | GM_NEEDS_NORMALS);
+  ASSERT_EQ(st.ny, 2u);
+  ASSERT_EQ(st.nz, 1u);
+  Probe r = fast(g, s, st, down_at(h));
+  // Region: x offsets -2..2, depths 0..2, one layer in z: 15 centres, all occupied.
+  EXPECT_EQ(r.p.region_total, 15u);
+  EXPECT_EQ(r.p.region_occupied, 15u);
+  // Body: the jaws at x offsets +-3, depths 0..2; the palm row above is empty.
+  EXPECT_EQ(r.p.collisions, 6u);
+  // Rays start on lattice faces (x = 0.28 and 0.33, z = 0.09 and 0.08): on a
+  // face means in the upper cell, which is occupied: every ray hits at 0.
+  EXPECT_EQ(r.p.rays, 4u);
+  EXPECT_EQ(r.p.hits, 4u);
+  EXPECT_EQ(r.p.hits_left, 2u);
+  EXPECT_EQ(r.p.hits_right, 2u);
+  for (uint32_t i = 0; i < 4; ++i) EXPECT_EQ(r.rays[i].depth, 0.0);
+  // The first pair runs in the top layer (surface), the second one below it (interior).
+  EXPECT_EQ(r.p.hits_with_normal, 2u);
+  EXPECT_TRUE(r.rays[0].has_normal && r.rays[1].has_normal);
+  EXPECT_FALSE(r.rays[2].has_normal || r.rays[3].has_normal);
+}
+
+TEST(Probes, HandDerivedRaysOnAThinFin) {
+  const double h = 0.01;
+  OccupancyGrid g = build_grid(test::voxel_block(h, {30, 0, 0}, {30, 59, 9}), 8);
+  Surface s = extract_surface(g);
+  s.normals.assign(s.voxels.size(), Vec3{1, 0, 0});
+  ProbeSetup st = make_probe_setup(small_simple(h), h, GM_NEEDS_REGION | GM_NEEDS_BODY | GM_NEEDS_RAYS | GM_NEEDS_NORMALS);
+  Probe r = fast(g, s, st, down_at(h));
+  EXPECT_EQ(r.p.region_total, 15u);
+  EXPECT_EQ(r.p.region_occupied, 3u);
+  EXPECT_EQ(r.p.collisions, 0u);
+  EXPECT_EQ(r.p.hits, 4u);
+  EXPECT_EQ(r.p.hits_with_normal, 4u);
+  // Both jaws reach the fin 2 cm in: the left ray at x = 0.30, the right one
+  // just past x = 0.31 (the first point of cell 30 coming from above).
+  for (uint32_t i = 0; i < 4; ++i) {
+    EXPECT_NEAR(r.rays[i].depth, 0.02, 1e-12) << i;
+    EXPECT_NEAR(r.rays[i].angle_deg, 0.0, 1e-9) << i;  // normal along the closing axis
+  }
+}
+
+TEST(RayWalk, CornerCrossingWithMixedDirectionsVisitsTheCornerCell) {
+  // From (0.5, 1.5) to (2.5, -0.5) in units of h: at (1.5,0.5)+... the segment
+  // passes through the lattice point (1, 1)*h rising in x and falling in y,
+  // so the cell (1, 1) holds exactly that point and is visited.
+  const double h = 1.0;
+  std::vector<Index3> seen;
+  auto rec = [&](int32_t i, int32_t j, int32_t k) {
+    seen.push_back({i, j, k});
+    return false;
+  };
+  walk_segment(Vec3{0.5, 1.5, 0.5}, Vec3{1.5, 0.5, 0.5}, h, rec);
+  ASSERT_EQ(seen.size(), 3u);
+  EXPECT_EQ(seen[0], (Index3{0, 1, 0}));
+  EXPECT_EQ(seen[1], (Index3{1, 1, 0}));
+  EXPECT_EQ(seen[2], (Index3{1, 0, 0}));
+  // Rising on both axes through the lattice point: the diagonal cells are
+  // never entered.
+  seen.clear();
+  walk_segment(Vec3{0.5, 0.5, 0.5}, Vec3{1.5, 1.5, 0.5}, h, rec);
+  ASSERT_EQ(seen.size(), 2u);
+  EXPECT_EQ(seen[1], (Index3{1, 1, 0}));
+}
+
+TEST(RayWalk, EndPointOnAFace) {
+  std::vector<Index3> seen;
+  auto rec = [&](int32_t i, int32_t j, int32_t k) {
+    seen.push_back({i, j, k});
+    return false;
+  };
+  // Rising and ending exactly on the face x = 2: cell 2 holds the end point.
+  walk_segment(Vec3{0.5, 0.5, 0.5}, Vec3{2.0, 0.5, 0.5}, 1.0, rec);
+  ASSERT_EQ(seen.size(), 3u);
+  EXPECT_EQ(seen.back().i, 2);
+  // Falling and ending on the face x = 1: the end point is in cell 1, cell 0
+  // is never reached.
+  seen.clear();
+  walk_segment(Vec3{2.5, 0.5, 0.5}, Vec3{1.0, 0.5, 0.5}, 1.0, rec);
+  ASSERT_EQ(seen.size(), 2u);
+  EXPECT_EQ(seen.back().i, 1);
+}
+
+// Fast path against the reference path on random poses over a random blob,
+// including poses whose box faces land on voxel centres (h = W/8).
+static void compare_paths(const Gripper& gr, double h, uint32_t seed, int poses) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  VoxelSet set = test::voxels_where(h, {-12, -12, -12}, {12, 12, 12}, [&](const Vec3& p) {
+    double r = 9 * h * (1 + 0.3 * std::sin(p.x / h) * std::cos(p.y / (2 * h)));
+    return p.x * p.x + p.y * p.y + 1.5 * p.z * p.z < r * r || std::fabs(p.y - 2 * h) < 0.6 * h;
+  });
+  OccupancyGrid g = build_grid(set, int32_t(std::ceil(gr.reach() / h)) + 2);
+  Surface s = extract_surface(g);
+  s.normals.assign(s.voxels.size(), Vec3{0, 0, 1});
+  for (size_t v = 0; v < s.voxels.size(); ++v) s.normals[v] = normalized(Vec3{u(rng), u(rng), u(rng)});
+  auto tree = test::octree_of(g);
+  ProbeSetup st = make_probe_setup(gr, h, GM_NEEDS_REGION | GM_NEEDS_BODY | GM_NEEDS_RAYS | GM_NEEDS_NORMALS);
+  std::vector<gm_ray> rf(st.rays()), rr(st.rays());
+  for (int t = 0; t < poses; ++t) {
+    const Index3 c = s.voxels[rng() % s.voxels.size()];
+    Vec3 n;
+    if (t % 3 == 0) {  // axis-aligned: box faces on lattice planes and centres
+      int a = int(rng() % 3);
+      double sg = (rng() & 1) ? 1 : -1;
+      n = {a == 0 ? sg : 0, a == 1 ? sg : 0, a == 2 ? sg : 0};
+    } else {
+      n = normalized(Vec3{u(rng), u(rng), u(rng)});
+    }
+    Frame f = candidate_frame(voxel_centre(c, h), n, (t % 5 == 0) ? 0.3 * h * u(rng) : 0.0, uint32_t(rng() % 4), 4);
+    gm_probes pf, pr;
+    probe_fast(g, s, st, f, pf, rf.data());
+    probe_reference(g, s, st, f, test::OctreeOracle{tree.get()}, pr, rr.data());
+    ASSERT_EQ(terms_of(pf), terms_of(pr)) << "pose " << t;
+    ASSERT_EQ(pf.region_total, pr.region_total);
+    ASSERT_EQ(pf.collisions, pr.collisions) << "pose " << t;
+    for (uint32_t r = 0; r < st.rays(); ++r) {
+      ASSERT_EQ(rf[r].hit, rr[r].hit);
+      ASSERT_EQ(rf[r].depth, rr[r].depth);
+      ASSERT_EQ(rf[r].angle_deg, rr[r].angle_deg);
+    }
+  }
+}
+
+TEST(Probes, FastMatchesReferenceRobotiq) {
+  compare_paths(gripper_preset("robotiq-2f85", 0.0835 / 8), 0.0835 / 8, 1, 400);
+}
+
+TEST(Probes, FastMatchesReferenceSimpleFine) {
+  compare_paths(gripper_preset("simple", 0.0835 / 16), 0.0835 / 16, 2, 150);
+}
+
+TEST(Probes, FastMatchesReferenceYumi) { compare_paths(gripper_preset("yumi", 0.005), 0.005, 3, 300); }
+
+TEST(Probes, SuperimpositionAloneComputesNoRays) {
+  const double h = 0.01;
+  OccupancyGrid g = build_grid(test::voxel_block(h, {0, 0, 0}, {59, 59, 9}), 8);
+  Surface s = extract_surface(g);
+  s.normals.assign(s.voxels.size(), Vec3{0, 0, -1});
+  ProbeSetup st = make_probe_setup(small_simple(h), h, GM_NEEDS_REGION | GM_NEEDS_BODY);
+  EXPECT_EQ(st.rays(), 0u);
+  Probe r = fast(g, s, st, down_at(h));
+  EXPECT_EQ(r.p.rays, 0u);
+  EXPECT_EQ(r.p.hits, 0u);
+  EXPECT_EQ(r.p.region_total, 15u);
+}
