@@ -55,6 +55,9 @@ endif()
 include(CMakePackageConfigHelpers)
 install(FILES engine/include/graspmap/plugin_abi.h engine/include/graspmap/scoring.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/graspmap)
+# Exported as graspmap::plugin_api, the name graspmapConfig.cmake and
+# graspmap_add_plugin() use (the in-tree name stays graspmap_plugin_api).
+set_target_properties(graspmap_plugin_api PROPERTIES EXPORT_NAME plugin_api)
 install(TARGETS graspmap_plugin_api EXPORT graspmapTargets)
 install(EXPORT graspmapTargets NAMESPACE graspmap:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/graspmap)
 configure_package_config_file(cmake/graspmapConfig.cmake.in

@@ -54,11 +54,12 @@ struct Fit {
 
 // Least-squares plane of the kept offsets. Integer moments are exact, so the
 // covariance does not depend on the order of accumulation.
-Fit fit_plane(const std::vector<Off>& pts, const std::vector<char>& keep) {
+template <class Keep>
+Fit fit_plane(const std::vector<Off>& pts, Keep keep) {
   int64_t n = 0, sx = 0, sy = 0, sz = 0, sxx = 0, syy = 0, szz = 0, sxy = 0, sxz = 0, syz = 0;
-  for (size_t q = 0; q < pts.size(); ++q) {
-    if (!keep[q]) continue;
-    const int64_t x = pts[q].x, y = pts[q].y, z = pts[q].z;
+  for (const Off& o : pts) {
+    if (!keep(o)) continue;
+    const int64_t x = o.x, y = o.y, z = o.z;
     ++n;
     sx += x;
     sy += y;
@@ -141,7 +142,6 @@ void estimate_normals(const OccupancyGrid& g, Surface& s, const NormalParams& p)
 #pragma omp parallel
   {
     std::vector<Off> pts;  // this thread's scratch: surface voxel offsets in the ball
-    std::vector<char> keep;
 #pragma omp for schedule(dynamic, 1024)
     for (int64_t idx = 0; idx < count; ++idx) {
       const Index3 v = s.voxels[size_t(idx)];
@@ -168,37 +168,38 @@ void estimate_normals(const OccupancyGrid& g, Surface& s, const NormalParams& p)
       }
       // Seed: the plane of the surface voxels in the small ball, too small to
       // reach the far face of a thin plate.
-      keep.assign(pts.size(), 0);
-      for (size_t q = 0; q < pts.size(); ++q)
-        keep[q] = pts[q].x * pts[q].x + pts[q].y * pts[q].y + pts[q].z * pts[q].z <= r0 * r0;
-      Fit f = fit_plane(pts, keep);
+      Fit f = fit_plane(pts, [r0](Off o) { return o.x * o.x + o.y * o.y + o.z * o.z <= r0 * r0; });
       if (!f.ok) {  // too few or collinear there: the whole ball decides
-        keep.assign(pts.size(), 1);
-        f = fit_plane(pts, keep);
+        f = fit_plane(pts, [](Off) { return true; });
         if (!f.ok) continue;  // isolated voxel, line: undefined
       }
       // Refine on the whole ball, keeping only the voxels within a slab about
       // the current plane: on a plate the far face is outside the slab, on a
       // curved surface the slab follows the surface.
       for (int it = 0; it < kRefinements; ++it) {
-        for (size_t q = 0; q < pts.size(); ++q) {
-          double dist = (double(pts[q].x) - f.c.x) * f.n.x + (double(pts[q].y) - f.c.y) * f.n.y +
-                        (double(pts[q].z) - f.c.z) * f.n.z;
-          keep[q] = std::fabs(dist) <= kSlabs[it];
-        }
-        Fit refined = fit_plane(pts, keep);
+        const Fit cur = f;
+        const double slab = kSlabs[it];
+        auto in_slab = [&cur, slab](Off o) {
+          double dist = (double(o.x) - cur.c.x) * cur.n.x + (double(o.y) - cur.c.y) * cur.n.y +
+                        (double(o.z) - cur.c.z) * cur.n.z;
+          return std::fabs(dist) <= slab;
+        };
+        Fit refined = fit_plane(pts, in_slab);
         if (!refined.ok) break;  // the slab cut a strip out of a curved patch
         f = refined;
       }
       Vec3 nv = f.n;
 
-      // Inward: towards the centre of volume of the occupied voxels. When the
-      // material is (nearly) symmetric about the plane, a one-voxel sheet, the
-      // projection is tiny and the fixed convention decides: first component
-      // with |c| > 1e-9 positive.
+      // Inward: from the surface layer (the fitted centroid) towards the centre
+      // of volume of the occupied voxels. Measured from the centroid, not from
+      // the voxel, so that on a sheet, where every occupied voxel is a surface
+      // voxel, the offset vanishes whatever the digitisation and the fixed
+      // convention decides: first component with |c| > 1e-9 positive. The
+      // sheet's normals then agree with each other instead of flipping with
+      // the voxel's side of the digital plane.
       const double don = double(on);
       const Vec3 cov{double(ox) / don, double(oy) / don, double(oz) / don};
-      const double side = dot(nv, cov);
+      const double side = dot(nv, cov - f.c);
       bool flip;
       if (std::fabs(side) >= kSignEpsilon) {
         flip = side < 0;

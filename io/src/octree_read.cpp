@@ -135,8 +135,8 @@ OctreeReadResult read_octree_file(const std::string& path, const gm_voxel_sink& 
   r.nodes = st.nodes;
   r.resolution = h.resolution;
   std::unique_ptr<octomap::AbstractOcTree> tree;
-  // An .ot without nodes stays empty: readData would create a root and read
-  // it past the end of the stream.
+  // A tree without nodes is never handed over: for an .ot, readData would
+  // create a root and read it past the end of the stream.
   if (h.size > 0) {
     MemoryBuf buf(bytes.data(), bytes.size());
     std::istream in(&buf);

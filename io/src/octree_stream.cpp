@@ -26,6 +26,13 @@ bool is_space(char c) {
 }
 bool is_digit(char c) { return c >= '0' && c <= '9'; }
 
+// A header token quoted in a message: short, printable, one line.
+std::string quoted(const std::string& t) {
+  std::string out;
+  for (char c : t.substr(0, 40)) out += (c >= 0x20 && c < 0x7f) ? c : '?';
+  return "'" + out + (t.size() > 40 ? "...'" : "'");
+}
+
 // A plain decimal number, the only form std::istream >> double and
 // strtod agree on (no hex, inf or nan).
 bool is_decimal(const std::string& t) {
@@ -191,11 +198,11 @@ OctreeHeader parse_octree_header(const std::string& bytes, const std::string& na
     }
     bool* seen = tok == "id" ? &have_id : tok == "size" ? &have_size : tok == "res" ? &have_res : nullptr;
     if (!seen)
-      fail(name, "unknown header keyword '" + tok.substr(0, 40) + "'",
+      fail(name, "unknown header keyword " + quoted(tok),
            "the header may hold only comments and the id, size, res and data lines");
-    if (*seen) fail(name, "the header has two '" + tok + "' lines", kCorrupt);
+    if (*seen) fail(name, "the header has two " + quoted(tok) + " lines", kCorrupt);
     *seen = true;
-    if (!c.next_token(val)) fail(name, "the header's '" + tok + "' has no value", kCorrupt);
+    if (!c.next_token(val)) fail(name, "the header's " + quoted(tok) + " has no value", kCorrupt);
     if (tok == "id") {
       h.id = val;
     } else if (tok == "size") {
@@ -203,14 +210,14 @@ OctreeHeader parse_octree_header(const std::string& bytes, const std::string& na
       for (char ch : val) digits = digits && is_digit(ch);
       uint64_t v = digits ? std::strtoull(val.c_str(), nullptr, 10) : 0;
       if (!digits || v > std::numeric_limits<uint32_t>::max())
-        fail(name, "the header's size '" + val.substr(0, 40) +
-                       "' is not a node count (a whole number below 2^32)", kCorrupt);
+        fail(name, "the header's size " + quoted(val) +
+                       " is not a node count (a whole number below 2^32)", kCorrupt);
       h.size = v;
     } else {
       errno = 0;
       double r = is_decimal(val) ? std::strtod(val.c_str(), nullptr) : std::nan("");
       if (!std::isfinite(r) || !(r > 0) || !std::isnormal(r) || errno == ERANGE)
-        fail(name, "the resolution '" + val.substr(0, 40) + "' is not a finite number > 0",
+        fail(name, "the resolution " + quoted(val) + " is not a finite number > 0",
              "fix the header's res line or re-export the file");
       h.resolution = r;
     }
@@ -219,7 +226,7 @@ OctreeHeader parse_octree_header(const std::string& bytes, const std::string& na
     fail(name, std::string("the header has no '") + (!have_id ? "id" : !have_size ? "size" : "res") +
                    "' line", kCorrupt);
   if (!known_id(h.format, h.id))
-    fail(name, "unsupported tree type '" + h.id.substr(0, 40) + "' in a " +
+    fail(name, "unsupported tree type " + quoted(h.id) + " in a " +
                    (h.format == OctreeFormat::Binary ? ".bt" : ".ot") + " file",
          h.format == OctreeFormat::Binary
              ? std::string("give an OcTree, ColorOcTree or OcTreeStamped .bt file")

@@ -4,7 +4,10 @@
 #include <octomap/OcTree.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <locale>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
 #include "graspmap/grid.hpp"
@@ -36,9 +39,20 @@ void check_memory(const std::string& path, std::size_t n) {
   require_memory(uint64_t(n) * 2u * 112u + 17u * 112u, "writing octree '" + path + "'");
 }
 
-// Every digit of the resolution in the header (liboctomap writes it with
-// the stream's precision, 6 digits by default).
-void prepare(std::ostream& s) { s.precision(std::numeric_limits<double>::max_digits10); }
+// liboctomap writes the header's resolution with the stream's precision, 6
+// digits by default, which loses most leaf sizes: use the fewest digits that
+// read back to the same double (0.1 stays "0.1").
+void prepare(std::ostream& s, double leaf) {
+  int p = 6;
+  for (; p < std::numeric_limits<double>::max_digits10; ++p) {
+    std::ostringstream o;
+    o.imbue(std::locale::classic());
+    o.precision(p);
+    o << leaf;
+    if (std::strtod(o.str().c_str(), nullptr) == leaf) break;
+  }
+  s.precision(p);
+}
 
 // OccupancyOcTreeBase::writeBinaryNode, byte for byte: per node 2 bits per
 // child (bit 2i, 2i+1 of byte i/4: 11 inner, 01 occupied, 10 free, 00
@@ -76,7 +90,7 @@ void write_color_octree(const std::string& path, double leaf, const std::vector<
   if (voxels.empty()) tree.updateNode(key_of(path, Index3{}), false, true);
   tree.updateInnerOccupancy();
   AtomicFile f(path);
-  prepare(f.stream());
+  prepare(f.stream(), leaf);
   tree.write(f.stream());
   f.commit();
 }
@@ -93,7 +107,7 @@ void write_binary_octree(const std::string& path, double leaf, const std::vector
   tree.prune();
   AtomicFile f(path);
   std::ostream& s = f.stream();
-  prepare(s);
+  prepare(s, leaf);
   s << "# Octomap OcTree binary file\n# (feel free to add / change comments, but leave the first "
        "line as it is!)\n#\n"
     << "id " << tree.getTreeType() << "\nsize " << tree.size() << "\nres " << tree.getResolution()

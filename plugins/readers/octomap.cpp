@@ -24,10 +24,12 @@ int read_octomap(const char* source, const gm_option* options, size_t option_cou
   try {
     if (!source || !sink || !sink->set_resolution || !sink->add_box)
       return report(err, err_len, "reader 'octomap': called without a source or a complete sink (host error)");
-    if (option_count > 0)
-      return report(err, err_len, std::string("reader 'octomap' takes no options, got '") +
-                                      (options && options[0].key ? options[0].key : "") +
-                                      "'; remove it");
+    if (option_count > 0) {
+      const std::string key = options && options[0].key ? options[0].key : "";
+      return report(err, err_len, "reader 'octomap' takes no options, got '" + key + "'" +
+                                      (key == "leaf" ? ": an octree's leaf size is its resolution, fixed by the file" : "") +
+                                      "; remove the option");
+    }
     graspmap::io::read_octree_file(source, *sink);
     return GM_OK;
   } catch (const std::exception& e) {

@@ -208,14 +208,18 @@ TEST(Normals, OneVoxelTiltedSheets) {
     check_unit(s);
     ASSERT_EQ(s.voxels.size(), g.count_all());  // every voxel of a sheet is surface
     std::vector<double> err;
+    size_t agree = 0;  // same sign as the first normal scored: informative only
     for (size_t i = 0; i < s.voxels.size(); ++i) {
       Vec3 d = voxel_centre(s.voxels[i], kH) - c;
       if (A - std::fabs(dot(d, f.u)) < 3 * kH || A - std::fabs(dot(d, f.v)) < 3 * kH) continue;
       err.push_back(angle_deg(s.normals[i], f.n, true));
+      if (dot(s.normals[i], f.n) > 0) ++agree;
     }
     ASSERT_GT(err.size(), 500u);
     Stats so = stats(err);
-    std::cout << "[normals] sheet " << o << ": mean=" << so.mean << " p95=" << so.p95 << "\n";
+    std::cout << "[normals] sheet " << o << ": mean=" << so.mean << " p95=" << so.p95
+              << " sign agreement=" << double(std::max(agree, err.size() - agree)) / double(err.size())
+              << "\n";
     EXPECT_LE(so.mean, 10.0) << "sheet " << o;
     EXPECT_LE(so.p95, 25.0) << "sheet " << o;
     all.insert(all.end(), err.begin(), err.end());

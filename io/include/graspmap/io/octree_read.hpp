@@ -29,6 +29,8 @@ struct OctreeReadResult {
 // sink.set_info for "format" (bt|ot), "octree_type", "octree_nodes". The
 // tree is freed before returning. Throws std::runtime_error naming `path`
 // (unreadable, corrupt, too large for memory, or refused by the sink).
+// While liboctomap parses, std::cerr is redirected to hold the library's
+// debug chatter: do not write to std::cerr from other threads meanwhile.
 OctreeReadResult read_octree_file(const std::string& path, const gm_voxel_sink& sink);
 
 // The same into a VoxelSet (leaf, one box per occupied leaf, info).
