@@ -7,6 +7,8 @@ function(graspmap_builtin_plugin src)
   set(target gm_${kind}_${stem})
   add_library(${target} MODULE ${src})
   target_link_libraries(${target} PRIVATE graspmap_plugin_api ${ARGN})
+  # Keep the static engine/io symbols private to the module.
+  target_link_options(${target} PRIVATE -Wl,--exclude-libs,ALL -Wl,--no-undefined)
   set_target_properties(${target} PROPERTIES PREFIX "" OUTPUT_NAME ${target}
     LIBRARY_OUTPUT_DIRECTORY ${GRASPMAP_PLUGIN_BUILD_DIR}
     C_VISIBILITY_PRESET hidden CXX_VISIBILITY_PRESET hidden)

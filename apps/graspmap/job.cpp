@@ -1,6 +1,7 @@
 #include "job.hpp"
 
 #include <atomic>
+#include <charconv>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -27,6 +28,12 @@ std::string fmt(double v, int precision) {
   o.precision(precision);
   o << v;
   return o.str();
+}
+
+std::string exact(double v) {
+  char buf[64];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);  // shortest form that reads back exactly
+  return std::string(buf, r.ptr);
 }
 
 void report_plugin_notes(const PluginRegistry& reg, bool quiet) {
@@ -63,7 +70,7 @@ std::unique_ptr<Job> prepare_job(const RunOptions& o, bool with_metrics) {
 
   auto t0 = std::chrono::steady_clock::now();
   TargetRequest req{o.target, o.reader, {}};
-  if (!std::isnan(o.leaf)) req.options.push_back({"leaf", fmt(o.leaf, 17)});
+  if (!std::isnan(o.leaf)) req.options.push_back({"leaf", exact(o.leaf)});
   std::string reader;
   VoxelSet set = read_target(job->plugins, req, &reader);
   double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -35,5 +35,7 @@ std::unique_ptr<Job> prepare_job(const RunOptions& o, bool with_metrics);
 const std::atomic<bool>& interrupted();
 
 std::string fmt(double v, int precision = 6);
+// The shortest decimal form that reads back to the same double.
+std::string exact(double v);
 
 }  // namespace graspmap::app

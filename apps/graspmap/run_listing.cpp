@@ -76,7 +76,7 @@ int run_info(const RunOptions& o) {
   const uint64_t surface_bytes = ns * (sizeof(Index3) + 8 + sizeof(Vec3));
   const uint64_t sweep_bytes = cands * (sizeof(ProbeTerms) + 8);
   std::printf("target        %s (reader %s)\n", t.source.c_str(), t.reader.c_str());
-  std::printf("resolution    %s m\n", fmt(h, 17).c_str());
+  std::printf("resolution    %s m\n", exact(h).c_str());
   std::printf("occupied      %llu voxels\n", (unsigned long long)t.occupied);
   std::printf("surface       %llu voxels\n", (unsigned long long)ns);
   std::printf("bounding box  index [%d %d %d] .. [%d %d %d]\n", lo.i, lo.j, lo.k, hi.i, hi.j, hi.k);

@@ -101,19 +101,19 @@ MapPlyData map_data(const Job& job, const RunOptions& o, const SelectedMetric& m
   auto& c = d.comments;
   c.push_back({"metric", m.name});
   c.push_back({"metric_id", std::to_string(m.id)});
-  c.push_back({"resolution", fmt(job.target.leaf, 17)});
-  for (const auto& kv : m.params()) c.push_back({kv.first, fmt(kv.second, 17)});
+  c.push_back({"resolution", exact(job.target.leaf)});
+  for (const auto& kv : m.params()) c.push_back({kv.first, exact(kv.second)});
   c.push_back({"gripper", job.gripper.name});
-  c.push_back({"gripper_width", fmt(job.gripper.width, 17)});
-  c.push_back({"gripper_depth", fmt(job.gripper.depth, 17)});
-  c.push_back({"gripper_thickness", fmt(job.gripper.thickness, 17)});
+  c.push_back({"gripper_width", exact(job.gripper.width)});
+  c.push_back({"gripper_depth", exact(job.gripper.depth)});
+  c.push_back({"gripper_thickness", exact(job.gripper.thickness)});
   c.push_back({"rolls", std::to_string(r.rolls)});
-  c.push_back({"standoff", fmt(o.standoff, 17)});
-  c.push_back({"nms_radius", fmt(nms, 17)});
+  c.push_back({"standoff", exact(o.standoff)});
+  c.push_back({"nms_radius", exact(nms)});
   c.push_back({"normal_estimator", normal_estimator_name()});
   NormalParams np;
   np.radius = o.normal_radius;
-  for (const auto& kv : normal_estimator_params(np)) c.push_back({"normal_" + kv.first, fmt(kv.second, 17)});
+  for (const auto& kv : normal_estimator_params(np)) c.push_back({"normal_" + kv.first, exact(kv.second)});
   c.push_back({"source", job.target.source});
   c.push_back({"colormap", "viridis"});
   return d;
@@ -219,7 +219,7 @@ int run_local(const RunOptions& o) {
     Vec3 c = voxel_centre(near, h);
     throw std::runtime_error("the point (" + fmt(o.at[0]) + ", " + fmt(o.at[1]) + ", " + fmt(o.at[2]) +
                              ") is not in a surface voxel; the nearest surface voxel's centre is (" +
-                             fmt(c.x, 17) + ", " + fmt(c.y, 17) + ", " + fmt(c.z, 17) + ")");
+                             exact(c.x) + ", " + exact(c.y) + ", " + exact(c.z) + ")");
   }
   ProbeSetup setup = make_probe_setup(job->gripper, h, metric_needs(job->metrics));
   SweepResult r = sweep(*job, o, {uint32_t(idx)}, setup);

@@ -166,13 +166,20 @@ void estimate_normals(const OccupancyGrid& g, Surface& s, const NormalParams& p)
           m &= m - 1;
         }
       }
-      // Seed: the plane of the surface voxels in the small ball, too small to
-      // reach the far face of a thin plate.
-      Fit f = fit_plane(pts, [r0](Off o) { return o.x * o.x + o.y * o.y + o.z * o.z <= r0 * r0; });
-      if (!f.ok) {  // too few or collinear there: the whole ball decides
-        f = fit_plane(pts, [](Off) { return true; });
-        if (!f.ok) continue;  // isolated voxel, line: undefined
+      // Drop the surface voxels hidden behind material: those whose segment
+      // to v crosses an interior voxel (sampled at 1/4, 1/2, 3/4). They are
+      // the far face of a plate; the near face and the two faces of a wall
+      // too thin to have an interior remain.
+      size_t kept = 0;
+      for (const Off& o : pts) {
+        bool hidden = false;
+        for (int t = 1; t <= 3 && !hidden; ++t)  // round(t/4 * o), exactly, in integers
+          hidden = interior(v, (t * o.x + 2) >> 2, (t * o.y + 2) >> 2, (t * o.z + 2) >> 2);
+        if (!hidden) pts[kept++] = o;
       }
+      pts.resize(kept);
+      Fit f = fit_plane(pts, [](Off) { return true; });
+      if (!f.ok) continue;  // isolated voxel, line: undefined
       // Refine on the whole ball, keeping only the voxels within a slab about
       // the current plane: on a plate the far face is outside the slab, on a
       // curved surface the slab follows the surface.

@@ -293,7 +293,9 @@ TEST(Cli, BadInputsGetOneLineAndANonZeroExit) {
     for (const auto& a : c.args) joined += a + " ";
     EXPECT_EQ(r.status, c.status) << joined << "\n" << r.err;
     EXPECT_NE(r.err.find(c.needle), std::string::npos) << joined << "\n" << r.err;
-    if (c.status == 1) EXPECT_EQ(test::count_lines(r.err), 1u) << joined << "\n" << r.err;
+    if (c.status == 1) {
+      EXPECT_EQ(test::count_lines(r.err), 1u) << joined << "\n" << r.err;
+    }
   }
   EXPECT_EQ(test::slurp(d + "/grasps.json"), "old");
   EXPECT_FALSE(std::ifstream(d + "/map.ply"));

@@ -97,9 +97,13 @@ TEST(MetricParams, DefaultsOverridesAndRefusals) {
   ASSERT_EQ(m.size(), 3u);
   for (const auto& s : m)
     for (const auto& kv : s.params()) {
-      if (kv.first == "penalty") EXPECT_EQ(kv.second, 3.0);
-      if (kv.first == "bin_steps") EXPECT_EQ(kv.second, 50.0);
-      if (kv.first == "reward") EXPECT_EQ(kv.second, 1.0);
+      if (kv.first == "penalty") {
+        EXPECT_EQ(kv.second, 3.0);
+      } else if (kv.first == "bin_steps") {
+        EXPECT_EQ(kv.second, 50.0);
+      } else if (kv.first == "reward") {
+        EXPECT_EQ(kv.second, 1.0);
+      }
     }
   auto expect_error = [&](const std::string& metric, const std::string& param, const char* needle) {
     try {
