@@ -49,7 +49,7 @@ void validate_options(const RunOptions& o) {
   if (!std::isfinite(o.standoff)) throw std::runtime_error("--standoff must be a finite number of metres");
   if (!std::isnan(o.nms_radius) && !(o.nms_radius >= 0 && std::isfinite(o.nms_radius)))
     throw std::runtime_error("--nms-radius must be a finite number >= 0 (metres)");
-  if (o.normal_radius < 1 || o.normal_radius > 8) throw std::runtime_error("--normal-radius must be 1 to 8 voxels");
+  if (o.normal_radius < 2 || o.normal_radius > 8) throw std::runtime_error("--normal-radius must be 2 to 8 voxels");
   if (!std::isnan(o.leaf) && !(o.leaf > 0 && std::isfinite(o.leaf))) throw std::runtime_error("--leaf must be a finite number > 0 (metres)");
   if (!o.roi.empty()) {
     for (double v : o.roi)

@@ -26,6 +26,9 @@ void add_run_options(CLI::App* c, RunOptions& o) {
   c->add_option("--nms-radius", o.nms_radius, "best-grasp suppression radius in metres (default W/2)");
   c->add_option("--normal-radius", o.normal_radius, "normal estimator neighbourhood in voxels")->capture_default_str();
   c->add_option("--plugin-dir", o.plugin_dirs, "extra plugin folder, searched first (repeatable)");
+  c->add_option("--backend", o.backend, "cpu (row spans on the dense grid) or reference (plain octree walk)")
+      ->check(CLI::IsMember({"cpu", "reference"}))
+      ->capture_default_str();
   c->add_flag("--quiet", o.quiet, "no progress bar and no summary");
 }
 

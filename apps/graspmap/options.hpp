@@ -18,10 +18,11 @@ struct RunOptions {
   unsigned top = 10;
   int threads = 0;
   std::string out = "graspmap-out";
+  std::string backend = "cpu";      // cpu | reference
   bool quiet = false;
   std::vector<double> roi;          // xmin ymin zmin xmax ymax zmax
   double nms_radius = NAN;          // default W/2
-  int normal_radius = 2;
+  int normal_radius = 5;             // NormalParams{}.radius
   double leaf = NAN;                // reader option, when given
   std::vector<std::string> plugin_dirs;
   std::vector<double> at;           // local only

@@ -45,6 +45,7 @@ GraspsDocument base_document(const Job& job, const RunOptions& o, const Selected
   GraspsDocument d;
   d.version = GRASPMAP_VERSION;
   d.threads = r.threads;
+  d.backend = o.backend;
   d.command = o.command;
   d.input_sha256 = job.input_sha256;
   d.source = job.target.source;
@@ -141,6 +142,7 @@ SweepResult sweep(const Job& job, const RunOptions& o, const std::vector<uint32_
   so.rolls = o.rolls;
   so.standoff = o.standoff;
   so.threads = o.threads;
+  so.backend = o.backend == "reference" ? Backend::Reference : Backend::Cpu;
   so.cancel = &interrupted();
   so.progress = [&](uint64_t d, uint64_t t) { bar.update(d, t); };
   return run_sweep(job.target.grid, job.target.surface, setup, job.metrics, voxels, so);

@@ -7,6 +7,18 @@
 // other hand, lie on a plane on every shape we care about, so their least-
 // squares plane gives the direction and the occupied voxels only the sign.
 //
+// Steps, per surface voxel v, in voxel units:
+//  1. the least-squares plane (smallest-eigenvalue eigenvector) of the
+//     surface voxels in the ball |d| <= radius, less those hidden behind an
+//     interior voxel: the far face of a plate, which would tilt the plane;
+//  2. twice: the plane of the ball's surface voxels within a slab about the
+//     current plane (half-thickness 1.5, then 1.0): it keeps to the near
+//     face and follows a curved surface better than the whole ball does;
+//  3. the sign, from the centre of volume of the occupied voxels in the ball.
+// Measured (tests/unit/test_normals.cpp, radius 5): sphere of radius 30h mean
+// 1.0 deg, p95 2.0; 6h plates 0.9 / 2.7; one-voxel sheets 0.5 / 0.9. The
+// spec's recipe: 4.1 / 8.1 on the sphere, median 35 on sheets.
+//
 // Every sum is over integer voxel offsets, accumulated in int64: exact, hence
 // independent of the order of accumulation and of the thread count. Only the
 // final covariance and the 3x3 eigen decomposition are in double.
@@ -14,20 +26,23 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
-#include <cstdlib>
+#include <cstdint>
+#include <vector>
 
 namespace graspmap {
 
 namespace {
 
-constexpr int kMaxRadius = 31;  // a ball row spans 2r+1 <= 63 bits: one word
-constexpr int kSeedRadius = 2;  // first plane: small enough not to see a 6h plate's far face
+constexpr int kMinRadius = 2;   // below, the ball is too small for a plane fit
+constexpr int kMaxRadius = 31;  // a cube row spans 2r+1 <= 63 bits: one word
 // Half-thickness (voxels) of the slab kept about the plane, per refinement.
 constexpr double kSlabs[] = {1.5, 1.0};
 constexpr int kRefinements = int(sizeof kSlabs / sizeof kSlabs[0]);
 constexpr double kLineVariance = 0.5;
-constexpr double kSignEpsilon = 0.05;  // |offset . n| below this: sign by convention
+constexpr double kSignEpsilon = 0.05;  // material offset from the surface layer: none below
+constexpr double kSheetOffset = 0.75;  // voxel offset from a one-voxel sheet's plane: <= ~0.6
 
 // Bits [a, a+len) of a row (local voxel indices, may stick out of [0, nx)),
 // bit 0 of the result is voxel a. len <= 63.
@@ -44,7 +59,8 @@ inline uint64_t row_bits(const uint64_t* r, int64_t a, int64_t len, int64_t nx, 
 }
 
 struct Off {
-  int x, y, z;  // voxel offset from the voxel whose normal is estimated
+  int x, y, z;   // voxel offset from the voxel whose normal is estimated
+  bool visible;  // no interior voxel between it and that voxel
 };
 
 struct Fit {
@@ -101,88 +117,100 @@ Fit fit_plane(const std::vector<Off>& pts, Keep keep) {
 const char* normal_estimator_name() { return "pca-surface-ball"; }
 
 std::map<std::string, double> normal_estimator_params(const NormalParams& p) {
-  return {{"radius", double(std::clamp(p.radius, 1, kMaxRadius))},
-          {"seed_radius", double(std::min(std::clamp(p.radius, 1, kMaxRadius), kSeedRadius))},
+  return {{"radius", double(std::clamp(p.radius, kMinRadius, kMaxRadius))},
           {"refinements", double(kRefinements)},
+          {"slab_first", kSlabs[0]},
           {"slab", kSlabs[kRefinements - 1]},
           {"line_variance", kLineVariance},
-          {"sign_epsilon", kSignEpsilon}};
+          {"sign_epsilon", kSignEpsilon},
+          {"sheet_offset", kSheetOffset}};
 }
 
 Vec3 undefined_normal() { return {0.0, 0.0, 1.0}; }
 
 void estimate_normals(const OccupancyGrid& g, Surface& s, const NormalParams& p) {
-  const int r = std::clamp(p.radius, 1, kMaxRadius);
-  const int r0 = std::min(r, kSeedRadius);
+  const int r = std::clamp(p.radius, kMinRadius, kMaxRadius);
   const GridShape& sh = g.shape();
   const int64_t nx = sh.nx, wpr = sh.words_per_row();
 
-  // The surface voxels as a second bit grid of the same layout, so that a ball
-  // row of them is one word like the occupancy.
+  // The surface voxels as a second bit grid of the same layout, so that a
+  // row of the neighbourhood is one word like the occupancy.
   require_memory(g.bytes(), "the surface mask for normal estimation");
   OccupancyGrid surf(g.leaf(), sh);
   for (const Index3& v : s.voxels) surf.set(v.i, v.j, v.k);
 
-  // Ball rows: (dj, dk, half-width in i), |d|^2 <= r^2.
-  struct BallRow {
-    int dj, dk, w;
+  // The neighbourhood cube [-r, r]^3 is (2r+1)^2 rows of 2r+1 bits, bit x+r
+  // of row (y+r)+(z+r)(2r+1) being offset (x, y, z). The ball |d|^2 <= r^2
+  // is a mask per row. For each ball offset d, the three voxels containing
+  // t d (t = 1/4, 1/2, 3/4) whose being interior hides d from the centre.
+  const int side = 2 * r + 1;
+  std::vector<uint64_t> ball_mask(size_t(side * side), 0u);
+  struct Sample {
+    uint16_t row, bit;
   };
-  std::vector<BallRow> ball;
-  for (int dk = -r; dk <= r; ++dk)
-    for (int dj = -r; dj <= r; ++dj) {
-      int rem = r * r - dj * dj - dk * dk;
-      if (rem < 0) continue;
-      int w = 0;
-      while ((w + 1) * (w + 1) <= rem) ++w;
-      ball.push_back({dj, dk, w});
-    }
+  std::vector<std::array<Sample, 3>> hide(size_t(side * side * side));
+  for (int z = -r; z <= r; ++z)
+    for (int y = -r; y <= r; ++y)
+      for (int x = -r; x <= r; ++x) {
+        const int row = (y + r) + (z + r) * side;
+        if (x * x + y * y + z * z <= r * r) ball_mask[size_t(row)] |= uint64_t(1) << (x + r);
+        std::array<Sample, 3>& h = hide[size_t(row * side + x + r)];
+        for (int t = 0; t < 3; ++t) {
+          auto at = [&](int c) { return int(std::floor(0.25 * (t + 1) * c + 0.5)) + r; };
+          h[size_t(t)] = {uint16_t(at(y) + at(z) * side), uint16_t(at(x))};
+        }
+      }
 
   s.normals.assign(s.voxels.size(), undefined_normal());
   const int64_t count = int64_t(s.voxels.size());
 #pragma omp parallel
   {
-    std::vector<Off> pts;  // this thread's scratch: surface voxel offsets in the ball
+    // This thread's scratch: the cube's rows, and the ball's surface voxels.
+    std::vector<uint64_t> occ(size_t(side * side)), srf(occ.size()), inner(occ.size());
+    std::vector<Off> pts;
 #pragma omp for schedule(dynamic, 1024)
     for (int64_t idx = 0; idx < count; ++idx) {
       const Index3 v = s.voxels[size_t(idx)];
-      const int64_t li = int64_t(v.i) - sh.min.i;
-      int64_t on = 0, ox = 0, oy = 0, oz = 0;  // occupied voxels: centre of volume
+      const int64_t i0 = int64_t(v.i) - sh.min.i - r;  // local index of the cube's x = -r
+      for (int z = -r; z <= r; ++z)
+        for (int y = -r; y <= r; ++y) {
+          const size_t row = size_t((y + r) + (z + r) * side);
+          occ[row] = row_bits(g.row(v.j + y, v.k + z), i0, side, nx, wpr);
+          srf[row] = row_bits(surf.row(v.j + y, v.k + z), i0, side, nx, wpr);
+          inner[row] = occ[row] & ~srf[row];
+        }
+      int64_t on = 0, ox = 0, oy = 0, oz = 0;  // occupied voxels in the ball: centre of volume
       pts.clear();
-      for (const BallRow& b : ball) {
-        const int64_t a = li - b.w, len = 2 * b.w + 1;
-        uint64_t o = row_bits(g.row(v.j + b.dj, v.k + b.dk), a, len, nx, wpr);
-        int64_t c = 0;  // counted in the loop: no popcount instruction in the baseline ISA
-        while (o) {
-          ox += int64_t(__builtin_ctzll(o)) - b.w;
-          o &= o - 1;
-          ++c;
+      for (int z = -r; z <= r; ++z)
+        for (int y = -r; y <= r; ++y) {
+          const size_t row = size_t((y + r) + (z + r) * side);
+          uint64_t o = occ[row] & ball_mask[row];
+          int64_t c = 0;  // counted in the loop: no popcount instruction in the baseline ISA
+          while (o) {
+            ox += int64_t(__builtin_ctzll(o)) - r;
+            o &= o - 1;
+            ++c;
+          }
+          on += c;
+          oy += y * c;
+          oz += z * c;
+          // Surface voxels hidden behind an interior voxel (the far face of
+          // a plate) are left out; the near face, and both faces of a wall
+          // too thin to have an interior, remain.
+          uint64_t m = srf[row] & ball_mask[row];
+          while (m) {
+            const int bit = __builtin_ctzll(m);
+            m &= m - 1;
+            const std::array<Sample, 3>& h = hide[row * size_t(side) + size_t(bit)];
+            bool hidden = false;
+            for (const Sample& q : h) hidden = hidden || ((inner[q.row] >> q.bit) & 1u);
+            pts.push_back({bit - r, y, z, !hidden});
+          }
         }
-        on += c;
-        oy += b.dj * c;
-        oz += b.dk * c;
-        uint64_t m = row_bits(surf.row(v.j + b.dj, v.k + b.dk), a, len, nx, wpr);
-        while (m) {
-          pts.push_back({int(__builtin_ctzll(m)) - b.w, b.dj, b.dk});
-          m &= m - 1;
-        }
-      }
-      // Drop the surface voxels hidden behind material: those whose segment
-      // to v crosses an interior voxel (sampled at 1/4, 1/2, 3/4). They are
-      // the far face of a plate; the near face and the two faces of a wall
-      // too thin to have an interior remain.
-      size_t kept = 0;
-      for (const Off& o : pts) {
-        bool hidden = false;
-        for (int t = 1; t <= 3 && !hidden; ++t)  // round(t/4 * o), exactly, in integers
-          hidden = interior(v, (t * o.x + 2) >> 2, (t * o.y + 2) >> 2, (t * o.z + 2) >> 2);
-        if (!hidden) pts[kept++] = o;
-      }
-      pts.resize(kept);
-      Fit f = fit_plane(pts, [](Off) { return true; });
+      Fit f = fit_plane(pts, [](Off o) { return o.visible; });
       if (!f.ok) continue;  // isolated voxel, line: undefined
-      // Refine on the whole ball, keeping only the voxels within a slab about
-      // the current plane: on a plate the far face is outside the slab, on a
-      // curved surface the slab follows the surface.
+      // Refine on all the ball's surface voxels within a slab about the
+      // current plane: the far face of a plate stays outside it.
       for (int it = 0; it < kRefinements; ++it) {
         const Fit cur = f;
         const double slab = kSlabs[it];
@@ -199,19 +227,22 @@ void estimate_normals(const OccupancyGrid& g, Surface& s, const NormalParams& p)
 
       // Inward: from the surface layer (the fitted centroid) towards the centre
       // of volume of the occupied voxels. Measured from the centroid, not from
-      // the voxel, so that on a sheet, where every occupied voxel is a surface
-      // voxel, the offset vanishes whatever the digitisation and the fixed
-      // convention decides: first component with |c| > 1e-9 positive. The
-      // sheet's normals then agree with each other instead of flipping with
-      // the voxel's side of the digital plane.
+      // v, so that on a one-voxel sheet, where every occupied voxel is a
+      // surface voxel, the offset vanishes whatever the digitisation, and the
+      // fixed convention (first component with |c| > 1e-9 positive) gives the
+      // whole sheet one orientation. On a wall too thin for an interior the
+      // fit spans both faces and that offset vanishes too; there v's own
+      // offset from the centre of volume tells its face, once it is larger
+      // than a sheet voxel's offset from the sheet's plane can be.
       const double don = double(on);
       const Vec3 cov{double(ox) / don, double(oy) / don, double(oz) / don};
-      const double side = dot(nv, cov - f.c);
-      bool flip;
-      if (std::fabs(side) >= kSignEpsilon) {
-        flip = side < 0;
+      const double from_layer = dot(nv, cov - f.c), from_voxel = dot(nv, cov);
+      bool flip = false;
+      if (std::fabs(from_layer) >= kSignEpsilon) {
+        flip = from_layer < 0;
+      } else if (std::fabs(from_voxel) >= kSheetOffset) {
+        flip = from_voxel < 0;
       } else {
-        flip = false;
         for (int a = 0; a < 3; ++a)
           if (std::fabs(nv[a]) > 1e-9) {
             flip = nv[a] < 0;

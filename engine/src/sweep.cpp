@@ -8,9 +8,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "graspmap/octree_oracle.hpp"
 #include "graspmap/pose.hpp"
 
 namespace graspmap {
+
+const char* backend_name(Backend b) { return b == Backend::Cpu ? "cpu" : "reference"; }
 
 int resolve_threads(int threads) { return threads > 0 ? threads : omp_get_num_procs(); }
 
@@ -33,6 +36,9 @@ SweepResult run_sweep(const OccupancyGrid& g, const Surface& s, const ProbeSetup
   std::atomic<bool> failed{false};
   std::string failure;
   auto last_report = std::chrono::steady_clock::now();
+  std::unique_ptr<octomap::OcTree> tree;
+  if (opt.backend == Backend::Reference) tree = octree_of(g);
+  const OctreeOracle oracle{tree.get()};
 
 #pragma omp parallel num_threads(r.threads)
   {
@@ -50,7 +56,10 @@ SweepResult run_sweep(const OccupancyGrid& g, const Surface& s, const ProbeSetup
       const Vec3 c = voxel_centre(s.voxels[si], h);
       for (uint32_t k = 0; k < R; ++k) {
         Frame f = candidate_frame(c, s.normals[si], opt.standoff, k, R);
-        probe_fast(g, s, setup, f, probes[k], rays.data() + size_t(k) * nrays);
+        if (tree)
+          probe_reference(g, s, setup, f, oracle, probes[k], rays.data() + size_t(k) * nrays);
+        else
+          probe_fast(g, s, setup, f, probes[k], rays.data() + size_t(k) * nrays);
         r.terms[size_t(v) * R + k] = terms_of(probes[k]);
       }
       for (size_t m = 0; m < metrics.size(); ++m) {

@@ -13,7 +13,7 @@
 #include "graspmap/probes.hpp"
 #include "graspmap/scoring.h"
 #include "graspmap/surface.hpp"
-#include "octree_oracle.hpp"
+#include "graspmap/octree_oracle.hpp"
 #include "ply_reader.hpp"
 #include "run_cli.hpp"
 #include "test_grids.hpp"
@@ -77,7 +77,7 @@ TEST(Cli, ReportedGraspsReproduceThroughLiboctomap) {
   // The octree as the file holds it, read by liboctomap alone.
   octomap::OcTree tree(0.1);
   ASSERT_TRUE(tree.readBinary(bt));
-  test::OctreeOracle oracle{&tree};
+  OctreeOracle oracle{&tree};
   for (const char* metric : {"superimposition", "antipodal", "superimposition+coplanarity"}) {
     const std::string dir = d + "/out/" + metric;
     json j = json::parse(test::slurp(dir + "/grasps.json"));

@@ -36,10 +36,16 @@ OccupancyGrid voxelise(Vec3 centre, double extent, const std::function<bool(Vec3
   return g;
 }
 
-Surface surface_with_normals(const OccupancyGrid& g, int threads = 2) {
+// The surface of g with its normals (default parameters) on `threads` threads;
+// *seconds, when given, receives the time of estimate_normals alone.
+Surface surface_with_normals(const OccupancyGrid& g, int threads = 2, double* seconds = nullptr) {
   Surface s = extract_surface(g);
+  const int before = omp_get_max_threads();
   omp_set_num_threads(threads);
+  const double t0 = omp_get_wtime();
   estimate_normals(g, s, NormalParams{});
+  if (seconds) *seconds = omp_get_wtime() - t0;
+  omp_set_num_threads(before);
   return s;
 }
 
@@ -125,9 +131,8 @@ TEST(Normals, SphereRadius30) {
   const double R = 30 * kH;
   const Vec3 c = jitter_centre(7);
   OccupancyGrid g = voxelise(c, R, [&](Vec3 p) { return dot(p - c, p - c) <= R * R; });
-  double t0 = omp_get_wtime();
-  Surface s = surface_with_normals(g, 1);
-  double dt = omp_get_wtime() - t0;
+  double dt = 0;
+  Surface s = surface_with_normals(g, 1, &dt);
   check_unit(s);
   std::vector<double> err;
   for (size_t i = 0; i < s.voxels.size(); ++i)
@@ -135,7 +140,8 @@ TEST(Normals, SphereRadius30) {
   Stats st = stats(err);
   report("sphere30", st);
   std::cout << "[normals] sphere30: " << s.voxels.size() << " surface voxels, "
-            << dt * 1e5 / double(s.voxels.size()) << " s per 100k voxels on 1 thread\n";
+            << dt * 1e5 / double(s.voxels.size())
+            << " s per 100k voxels on 1 thread (informative, not asserted)\n";
   EXPECT_LE(st.mean, 5.0);
   EXPECT_LE(st.p95, 10.0);
 }
@@ -272,6 +278,11 @@ TEST(Normals, DeterministicAcrossThreadCounts) {
   std::vector<OccupancyGrid> grids;
   grids.push_back(voxelise(c, R, [&](Vec3 p) { return dot(p - c, p - c) <= R * R; }));
   grids.push_back(digital_sheet(f, c, 18 * kH));
+  grids.push_back(voxelise(c, 20 * kH, [&](Vec3 p) {  // a 6h plate: the hidden-voxel path
+    Vec3 d = p - c;
+    return std::fabs(dot(d, f.u)) <= 12 * kH && std::fabs(dot(d, f.v)) <= 12 * kH &&
+           std::fabs(dot(d, f.n)) <= 3 * kH;
+  }));
   for (const OccupancyGrid& g : grids) {
     Surface s1 = surface_with_normals(g, 1);
     for (int threads : {2, 3}) {

@@ -6,7 +6,7 @@
 
 #include "graspmap/pose.hpp"
 #include "graspmap/probes.hpp"
-#include "octree_oracle.hpp"
+#include "graspmap/octree_oracle.hpp"
 #include "test_grids.hpp"
 
 using namespace graspmap;
@@ -149,7 +149,7 @@ static void compare_paths(const Gripper& gr, double h, uint32_t seed, int poses)
   Surface s = extract_surface(g);
   s.normals.assign(s.voxels.size(), Vec3{0, 0, 1});
   for (size_t v = 0; v < s.voxels.size(); ++v) s.normals[v] = normalized(Vec3{u(rng), u(rng), u(rng)});
-  auto tree = test::octree_of(g);
+  auto tree = octree_of(g);
   ProbeSetup st = make_probe_setup(gr, h, GM_NEEDS_REGION | GM_NEEDS_BODY | GM_NEEDS_RAYS | GM_NEEDS_NORMALS);
   std::vector<gm_ray> rf(st.rays()), rr(st.rays());
   for (int t = 0; t < poses; ++t) {
@@ -165,7 +165,7 @@ static void compare_paths(const Gripper& gr, double h, uint32_t seed, int poses)
     Frame f = candidate_frame(voxel_centre(c, h), n, (t % 5 == 0) ? 0.3 * h * u(rng) : 0.0, uint32_t(rng() % 4), 4);
     gm_probes pf, pr;
     probe_fast(g, s, st, f, pf, rf.data());
-    probe_reference(g, s, st, f, test::OctreeOracle{tree.get()}, pr, rr.data());
+    probe_reference(g, s, st, f, OctreeOracle{tree.get()}, pr, rr.data());
     ASSERT_EQ(terms_of(pf), terms_of(pr)) << "pose " << t;
     ASSERT_EQ(pf.region_total, pr.region_total);
     ASSERT_EQ(pf.collisions, pr.collisions) << "pose " << t;

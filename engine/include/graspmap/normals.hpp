@@ -10,7 +10,11 @@
 namespace graspmap {
 
 struct NormalParams {
-  int radius = 5;  // neighbourhood half-size in voxels (--normal-radius)
+  // Radius in voxels of the ball of neighbours a normal is fitted to
+  // (--normal-radius), clamped to [2, 31]. 5 measured best for its cost:
+  // 4 loses ~0.4 deg on the test shapes, 6 gains ~0.15 deg for 40% more time
+  // and smooths over more of the detail.
+  int radius = 5;
 };
 
 // The estimator's name as written into every output ("normals.estimator").
@@ -19,12 +23,19 @@ const char* normal_estimator_name();
 // Its effective parameters, as written into every output ("normals.params").
 std::map<std::string, double> normal_estimator_params(const NormalParams& p);
 
-// The fixed unit vector given to voxels without a defined normal (an isolated
-// voxel, a one-voxel line).
+// The fixed unit vector given to voxels without a defined normal: (0, 0, 1).
+// That is every surface voxel whose ball holds fewer than 3 surface voxels
+// (an isolated voxel, a pair) or only collinear ones (a one-voxel line,
+// straight or digital, or a ribbon up to 2 voxels wide).
 Vec3 undefined_normal();
 
-// Fills s.normals (one unit inward normal per surface voxel). Deterministic:
-// identical bits for any thread count.
+// Fills s.normals (one unit inward normal per surface voxel, s.voxels being
+// the surface of g): the least-squares plane of the surface voxels in the
+// ball of p.radius (less those hidden behind interior voxels, then refined on
+// a slab about the plane), pointing towards the occupied voxels' centre of
+// volume. On a one-voxel sheet, symmetric, the sign is the spec's convention:
+// first component with |c| > 1e-9 positive. Deterministic: identical bits
+// for any thread count. Allocates a second grid of g's size (the surface mask).
 void estimate_normals(const OccupancyGrid& g, Surface& s, const NormalParams& p);
 
 }  // namespace graspmap

@@ -15,7 +15,14 @@
 
 namespace graspmap {
 
+// Which probe implementation scores: the row-span fast path on the dense
+// grid, or the plain reference path (every voxel centre of each box's bounding
+// box tested, one liboctomap search per lookup and per ray cell).
+enum class Backend { Cpu, Reference };
+const char* backend_name(Backend b);
+
 struct SweepOptions {
+  Backend backend = Backend::Cpu;
   uint32_t rolls = 4;
   double standoff = 0;
   int threads = 0;                   // 0: all cores

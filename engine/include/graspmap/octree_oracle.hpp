@@ -1,5 +1,6 @@
-// The plain, slow path's occupancy oracle: one liboctomap search per lookup,
-// keys = index + 32768 (spec section 1). Kept for the reference comparisons.
+// The reference path's occupancy oracle: one liboctomap search per lookup,
+// keys = index + 32768 (spec section 1). The plain, slow path that the fast
+// one is checked and benchmarked against (`--backend reference`).
 #pragma once
 
 #include <octomap/OcTree.h>
@@ -9,8 +10,9 @@
 #include "graspmap/grid.hpp"
 #include "graspmap/surface.hpp"
 
-namespace graspmap::test {
+namespace graspmap {
 
+// The grid's occupied voxels as a pruned OcTree, set by key.
 inline std::unique_ptr<octomap::OcTree> octree_of(const OccupancyGrid& g) {
   auto t = std::make_unique<octomap::OcTree>(g.leaf());
   const GridShape& s = g.shape();
@@ -23,6 +25,7 @@ inline std::unique_ptr<octomap::OcTree> octree_of(const OccupancyGrid& g) {
                         true, true);
       }
   t->updateInnerOccupancy();
+  t->prune();  // as OctoMap itself stores a map
   return t;
 }
 
@@ -36,4 +39,4 @@ struct OctreeOracle {
   }
 };
 
-}  // namespace graspmap::test
+}  // namespace graspmap
