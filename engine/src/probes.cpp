@@ -182,11 +182,15 @@ void probe_fast(const OccupancyGrid& g, const Surface& s, const ProbeSetup& setu
           out.region_occupied += uint32_t(g.count_span_in_row(row, r0, r1));
         }
       }
-      if (!body || !row) continue;
+      // Collisions only count occupied voxels: a row, or a box's stretch of
+      // it, without any is skipped before its interval is solved (exact, and
+      // most of the body hangs in free space).
+      if (!body || !row || g.count_span_in_row(row, all.lo[0], all.hi[0]) == 0) continue;
       size_t n = 0;
       for (size_t b = 0; b < nb; ++b) {
         const IndexRange& br = body_range[b];
         if (j < br.lo[1] || j > br.hi[1] || k < br.lo[2] || k > br.hi[2]) continue;
+        if (g.count_span_in_row(row, br.lo[0], br.hi[0]) == 0) continue;
         int64_t a, c;
         row_interval(setup.body[b], f, h, eps, int32_t(j), int32_t(k), br.lo[0], br.hi[0], a, c);
         if (a <= c) iv[n++] = {a, c};

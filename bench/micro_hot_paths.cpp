@@ -1,0 +1,113 @@
+// Micro-benchmarks of the hot operations: a row-span popcount, the region and
+// body counts of one posed box, one jaw-ray walk, one whole candidate per
+// metric family. Run: ./build/bench/graspmap_micro (Google Benchmark flags apply).
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <random>
+
+#include "graspmap/normals.hpp"
+#include "graspmap/pose.hpp"
+#include "graspmap/probes.hpp"
+#include "graspmap/scoring.h"
+#include "graspmap/surface.hpp"
+#include "graspmap/voxel_set.hpp"
+
+using namespace graspmap;
+
+namespace {
+
+// A 0.6 m sphere with a 4 cm rod through it at h = W/8 of the robotiq-2f85.
+struct Scene {
+  double h = 0.0835 / 8;
+  Gripper gripper = gripper_preset("robotiq-2f85", 0.0835 / 8);
+  OccupancyGrid grid;
+  Surface surface;
+  std::vector<Frame> frames;
+  Scene() {
+    VoxelSet set;
+    set.leaf = h;
+    for (int k = -40; k <= 40; ++k)
+      for (int j = -40; j <= 40; ++j)
+        for (int i = -40; i <= 40; ++i) {
+          Vec3 p = voxel_centre(Index3{i, j, k}, h);
+          bool in = p.x * p.x + p.y * p.y + p.z * p.z < 0.3 * 0.3 || (p.x * p.x + p.y * p.y < 0.02 * 0.02);
+          if (in) set.boxes.push_back({{i, j, k}, {1, 1, 1}});
+        }
+    grid = build_grid(set, int32_t(std::ceil(gripper.reach() / h)) + 2);
+    surface = extract_surface(grid);
+    estimate_normals(grid, surface, NormalParams{});
+    std::mt19937 rng(1);
+    for (int c = 0; c < 4096; ++c) {
+      uint32_t v = uint32_t(rng() % surface.voxels.size());
+      frames.push_back(candidate_frame(voxel_centre(surface.voxels[v], h), surface.normals[v], 0, uint32_t(c % 4), 4));
+    }
+  }
+};
+
+Scene& scene() {
+  static Scene s;
+  return s;
+}
+
+void BM_RowSpanPopcount(benchmark::State& st) {
+  Scene& s = scene();
+  const GridShape& g = s.grid.shape();
+  int32_t j = g.min.j + int32_t(g.ny / 2), k = g.min.k + int32_t(g.nz / 2);
+  int32_t i0 = g.min.i + 3, len = int32_t(st.range(0));
+  for (auto _ : st) benchmark::DoNotOptimize(s.grid.count_span(i0, i0 + len - 1, j, k));
+  st.SetItemsProcessed(st.iterations());
+}
+BENCHMARK(BM_RowSpanPopcount)->Arg(8)->Arg(64)->Arg(200);
+
+void BM_PosedBoxCounts(benchmark::State& st) {
+  Scene& s = scene();
+  ProbeSetup setup = make_probe_setup(s.gripper, s.h, st.range(0) ? GM_NEEDS_REGION | GM_NEEDS_BODY : GM_NEEDS_REGION);
+  gm_probes p;
+  size_t c = 0;
+  for (auto _ : st) {
+    probe_fast(s.grid, s.surface, setup, s.frames[c++ & 4095], p, nullptr);
+    benchmark::DoNotOptimize(p.region_occupied + p.collisions);
+  }
+  st.SetItemsProcessed(st.iterations());
+  st.SetLabel(st.range(0) ? "region + body" : "region only");
+}
+BENCHMARK(BM_PosedBoxCounts)->Arg(0)->Arg(1);
+
+void BM_JawRay(benchmark::State& st) {
+  Scene& s = scene();
+  GridAccessor acc(s.grid);
+  auto occ = [&](int32_t i, int32_t j, int32_t k) { return acc.occupied(i, j, k); };
+  const double W = s.gripper.width;
+  size_t c = 0;
+  for (auto _ : st) {
+    const Frame& f = s.frames[c++ & 4095];
+    RayHit r = walk_segment(frame_point(f, -W / 2, 0.01, 0), frame_point(f, W / 2, 0.01, 0), s.h, occ);
+    benchmark::DoNotOptimize(r.t);
+  }
+  st.SetItemsProcessed(st.iterations());
+}
+BENCHMARK(BM_JawRay);
+
+void BM_Candidate(benchmark::State& st) {
+  Scene& s = scene();
+  const bool rays = st.range(0) != 0;
+  ProbeSetup setup = make_probe_setup(s.gripper, s.h, uint32_t(GM_NEEDS_REGION | GM_NEEDS_BODY) | (rays ? uint32_t(GM_NEEDS_RAYS) : 0u));
+  std::vector<gm_ray> buf(setup.rays() + 1);
+  std::vector<double> scratch(setup.rays() + 2);
+  gm_probes p;
+  size_t c = 0;
+  for (auto _ : st) {
+    probe_fast(s.grid, s.surface, setup, s.frames[c++ & 4095], p, buf.data());
+    double score = rays ? gm_composite(0.5, gm_m1(&p, 1, 10), gm_m5(&p, s.gripper.width, 10, 100, 5, 0.5, scratch.data()))
+                        : gm_m1(&p, 1, 10);
+    benchmark::DoNotOptimize(score);
+  }
+  st.SetItemsProcessed(st.iterations());
+  st.SetLabel(rays ? "metric 7 (superimposition+coplanarity)" : "metric 1 (superimposition)");
+}
+BENCHMARK(BM_Candidate)->Arg(0)->Arg(1);
+
+}  // namespace
+
+BENCHMARK_MAIN();
