@@ -79,6 +79,12 @@ std::unique_ptr<Job> prepare_job(const RunOptions& o, bool with_metrics) {
   job->gripper = resolve_gripper(o.gripper, set.leaf);
   for (const std::string& w : check_resolution(set.leaf, job->gripper))
     if (!o.quiet) std::fprintf(stderr, "graspmap: warning: %s\n", w.c_str());
+  if (!o.quiet) {  // the grid's memory, stated before it is allocated
+    GridShape gs = shape_with_margin(bounds_of(set), grid_margin(job->gripper, set.leaf, o.standoff));
+    std::printf("grid     %lld x %lld x %lld voxels, dense bit-packed: %s (available %s)\n",
+                 (long long)gs.nx, (long long)gs.ny, (long long)gs.nz, format_bytes(gs.bytes()).c_str(),
+                 format_bytes(available_memory_bytes()).c_str());
+  }
   NormalParams np;
   np.radius = o.normal_radius;
   job->target = prepare_target(std::move(set), job->gripper, o.standoff, np, o.threads);

@@ -225,7 +225,10 @@ int run_local(const RunOptions& o) {
   }
   ProbeSetup setup = make_probe_setup(job->gripper, h, metric_needs(job->metrics));
   SweepResult r = sweep(*job, o, {uint32_t(idx)}, setup);
-  if (r.cancelled || interrupted()) return 3;
+  if (r.cancelled || interrupted()) {
+    std::fprintf(stderr, "graspmap: interrupted; no output was written\n");
+    return 3;
+  }
   const double nms = std::isnan(o.nms_radius) ? job->gripper.width / 2 : o.nms_radius;
   for (size_t m = 0; m < job->metrics.size(); ++m) {
     const SelectedMetric& met = job->metrics[m];

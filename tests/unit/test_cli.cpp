@@ -300,3 +300,17 @@ TEST(Cli, BadInputsGetOneLineAndANonZeroExit) {
   EXPECT_EQ(test::slurp(d + "/grasps.json"), "old");
   EXPECT_FALSE(std::ifstream(d + "/map.ply"));
 }
+
+TEST(Cli, InterruptExitsThreeAndWritesNothing) {
+  std::string d = test::temp_dir();
+  std::ofstream(d + "/grasps.json") << "old";
+  // A run of many seconds, interrupted after one.
+  auto r = test::run_cli({"plan", "--target", "builtin:satellite", "--leaf", "0.004", "--threads", "2",
+                          "--out", d, "--quiet"},
+                         "timeout --preserve-status -s INT 1");
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_NE(r.err.find("interrupted"), std::string::npos) << r.err;
+  EXPECT_EQ(test::slurp(d + "/grasps.json"), "old");
+  EXPECT_FALSE(std::ifstream(d + "/map.ply"));
+  EXPECT_FALSE(std::ifstream(d + "/map.ot"));
+}
