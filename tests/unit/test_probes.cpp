@@ -199,3 +199,35 @@ TEST(Probes, SuperimpositionAloneComputesNoRays) {
   EXPECT_EQ(r.p.hits, 0u);
   EXPECT_EQ(r.p.region_total, 15u);
 }
+
+TEST(Pose, FramesAreRightHandedAndQuaternionsMatch) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int t = 0; t < 200; ++t) {
+    Vec3 n = t < 6 ? Vec3{t == 0 ? 1.0 : t == 1 ? -1.0 : 0, t == 2 ? 1.0 : t == 3 ? -1.0 : 0, t == 4 ? 1.0 : t == 5 ? -1.0 : 0}
+                   : normalized(Vec3{u(rng), u(rng), u(rng)});
+    Frame f = candidate_frame({0.1, 0.2, 0.3}, n, 0.01, uint32_t(t % 4), 4);
+    EXPECT_NEAR(dot(f.x, f.y), 0, 1e-12);
+    EXPECT_NEAR(dot(f.x, f.z), 0, 1e-12);
+    EXPECT_NEAR(norm(f.x), 1, 1e-12);
+    EXPECT_NEAR(norm(f.z), 1, 1e-12);
+    Vec3 zz = cross(f.x, f.y);
+    EXPECT_NEAR(norm(zz - f.z), 0, 1e-15);
+    EXPECT_NEAR(norm(f.o - (Vec3{0.1, 0.2, 0.3} - 0.01 * n)), 0, 1e-15);  // standoff backs away
+    auto q = frame_quaternion(f);
+    EXPECT_GE(q[0], 0);
+    // Rotating the world axes by q gives the frame's axes.
+    auto rot = [&](Vec3 v) {
+      Vec3 qv{q[1], q[2], q[3]};
+      Vec3 t2 = 2.0 * cross(qv, v);
+      return v + q[0] * t2 + cross(qv, t2);
+    };
+    EXPECT_NEAR(norm(rot({1, 0, 0}) - f.x), 0, 1e-12);
+    EXPECT_NEAR(norm(rot({0, 1, 0}) - f.y), 0, 1e-12);
+    EXPECT_NEAR(norm(rot({0, 0, 1}) - f.z), 0, 1e-12);
+  }
+  // Roll k turns the closing direction by k*180/R degrees about the approach.
+  Frame a = candidate_frame({0, 0, 0}, {0, 0, 1}, 0, 0, 4), b = candidate_frame({0, 0, 0}, {0, 0, 1}, 0, 1, 4);
+  EXPECT_NEAR(std::acos(dot(a.x, b.x)) * 180 / M_PI, 45.0, 1e-9);
+  EXPECT_EQ(roll_degrees(3, 4), 135.0);
+}
