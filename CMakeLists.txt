@@ -13,6 +13,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(GRASPMAP_BUILD_TESTS "Build the test suite" ON)
 option(GRASPMAP_BUILD_BENCH "Build the micro-benchmarks" ON)
+option(GRASPMAP_BUILD_FUZZ "Build the libFuzzer targets (clang; see CMakePresets.json, scripts/fuzz.sh)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -38,6 +39,14 @@ find_package(octomap REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
+# ---- real targets (issue 3): meshes, voxelisation, point clouds ------------
+# assimp loads OBJ/STL/PLY/OFF/glTF; Embree 3 casts the inside/outside parity
+# rays of the voxeliser; PCL reads PCD/PLY clouds and does outlier removal
+# and ICP. Each is confined to its own io library (io/CMakeLists.txt) and
+# reader plugin, so the engine and the other plugins never see them.
+find_package(assimp CONFIG REQUIRED)
+find_package(embree 3 CONFIG REQUIRED)
+find_package(PCL 1.10 REQUIRED COMPONENTS common io filters kdtree search registration)
 
 add_subdirectory(engine)
 add_subdirectory(io)
@@ -49,6 +58,9 @@ if(GRASPMAP_BUILD_TESTS)
 endif()
 if(GRASPMAP_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(GRASPMAP_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # ---- install: the ABI headers and a find_package(graspmap) config ----------

@@ -1,7 +1,19 @@
+# Micro-benchmarks (Google Benchmark) of the hot operations, the scaling plot
+# tool, and the CI smoke run of `graspmap bench` (docs/performance.md).
 find_package(benchmark REQUIRED)
-file(GLOB GRASPMAP_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-if(GRASPMAP_BENCH_SOURCES)
-  add_executable(graspmap_micro ${GRASPMAP_BENCH_SOURCES})
-  set_target_properties(graspmap_micro PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
-  target_link_libraries(graspmap_micro PRIVATE graspmap_engine graspmap_io benchmark::benchmark)
+add_executable(graspmap_micro ${CMAKE_CURRENT_SOURCE_DIR}/micro_hot_paths.cpp)
+set_target_properties(graspmap_micro PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+target_link_libraries(graspmap_micro PRIVATE graspmap_engine graspmap_io benchmark::benchmark)
+
+# bench_plot: the PNG of the scaling curves from `graspmap bench --json-out`
+# files (its own tiny PNG encoder: stored deflate blocks, no zlib needed).
+add_executable(graspmap_bench_plot ${CMAKE_CURRENT_SOURCE_DIR}/bench_plot.cpp ${CMAKE_CURRENT_SOURCE_DIR}/png_tiny.cpp)
+set_target_properties(graspmap_bench_plot PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+target_link_libraries(graspmap_bench_plot PRIVATE nlohmann_json::nlohmann_json)
+
+if(GRASPMAP_BUILD_TESTS)
+  # Asserts only that the fast and the reference path agree (exit status 1
+  # otherwise: largest score difference or any probe term), never a time.
+  add_test(NAME bench_smoke_paths_agree COMMAND graspmap bench --smoke --quiet)
+  set_tests_properties(bench_smoke_paths_agree PROPERTIES TIMEOUT 300 LABELS bench)
 endif()

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <random>
+#include <string>
 
 #include "graspmap/normals.hpp"
 #include "graspmap/pose.hpp"
@@ -23,6 +24,7 @@ struct Scene {
   Gripper gripper = gripper_preset("robotiq-2f85", 0.0835 / 8);
   OccupancyGrid grid;
   Surface surface;
+  BrickIndex bricks;
   std::vector<Frame> frames;
   Scene() {
     VoxelSet set;
@@ -37,6 +39,7 @@ struct Scene {
     grid = build_grid(set, int32_t(std::ceil(gripper.reach() / h)) + 2);
     surface = extract_surface(grid);
     estimate_normals(grid, surface, NormalParams{});
+    bricks = BrickIndex(grid);
     std::mt19937 rng(1);
     for (int c = 0; c < 4096; ++c) {
       uint32_t v = uint32_t(rng() % surface.voxels.size());
@@ -65,14 +68,16 @@ void BM_PosedBoxCounts(benchmark::State& st) {
   ProbeSetup setup = make_probe_setup(s.gripper, s.h, st.range(0) ? GM_NEEDS_REGION | GM_NEEDS_BODY : GM_NEEDS_REGION);
   gm_probes p;
   size_t c = 0;
+  const BrickIndex* bricks = st.range(1) ? &s.bricks : nullptr;
   for (auto _ : st) {
-    probe_fast(s.grid, s.surface, setup, s.frames[c++ & 4095], p, nullptr);
+    probe_fast(s.grid, s.surface, setup, s.frames[c++ & 4095], p, nullptr, bricks);
     benchmark::DoNotOptimize(p.region_occupied + p.collisions);
   }
   st.SetItemsProcessed(st.iterations());
-  st.SetLabel(st.range(0) ? "region + body" : "region only");
+  st.SetLabel(std::string(st.range(0) ? "region + body" : "region only") +
+              (st.range(1) ? ", brick index" : ", no brick index"));
 }
-BENCHMARK(BM_PosedBoxCounts)->Arg(0)->Arg(1);
+BENCHMARK(BM_PosedBoxCounts)->Args({0, 1})->Args({1, 0})->Args({1, 1});
 
 void BM_JawRay(benchmark::State& st) {
   Scene& s = scene();
@@ -98,7 +103,7 @@ void BM_Candidate(benchmark::State& st) {
   gm_probes p;
   size_t c = 0;
   for (auto _ : st) {
-    probe_fast(s.grid, s.surface, setup, s.frames[c++ & 4095], p, buf.data());
+    probe_fast(s.grid, s.surface, setup, s.frames[c++ & 4095], p, buf.data(), &s.bricks);
     double score = rays ? gm_composite(0.5, gm_m1(&p, 1, 10), gm_m5(&p, s.gripper.width, 10, 100, 5, 0.5, scratch.data()))
                         : gm_m1(&p, 1, 10);
     benchmark::DoNotOptimize(score);

@@ -1,5 +1,22 @@
 # File codecs shared by readers, exporters and the app. No scoring here.
+find_package(PNG REQUIRED)  # map pictures and depth images (libpng-dev)
 file(GLOB GRASPMAP_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(graspmap_io STATIC ${GRASPMAP_IO_SOURCES})
 target_include_directories(graspmap_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${OCTOMAP_INCLUDE_DIRS})
-target_link_libraries(graspmap_io PUBLIC graspmap_engine ${OCTOMAP_LIBRARIES} nlohmann_json::nlohmann_json OpenSSL::Crypto)
+target_link_libraries(graspmap_io PUBLIC graspmap_engine ${OCTOMAP_LIBRARIES} nlohmann_json::nlohmann_json OpenSSL::Crypto
+                      PNG::PNG)
+
+# ---- real targets (issue 3) -------------------------------------------------
+# Kept out of graspmap_io so that only the mesh and cloud readers (and the
+# tests) link assimp, Embree and PCL. io/mesh: assimp loading + Embree
+# voxeliser; io/cloud: PCL loading and preprocessing (the only PCL code, one
+# translation unit, because PCL headers compile slowly).
+file(GLOB GRASPMAP_IO_MESH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mesh/*.cpp)
+add_library(graspmap_io_mesh STATIC ${GRASPMAP_IO_MESH_SOURCES})
+target_link_libraries(graspmap_io_mesh PUBLIC graspmap_io PRIVATE assimp::assimp embree)
+file(GLOB GRASPMAP_IO_CLOUD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cloud/*.cpp)
+add_library(graspmap_io_cloud STATIC ${GRASPMAP_IO_CLOUD_SOURCES})
+target_include_directories(graspmap_io_cloud SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(graspmap_io_cloud PRIVATE ${PCL_DEFINITIONS})
+# Only the PCL modules used (PCL_LIBRARIES would add VTK, OpenNI, Qt to the link).
+target_link_libraries(graspmap_io_cloud PUBLIC graspmap_io PRIVATE pcl_common pcl_io pcl_filters pcl_kdtree pcl_search pcl_registration)

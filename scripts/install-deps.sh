@@ -12,6 +12,26 @@ PACKAGES=(
   libssl-dev           # SHA-256 of the input, written into grasps.json
   libgtest-dev libgmock-dev  # the test suite
   libbenchmark-dev     # bench/ micro-benchmarks
+  libassimp-dev        # mesh reader: OBJ/STL/PLY/OFF/glTF loading (issue 3)
+  libembree-dev        # mesh voxeliser: Embree 3 parity rays for inside/outside (issue 3)
+  libpcl-dev           # cloud reader: PCD/PLY, outlier removal, ICP (issue 3)
+)
+
+# Pictures, the viewer and depth images (exporter plugins, `graspmap depthmap`):
+PACKAGES+=(
+  libpng-dev           # map*.png pictures and the depth/mask .png images (libpng)
+  libfreetype-dev fonts-dejavu-core  # the pictures' text: title line and colour-bar scale (DejaVu Sans)
+  chromium             # the map.html test in headless Chromium (WebGL through SwiftShader, no GPU)
+)
+# npm fetches three.js (inlined into map.html) and playwright-core (the viewer
+# test) when CMake configures. Debian's nodejs + npm, unless a node with npm is
+# already installed (NodeSource's nodejs bundles npm and conflicts with Debian's).
+command -v npm >/dev/null 2>&1 || PACKAGES+=(nodejs npm)
+
+# Fuzzing and sanitizers (tests/fuzz, scripts/fuzz.sh, scripts/sanitize.sh):
+PACKAGES+=(
+  clang                # the libFuzzer targets are built with clang (14 on Debian 12)
+  libclang-rt-14-dev   # libFuzzer and clang's ASan/UBSan runtimes (GCC's ASan/UBSan come with g++)
 )
 
 missing=()

@@ -26,3 +26,44 @@ add_test(NAME plugin_example_out_of_tree
           ${CMAKE_COMMAND} ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR} $<TARGET_FILE:graspmap>
           ${CMAKE_C_COMPILER})
 set_tests_properties(plugin_example_out_of_tree PROPERTIES TIMEOUT 120 LABELS plugin)
+
+# ---- real targets (issue 3): the voxeliser and cloud loader are tested directly
+target_link_libraries(graspmap_tests PRIVATE graspmap_io_mesh graspmap_io_cloud)
+
+# ---- exporters: two test exporters in C, in their own folder (never seen by
+# a run without --plugin-dir), and the PNG reader of the picture tests -------
+set(GRASPMAP_TEST_EXPORTER_DIR ${CMAKE_BINARY_DIR}/test-exporters)
+foreach(x fail summary)
+  add_library(gmtest_${x}_exporter MODULE ${CMAKE_CURRENT_SOURCE_DIR}/exporters/${x}_exporter.c)
+  target_link_libraries(gmtest_${x}_exporter PRIVATE graspmap_plugin_api)
+  set_target_properties(gmtest_${x}_exporter PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${GRASPMAP_TEST_EXPORTER_DIR}
+    C_VISIBILITY_PRESET hidden)
+  add_dependencies(graspmap_tests gmtest_${x}_exporter)
+endforeach()
+find_package(PNG REQUIRED)
+target_link_libraries(graspmap_tests PRIVATE PNG::PNG)
+target_compile_definitions(graspmap_tests PRIVATE GRASPMAP_TEST_EXPORTER_DIR="${GRASPMAP_TEST_EXPORTER_DIR}")
+
+# ---- map.html in headless Chromium (tests/viewer) --------------------------
+# playwright-core drives Debian's chromium; it is fetched with npm into the
+# build tree when CMake configures (kept afterwards, so later runs are offline).
+# The test skips (exit 77) when chromium, node or playwright-core is missing.
+if(GRASPMAP_HAVE_HTML)
+  set(GRASPMAP_PLAYWRIGHT_VERSION 1.66.0 CACHE STRING "playwright-core version for the viewer test")
+  set(_pw ${CMAKE_BINARY_DIR}/third_party/playwright)
+  if(NOT EXISTS ${_pw}/node_modules/playwright-core/package.json)
+    find_program(GRASPMAP_NPM npm)
+    if(GRASPMAP_NPM)
+      file(MAKE_DIRECTORY ${_pw})
+      execute_process(COMMAND ${GRASPMAP_NPM} install --prefix ${_pw} --no-save --no-audit --no-fund --silent
+                              playwright-core@${GRASPMAP_PLAYWRIGHT_VERSION}
+                      RESULT_VARIABLE _rc OUTPUT_QUIET ERROR_QUIET TIMEOUT 300)
+      if(NOT _rc EQUAL 0)
+        message(STATUS "graspmap: npm could not install playwright-core: the viewer test will skip")
+      endif()
+    endif()
+  endif()
+  add_test(NAME viewer_html_chromium
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/viewer/test_viewer.sh $<TARGET_FILE:graspmap> ${_pw})
+  set_tests_properties(viewer_html_chromium PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS viewer)
+endif()

@@ -6,11 +6,14 @@
 #include <csignal>
 #include <cstdio>
 #include <sstream>
+#include <unistd.h>
 #include <stdexcept>
 
+#include "graspmap/cancel.hpp"
 #include "graspmap/io/atomic_file.hpp"
 #include "graspmap/io/gripper_file.hpp"
 #include "graspmap/io/sha256.hpp"
+#include "targets.hpp"
 
 namespace graspmap::app {
 
@@ -18,7 +21,18 @@ using namespace graspmap::io;
 
 namespace {
 std::atomic<bool> g_interrupted{false};
-extern "C" void on_signal(int) { g_interrupted.store(true); }
+// The first signal asks every phase to stop at its next check (exit 3 once
+// it has); a second one, for a phase that cannot be interrupted (a reader
+// plugin at work), removes the pending temporaries and leaves at once.
+// Both paths use only async-signal-safe calls.
+extern "C" void on_signal(int) {
+  if (g_interrupted.exchange(true)) {
+    remove_pending_temporaries();
+    static const char msg[] = "graspmap: interrupted again; stopped at once, no output was written\n";
+    (void)!::write(2, msg, sizeof msg - 1);
+    ::_exit(3);
+  }
+}
 }  // namespace
 
 const std::atomic<bool>& interrupted() { return g_interrupted; }
@@ -69,12 +83,14 @@ std::unique_ptr<Job> prepare_job(const RunOptions& o, bool with_metrics) {
   if (with_metrics) job->metrics = select_metrics(job->plugins, o.metric, o.params);
 
   auto t0 = std::chrono::steady_clock::now();
-  TargetRequest req{o.target, o.reader, {}};
-  if (!std::isnan(o.leaf)) req.options.push_back({"leaf", exact(o.leaf)});
-  std::string reader;
-  VoxelSet set = read_target(job->plugins, req, &reader);
+  // Several --target views, reader flags and the default leaf rule: targets.cpp.
+  Gripper provisional = resolve_gripper(o.gripper, std::isnan(o.leaf) ? 0.001 : o.leaf);
+  LoadedTargets loaded = load_targets(job->plugins, o, &provisional);
+  std::string reader = loaded.reader;
+  VoxelSet set = std::move(loaded.set);
+  throw_if_cancelled(&g_interrupted);
   double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  job->input_sha256 = o.target.rfind("builtin:", 0) == 0 ? string_sha256(o.target) : file_sha256(o.target);
+  job->input_sha256 = loaded.sha256;
 
   job->gripper = resolve_gripper(o.gripper, set.leaf);
   for (const std::string& w : check_resolution(set.leaf, job->gripper))
@@ -87,8 +103,9 @@ std::unique_ptr<Job> prepare_job(const RunOptions& o, bool with_metrics) {
   }
   NormalParams np;
   np.radius = o.normal_radius;
+  np.cancel = &g_interrupted;
   job->target = prepare_target(std::move(set), job->gripper, o.standoff, np, o.threads);
-  job->target.source = o.target;
+  job->target.source = loaded.source;
   job->target.reader = reader;
   job->target.seconds_load = load_s;
   return job;

@@ -4,14 +4,19 @@
 #include <exception>
 #include <new>
 
+#include "graspmap/cancel.hpp"
+#include "graspmap/io/atomic_file.hpp"
 #include "options.hpp"
+#include "targets.hpp"
 
 using namespace graspmap::app;
 
 namespace {
 
 void add_run_options(CLI::App* c, RunOptions& o) {
-  c->add_option("--target", o.target, "octree/mesh/cloud file or builtin:NAME")->capture_default_str();
+  c->add_option("--target", o.targets,
+                 "octree/mesh/cloud file or builtin:NAME (default builtin:satellite); repeat to merge views");
+  add_reader_flags(c, o);
   c->add_option("--reader", o.reader, "reader plugin (default: by prefix or extension)");
   c->add_option("--leaf", o.leaf, "leaf size in metres, for readers that voxelise (builtin: 0.01)");
   c->add_option("--gripper", o.gripper, "preset (simple, robotiq-2f85, yumi) or JSON file")->capture_default_str();
@@ -42,20 +47,54 @@ int main(int argc, char** argv) {
   std::vector<std::string> plugin_dirs;
   auto* plan = app.add_subcommand("plan", "map every surface voxel and roll, write the best grasps");
   add_run_options(plan, plan_o);
+  plan->add_option("--formats", plan_o.formats,
+                   "output formats, comma separated: ply,ot,json,csv,png,html (default: every exporter found)");
   auto* local = app.add_subcommand("local", "score every roll of the voxel at one point");
   add_run_options(local, local_o);
   local->add_option("--at", local_o.at, "X Y Z of the point (metres)")->expected(3)->required();
-  auto* plugins = app.add_subcommand("plugins", "list the metric and reader plugins found, and where");
+  auto* plugins = app.add_subcommand("plugins", "list the metric, reader and exporter plugins found, and where");
   plugins->add_option("--plugin-dir", plugin_dirs, "extra plugin folder, searched first (repeatable)");
   auto* grippers = app.add_subcommand("grippers", "list the gripper presets and their dimensions");
   auto* info = app.add_subcommand("info", "resolution, voxel counts, bounding box, memory of a plan");
-  info->add_option("target", info_o.target, "octree/mesh/cloud file or builtin:NAME")->required();
+  info->add_option("target", info_o.targets, "octree/mesh/cloud file(s) or builtin:NAME")->required();
+  add_reader_flags(info, info_o);
   info->add_option("--reader", info_o.reader, "reader plugin");
   info->add_option("--leaf", info_o.leaf, "leaf size in metres, for readers that voxelise");
   info->add_option("--gripper", info_o.gripper, "gripper whose margin and guard apply")->capture_default_str();
   info->add_option("--rolls", info_o.rolls, "rolls per voxel for the memory estimate")->capture_default_str();
   info->add_option("--plugin-dir", info_o.plugin_dirs, "extra plugin folder (repeatable)");
   info->add_flag("--quiet", info_o.quiet, "no warnings");
+  auto* bench = add_bench_command(app);
+  RunOptions vox_o;  // `graspmap voxelize` (run_voxelize.cpp)
+  auto* vox = app.add_subcommand("voxelize", "mesh or point cloud in, OctoMap .bt out (binvox + binvox2bt in one)");
+  vox->add_option("input", vox_o.targets, "mesh or cloud file(s); several are merged")->required();
+  vox->add_option("--reader", vox_o.reader, "reader plugin (default: by extension)");
+  vox->add_option("--leaf", vox_o.leaf, "leaf size in metres");
+  add_reader_flags(vox, vox_o);
+  vox->add_option("-o,--output", vox_o.output, "the .bt file to write")->required();
+  vox->add_option("--plugin-dir", vox_o.plugin_dirs, "extra plugin folder (repeatable)");
+  vox->add_flag("--quiet", vox_o.quiet, "no summary");
+
+  DepthOptions depth_o;
+  auto* depth = app.add_subcommand("depthmap", "depth images (.npy, 16-bit .png, mask, GQ-CNN .intr) of a target");
+  depth->add_option("--target", depth_o.target, "octree/mesh/cloud file, a map.ot, or builtin:NAME")->capture_default_str();
+  depth->add_option("--reader", depth_o.reader, "reader plugin (default: by prefix or extension)");
+  depth->add_option("--leaf", depth_o.leaf, "leaf size in metres, for readers that voxelise");
+  depth->add_option("--camera", depth_o.camera, "camera preset: " + depth_presets_help())->capture_default_str();
+  depth->add_option("--width", depth_o.width, "image width in pixels (overrides the preset)");
+  depth->add_option("--height", depth_o.height, "image height in pixels (overrides the preset)");
+  depth->add_option("--fx", depth_o.fx, "focal length in pixels along x");
+  depth->add_option("--fy", depth_o.fy, "focal length in pixels along y");
+  depth->add_option("--cx", depth_o.cx, "principal point x (pixel centres are integers)");
+  depth->add_option("--cy", depth_o.cy, "principal point y");
+  depth->add_option("--eye", depth_o.eye, "camera position X Y Z (metres)")->expected(3);
+  depth->add_option("--look-at", depth_o.look_at, "point on the optical axis X Y Z (metres)")->expected(3);
+  depth->add_option("--up", depth_o.up, "world direction that is up in the image (default 0 0 1)")->expected(3);
+  depth->add_option("--pose", depth_o.pose, "camera pose X Y Z QW QX QY QZ (world from OpenCV camera frame)")->expected(7);
+  depth->add_option("--frame", depth_o.frame, "frame name written into camera.intr (default: the preset's)");
+  depth->add_option("--plugin-dir", depth_o.plugin_dirs, "extra plugin folder, searched first (repeatable)");
+  depth->add_option("--out", depth_o.out, "output folder")->capture_default_str();
+  depth->add_flag("--quiet", depth_o.quiet, "no summary");
 
   try {
     app.parse(argc, argv);
@@ -72,11 +111,23 @@ int main(int argc, char** argv) {
   std::vector<std::string> cmd(argv, argv + argc);
   cmd[0] = "graspmap";
   try {
+    for (RunOptions* ro : {&plan_o, &local_o, &info_o, &vox_o})  // several --target: shown joined by ';'
+      if (!ro->targets.empty()) {
+        ro->target.clear();
+        for (const std::string& t : ro->targets) ro->target += (ro->target.empty() ? "" : ";") + t;
+      }
+    if (*vox) return vox_o.command = cmd, run_voxelize(vox_o);
     if (*plan) return plan_o.command = cmd, run_plan(plan_o);
     if (*local) return local_o.command = cmd, run_local(local_o);
     if (*plugins) return run_plugins(plugin_dirs);
     if (*grippers) return run_grippers();
     if (*info) return info_o.command = cmd, run_info(info_o);
+    if (*bench) return run_bench();
+    if (*depth) return run_depthmap(depth_o);
+  } catch (const graspmap::Interrupted&) {  // SIGINT/SIGTERM during the preparation
+    graspmap::io::remove_pending_temporaries();
+    std::fprintf(stderr, "graspmap: interrupted; no output was written\n");
+    return 3;
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "graspmap: error: out of memory; use a coarser leaf size or a region of interest\n");
     return 1;

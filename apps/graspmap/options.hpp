@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -24,15 +25,56 @@ struct RunOptions {
   double nms_radius = NAN;          // default W/2
   int normal_radius = 5;             // NormalParams{}.radius
   double leaf = NAN;                // reader option, when given
+  // Targets and reader flags (targets.hpp, docs/readers.md).
+  std::vector<std::string> targets;  // every --target; empty: `target`
+  uint32_t voxels = 0;              // --voxels N instead of --leaf
+  std::string units;                // --units
+  double scale = NAN;               // --scale
+  std::string transform;            // --transform
+  bool register_views = false;      // --register (ICP of several clouds)
+  std::vector<std::string> reader_options;  // --reader-option KEY=VALUE
+  std::string output;               // voxelize: -o OUT.bt
   std::vector<std::string> plugin_dirs;
   std::vector<double> at;           // local only
+  std::string formats;              // plan only: exporter formats, "" = all found
   std::vector<std::string> command; // argv, for the outputs
 };
 
+// `graspmap depthmap` (run_depthmap.cpp).
+struct DepthOptions {
+  std::string target = "builtin:satellite";
+  std::string reader;
+  double leaf = NAN;
+  std::vector<std::string> plugin_dirs;
+  std::string camera = "phoxi";     // preset
+  int width = 0, height = 0;        // 0: the preset's
+  double fx = NAN, fy = NAN, cx = NAN, cy = NAN;
+  std::vector<double> eye, look_at, up{0, 0, 1};
+  std::vector<double> pose;         // X Y Z QW QX QY QZ, world-from-camera
+  std::string frame;                // default: the preset's name
+  std::string out = "graspmap-depth";
+  bool quiet = false;
+};
+int run_depthmap(const DepthOptions& o);
+std::string depth_presets_help();
+
 int run_plan(const RunOptions& o);
+int run_voxelize(const RunOptions& o);
 int run_local(const RunOptions& o);
 int run_info(const RunOptions& o);
 int run_plugins(const std::vector<std::string>& plugin_dirs);
 int run_grippers();
+
+}  // namespace graspmap::app
+
+namespace CLI {
+class App;
+}
+
+namespace graspmap::app {
+
+// `graspmap bench` (run_bench.cpp): registers its options; runs it once parsed.
+CLI::App* add_bench_command(CLI::App& app);
+int run_bench();
 
 }  // namespace graspmap::app

@@ -41,6 +41,12 @@ int run_plugins(const std::vector<std::string>& dirs) {
                   r->extensions && *r->extensions ? r->extensions : "",
                   r->prefixes && *r->prefixes && r->extensions && *r->extensions ? " " : "",
                   r->prefixes ? r->prefixes : "", p.path.c_str());
+  std::printf("\nexporters (plan --formats; all by default):\n");
+  for (const LoadedPlugin* p : reg.exporters()) {
+    const gm_exporter_api* x = p->exporter();
+    std::printf("  %-28s v%s  format %-5s writes %s\n      %s\n", p->info->name, p->info->version, x->format,
+                x->files ? x->files : "", p->path.c_str());
+  }
   if (!reg.notes().empty()) {
     std::printf("\nrefused or ignored:\n");
     for (const PluginNote& n : reg.notes()) std::printf("  %s: %s\n", n.path.c_str(), n.message.c_str());

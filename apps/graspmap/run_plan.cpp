@@ -11,12 +11,12 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "graspmap/io/colormap.hpp"
 #include "graspmap/io/grasps_json.hpp"
 #include "graspmap/io/map_ply.hpp"
-#include "graspmap/io/octree_write.hpp"
 #include "graspmap/pose.hpp"
+#include "graspmap/resource_guard.hpp"
 #include "graspmap/sweep.hpp"
+#include "export.hpp"
 #include "job.hpp"
 #include "progress.hpp"
 
@@ -157,6 +157,7 @@ int run_plan(const RunOptions& o) {
   if (voxels.empty())
     throw std::runtime_error(o.roi.empty() ? "the target has no surface voxel"
                                            : "no surface voxel lies inside --roi; widen it (see `graspmap info`)");
+  guard_plan_resources(uint64_t(voxels.size()) * o.rolls, voxels.size(), o.rolls, o.top, job->metrics.size(), o.out);
   ProbeSetup setup = make_probe_setup(job->gripper, h, metric_needs(job->metrics));
   SweepResult r = sweep(*job, o, voxels, setup);
   if (r.cancelled || interrupted()) {
@@ -176,31 +177,43 @@ int run_plan(const RunOptions& o) {
                 r.seconds > 0 ? double(r.candidates()) / r.seconds : 0.0,
                 r.seconds > 0 ? double(r.candidates()) / r.seconds / r.threads : 0.0);
   }
+  std::vector<const LoadedPlugin*> exporters = select_exporters(job->plugins, o.formats);
+  PendingOutputs pending;
   for (size_t m = 0; m < job->metrics.size(); ++m) {
     const SelectedMetric& met = job->metrics[m];
     const std::string dir = job->metrics.size() > 1 ? o.out + "/" + met.name : o.out;
     make_dirs(dir);
-    auto tw = std::chrono::steady_clock::now();
     std::vector<Grasp> best = best_grasps(r, r.scores[m], job->target.surface, h, o.standoff, o.top, nms);
     GraspsDocument doc = base_document(*job, o, met, r, nms);
-    for (size_t g = 0; g < best.size(); ++g)
+    std::vector<uint32_t> grasp_map_index;
+    for (size_t g = 0; g < best.size(); ++g) {
       doc.grasps.push_back(record_of(*job, r, r.scores[m], best[g].candidate, best[g].frame, uint32_t(g + 1)));
+      grasp_map_index.push_back(uint32_t(best[g].candidate / r.rolls));
+    }
     MapPlyData ply = map_data(*job, o, met, r, r.scores[m], nms);
-    write_map_ply(dir + "/map.ply", ply);
-    std::vector<std::array<uint8_t, 3>> colours;
-    for (double v : ply.value) colours.push_back(viridis(v));
-    write_color_octree(dir + "/map.ot", h, ply.voxels, colours);
-    doc.s_write = std::chrono::duration<double>(std::chrono::steady_clock::now() - tw).count();
-    write_grasps_json(dir + "/grasps.json", doc);
+    run_exporters(exporters, doc, ply, grasp_map_index, dir, pending);
     if (!o.quiet) {
-      std::printf("\nmetric   %s (%d): best grasps\n", met.name.c_str(), met.id);
+      size_t positive = 0;
+      for (double v : ply.value) positive += v > 0;
+      std::printf("\nmetric   %s (%d): %zu of %zu mapped voxels score above 0; best grasps\n", met.name.c_str(),
+                  met.id, positive, ply.value.size());
       std::printf("  rank  score     position (m)                        roll\n");
       for (const GraspRecord& g : doc.grasps)
         std::printf("  %4u  %.6f  (%9.4f, %9.4f, %9.4f)  %6.1f deg\n", g.rank, g.score, g.frame.o.x,
                     g.frame.o.y, g.frame.o.z, g.roll_deg);
       if (doc.grasps.empty()) std::printf("  (no candidate scored above 0)\n");
-      std::printf("  wrote %s/grasps.json, %s/map.ply, %s/map.ot\n", dir.c_str(), dir.c_str(), dir.c_str());
     }
+  }
+  // Every file of every exporter and metric at once: an exporter's failure or
+  // an interrupt before this point leaves all the old files in place.
+  if (interrupted()) {
+    std::fprintf(stderr, "graspmap: interrupted; no output was written\n");
+    return 3;
+  }
+  pending.commit_all();
+  if (!o.quiet) {
+    std::printf("\nwrote\n");
+    for (const ExportedFile& f : pending.files()) std::printf("  %-5s %s\n", f.format.c_str(), f.path.c_str());
   }
   return 0;
 }

@@ -24,6 +24,8 @@
 // final covariance and the 3x3 eigen decomposition are in double.
 #include "graspmap/normals.hpp"
 
+#include "graspmap/cancel.hpp"
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
@@ -170,6 +172,7 @@ void estimate_normals(const OccupancyGrid& g, Surface& s, const NormalParams& p)
     std::vector<Off> pts;
 #pragma omp for schedule(dynamic, 1024)
     for (int64_t idx = 0; idx < count; ++idx) {
+      if (cancelled(p.cancel)) continue;  // interrupted: skip the rest promptly
       const Index3 v = s.voxels[size_t(idx)];
       const int64_t i0 = int64_t(v.i) - sh.min.i - r;  // local index of the cube's x = -r
       for (int z = -r; z <= r; ++z)

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 
@@ -47,13 +48,43 @@ std::string check_descriptor(const gm_plugin_info* info) {
     auto r = static_cast<const gm_reader_api*>(info->api);
     if (r->struct_size < sizeof(gm_reader_api)) return "reader API table is smaller than this ABI's";
     if (!r->read) return "reader has no read callback";
+  } else if (info->kind == GM_KIND_EXPORTER) {
+    auto x = static_cast<const gm_exporter_api*>(info->api);
+    if (x->struct_size < sizeof(gm_exporter_api)) return "exporter API table is smaller than this ABI's";
+    if (!x->export_run) return "exporter has no export_run callback";
+    if (!x->format || !*x->format) return "exporter has no format name";
+    for (const char* c = x->format; *c; ++c)
+      if (!(std::isalnum((unsigned char)*c) || *c == '-' || *c == '_'))
+        return "exporter format '" + std::string(x->format) + "' has characters other than letters, digits, - _";
   } else {
     return "unknown plugin kind " + std::to_string(info->kind);
   }
   return "";
 }
 
+// Group- or world-writable plugin files and folders are refused: anyone
+// else who may write there could make this process run their code.
+std::string writable_by_others(const std::string& path, bool folder) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) return "";  // opendir()/dlopen() report what is wrong
+  if (folder ? !S_ISDIR(st.st_mode) : !S_ISREG(st.st_mode))
+    return folder ? "not a folder" : "not a regular file";
+  if (st.st_mode & (S_IWGRP | S_IWOTH)) {
+    char mode[8];
+    std::snprintf(mode, sizeof mode, "%04o", unsigned(st.st_mode & 07777));
+    return std::string(folder ? "the folder" : "the file") + " is " +
+           ((st.st_mode & S_IWOTH) ? "world" : "group") + "-writable (mode " + mode +
+           "); make it writable by its owner only (chmod go-w)";
+  }
+  return "";
+}
+
 bool PluginRegistry::load(const std::string& path) {
+  const std::string unsafe = writable_by_others(path, false);
+  if (!unsafe.empty()) {
+    notes_.push_back({path, "refused: " + unsafe});
+    return false;
+  }
   void* h = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!h) {
     const char* e = dlerror();
@@ -66,11 +97,18 @@ bool PluginRegistry::load(const std::string& path) {
     dlclose(h);
     return false;
   }
-  const gm_plugin_info* info = fn();
+  if (!adopt(path, fn())) {
+    dlclose(h);
+    return false;
+  }
+  // Handles stay open for the life of the process: descriptors point into them.
+  return true;
+}
+
+bool PluginRegistry::adopt(const std::string& path, const gm_plugin_info* info) {
   std::string why = check_descriptor(info);
   if (!why.empty()) {
     notes_.push_back({path, "refused: " + why});
-    dlclose(h);
     return false;
   }
   for (const LoadedPlugin& p : plugins_) {
@@ -82,11 +120,9 @@ bool PluginRegistry::load(const std::string& path) {
     if (std::string(p.info->name) == info->name || same_id) {
       notes_.push_back({path, std::string("ignored: plugin '") + info->name +
                                   "' is already provided by " + p.path + " (first found wins)"});
-      dlclose(h);
       return false;
     }
   }
-  // Handles stay open for the life of the process: descriptors point into them.
   plugins_.push_back({path, info});
   return true;
 }
@@ -107,6 +143,11 @@ void PluginRegistry::discover(const std::vector<std::string>& plugin_dirs) {
   dirs.push_back(default_plugin_dir());
   for (const std::string& d : dirs) {
     searched_.push_back(d);
+    const std::string unsafe = writable_by_others(d, true);
+    if (!unsafe.empty()) {
+      notes_.push_back({d, "refused plugin folder: " + unsafe});
+      continue;
+    }
     DIR* dp = opendir(d.c_str());
     if (!dp) continue;
     std::vector<std::string> files;
@@ -184,6 +225,27 @@ const LoadedPlugin& PluginRegistry::reader_for(const std::string& source,
   throw std::runtime_error("no reader for '" + source + "'" + (ext.empty() ? "" : " (extension ." + ext + ")") +
                            "; readers found: " + (known.empty() ? "none" : known) +
                            "; convert the file or name a reader with --reader");
+}
+
+std::vector<const LoadedPlugin*> PluginRegistry::exporters() const {
+  std::vector<const LoadedPlugin*> out;
+  for (const LoadedPlugin& p : plugins_) {
+    const gm_exporter_api* x = p.exporter();
+    if (!x) continue;
+    bool seen = false;
+    for (const LoadedPlugin* q : out) seen |= std::string(q->exporter()->format) == x->format;
+    if (!seen) out.push_back(&p);
+  }
+  return out;
+}
+
+const LoadedPlugin& PluginRegistry::exporter(const std::string& format) const {
+  for (const LoadedPlugin* p : exporters())
+    if (format == p->exporter()->format) return *p;
+  std::string known;
+  for (const LoadedPlugin* p : exporters()) known += (known.empty() ? "" : ",") + std::string(p->exporter()->format);
+  throw std::runtime_error("unknown output format '" + format + "' in --formats; formats found: " +
+                           (known.empty() ? "none (see `graspmap plugins`)" : known));
 }
 
 }  // namespace graspmap

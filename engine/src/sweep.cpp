@@ -1,6 +1,7 @@
 #include "graspmap/sweep.hpp"
 
 #include <omp.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -37,8 +38,15 @@ SweepResult run_sweep(const OccupancyGrid& g, const Surface& s, const ProbeSetup
   std::string failure;
   auto last_report = std::chrono::steady_clock::now();
   std::unique_ptr<octomap::OcTree> tree;
-  if (opt.backend == Backend::Reference) tree = octree_of(g);
+  BrickIndex bricks;
+  if (opt.backend == Backend::Reference)
+    tree = octree_of(g);
+  else if (setup.needs & GM_NEEDS_BODY)
+    bricks = BrickIndex(g);  // lets body boxes in free space be skipped
   const OctreeOracle oracle{tree.get()};
+  const BrickIndex* bi = bricks.empty() ? nullptr : &bricks;
+  r.seconds_setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::atomic<int64_t> cpu_ns{0};
 
 #pragma omp parallel num_threads(r.threads)
   {
@@ -47,7 +55,9 @@ SweepResult run_sweep(const OccupancyGrid& g, const Surface& s, const ProbeSetup
     std::vector<gm_probes> probes(R);
     std::vector<double> scratch(size_t(std::max<uint32_t>(nrays, 2)));
     char err[512];
-#pragma omp for schedule(dynamic, 16)
+    timespec c0{}, c1{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
+#pragma omp for schedule(dynamic, 16) nowait
     for (int64_t v = 0; v < int64_t(n); ++v) {
       if (failed.load(std::memory_order_relaxed) ||
           (opt.cancel && opt.cancel->load(std::memory_order_relaxed)))
@@ -59,7 +69,7 @@ SweepResult run_sweep(const OccupancyGrid& g, const Surface& s, const ProbeSetup
         if (tree)
           probe_reference(g, s, setup, f, oracle, probes[k], rays.data() + size_t(k) * nrays);
         else
-          probe_fast(g, s, setup, f, probes[k], rays.data() + size_t(k) * nrays);
+          probe_fast(g, s, setup, f, probes[k], rays.data() + size_t(k) * nrays, bi);
         r.terms[size_t(v) * R + k] = terms_of(probes[k]);
       }
       for (size_t m = 0; m < metrics.size(); ++m) {
@@ -82,7 +92,10 @@ SweepResult run_sweep(const OccupancyGrid& g, const Surface& s, const ProbeSetup
         }
       }
     }
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
+    cpu_ns.fetch_add(int64_t(c1.tv_sec - c0.tv_sec) * 1000000000 + (c1.tv_nsec - c0.tv_nsec));
   }
+  r.cpu_seconds = double(cpu_ns.load()) * 1e-9;
   if (failed) throw std::runtime_error(failure);
   r.cancelled = opt.cancel && opt.cancel->load();
   if (opt.progress && !r.cancelled) opt.progress(n * R, n * R);

@@ -7,6 +7,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "graspmap/cancel.hpp"
+
 namespace graspmap {
 
 namespace {
@@ -102,14 +104,18 @@ PreparedTarget prepare_target(VoxelSet&& set, const Gripper& g, double standoff,
   PreparedTarget t;
   t.leaf = set.leaf;
   t.info = set.info;
+  throw_if_cancelled(np.cancel);
   t.grid = build_grid(set, grid_margin(g, set.leaf, standoff));
   VoxelSet().boxes.swap(set.boxes);  // release the reader's boxes now
+  throw_if_cancelled(np.cancel);
   t.occupied = t.grid.count_all();
   t.surface = extract_surface(t.grid);
+  throw_if_cancelled(np.cancel);
   int saved = omp_get_max_threads();
   omp_set_num_threads(threads > 0 ? threads : omp_get_num_procs());
   estimate_normals(t.grid, t.surface, np);
   omp_set_num_threads(saved);
+  throw_if_cancelled(np.cancel);  // the normals may be incomplete
   t.seconds_prepare = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return t;
 }

@@ -75,8 +75,8 @@ void write_binary_node(std::ostream& s, const octomap::OcTree& t, const octomap:
 
 }  // namespace
 
-void write_color_octree(const std::string& path, double leaf, const std::vector<Index3>& voxels,
-                        const std::vector<std::array<uint8_t, 3>>& colours) {
+std::string encode_color_octree(const std::string& path, double leaf, const std::vector<Index3>& voxels,
+                                const std::vector<std::array<uint8_t, 3>>& colours) {
   check_leaf(path, leaf);
   if (colours.size() != voxels.size())
     throw std::runtime_error("cannot write octree '" + path + "': " + std::to_string(voxels.size()) +
@@ -89,10 +89,16 @@ void write_color_octree(const std::string& path, double leaf, const std::vector<
   }
   if (voxels.empty()) tree.updateNode(key_of(path, Index3{}), false, true);
   tree.updateInnerOccupancy();
-  AtomicFile f(path);
-  prepare(f.stream(), leaf);
-  tree.write(f.stream());
-  f.commit();
+  std::ostringstream o;
+  prepare(o, leaf);
+  tree.write(o);
+  if (!o) throw std::runtime_error("cannot encode octree '" + path + "' (internal error)");
+  return o.str();
+}
+
+void write_color_octree(const std::string& path, double leaf, const std::vector<Index3>& voxels,
+                        const std::vector<std::array<uint8_t, 3>>& colours) {
+  write_file_atomically(path, encode_color_octree(path, leaf, voxels, colours));
 }
 
 void write_binary_octree(const std::string& path, double leaf, const std::vector<Index3>& voxels) {

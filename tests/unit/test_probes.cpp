@@ -137,11 +137,16 @@ TEST(RayWalk, EndPointOnAFace) {
 }
 
 // Fast path against the reference path on random poses over a random blob,
-// including poses whose box faces land on voxel centres (h = W/8).
-static void compare_paths(const Gripper& gr, double h, uint32_t seed, int poses) {
+// including poses whose box faces land on voxel centres (h = W/8), with and
+// without the brick index (which lets body boxes in free space be skipped),
+// and with the blob `shift` voxels away from the origin along every axis (the
+// fast path's no-test shortcut bounds rounding by the coordinates' size).
+static void compare_paths(const Gripper& gr, double h, uint32_t seed, int poses, int32_t shift = 0) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1, 1);
-  VoxelSet set = test::voxels_where(h, {-12, -12, -12}, {12, 12, 12}, [&](const Vec3& p) {
+  const double sh = shift * h;
+  VoxelSet set = test::voxels_where(h, {shift - 12, shift - 12, shift - 12}, {shift + 12, shift + 12, shift + 12}, [&](const Vec3& q) {
+    const Vec3 p{q.x - sh, q.y - sh, q.z - sh};
     double r = 9 * h * (1 + 0.3 * std::sin(p.x / h) * std::cos(p.y / (2 * h)));
     return p.x * p.x + p.y * p.y + 1.5 * p.z * p.z < r * r || std::fabs(p.y - 2 * h) < 0.6 * h;
   });
@@ -150,8 +155,9 @@ static void compare_paths(const Gripper& gr, double h, uint32_t seed, int poses)
   s.normals.assign(s.voxels.size(), Vec3{0, 0, 1});
   for (size_t v = 0; v < s.voxels.size(); ++v) s.normals[v] = normalized(Vec3{u(rng), u(rng), u(rng)});
   auto tree = octree_of(g);
+  const BrickIndex bricks(g);
   ProbeSetup st = make_probe_setup(gr, h, GM_NEEDS_REGION | GM_NEEDS_BODY | GM_NEEDS_RAYS | GM_NEEDS_NORMALS);
-  std::vector<gm_ray> rf(st.rays()), rr(st.rays());
+  std::vector<gm_ray> rf(st.rays()), rr(st.rays()), rb(st.rays());
   for (int t = 0; t < poses; ++t) {
     const Index3 c = s.voxels[rng() % s.voxels.size()];
     Vec3 n;
@@ -163,10 +169,12 @@ static void compare_paths(const Gripper& gr, double h, uint32_t seed, int poses)
       n = normalized(Vec3{u(rng), u(rng), u(rng)});
     }
     Frame f = candidate_frame(voxel_centre(c, h), n, (t % 5 == 0) ? 0.3 * h * u(rng) : 0.0, uint32_t(rng() % 4), 4);
-    gm_probes pf, pr;
+    gm_probes pf, pr, pb;
     probe_fast(g, s, st, f, pf, rf.data());
     probe_reference(g, s, st, f, OctreeOracle{tree.get()}, pr, rr.data());
+    probe_fast(g, s, st, f, pb, rb.data(), &bricks);
     ASSERT_EQ(terms_of(pf), terms_of(pr)) << "pose " << t;
+    ASSERT_EQ(terms_of(pb), terms_of(pr)) << "pose " << t << " (brick index)";
     ASSERT_EQ(pf.region_total, pr.region_total);
     ASSERT_EQ(pf.collisions, pr.collisions) << "pose " << t;
     for (uint32_t r = 0; r < st.rays(); ++r) {
@@ -186,6 +194,51 @@ TEST(Probes, FastMatchesReferenceSimpleFine) {
 }
 
 TEST(Probes, FastMatchesReferenceYumi) { compare_paths(gripper_preset("yumi", 0.005), 0.005, 3, 300); }
+
+TEST(Probes, FastMatchesReferenceFarFromTheOrigin) {
+  // About 300 m out at h = W/8: larger coordinates, larger rounding.
+  compare_paths(gripper_preset("robotiq-2f85", 0.0835 / 8), 0.0835 / 8, 4, 300, 30000);
+  compare_paths(gripper_preset("simple", 0.0835 / 8), 0.0835 / 8, 5, 300, -20000);
+}
+
+TEST(Probes, FastMatchesReferenceOnAxisAlignedRolls) {
+  // Rolls that are multiples of 45 degrees about axis-aligned normals put box
+  // faces exactly on lattice planes and centres; the shortcut must fall back.
+  const double h = 0.0835 / 8;
+  Gripper gr = gripper_preset("robotiq-2f85", h);
+  VoxelSet set = test::voxel_block(h, {-10, -10, -10}, {10, 10, 10});
+  OccupancyGrid g = build_grid(set, int32_t(std::ceil(gr.reach() / h)) + 2);
+  Surface s = extract_surface(g);
+  s.normals.assign(s.voxels.size(), Vec3{0, 0, 1});
+  auto tree = octree_of(g);
+  const BrickIndex bricks(g);
+  ProbeSetup st = make_probe_setup(gr, h, GM_NEEDS_REGION | GM_NEEDS_BODY | GM_NEEDS_RAYS);
+  std::vector<gm_ray> rf(st.rays()), rr(st.rays());
+  const Vec3 normals[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  int n = 0;
+  for (size_t v = 0; v < s.voxels.size(); v += 7)
+    for (const Vec3& nn : normals)
+      for (uint32_t k = 0; k < 4; ++k) {
+        Frame f = candidate_frame(voxel_centre(s.voxels[v], h), nn, (n % 3) * 0.5 * h, k, 4);
+        gm_probes pf, pr;
+        probe_fast(g, s, st, f, pf, rf.data(), &bricks);
+        probe_reference(g, s, st, f, OctreeOracle{tree.get()}, pr, rr.data());
+        ASSERT_EQ(terms_of(pf), terms_of(pr)) << "voxel " << v << " roll " << k;
+        ++n;
+      }
+  EXPECT_GT(n, 1000);
+}
+
+TEST(Probes, BrickIndexIsExactAboutEmptiness) {
+  const double h = 0.01;
+  OccupancyGrid g = build_grid(test::voxel_block(h, {3, 5, 7}, {3, 5, 7}), 20);
+  const BrickIndex b(g);
+  EXPECT_TRUE(b.any(3, 3, 5, 5, 7, 7));
+  EXPECT_TRUE(b.any(-100, 100, -100, 100, -100, 100));
+  // Boxes that miss the voxel's brick entirely are empty; a brick's flag covers all of it.
+  EXPECT_FALSE(b.any(-30, -10, -30, 30, -30, 30));
+  EXPECT_FALSE(b.any(3, 3, 5, 5, 30, 40));
+}
 
 TEST(Probes, SuperimpositionAloneComputesNoRays) {
   const double h = 0.01;

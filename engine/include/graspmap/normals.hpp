@@ -1,6 +1,7 @@
 // Inward surface normals (spec section 2).
 #pragma once
 
+#include <atomic>
 #include <map>
 #include <string>
 
@@ -15,6 +16,10 @@ struct NormalParams {
   // 4 loses ~0.4 deg on the test shapes, 6 gains ~0.15 deg for 40% more time
   // and smooths over more of the detail.
   int radius = 5;
+  // Polled per voxel: once set, the remaining voxels are skipped (their
+  // normals left undefined) and estimate_normals returns early; the caller
+  // must then discard the surface (prepare_target throws Interrupted).
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 // The estimator's name as written into every output ("normals.estimator").

@@ -1,6 +1,7 @@
 /* graspmap plugin ABI, version 1.
  *
- * The one door between the engine and every metric or reader, built-in or not.
+ * The one door between the engine and every metric, reader or exporter,
+ * built-in or not.
  * A plugin is a shared object exporting one C function:
  *
  *     GM_PLUGIN_EXPORT const gm_plugin_info* graspmap_plugin_info(void);
@@ -38,7 +39,8 @@ enum { GM_OK = 0, GM_ERROR = 1 };
 
 typedef enum gm_plugin_kind {
   GM_KIND_METRIC = 1,
-  GM_KIND_READER = 2
+  GM_KIND_READER = 2,
+  GM_KIND_EXPORTER = 3   /* added within ABI 1: older plugins are unaffected */
 } gm_plugin_kind;
 
 /* ---- parameters ------------------------------------------------------- */
@@ -151,6 +153,114 @@ typedef struct gm_reader_api {
               const gm_voxel_sink* sink, char* err, size_t err_len);
 } gm_reader_api;
 
+/* ---- exporter plugins --------------------------------------------------- */
+
+/* An exporter turns a finished run into files (map.ply, grasps.csv, map.png,
+ * ...). It sees the run as a plain, read-only view (gm_run_view) that is
+ * valid only during the call, and it writes every file through the host's
+ * gm_output_sink: the host puts the bytes in a temporary file in the output
+ * folder and, only after `export_run` returned GM_OK, fsyncs and renames each
+ * one onto its name. A failed or interrupted export therefore leaves every
+ * earlier file (or none) in place: exporters never open output paths. */
+
+typedef struct gm_named_value {
+  const char* name;
+  double value;
+} gm_named_value;
+
+typedef struct gm_box3 {
+  double min[3], max[3];      /* in the gripper frame (x closing, y approach, z binormal) */
+} gm_box3;
+
+/* One of the best grasps (outputs.md, grasps.json). */
+typedef struct gm_grasp_view {
+  uint32_t rank;              /* 1-based */
+  uint32_t map_index;         /* index of its voxel in the view's voxel arrays */
+  double score;
+  int32_t voxel[3];
+  double position[3];         /* the candidate origin, metres */
+  double approach[3];         /* frame y */
+  double closing[3];          /* frame x */
+  double binormal[3];         /* frame z */
+  double quaternion_wxyz[4];  /* w >= 0 */
+  uint32_t roll_index;
+  double roll_deg;
+  gm_probes terms;            /* ray == NULL */
+} gm_grasp_view;
+
+typedef struct gm_run_view {
+  uint32_t struct_size;       /* sizeof(gm_run_view) of the host; later fields may follow */
+  /* engine and run provenance */
+  const char* engine_version;
+  const char* backend;        /* "cpu", "reference", ... */
+  int32_t threads;
+  size_t command_count;
+  const char* const* command; /* argv, command[0] == "graspmap" */
+  const char* input_sha256;
+  double seconds_load, seconds_prepare, seconds_score, seconds_write;
+  /* target */
+  const char* source;         /* path or builtin:name */
+  const char* reader;
+  double leaf;                /* h, metres */
+  uint64_t occupied_voxels;
+  uint64_t surface_voxels;    /* of the whole target (the map may hold fewer: --roi) */
+  /* normals */
+  const char* normal_estimator;
+  size_t normal_param_count;
+  const gm_named_value* normal_params;
+  /* gripper */
+  const char* gripper_name;
+  const char* gripper_source; /* "preset" or a file */
+  double gripper_width, gripper_depth, gripper_thickness;
+  size_t gripper_body_count;
+  const gm_box3* gripper_body;
+  /* metric */
+  const char* metric_name;
+  int32_t metric_id;
+  size_t metric_param_count;
+  const gm_named_value* metric_params; /* effective values, in declaration order */
+  /* sweep settings */
+  uint32_t rolls;             /* R; roll k is k*180/R degrees */
+  double standoff;
+  double nms_radius;
+  uint32_t top_k;
+  uint64_t candidates_evaluated;
+  /* the map: one entry per scored surface voxel, in the spec's voxel order */
+  size_t voxel_count;
+  const int32_t* voxels;      /* 3 per voxel: i, j, k */
+  const double* normals;      /* 3 per voxel: unit inward normal */
+  const double* value;        /* map value: max over rolls */
+  const uint8_t* best_roll;   /* lowest roll reaching the map value */
+  const double* roll_scores;  /* voxel_count * rolls, voxel v roll k at v*rolls + k */
+  /* the best grasps, by rank */
+  size_t grasp_count;
+  const gm_grasp_view* grasps;
+  /* every setting above as machine-readable key=value strings, in a fixed
+   * order (the map.ply header comments) */
+  size_t property_count;
+  const gm_option* properties;
+  /* where the files go (informational: write through the sink) */
+  const char* output_folder;
+} gm_run_view;
+
+/* The host's file writer. `name` is a plain file name (no '/', not "." or
+ * ".."): the file lands in the output folder. open returns a handle >= 0, or
+ * -1 with the reason in err. Nothing is visible under `name` until the export
+ * returned GM_OK; on GM_ERROR every file of the call is discarded. */
+typedef struct gm_output_sink {
+  void* host;
+  int (*open)(void* host, const char* name, char* err, size_t err_len);
+  int (*write)(void* host, int file, const void* data, size_t size, char* err, size_t err_len);
+} gm_output_sink;
+
+typedef struct gm_exporter_api {
+  uint32_t struct_size;       /* sizeof(gm_exporter_api) */
+  const char* format;         /* what --formats names: "ply", "csv", ...; letters, digits, - _ */
+  const char* files;          /* the files it writes, for humans: "map.ply" */
+  /* Called once per metric of a run, from one thread. */
+  int (*export_run)(const gm_run_view* run, const gm_output_sink* out, char* err, size_t err_len);
+} gm_exporter_api;
+
 /* ---- the descriptor ------------------------------------------------------ */
 
 typedef struct gm_plugin_info {
@@ -159,7 +269,7 @@ typedef struct gm_plugin_info {
   const char* name;
   const char* version;
   const char* description;
-  const void* api;               /* const gm_metric_api* or const gm_reader_api* */
+  const void* api;               /* const gm_metric_api*, gm_reader_api* or gm_exporter_api* */
 } gm_plugin_info;
 
 typedef const gm_plugin_info* (*gm_plugin_info_fn)(void);

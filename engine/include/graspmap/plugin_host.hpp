@@ -1,4 +1,4 @@
-// Finds, loads and checks plugins (metrics and readers) through the one C
+// Finds, loads and checks plugins (metrics, readers and exporters) through the one C
 // entry point of plugin_abi.h.
 //
 // Search order: every --plugin-dir, then GRASPMAP_PLUGIN_PATH in order, then
@@ -7,7 +7,8 @@
 // current directory is never searched implicitly. The first plugin of a name
 // wins; later ones are reported. A plugin with a wrong ABI version, no entry
 // point or an invalid descriptor is refused with its path and the reason, and
-// the others are still loaded.
+// the others are still loaded. A plugin file or folder that is group- or
+// world-writable is refused (noted with its path and mode) and skipped.
 #pragma once
 
 #include <string>
@@ -26,6 +27,9 @@ struct LoadedPlugin {
   const gm_reader_api* reader() const {
     return info->kind == GM_KIND_READER ? static_cast<const gm_reader_api*>(info->api) : nullptr;
   }
+  const gm_exporter_api* exporter() const {
+    return info->kind == GM_KIND_EXPORTER ? static_cast<const gm_exporter_api*>(info->api) : nullptr;
+  }
 };
 
 struct PluginNote {
@@ -37,8 +41,14 @@ class PluginRegistry {
  public:
   // Scans the directories in search order and loads every *.so found.
   void discover(const std::vector<std::string>& plugin_dirs);
-  // Loads one file; returns false (and records a note) when refused.
+  // Loads one file; returns false (and records a note) when refused: a
+  // group- or world-writable file, no entry point, or a descriptor adopt()
+  // refuses.
   bool load(const std::string& path);
+  // Registers a descriptor already in this process (what load() does after
+  // dlsym; also for fuzzers and tests): checks it and the name/number
+  // against those loaded; returns false (and records a note) when refused.
+  bool adopt(const std::string& path, const gm_plugin_info* info);
 
   const std::vector<LoadedPlugin>& plugins() const { return plugins_; }
   const std::vector<PluginNote>& notes() const { return notes_; }
@@ -49,6 +59,10 @@ class PluginRegistry {
   // The reader for a source: by --reader name when given, else by prefix or
   // file extension; throws with the list of readers and what they read.
   const LoadedPlugin& reader_for(const std::string& source, const std::string& reader_name) const;
+  // Exporters in search order, one per format (the first found of a format wins).
+  std::vector<const LoadedPlugin*> exporters() const;
+  // The exporter of a format ("ply", "csv", ...); throws with the formats found.
+  const LoadedPlugin& exporter(const std::string& format) const;
 
  private:
   std::vector<LoadedPlugin> plugins_;
@@ -63,5 +77,9 @@ std::string default_plugin_dir();
 
 // Checks a descriptor; returns an empty string when valid, else the reason.
 std::string check_descriptor(const gm_plugin_info* info);
+
+// Why a plugin file (folder = false) or folder may not be trusted: "" when
+// fine or absent, else e.g. "the folder is world-writable (mode 0777); ...".
+std::string writable_by_others(const std::string& path, bool folder);
 
 }  // namespace graspmap

@@ -54,17 +54,62 @@ IndexRange box_index_range(const Box& b, const Frame& f, double h, double eps);
 void row_interval(const Box& b, const Frame& f, double h, double eps, int32_t j, int32_t k,
                   int64_t lo, int64_t hi, int64_t& i0, int64_t& i1);
 
+// A coarse occupancy summary of a grid: one flag per 8x8x8 brick (aligned
+// to the grid's minimum corner) and its 3D summed-volume table, so that "does
+// this index box hold any occupied voxel?" is 8 lookups. Collisions only
+// count occupied voxels, so a body box (or a brick layer of it) whose index
+// range meets no occupied brick is skipped without changing any term.
+// Memory: about 4 bytes per brick, 1/128 of the dense grid's bits.
+class BrickIndex {
+ public:
+  static constexpr int kShift = 3;  // 8 voxels per brick edge
+  BrickIndex() = default;
+  explicit BrickIndex(const OccupancyGrid& g);
+  // True when some voxel of [i0,i1] x [j0,j1] x [k0,k1] (world indices,
+  // inclusive) may be occupied: exact "false" means none is.
+  bool any(int64_t i0, int64_t i1, int64_t j0, int64_t j1, int64_t k0, int64_t k1) const;
+  uint64_t bytes() const { return sat_.size() * sizeof(uint32_t); }
+  bool empty() const { return sat_.empty(); }
+
+ private:
+  Index3 min_;
+  int64_t nx_ = 0, ny_ = 0, nz_ = 0;     // grid extent in voxels
+  int64_t bx_ = 0, by_ = 0, bz_ = 0;     // bricks per axis
+  std::vector<uint32_t> sat_;            // (bx+1)(by+1)(bz+1), inclusive prefix counts
+  uint32_t at(int64_t x, int64_t y, int64_t z) const {
+    return sat_[size_t((z * (by_ + 1) + y) * (bx_ + 1) + x)];
+  }
+};
+
+// What one call of probe_fast touched (for `graspmap bench`; counted only
+// when a ProbeStats is passed).
+struct ProbeStats {
+  uint64_t candidates = 0;
+  uint64_t rows = 0;         // grid rows visited (j, k)
+  uint64_t box_rows = 0;     // row intervals solved
+  uint64_t tests = 0;        // exact membership tests (three slab comparisons each)
+  uint64_t span_words = 0;   // 64-bit words popcounted
+  uint64_t brick_queries = 0;
+  uint64_t ray_cells = 0;    // lattice cells visited by jaw rays (one word read each)
+  uint64_t surface_lookups = 0;  // hit cells looked up among the surface voxels
+};
+
 // Fills `out` (and `rays`, 2P entries when rays are needed) for one pose.
+// `bricks` (optional, built from the same grid) lets body boxes that hang in
+// free space be skipped; every term is identical with or without it.
 void probe_fast(const OccupancyGrid& g, const Surface& s, const ProbeSetup& setup,
-                const Frame& f, gm_probes& out, gm_ray* rays);
+                const Frame& f, gm_probes& out, gm_ray* rays, const BrickIndex* bricks = nullptr,
+                ProbeStats* stats = nullptr);
 
 // Shared by both paths: evaluates the jaw rays through `occupied`.
 template <class Occupied>
 void probe_rays(const Surface& s, const OccupancyGrid& g, const ProbeSetup& setup,
                 const Frame& f, Occupied&& occupied, gm_probes& out, gm_ray* rays);
 
-// The plain, slow path: every centre of each box's bounding range is tested
-// with box_contains and looked up through `occupied` one by one.
+// The plain, slow path: every centre of each box's bounding range is looked
+// up through `occupied` (one liboctomap search each with OctreeOracle) and
+// then tested with box_contains, one by one, as the 2021 engine walked its
+// octree; rays make one lookup per visited cell.
 template <class Occupied>
 void probe_reference(const OccupancyGrid& surface_grid, const Surface& s,
                      const ProbeSetup& setup, const Frame& f, Occupied&& occupied,
@@ -120,10 +165,13 @@ void probe_reference(const OccupancyGrid& g, const Surface& s, const ProbeSetup&
         for (int64_t i = r.lo[0]; i <= r.hi[0]; ++i) {
           const double qx = voxel_centre(int32_t(i), h), qy = voxel_centre(int32_t(j), h),
                        qz = voxel_centre(int32_t(k), h);
+          // Search first, as the octree-walking engine did: every centre of
+          // the bounding box costs one lookup, inside the box or not.
+          const bool occ = occupied(int32_t(i), int32_t(j), int32_t(k));
           if (!box_contains(b, f, eps, qx, qy, qz)) continue;
           if (is_region) {
             ++out.region_total;
-            if (occupied(int32_t(i), int32_t(j), int32_t(k))) ++out.region_occupied;
+            if (occ) ++out.region_occupied;
             continue;
           }
           // Body: outside the region, and counted by the first box holding it.
@@ -136,7 +184,7 @@ void probe_reference(const OccupancyGrid& g, const Surface& s, const ProbeSetup&
               break;
             }
           }
-          if (!earlier && occupied(int32_t(i), int32_t(j), int32_t(k))) ++out.collisions;
+          if (!earlier && occ) ++out.collisions;
         }
   };
   scan(setup.region, true);

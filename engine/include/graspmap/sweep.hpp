@@ -37,7 +37,9 @@ struct SweepResult {
   std::vector<ProbeTerms> terms;     // voxels.size() * rolls, candidate c = v*rolls + k
   std::vector<std::vector<double>> scores;  // per selected metric, same indexing
   int threads = 1;
-  double seconds = 0;
+  double seconds = 0;                // the whole call, set-up included
+  double seconds_setup = 0;          // of which: the reference octree or the fast path's brick index
+  double cpu_seconds = 0;            // CPU time of the scoring threads inside the loop, summed
   bool cancelled = false;
   uint64_t candidates() const { return uint64_t(voxels.size()) * rolls; }
 };

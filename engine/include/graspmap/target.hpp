@@ -42,7 +42,8 @@ struct PreparedTarget {
   double seconds_load = 0, seconds_prepare = 0;
 };
 
-// Builds grid, surface and normals from a read voxel set (consumed).
+// Builds grid, surface and normals from a read voxel set (consumed). Throws
+// Interrupted (cancel.hpp) between phases once normals.cancel is set.
 PreparedTarget prepare_target(VoxelSet&& set, const Gripper& g, double standoff,
                               const NormalParams& normals, int threads);
 

@@ -21,6 +21,9 @@ namespace graspmap::io {
 // or a failed write.
 void write_color_octree(const std::string& path, double leaf, const std::vector<Index3>& voxels,
                         const std::vector<std::array<uint8_t, 3>>& colours);
+// The same bytes in memory (`name` for messages), for the exporter plugin.
+std::string encode_color_octree(const std::string& name, double leaf, const std::vector<Index3>& voxels,
+                                const std::vector<std::array<uint8_t, 3>>& colours);
 
 // An OcTree .bt of the voxels: the bytes liboctomap's writeBinary writes
 // (maximum likelihood, pruned, so 8 occupied siblings become one larger

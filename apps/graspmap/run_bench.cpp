@@ -1,0 +1,606 @@
+// `graspmap bench`: the end-to-end benchmark (docs/performance.md).
+//
+// In one process and on the same prepared target, for every configuration
+// (target x gripper x leaf W/div) and metric: the reference path (one
+// liboctomap search per voxel centre of each posed box's bounding box and per
+// ray cell, one thread) on a fixed, evenly spaced sample of the candidates,
+// and the fast path on all of them with each requested thread count. Prints
+// rates, speed-ups, two-thread scaling, the largest score difference on the
+// shared sample (must be 0), memory while scoring, and what one candidate
+// touches. Exit status 1 when the two paths disagree anywhere: that, never a
+// time, is what the CI smoke test asserts.
+#include <malloc.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <new>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "graspmap/io/gripper_file.hpp"
+#include "graspmap/pose.hpp"
+#include "graspmap/sweep.hpp"
+#include "graspmap/target.hpp"
+#include "job.hpp"
+#include "options.hpp"
+
+// ---- heap allocations, counted (to show none happen per candidate) ---------
+// Replaceable global operator new/delete over malloc/free (legal C++; GCC's
+// pairing heuristic does not see that they belong together).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
+namespace {
+std::atomic<uint64_t> g_allocations{0};
+}
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace graspmap::app {
+
+namespace {
+
+using nlohmann::json;
+using graspmap::io::resolve_gripper;
+
+struct BenchOptions {
+  std::vector<std::string> targets;
+  std::vector<std::string> grippers{"simple", "robotiq-2f85"};
+  std::vector<int> divs{8, 16, 32};
+  std::string metrics = "1,7";
+  unsigned sample = 10000;
+  std::vector<int> threads{1, 2};
+  unsigned rolls = 4;
+  uint64_t max_candidates = 0;
+  int repeat = 3;
+  bool json = false, smoke = false, quiet = false, no_cassini = false;
+  std::string json_out;
+  std::vector<std::string> plugin_dirs;
+};
+
+BenchOptions g_opt;
+
+// ---- process memory ----------------------------------------------------------
+uint64_t status_kib(const char* key) {
+  std::ifstream f("/proc/self/status");
+  std::string line;
+  const size_t n = std::strlen(key);
+  while (std::getline(f, line))
+    if (line.compare(0, n, key) == 0) return std::strtoull(line.c_str() + n + 1, nullptr, 10);
+  return 0;
+}
+uint64_t rss_bytes() { return status_kib("VmRSS") * 1024; }
+uint64_t hwm_bytes() { return status_kib("VmHWM") * 1024; }
+uint64_t g_run_peak = 0;  // the whole run's peak, kept across resets of VmHWM
+// Resets VmHWM to the current RSS (Linux: "5" to clear_refs); false when refused.
+bool reset_hwm() {
+  g_run_peak = std::max(g_run_peak, hwm_bytes());
+  std::ofstream f("/proc/self/clear_refs");
+  if (!f) return false;
+  f << "5";
+  f.close();
+  return !f.fail();
+}
+
+std::string loadavg() {
+  std::ifstream f("/proc/loadavg");
+  std::string a, b, c;
+  f >> a >> b >> c;
+  return a + " " + b + " " + c;
+}
+
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// ---- the machine's word throughput ------------------------------------------
+struct Machine {
+  double popcount_words_per_s = 0;  // L1-resident popcount, one thread
+  double memory_words_per_s = 0;    // streaming popcount over 256 MiB, one thread
+};
+
+__attribute__((noinline)) uint64_t popcount_words(const uint64_t* w, size_t n) {
+  uint64_t s = 0;
+  for (size_t i = 0; i < n; ++i) s += uint64_t(__builtin_popcountll(w[i]));
+  return s;
+}
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
+__attribute__((target("popcnt"), noinline)) uint64_t popcount_words_hw(const uint64_t* w, size_t n) {
+  uint64_t s = 0;
+  for (size_t i = 0; i < n; ++i) s += uint64_t(__builtin_popcountll(w[i]));
+  return s;
+}
+#endif
+
+Machine measure_machine() {
+  Machine m;
+  auto pc = [](const uint64_t* w, size_t n) {
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
+    if (__builtin_cpu_supports("popcnt")) return popcount_words_hw(w, n);
+#endif
+    return popcount_words(w, n);
+  };
+  std::vector<uint64_t> small(512);
+  for (size_t i = 0; i < small.size(); ++i) small[i] = 0x9E3779B97F4A7C15ull * (i + 1);
+  volatile uint64_t sink = 0;
+  double best = 0;
+  for (int rep = 0; rep < 5; ++rep) {
+    double t0 = now_s();
+    for (int it = 0; it < 20000; ++it) sink = sink + pc(small.data(), small.size());
+    double t = now_s() - t0;
+    best = std::max(best, 20000.0 * double(small.size()) / t);
+  }
+  m.popcount_words_per_s = best;
+  std::vector<uint64_t> big(size_t(32) << 20, 0x5555555555555555ull);  // 256 MiB
+  best = 0;
+  for (int rep = 0; rep < 3; ++rep) {
+    double t0 = now_s();
+    sink = sink + pc(big.data(), big.size());
+    double t = now_s() - t0;
+    best = std::max(best, double(big.size()) / t);
+  }
+  m.memory_words_per_s = best;
+  (void)sink;
+  return m;
+}
+
+// ---- one configuration ---------------------------------------------------------
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::vector<uint32_t> evenly(size_t total, size_t want) {
+  std::vector<uint32_t> v;
+  if (want >= total) {
+    for (size_t i = 0; i < total; ++i) v.push_back(uint32_t(i));
+    return v;
+  }
+  for (size_t q = 0; q < want; ++q) v.push_back(uint32_t(q * total / want));
+  return v;
+}
+
+std::string div_name(int d) { return "W/" + std::to_string(d); }
+
+struct FastRun {
+  int threads = 1;
+  std::vector<double> loop_s, cpu_s;
+  double setup_s = 0;
+  uint64_t peak_rss = 0, allocations = 0;
+};
+
+json run_config(PluginRegistry& reg, const std::string& source, const std::string& gripper_name, int div,
+                const std::vector<SelectedMetric>& all_metrics, uint64_t fixed_rss, const Machine& mach,
+                bool& agree) {
+  json J;
+  const double W = resolve_gripper(gripper_name, 0.01).width;
+  const double leaf = W / div;
+  J["target"] = source;
+  J["gripper"] = gripper_name;
+  J["leaf_div"] = div;
+  J["leaf"] = leaf;
+  malloc_trim(0);
+  reset_hwm();
+  double t0 = now_s();
+  TargetRequest req{source, "", {{"leaf", exact(leaf)}}};
+  std::string reader;
+  VoxelSet set = read_target(reg, req, &reader);
+  const double load_s = now_s() - t0;
+  Gripper gr = resolve_gripper(gripper_name, set.leaf);
+  PreparedTarget T = prepare_target(std::move(set), gr, 0, NormalParams{}, 0);
+  const uint64_t prepare_peak = hwm_bytes();
+  const Surface& S = T.surface;
+  J["reader"] = reader;
+  J["occupied"] = T.occupied;
+  J["surface_voxels"] = S.voxels.size();
+  J["seconds_load"] = load_s;
+  J["seconds_prepare"] = T.seconds_prepare;
+  const GridShape& gs = T.grid.shape();
+  J["grid"] = {gs.nx, gs.ny, gs.nz};
+  const std::vector<uint32_t> fast_voxels =
+      evenly(S.voxels.size(), g_opt.max_candidates ? (g_opt.max_candidates + g_opt.rolls - 1) / g_opt.rolls
+                                                   : S.voxels.size());
+  const uint64_t cand = uint64_t(fast_voxels.size()) * g_opt.rolls;
+  // The reference sample: evenly spaced voxels of the fast set, all rolls.
+  const std::vector<uint32_t> pos = evenly(fast_voxels.size(), (g_opt.sample + g_opt.rolls - 1) / g_opt.rolls);
+  std::vector<uint32_t> ref_voxels;
+  for (uint32_t p : pos) ref_voxels.push_back(fast_voxels[p]);
+  J["candidates"] = cand;
+  J["reference_sample"] = uint64_t(ref_voxels.size()) * g_opt.rolls;
+  if (!g_opt.quiet)
+    std::fprintf(stderr, "bench: %s, %s, h = %s = %.6g m: %zu surface voxels, %" PRIu64 " candidates\n",
+                 source.c_str(), gripper_name.c_str(), div_name(div).c_str(), leaf, S.voxels.size(), cand);
+  uint64_t peak_scoring = 0, allocs_scoring = 0, map_bytes = 0;
+  const uint64_t surface_bytes = S.voxels.size() * (sizeof(Index3) + sizeof(uint64_t) + sizeof(Vec3));
+  BrickIndex bricks(T.grid);
+  json metrics = json::array();
+  for (const SelectedMetric& m : all_metrics) {
+    std::vector<SelectedMetric> one{m};
+    ProbeSetup setup = make_probe_setup(gr, T.leaf, metric_needs(one));
+    json M;
+    M["metric"] = m.name;
+    M["metric_id"] = m.id;
+    SweepOptions so;
+    so.rolls = g_opt.rolls;
+    // Fast path, every thread count, repeated.
+    std::vector<FastRun> runs;
+    SweepResult keep1;
+    bool identical = true;
+    for (int th : g_opt.threads) {
+      FastRun fr;
+      fr.threads = th;
+      for (int rep = 0; rep < std::max(1, g_opt.repeat); ++rep) {
+        malloc_trim(0);
+        reset_hwm();
+        so.backend = Backend::Cpu;
+        so.threads = th;
+        const uint64_t a0 = g_allocations.load();
+        SweepResult r = run_sweep(T.grid, S, setup, one, fast_voxels, so);
+        fr.allocations = g_allocations.load() - a0;
+        // The scoring peak of a plan run: the first sweep, before this
+        // harness keeps a result around to compare the others with.
+        if (keep1.voxels.empty()) peak_scoring = std::max(peak_scoring, hwm_bytes());
+        fr.peak_rss = std::max(fr.peak_rss, hwm_bytes());
+        fr.loop_s.push_back(r.seconds - r.seconds_setup);
+        fr.cpu_s.push_back(r.cpu_seconds);
+        fr.setup_s = r.seconds_setup;
+        map_bytes = r.voxels.size() * 4 + r.terms.size() * sizeof(ProbeTerms) +
+                    r.scores.size() * r.candidates() * sizeof(double);
+        if (keep1.voxels.empty()) {
+          keep1 = std::move(r);
+        } else if (r.scores[0] != keep1.scores[0] || !(r.terms == keep1.terms)) {
+          identical = false;
+        }
+      }
+      allocs_scoring = std::max(allocs_scoring, fr.allocations);
+      runs.push_back(fr);
+    }
+    // Reference path on the sample, one thread.
+    malloc_trim(0);
+    so.backend = Backend::Reference;
+    so.threads = 1;
+    SweepResult ref = run_sweep(T.grid, S, setup, one, ref_voxels, so);
+    const double ref_loop = ref.seconds - ref.seconds_setup;
+    double maxdiff = 0;
+    uint64_t term_mismatch = 0;
+    for (size_t q = 0; q < pos.size(); ++q)
+      for (uint32_t k = 0; k < g_opt.rolls; ++k) {
+        const size_t cf = size_t(pos[q]) * g_opt.rolls + k, cr = q * g_opt.rolls + k;
+        maxdiff = std::max(maxdiff, std::fabs(keep1.scores[0][cf] - ref.scores[0][cr]));
+        if (!(keep1.terms[cf] == ref.terms[cr])) ++term_mismatch;
+      }
+    if (maxdiff != 0 || term_mismatch != 0 || !identical) agree = false;
+    const double ref_rate = double(ref.candidates()) / ref_loop;
+    const double ref_cpu_rate = double(ref.candidates()) / std::max(ref.cpu_seconds, 1e-9);
+    M["reference"] = {{"candidates", ref.candidates()},
+                      {"seconds", ref_loop},
+                      {"seconds_octree", ref.seconds_setup},
+                      {"cpu_seconds", ref.cpu_seconds},
+                      {"candidates_per_s_per_thread", ref_rate},
+                      {"candidates_per_cpu_s", ref_cpu_rate}};
+    json F = json::array();
+    double rate1 = 0, rate1_best = 0, rate1_cpu = 0;
+    for (const FastRun& fr : runs) {
+      const double best = *std::min_element(fr.loop_s.begin(), fr.loop_s.end());
+      const double med = median(fr.loop_s);
+      const double cpu = median(fr.cpu_s);
+      const double r_best = double(cand) / best / fr.threads, r_med = double(cand) / med / fr.threads;
+      if (fr.threads == 1) {
+        rate1 = r_med;
+        rate1_best = r_best;
+        rate1_cpu = double(cand) / cpu;
+      }
+      F.push_back({{"threads", fr.threads},
+                   {"seconds_best", best},
+                   {"seconds_median", med},
+                   {"cpu_seconds_median", cpu},
+                   {"seconds_brick_index", fr.setup_s},
+                   {"candidates_per_s_per_thread_best", r_best},
+                   {"candidates_per_s_per_thread_median", r_med},
+                   {"candidates_per_cpu_s", double(cand) / cpu},
+                   {"peak_rss_harness_bytes", fr.peak_rss},  // with the harness's kept copy of a result
+                   {"heap_allocations", fr.allocations},
+                   {"repeats", fr.loop_s.size()}});
+    }
+    for (json& f : F) {
+      if (rate1_best > 0)
+        f["scaling_best"] = f["candidates_per_s_per_thread_best"].get<double>() * f["threads"].get<double>() / rate1_best;
+      // What the threads would give on free cores: per-thread CPU efficiency
+      // times the thread count (memory and cache sharing show here, time
+      // slicing by other processes does not).
+      if (rate1_cpu > 0)
+        f["scaling_cpu"] = f["candidates_per_cpu_s"].get<double>() * f["threads"].get<double>() / rate1_cpu;
+    }
+    M["fast"] = F;
+    M["speedup_median"] = rate1 > 0 ? rate1 / ref_rate : 0;
+    M["speedup_best"] = rate1_best > 0 ? rate1_best / ref_rate : 0;
+    // On CPU time (one thread each): what a shared machine's preemption cannot inflate.
+    M["speedup_cpu"] = rate1_cpu > 0 ? rate1_cpu / ref_cpu_rate : 0;
+    M["max_score_difference"] = maxdiff;
+    M["term_mismatches"] = term_mismatch;
+    M["identical_across_threads"] = identical;
+    // What one candidate touches (fast path, one thread, the sample).
+    ProbeStats st;
+    {
+      std::vector<gm_ray> rays(std::max<uint32_t>(setup.rays(), 1));
+      gm_probes p;
+      for (uint32_t v : ref_voxels)
+        for (uint32_t k = 0; k < g_opt.rolls; ++k) {
+          Frame f = candidate_frame(voxel_centre(S.voxels[v], T.leaf), S.normals[v], 0, k, g_opt.rolls);
+          probe_fast(T.grid, S, setup, f, p, rays.data(), (setup.needs & GM_NEEDS_BODY) ? &bricks : nullptr, &st);
+        }
+    }
+    const double n = double(std::max<uint64_t>(st.candidates, 1));
+    const double words = (double(st.span_words) + double(st.ray_cells)) / n;
+    M["per_candidate"] = {{"rows", double(st.rows) / n},
+                          {"row_intervals", double(st.box_rows) / n},
+                          {"membership_tests", double(st.tests) / n},
+                          {"span_words", double(st.span_words) / n},
+                          {"brick_queries", double(st.brick_queries) / n},
+                          {"ray_cells", double(st.ray_cells) / n},
+                          {"surface_lookups", double(st.surface_lookups) / n},
+                          {"words", words}};
+    // If a candidate cost only its words at the machine's popcount rate:
+    const double limit = mach.popcount_words_per_s / std::max(words, 1.0);
+    M["word_limit_candidates_per_s"] = limit;
+    M["fraction_of_word_limit"] = rate1_cpu / limit;
+    if (!g_opt.quiet)
+      std::fprintf(stderr, "bench:   %-28s ref %8.0f c/s, fast %9.0f c/s/thread, x%.0f, max diff %g%s\n",
+                   m.name.c_str(), ref_rate, rate1_best, rate1_best / ref_rate, maxdiff,
+                   term_mismatch ? " TERMS DIFFER" : "");
+    metrics.push_back(M);
+  }
+  J["metrics"] = metrics;
+  const uint64_t base = T.grid.bytes() + map_bytes + surface_bytes + fixed_rss;
+  J["memory"] = {{"grid_bytes", T.grid.bytes()},
+                 {"brick_index_bytes", bricks.bytes()},
+                 {"surface_bytes", surface_bytes},
+                 {"map_bytes", map_bytes},
+                 {"fixed_overhead_bytes", fixed_rss},
+                 {"peak_rss_scoring_bytes", peak_scoring},
+                 {"peak_rss_prepare_bytes", prepare_peak},
+                 {"budget_bytes", uint64_t(1.5 * double(base))},
+                 {"ratio_to_grid_map_fixed", double(peak_scoring) / double(base)},
+                 {"within_budget", double(peak_scoring) <= 1.5 * double(base)},
+                 {"bytes_per_surface_voxel",
+                  double(peak_scoring > fixed_rss ? peak_scoring - fixed_rss : 0) / double(std::max<size_t>(S.voxels.size(), 1))},
+                 {"heap_allocations_per_sweep", allocs_scoring}};
+  return J;
+}
+
+// ---- printing ------------------------------------------------------------------
+std::string si(double v) {
+  char b[32];
+  if (v >= 1e6)
+    std::snprintf(b, sizeof b, "%.2fM", v / 1e6);
+  else if (v >= 1e3)
+    std::snprintf(b, sizeof b, "%.1fk", v / 1e3);
+  else
+    std::snprintf(b, sizeof b, "%.0f", v);
+  return b;
+}
+
+void print_table(const json& doc) {
+  const json& mc = doc["machine"];
+  std::printf("graspmap bench: %d hardware threads; one thread popcounts %.2f G words/s from L1, %.2f G words/s streaming from memory\n",
+              mc["hardware_threads"].get<int>(), mc["popcount_words_per_s"].get<double>() / 1e9,
+              mc["memory_words_per_s"].get<double>() / 1e9);
+  std::printf("load average (1, 5, 15 min) at the start %s, at the end %s: other processes share these cores\n",
+              mc.value("loadavg_start", std::string("?")).c_str(), mc.value("loadavg_end", std::string("?")).c_str());
+  std::printf("candidates per second on one thread, per CPU second (the reference on its sample, the fast path on all\n"
+              "candidates, median of %d); speedup = their ratio; 2t = wall-clock rate per thread with two threads (best),\n"
+              "scale = two-thread over one-thread wall-clock throughput (best); w/cand = 64-bit words read per candidate;\n"
+              "limit = the one-thread rate as a share of popcount rate / words per candidate\n\n",
+              doc["repeat"].get<int>());
+  std::printf("%-22s %-13s %-5s %-28s %9s %7s %9s %10s %8s %10s %7s %9s %6s %6s\n", "target", "gripper", "leaf",
+              "metric", "cand", "ref n", "ref c/s", "fast c/s", "speedup", "2t c/s/t", "scale", "max diff", "w/cand",
+              "limit");
+  for (const json& r : doc["runs"]) {
+    if (r.contains("skipped")) {
+      std::printf("%-22s skipped: %s\n", r["target"].get<std::string>().c_str(), r["skipped"].get<std::string>().c_str());
+      continue;
+    }
+    for (const json& m : r["metrics"]) {
+      double f1 = 0, f2 = 0, sc = 0;
+      for (const json& f : m["fast"]) {
+        if (f["threads"] == 1) f1 = f["candidates_per_cpu_s"];
+        if (f["threads"] == 2) {
+          f2 = f["candidates_per_s_per_thread_best"];
+          sc = f.value("scaling_best", 0.0);
+        }
+      }
+      std::printf("%-22s %-13s %-5s %-28s %9s %7s %9s %10s %7.0fx %10s %6.2fx %9.2g %6.0f %5.0f%%\n",
+                  r["target"].get<std::string>().substr(0, 22).c_str(), r["gripper"].get<std::string>().c_str(),
+                  div_name(r["leaf_div"]).c_str(),
+                  (std::to_string(m["metric_id"].get<int>()) + " " + m["metric"].get<std::string>()).c_str(),
+                  si(r["candidates"]).c_str(), si(m["reference"]["candidates"]).c_str(),
+                  si(m["reference"]["candidates_per_cpu_s"]).c_str(), si(f1).c_str(),
+                  m["speedup_cpu"].get<double>(), f2 > 0 ? si(f2).c_str() : "-", sc,
+                  m["max_score_difference"].get<double>(), m["per_candidate"]["words"].get<double>(),
+                  100 * m["fraction_of_word_limit"].get<double>());
+    }
+  }
+  std::printf("\n%-22s %-13s %-5s %9s %9s %9s %9s %9s %11s %6s %9s %9s %7s\n", "memory", "gripper", "leaf", "surface",
+              "grid", "bricks", "map", "fixed", "peak score", "ratio", "B/surf", "run peak", "allocs");
+  for (const json& r : doc["runs"]) {
+    if (r.contains("skipped")) continue;
+    const json& M = r["memory"];
+    auto mib = [](const json& v) { return format_bytes(v.get<uint64_t>()); };
+    std::printf("%-22s %-13s %-5s %9s %9s %9s %9s %9s %11s %5.2fx %9.0f %9s %7" PRIu64 "\n",
+                r["target"].get<std::string>().substr(0, 22).c_str(), r["gripper"].get<std::string>().c_str(),
+                div_name(r["leaf_div"]).c_str(), si(r["surface_voxels"]).c_str(), mib(M["grid_bytes"]).c_str(),
+                mib(M["brick_index_bytes"]).c_str(), mib(M["map_bytes"]).c_str(), mib(M["fixed_overhead_bytes"]).c_str(),
+                mib(M["peak_rss_scoring_bytes"]).c_str(), M["ratio_to_grid_map_fixed"].get<double>(),
+                M["bytes_per_surface_voxel"].get<double>(), mib(r["run_peak_rss_bytes"]).c_str(),
+                M["heap_allocations_per_sweep"].get<uint64_t>());
+  }
+  std::printf("\nwhole run: peak RSS %s; every score agrees: %s\n", format_bytes(doc["run_peak_rss_bytes"]).c_str(),
+              doc["agree"].get<bool>() ? "yes (largest difference 0)" : "NO");
+}
+
+std::vector<int> parse_ints(const std::string& s, const char* what) {
+  std::vector<int> v;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      size_t used = 0;
+      int x = std::stoi(item, &used);
+      if (used != item.size() || x < 1) throw std::invalid_argument(item);
+      v.push_back(x);
+    } catch (...) {
+      throw std::runtime_error(std::string(what) + ": '" + item + "' is not a positive integer");
+    }
+  }
+  if (v.empty()) throw std::runtime_error(std::string(what) + " is empty");
+  return v;
+}
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> v;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ','))
+    if (!item.empty()) v.push_back(item);
+  return v;
+}
+
+std::string g_divs = "8,16,32", g_threads = "1,2", g_grippers = "simple,robotiq-2f85";
+
+}  // namespace
+
+CLI::App* add_bench_command(CLI::App& app) {
+  BenchOptions& o = g_opt;
+  auto* c = app.add_subcommand("bench", "reference vs fast path: rates, speed-ups, scaling, memory (docs/performance.md)");
+  c->add_option("--target", o.targets,
+                "target (repeatable; default: builtin:satellite, builtin:box:0.3x0.2x0.1, builtin:cylinder:0.1:0.3, "
+                "and Cassini from ../shared/data/cassini when a reader for it exists)");
+  c->add_option("--gripper", g_grippers, "gripper presets, comma separated")->capture_default_str();
+  c->add_option("--leaf-div", g_divs, "leaf sizes as W/N, comma separated N")->capture_default_str();
+  c->add_option("--metric", o.metrics, "metrics, comma separated")->capture_default_str();
+  c->add_option("--sample", o.sample, "reference-path candidates (an evenly spaced sample; all when fewer)")
+      ->capture_default_str();
+  c->add_option("--threads", g_threads, "fast-path thread counts, comma separated")->capture_default_str();
+  c->add_option("--rolls", o.rolls, "rolls per voxel")->capture_default_str();
+  c->add_option("--max-candidates", o.max_candidates, "fast path on an evenly spaced subset of this many (0 = all)")
+      ->capture_default_str();
+  c->add_option("--repeat", o.repeat, "fast-path repetitions per thread count (best and median reported)")
+      ->capture_default_str();
+  c->add_option("--plugin-dir", o.plugin_dirs, "extra plugin folder, searched first (repeatable)");
+  c->add_option("--json-out", o.json_out, "also write the JSON document to this file");
+  c->add_flag("--json", o.json, "print JSON instead of the table");
+  c->add_flag("--smoke", o.smoke, "a few seconds: two small solids, W/8, both grippers, metrics 1,4,7 (CI)");
+  c->add_flag("--no-cassini", o.no_cassini, "leave Cassini out of the default targets");
+  c->add_flag("--quiet", o.quiet, "no progress lines on stderr");
+  return c;
+}
+
+int run_bench() {
+  BenchOptions& o = g_opt;
+  o.divs = parse_ints(g_divs, "--leaf-div");
+  o.threads = parse_ints(g_threads, "--threads");
+  o.grippers = split(g_grippers);
+  if (o.rolls < 1 || o.rolls > 255) throw std::runtime_error("--rolls must be 1 to 255");
+  if (o.sample < 1) throw std::runtime_error("--sample must be at least 1");
+  if (o.smoke) {
+    if (o.targets.empty()) o.targets = {"builtin:box:0.12x0.1x0.08", "builtin:cylinder:0.05:0.1"};
+    o.divs = {8};
+    o.metrics = "1,4,7";
+    o.sample = std::min(o.sample, 240u);
+    o.repeat = 1;
+  }
+  PluginRegistry reg;
+  reg.discover(o.plugin_dirs);
+  report_plugin_notes(reg, o.quiet);
+  std::vector<SelectedMetric> metrics = select_metrics(reg, o.metrics, {});
+  json doc;
+  std::vector<std::string> targets = o.targets;
+  std::vector<std::string> skipped;
+  if (targets.empty()) {
+    targets = {"builtin:satellite", "builtin:box:0.3x0.2x0.1", "builtin:cylinder:0.1:0.3"};
+    const char* env = std::getenv("GRASPMAP_SHARED_DATA");
+    const std::string cassini = std::string(env ? env : "../shared/data") + "/cassini/Cassini_NASA_model.obj";
+    if (!o.no_cassini && access(cassini.c_str(), R_OK) == 0) {
+      try {
+        reg.reader_for(cassini, "");
+        targets.push_back(cassini);
+      } catch (const std::exception&) {
+        skipped.push_back(cassini);
+      }
+    }
+  }
+  if (!o.quiet) std::fprintf(stderr, "bench: measuring the machine's popcount and memory throughput\n");
+  Machine mach = measure_machine();
+  malloc_trim(0);
+  // The machine probe's 256 MiB are left out of the run's peak.
+  reset_hwm();
+  g_run_peak = 0;
+  const uint64_t fixed = rss_bytes();
+  doc["machine"] = {{"hardware_threads", resolve_threads(0)},
+                    {"loadavg_start", loadavg()},
+                    {"popcount_words_per_s", mach.popcount_words_per_s},
+                    {"memory_words_per_s", mach.memory_words_per_s}};
+  doc["rolls"] = o.rolls;
+  doc["repeat"] = o.repeat;
+  doc["sample"] = o.sample;
+  doc["fixed_overhead_bytes"] = fixed;
+  doc["command"] = "graspmap bench";
+  json runs = json::array();
+  for (const std::string& s : skipped)
+    runs.push_back({{"target", s}, {"skipped", "no reader for its format is registered (graspmap plugins)"}});
+  bool agree = true;
+  for (const std::string& t : targets)
+    for (const std::string& g : o.grippers)
+      for (int d : o.divs) {
+        json r = run_config(reg, t, g, d, metrics, fixed, mach, agree);
+        g_run_peak = std::max(g_run_peak, hwm_bytes());
+        r["run_peak_rss_bytes"] = g_run_peak;
+        runs.push_back(r);
+      }
+  doc["runs"] = runs;
+  doc["agree"] = agree;
+  doc["machine"]["loadavg_end"] = loadavg();
+  g_run_peak = std::max(g_run_peak, hwm_bytes());
+  doc["run_peak_rss_bytes"] = g_run_peak;
+  if (!o.json_out.empty()) {
+    std::ofstream f(o.json_out);
+    f << doc.dump(2) << "\n";
+    if (!f) throw std::runtime_error("cannot write '" + o.json_out + "'");
+  }
+  if (o.json)
+    std::printf("%s\n", doc.dump(2).c_str());
+  else
+    print_table(doc);
+  if (!agree) {
+    std::fprintf(stderr, "graspmap: error: the fast and the reference path disagree (see max diff / term mismatches)\n");
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace graspmap::app

@@ -1,0 +1,94 @@
+// Triangle meshes (OBJ, STL, PLY, OFF, glTF through assimp) and their
+// voxelisation (Embree 3 parity rays + exact triangle-box overlap).
+//
+// Occupancy rule (docs/readers.md): voxel (i,j,k) of edge h is occupied when
+//  - the surface passes through it: some non-degenerate triangle overlaps the
+//    cell [i,i+1) x [j,j+1) x [k,k+1) in cell units u = x / h (double,
+//    spec section 1; exact separating-axis test), the "shell", so sheets and
+//    foils of zero thickness survive as one-voxel layers; or
+//  - its centre is inside: voted by 6 parity rays along +x, -x, +y, -y, +z,
+//    -z from the centre, each counting the surface crossings it meets
+//    (Embree, robust mode; coincident hits of one crossing merged), inside
+//    when at least 4 of the 6 counts are odd; then 6-connected voted regions
+//    that see open sky (no shell voxel) in more than `max_sky` of the 26
+//    lattice directions on average are dropped (the concave side of an open
+//    dish), and enclosed pockets the exterior cannot reach are filled. A hole
+//    or crack spoils only the rays through it, so a mesh that is not
+//    watertight still fills, and an open sheet flips at most 3 votes of a
+//    point outside, so nothing leaks.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "graspmap/geometry.hpp"
+#include "graspmap/io/reader_options.hpp"
+
+namespace graspmap::io {
+
+struct TriMesh {
+  std::vector<Vec3> vertices;                    // metres, after units/scale/transform
+  std::vector<std::array<uint32_t, 3>> triangles;
+  std::vector<uint32_t> material;                // per triangle, index into material_names
+  std::vector<std::string> material_names;       // OBJ usemtl names ("" when unnamed)
+  std::string format;                            // assimp's importer description
+};
+
+// Loads a mesh with assimp (triangulated, identical vertices joined), applies
+// the geometry options. Throws std::runtime_error with one line: unreadable
+// or unsupported file, no triangles (a points-only PLY is named as a cloud),
+// NaN or infinite vertices.
+TriMesh load_mesh(const std::string& path, const GeometryOptions& geo);
+
+// Lower and upper corner of the vertices used by triangles.
+void mesh_bounds(const TriMesh& m, Vec3& lo, Vec3& hi);
+
+struct VoxelizeStats {
+  uint64_t triangles = 0;   // triangles given
+  uint64_t degenerate = 0;  // of those, zero area (skipped)
+  uint64_t shell = 0;       // voxels the surface passes through
+  uint64_t inside = 0;      // further voxels whose centre voted inside
+  uint64_t occupied = 0;    // shell + inside
+  int64_t nx = 0, ny = 0, nz = 0;  // the working grid (the mesh's cell range)
+  uint64_t work_bytes = 0;  // the voxeliser's own memory estimate
+  double seconds = 0;       // total; of which:
+  double seconds_shell = 0, seconds_rays = 0, seconds_vote = 0, seconds_enclosure = 0;
+  uint64_t open_regions = 0;  // inside regions dropped as open (a bowl's concave side)
+  uint64_t open_voxels = 0;   // their voxels
+  uint64_t pocket_voxels = 0; // enclosed voxels the vote missed, filled (counted in inside)
+};
+
+struct VoxelizeOptions {
+  double leaf = 0;
+  bool fill = true;            // false: the shell only
+  int votes_needed = 4;        // of 6 parity rays
+  double max_sky = 3.0;        // an inside region whose voxels see open sky in more of the 26
+                               // lattice directions, on average, is dropped (a bowl's concave side)
+  bool want_labels = false;    // per-voxel material labels of shell voxels
+  std::string what = "mesh";   // for messages
+};
+
+// A shell voxel and the material of the lowest-numbered material among the
+// triangles through it.
+struct VoxelLabel {
+  Index3 voxel;
+  uint32_t material;
+};
+
+// Voxelises `mesh` and calls `run(min, length)` for each maximal run of
+// occupied voxels along x, in spec voxel order (k, j ascending; runs by i).
+// Refuses (std::runtime_error, with the estimate) a grid that would not fit in
+// memory (require_memory) or leave the OctoMap key range; refuses a mesh whose
+// triangles are all degenerate. Multi-threaded (OpenMP), deterministic.
+VoxelizeStats voxelize_mesh(const TriMesh& mesh, const VoxelizeOptions& opt,
+                            const std::function<void(const Index3& min, uint32_t length)>& run,
+                            std::vector<VoxelLabel>* labels = nullptr);
+
+// Exact separating-axis triangle / closed box overlap (Akenine-Moeller), in
+// double. Exposed for tests.
+bool triangle_box_overlap(const Vec3& box_centre, const Vec3& half, const Vec3& a, const Vec3& b, const Vec3& c);
+
+}  // namespace graspmap::io

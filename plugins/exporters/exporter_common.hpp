@@ -1,0 +1,137 @@
+// Shared by the built-in exporter plugins: errors into the host's buffer,
+// writing through the host's gm_output_sink, and the run view turned back
+// into the io/ codecs' structures. Header only: every exporter is its own
+// module and keeps these symbols private.
+#pragma once
+
+#include <algorithm>
+#include <charconv>
+#include <cstring>
+#include <exception>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "graspmap/io/grasps_json.hpp"
+#include "graspmap/io/map_ply.hpp"
+#include "graspmap/plugin_abi.h"
+
+namespace graspmap::exporters {
+
+inline void put_error(char* err, size_t len, const std::string& msg) {
+  if (!err || !len) return;
+  size_t n = std::min(msg.size(), len - 1);
+  std::memcpy(err, msg.data(), n);
+  err[n] = 0;
+}
+
+// Runs `body`, turning any exception into GM_ERROR and one line in `err`.
+template <class F>
+int guarded(const char* who, char* err, size_t err_len, F&& body) {
+  try {
+    body();
+    return GM_OK;
+  } catch (const std::exception& e) {
+    put_error(err, err_len, std::string(who) + ": " + e.what());
+  } catch (...) {
+    put_error(err, err_len, std::string(who) + ": unexpected internal error");
+  }
+  return GM_ERROR;
+}
+
+inline void check_view(const gm_run_view* v) {
+  if (!v || v->struct_size < sizeof(gm_run_view))
+    throw std::runtime_error("the host's run view is older than this exporter; rebuild the exporter");
+}
+
+// One whole file through the sink.
+inline void write_output(const gm_output_sink* out, const std::string& name, const std::string& bytes) {
+  char err[512] = {0};
+  int f = out->open(out->host, name.c_str(), err, sizeof err);
+  if (f < 0) throw std::runtime_error(err);
+  if (out->write(out->host, f, bytes.data(), bytes.size(), err, sizeof err) != GM_OK) throw std::runtime_error(err);
+}
+
+// Shortest decimal form that reads back to the same double.
+inline std::string exact(double v) {
+  char b[64];
+  auto r = std::to_chars(b, b + sizeof b, v);
+  return std::string(b, r.ptr);
+}
+
+inline Vec3 vec_of(const double* a) { return {a[0], a[1], a[2]}; }
+
+inline io::MapPlyData map_of(const gm_run_view* v) {
+  io::MapPlyData d;
+  d.leaf = v->leaf;
+  d.rolls = v->rolls;
+  for (size_t i = 0; i < v->voxel_count; ++i) {
+    d.voxels.push_back({v->voxels[3 * i], v->voxels[3 * i + 1], v->voxels[3 * i + 2]});
+    d.normals.push_back(vec_of(v->normals + 3 * i));
+  }
+  d.value.assign(v->value, v->value + v->voxel_count);
+  d.best_roll.assign(v->best_roll, v->best_roll + v->voxel_count);
+  d.roll_scores.assign(v->roll_scores, v->roll_scores + v->voxel_count * v->rolls);
+  for (size_t i = 0; i < v->property_count; ++i) d.comments.push_back({v->properties[i].key, v->properties[i].value});
+  return d;
+}
+
+inline io::GraspsDocument document_of(const gm_run_view* v) {
+  io::GraspsDocument d;
+  d.version = v->engine_version;
+  d.backend = v->backend;
+  d.threads = v->threads;
+  d.command.assign(v->command, v->command + v->command_count);
+  d.input_sha256 = v->input_sha256;
+  d.source = v->source;
+  d.reader = v->reader;
+  d.leaf = v->leaf;
+  d.occupied = v->occupied_voxels;
+  d.surface = v->surface_voxels;
+  d.normal_estimator = v->normal_estimator;
+  for (size_t i = 0; i < v->normal_param_count; ++i) d.normal_params[v->normal_params[i].name] = v->normal_params[i].value;
+  d.gripper.name = v->gripper_name;
+  d.gripper.source = v->gripper_source;
+  d.gripper.width = v->gripper_width;
+  d.gripper.depth = v->gripper_depth;
+  d.gripper.thickness = v->gripper_thickness;
+  for (size_t i = 0; i < v->gripper_body_count; ++i)
+    d.gripper.body.push_back({vec_of(v->gripper_body[i].min), vec_of(v->gripper_body[i].max)});
+  d.metric = v->metric_name;
+  d.metric_id = v->metric_id;
+  for (size_t i = 0; i < v->metric_param_count; ++i) d.params.push_back({v->metric_params[i].name, v->metric_params[i].value});
+  d.rolls = v->rolls;
+  d.standoff = v->standoff;
+  d.nms_radius = v->nms_radius;
+  d.top_k = v->top_k;
+  d.candidates = v->candidates_evaluated;
+  d.s_load = v->seconds_load, d.s_prepare = v->seconds_prepare, d.s_score = v->seconds_score;
+  d.s_write = v->seconds_write;
+  for (size_t i = 0; i < v->grasp_count; ++i) {
+    const gm_grasp_view& g = v->grasps[i];
+    io::GraspRecord r;
+    r.rank = g.rank;
+    r.score = g.score;
+    r.voxel = {g.voxel[0], g.voxel[1], g.voxel[2]};
+    r.frame = {vec_of(g.position), vec_of(g.closing), vec_of(g.approach), vec_of(g.binormal)};
+    for (int q = 0; q < 4; ++q) r.quaternion_wxyz[size_t(q)] = g.quaternion_wxyz[q];
+    r.roll_index = g.roll_index;
+    r.roll_deg = g.roll_deg;
+    const gm_probes& t = g.terms;
+    r.terms = {t.region_total, t.region_occupied, t.collisions, t.rays, t.hits, t.hits_left, t.hits_right,
+               t.hits_with_normal};
+    d.grasps.push_back(r);
+  }
+  return d;
+}
+
+}  // namespace graspmap::exporters
+
+// One descriptor per exporter module.
+#define GM_DEFINE_EXPORTER(NAME, FORMAT, FILES, DESCRIPTION, FN)                                \
+  namespace {                                                                                   \
+  const gm_exporter_api kExporterApi = {sizeof(gm_exporter_api), FORMAT, FILES, FN};            \
+  const gm_plugin_info kExporterInfo = {GM_ABI_VERSION, GM_KIND_EXPORTER, NAME, "1", DESCRIPTION, \
+                                        &kExporterApi};                                         \
+  }                                                                                             \
+  extern "C" GM_PLUGIN_EXPORT const gm_plugin_info* graspmap_plugin_info(void) { return &kExporterInfo; }

@@ -1,0 +1,109 @@
+// Exporter: map.html, one self-contained page that opens offline in any
+// browser: the mapped voxels coloured by score (three.js, inlined), orbit
+// and zoom, a threshold slider, the best grasps listed and drawn, per-roll
+// scores of a clicked voxel. three.js comes from the npm registry at
+// configure time (plugins/CMakeLists.txt) and is compiled into this module
+// together with the page template (viewer.html), so nothing is read at run
+// time and nothing is fetched when the page opens.
+#include <nlohmann/json.hpp>
+
+#include "exporter_common.hpp"
+
+// The page template and three.min.js, as bytes of this module.
+#define GM_INCBIN(NAME, PATH)                                                       \
+  __asm__(".section .rodata\n.balign 16\n.type " #NAME ", @object\n" #NAME ":\n"   \
+          ".incbin \"" PATH "\"\n.byte 0\n.size " #NAME ", .-" #NAME "\n.previous\n")
+GM_INCBIN(gm_three_js, GRASPMAP_THREE_JS_PATH);
+GM_INCBIN(gm_viewer_html, GRASPMAP_VIEWER_HTML_PATH);
+extern "C" const char gm_three_js[];
+extern "C" const char gm_viewer_html[];
+
+namespace {
+
+std::string b64(const void* data, size_t n) {
+  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  const auto* p = static_cast<const uint8_t*>(data);
+  std::string s;
+  s.reserve((n + 2) / 3 * 4);
+  for (size_t i = 0; i < n; i += 3) {
+    uint32_t v = uint32_t(p[i]) << 16 | (i + 1 < n ? uint32_t(p[i + 1]) << 8 : 0) | (i + 2 < n ? p[i + 2] : 0);
+    s += k[v >> 18], s += k[(v >> 12) & 63];
+    s += i + 1 < n ? k[(v >> 6) & 63] : '=';
+    s += i + 2 < n ? k[v & 63] : '=';
+  }
+  return s;
+}
+
+std::string html_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '<') o += "&lt;";
+    else if (c == '>') o += "&gt;";
+    else if (c == '&') o += "&amp;";
+    else if (c == '"') o += "&quot;";
+    else o += c;
+  }
+  return o;
+}
+
+void replace_once(std::string& s, const std::string& what, const std::string& with) {
+  size_t at = s.find(what);
+  if (at == std::string::npos) throw std::runtime_error("the page template lacks " + what + " (internal error)");
+  s.replace(at, what.size(), with);
+}
+
+int export_html(const gm_run_view* v, const gm_output_sink* out, char* err, size_t err_len) {
+  return graspmap::exporters::guarded("html exporter", err, err_len, [&] {
+    graspmap::exporters::check_view(v);
+    using nlohmann::ordered_json;
+    ordered_json d;
+    d["source"] = v->source;
+    d["leaf"] = v->leaf;
+    d["surface_voxels"] = v->surface_voxels;
+    d["occupied_voxels"] = v->occupied_voxels;
+    d["candidates"] = v->candidates_evaluated;
+    d["gripper"] = {{"name", v->gripper_name},
+                    {"width", v->gripper_width},
+                    {"depth", v->gripper_depth},
+                    {"thickness", v->gripper_thickness}};
+    ordered_json params = ordered_json::object();
+    for (size_t i = 0; i < v->metric_param_count; ++i) params[v->metric_params[i].name] = v->metric_params[i].value;
+    d["metric"] = {{"name", v->metric_name}, {"id", v->metric_id}, {"params", params}};
+    d["rolls"] = v->rolls;
+    d["voxel_count"] = v->voxel_count;
+    const size_t n = v->voxel_count;
+    std::vector<float> value(v->value, v->value + n), rolls(v->roll_scores, v->roll_scores + n * v->rolls);
+    d["voxels"] = b64(v->voxels, n * 3 * sizeof(int32_t));  // little-endian, as the typed arrays read it
+    d["value"] = b64(value.data(), value.size() * sizeof(float));
+    d["roll_scores"] = b64(rolls.data(), rolls.size() * sizeof(float));
+    d["best_roll"] = b64(v->best_roll, n);
+    ordered_json gs = ordered_json::array();
+    for (size_t i = 0; i < v->grasp_count; ++i) {
+      const gm_grasp_view& g = v->grasps[i];
+      auto a3 = [](const double* x) { return ordered_json::array({x[0], x[1], x[2]}); };
+      gs.push_back({{"rank", g.rank},
+                    {"score", g.score},
+                    {"map_index", g.map_index},
+                    {"voxel", {g.voxel[0], g.voxel[1], g.voxel[2]}},
+                    {"position", a3(g.position)},
+                    {"approach", a3(g.approach)},
+                    {"closing", a3(g.closing)},
+                    {"binormal", a3(g.binormal)},
+                    {"roll_deg", g.roll_deg}});
+    }
+    d["grasps"] = gs;
+    std::string data = d.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+    // Inside <script>: no "</" may end the element early.
+    for (size_t at = 0; (at = data.find("</", at)) != std::string::npos; at += 3) data.replace(at, 2, "<\\/");
+    std::string page = gm_viewer_html;
+    replace_once(page, "GM_TITLE", html_escape(std::string(v->source) + ", " + v->metric_name));
+    replace_once(page, "/*GM_DATA*/", data);
+    replace_once(page, "/*GM_THREE_JS*/", std::string("/* three.js " GRASPMAP_THREE_VERSION " (MIT) */\n") + gm_three_js);
+    graspmap::exporters::write_output(out, "map.html", page);
+  });
+}
+
+}  // namespace
+
+GM_DEFINE_EXPORTER("export-html", "html", "map.html",
+                   "an interactive 3D viewer in one self-contained HTML file (three.js inlined)", export_html)

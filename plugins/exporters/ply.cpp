@@ -1,0 +1,15 @@
+// Exporter: map.ply (outputs.md), one vertex per mapped surface voxel.
+#include "exporter_common.hpp"
+
+namespace {
+int export_ply(const gm_run_view* v, const gm_output_sink* out, char* err, size_t err_len) {
+  return graspmap::exporters::guarded("ply exporter", err, err_len, [&] {
+    graspmap::exporters::check_view(v);
+    graspmap::exporters::write_output(out, "map.ply", graspmap::io::encode_map_ply(graspmap::exporters::map_of(v)));
+  });
+}
+}  // namespace
+
+GM_DEFINE_EXPORTER("export-ply", "ply", "map.ply",
+                   "the map as binary PLY: centre, normal, score, best roll, per-roll scores, viridis colour",
+                   export_ply)

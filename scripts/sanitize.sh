@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Builds the test suite under AddressSanitizer + UndefinedBehaviorSanitizer
+# (preset `asan`, GCC) into ./build-asan and runs the engine, io and plugin
+# tests there. Any sanitizer report fails the test it happens in.
+#   bash scripts/sanitize.sh                 # the whole selection
+#   bash scripts/sanitize.sh -R PluginHost   # extra ctest arguments
+set -euo pipefail
+cd "$(dirname "$0")/.."
+export CCACHE_BASEDIR="$PWD" CCACHE_NOHASHDIR=1
+cmake --preset asan >/dev/null
+cmake --build --preset asan --parallel "$(nproc)"
+# Left out: the out-of-tree example (it reconfigures a whole CMake project,
+# not sanitizer work) and the real-scan CLI run (minutes under ASan; the
+# same code paths run on the small targets).
+ctest --preset asan --parallel "$(nproc)" \
+  -E '^(plugin_example_out_of_tree|Cli\.RealOctomapFileIsGuardedAndPlansWithAWideGripper)$' "$@"

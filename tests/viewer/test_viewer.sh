@@ -1,0 +1,29 @@
+#!/bin/sh
+# map.html in headless Chromium: the page of the built-in target's map loads
+# offline, shows the right numbers of voxels and grasps, the threshold slider
+# and a voxel pick work, and a screenshot is not blank.
+# Usage: test_viewer.sh GRASPMAP_EXE PLAYWRIGHT_PREFIX
+# Exits 77 (skipped) when chromium, node or playwright-core is missing.
+set -eu
+exe=$1
+pw=$2
+here=$(cd "$(dirname "$0")" && pwd)
+chrome=$(command -v chromium || command -v chromium-browser || true)
+if [ -z "$chrome" ]; then
+  echo "SKIP: chromium is not installed (scripts/install-deps.sh installs Debian's chromium)"
+  exit 77
+fi
+if ! command -v node >/dev/null; then
+  echo "SKIP: node is not installed (scripts/install-deps.sh installs nodejs and npm)"
+  exit 77
+fi
+if [ ! -d "$pw/node_modules/playwright-core" ]; then
+  echo "SKIP: playwright-core is not in $pw (fetched with npm when CMake configures; was npm offline?)"
+  exit 77
+fi
+out=$(mktemp -d /tmp/graspmap_viewer_XXXXXX)
+trap 'rm -rf "$out"' EXIT
+"$exe" plan --target builtin:satellite --leaf 0.02 --gripper simple --threads 2 --formats ply,json,html \
+  --out "$out" --quiet
+NODE_PATH="$pw/node_modules" CHROMIUM="$chrome" node "$here/viewer_check.js" "$out/map.html" "$out/map.ply" \
+  "$out/grasps.json" "${GRASPMAP_VIEWER_SHOT:-$out/screenshot.png}"
