@@ -47,6 +47,19 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(assimp CONFIG REQUIRED)
 find_package(embree 3 CONFIG REQUIRED)
 find_package(PCL 1.10 REQUIRED COMPONENTS common io filters kdtree search registration)
+# ---- MPI (issue 6): `plan --backend mpi` splits the surface voxels across
+# ranks. Optional: without it --backend mpi runs as one rank. Only the
+# command (apps/graspmap/ranks.cpp) links it; the C API alone is used.
+option(GRASPMAP_WITH_MPI "Build the MPI backend when CMake finds MPI (Open MPI on Debian)" ON)
+if(GRASPMAP_WITH_MPI)
+  set(MPI_CXX_SKIP_MPICXX ON)
+  find_package(MPI COMPONENTS CXX)
+endif()
+if(MPI_CXX_FOUND)
+  message(STATUS "graspmap: MPI ${MPI_CXX_VERSION} found: --backend mpi splits the work across ranks")
+else()
+  message(STATUS "graspmap: no MPI (GRASPMAP_WITH_MPI=${GRASPMAP_WITH_MPI}): --backend mpi runs as one rank")
+endif()
 
 add_subdirectory(engine)
 add_subdirectory(io)

@@ -2,7 +2,8 @@
 // from one or more `graspmap bench --json-out` files. Three panels against
 // the leaf size (W/8, W/16, W/32): candidates per CPU second on one thread
 // (fast path solid, reference dashed, log scale), the fast path's speed-up
-// over the reference (log scale), and its two-thread scaling (ideal 2).
+// over the reference (log scale), and its two-thread scaling (ideal 2): on
+// the wall clock (solid) and per CPU second (dashed, what free cores give).
 //
 //   graspmap_bench_plot OUT.png [--target SOURCE] RUN.json...
 #include <algorithm>
@@ -24,7 +25,7 @@ using nlohmann::json;
 namespace {
 
 struct Point {
-  double fast = 0, ref = 0, speedup = 0, scaling = 0;
+  double fast = 0, ref = 0, speedup = 0, scaling = 0, scaling_cpu = 0;
 };
 using Series = std::map<int, Point>;  // leaf div -> values
 
@@ -149,7 +150,10 @@ int main(int argc, char** argv) {
       p.speedup = m["speedup_cpu"];
       for (const json& f : m["fast"]) {
         if (f["threads"] == 1) p.fast = f["candidates_per_cpu_s"];
-        if (f["threads"] == 2) p.scaling = f.value("scaling_best", 0.0);
+        if (f["threads"] == 2) {
+          p.scaling = f.value("scaling_best", 0.0);
+          p.scaling_cpu = f.value("scaling_cpu", 0.0);
+        }
       }
       series[r["gripper"].get<std::string>() + " M" + std::to_string(m["metric_id"].get<int>())][div] = p;
     }
@@ -171,10 +175,15 @@ int main(int argc, char** argv) {
   c.text(40, 16, "graspmap bench: " + target + " (one thread, per CPU second; rolls 4)", kInk, 2);
   Panel a{130, 120, 560, 520, std::floor(std::log10(rmin)), std::ceil(std::log10(rmax)), true, dv};
   Panel b{680, 120, 1060, 520, std::floor(std::log10(smin)), std::ceil(std::log10(smax)), true, dv};
-  Panel s{1180, 120, 1560, 520, 0.75, 2.25, false, dv};
+  double klo = 0.75;  // the scaling panel reaches down to the lowest ratio measured
+  for (const auto& [name, ser] : series)
+    for (const auto& [d, p] : ser)
+      for (double v : {p.scaling, p.scaling_cpu})
+        if (v > 0) klo = std::min(klo, std::floor(v * 4) / 4);
+  Panel s{1180, 120, 1560, 520, klo, 2.25, false, dv};
   frame(c, a, "candidates/s, one thread", "fast solid, reference dashed");
   frame(c, b, "speed-up fast / reference", "same candidates, one thread");
-  frame(c, s, "two-thread scaling", "2 threads / 1 thread (ideal 2)");
+  frame(c, s, "two-thread scaling (ideal 2)", "wall solid, per CPU second dashed");
   s.divs = dv;
   c.line(s.x0, s.py(2.0), s.x1, s.py(2.0), {120, 120, 120}, 2, 8);
   int q = 0, ly = 575;
@@ -184,6 +193,7 @@ int main(int argc, char** argv) {
     curve(c, a, ser, &Point::ref, col, 10);
     curve(c, b, ser, &Point::speedup, col, 0);
     curve(c, s, ser, &Point::scaling, col, 0);
+    curve(c, s, ser, &Point::scaling_cpu, col, 10);
     const int lx = 130 + q * 360;
     c.rect(lx, ly + 4, lx + 30, ly + 9, col);
     c.text(lx + 40, ly, name, kInk, 2);

@@ -15,6 +15,7 @@ PACKAGES=(
   libassimp-dev        # mesh reader: OBJ/STL/PLY/OFF/glTF loading (issue 3)
   libembree-dev        # mesh voxeliser: Embree 3 parity rays for inside/outside (issue 3)
   libpcl-dev           # cloud reader: PCD/PLY, outlier removal, ICP (issue 3)
+  libopenmpi-dev openmpi-bin  # plan --backend mpi: the surface voxels split across ranks and machines (issue 6)
 )
 
 # Pictures, the viewer and depth images (exporter plugins, `graspmap depthmap`):

@@ -11,6 +11,8 @@ cmake --preset asan >/dev/null
 cmake --build --preset asan --parallel "$(nproc)"
 # Left out: the out-of-tree example (it reconfigures a whole CMake project,
 # not sanitizer work) and the real-scan CLI run (minutes under ASan; the
-# same code paths run on the small targets).
+# same code paths run on the small targets), and the MPI tests (the preset
+# builds without MPI, where they skip; Open MPI's own allocations would fill
+# LeakSanitizer's report).
 ctest --preset asan --parallel "$(nproc)" \
-  -E '^(plugin_example_out_of_tree|Cli\.RealOctomapFileIsGuardedAndPlansWithAWideGripper)$' "$@"
+  -E '^(plugin_example_out_of_tree|Cli\.RealOctomapFileIsGuardedAndPlansWithAWideGripper|Mpi\..*)$' "$@"

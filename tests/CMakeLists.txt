@@ -67,3 +67,17 @@ if(GRASPMAP_HAVE_HTML)
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/viewer/test_viewer.sh $<TARGET_FILE:graspmap> ${_pw})
   set_tests_properties(viewer_html_chromium PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS viewer)
 endif()
+
+# ---- MPI (issue 6): tests/unit/test_mpi.cpp runs `plan --backend mpi` under
+# mpirun with 1, 2 and 3 ranks, and a test metric that fails on one rank
+# (its own folder, seen only through --plugin-dir). Without MPI the tests skip.
+if(MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
+  set(GRASPMAP_MPI_TEST_PLUGIN_DIR ${CMAKE_BINARY_DIR}/test-mpi-plugins)
+  add_library(gmtest_fail_on_rank MODULE ${CMAKE_CURRENT_SOURCE_DIR}/mpi/fail_on_rank.c)
+  target_link_libraries(gmtest_fail_on_rank PRIVATE graspmap_plugin_api)
+  set_target_properties(gmtest_fail_on_rank PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${GRASPMAP_MPI_TEST_PLUGIN_DIR}
+    C_VISIBILITY_PRESET hidden)
+  add_dependencies(graspmap_tests gmtest_fail_on_rank)
+  target_compile_definitions(graspmap_tests PRIVATE GRASPMAP_MPIEXEC="${MPIEXEC_EXECUTABLE}"
+    GRASPMAP_MPI_TEST_PLUGIN_DIR="${GRASPMAP_MPI_TEST_PLUGIN_DIR}")
+endif()

@@ -7,6 +7,7 @@
 #include "graspmap/cancel.hpp"
 #include "graspmap/io/atomic_file.hpp"
 #include "options.hpp"
+#include "ranks.hpp"
 #include "targets.hpp"
 
 using namespace graspmap::app;
@@ -31,8 +32,10 @@ void add_run_options(CLI::App* c, RunOptions& o) {
   c->add_option("--nms-radius", o.nms_radius, "best-grasp suppression radius in metres (default W/2)");
   c->add_option("--normal-radius", o.normal_radius, "normal estimator neighbourhood in voxels")->capture_default_str();
   c->add_option("--plugin-dir", o.plugin_dirs, "extra plugin folder, searched first (repeatable)");
-  c->add_option("--backend", o.backend, "cpu (row spans on the dense grid) or reference (plain octree walk)")
-      ->check(CLI::IsMember({"cpu", "reference"}))
+  c->add_option("--backend", o.backend,
+                 "cpu (row spans on the dense grid), reference (plain octree walk) or mpi (plan under mpirun: "
+                 "the surface voxels split across ranks)")
+      ->check(CLI::IsMember({"cpu", "reference", "mpi"}))
       ->capture_default_str();
   c->add_flag("--quiet", o.quiet, "no progress bar and no summary");
 }
@@ -80,6 +83,11 @@ int main(int argc, char** argv) {
   depth->add_option("--target", depth_o.target, "octree/mesh/cloud file, a map.ot, or builtin:NAME")->capture_default_str();
   depth->add_option("--reader", depth_o.reader, "reader plugin (default: by prefix or extension)");
   depth->add_option("--leaf", depth_o.leaf, "leaf size in metres, for readers that voxelise");
+  depth->add_option("--units", depth_o.units, "file units of a mesh or cloud: m (default), cm, mm, um, km, in, ft");
+  depth->add_option("--scale", depth_o.scale, "scale applied after the units");
+  depth->add_option("--transform", depth_o.transform, "3 numbers (translation) or 12/16 (row-major 3x4/4x4)");
+  depth->add_flag("--from-voxels", depth_o.from_voxels,
+                  "a mesh: cast against its voxels at --leaf instead of its triangles");
   depth->add_option("--camera", depth_o.camera, "camera preset: " + depth_presets_help())->capture_default_str();
   depth->add_option("--width", depth_o.width, "image width in pixels (overrides the preset)");
   depth->add_option("--height", depth_o.height, "image height in pixels (overrides the preset)");
@@ -105,12 +113,21 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
+    if (launcher_rank() <= 0) app.exit(e);  // under mpirun: rank 0 says it once
     return 2;  // a malformed command line (outputs.md)
   }
   std::vector<std::string> cmd(argv, argv + argc);
   cmd[0] = "graspmap";
+  // MPI (--backend mpi, ranks.hpp) is finalised on every way out of main.
+  struct RanksGuard {
+    ~RanksGuard() { ranks_stop(); }
+  } ranks_guard;
+  // A refusal before MPI runs happens alike on every rank a launcher started:
+  // rank 0 alone prints it.
+  auto speaks = [] { return mpi_active() || launcher_rank() <= 0; };
   try {
+    if (*plan) ranks_start(plan_o.backend, plan_o.quiet);
+    if (*local && local_o.backend != "mpi") ranks_start(local_o.backend, local_o.quiet);
     for (RunOptions* ro : {&plan_o, &local_o, &info_o, &vox_o})  // several --target: shown joined by ';'
       if (!ro->targets.empty()) {
         ro->target.clear();
@@ -126,13 +143,13 @@ int main(int argc, char** argv) {
     if (*depth) return run_depthmap(depth_o);
   } catch (const graspmap::Interrupted&) {  // SIGINT/SIGTERM during the preparation
     graspmap::io::remove_pending_temporaries();
-    std::fprintf(stderr, "graspmap: interrupted; no output was written\n");
+    if (speaks()) std::fprintf(stderr, "graspmap: interrupted; no output was written\n");
     return 3;
   } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "graspmap: error: out of memory; use a coarser leaf size or a region of interest\n");
+    if (speaks()) std::fprintf(stderr, "graspmap: error: out of memory; use a coarser leaf size or a region of interest\n");
     return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "graspmap: error: %s\n", e.what());
+    if (speaks()) std::fprintf(stderr, "graspmap: error: %s\n", e.what());
     return 1;
   }
   return 2;

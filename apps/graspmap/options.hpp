@@ -19,7 +19,7 @@ struct RunOptions {
   unsigned top = 10;
   int threads = 0;
   std::string out = "graspmap-out";
-  std::string backend = "cpu";      // cpu | reference
+  std::string backend = "cpu";      // cpu | reference | mpi (plan only, ranks.hpp)
   bool quiet = false;
   std::vector<double> roi;          // xmin ymin zmin xmax ymax zmax
   double nms_radius = NAN;          // default W/2
@@ -45,6 +45,10 @@ struct DepthOptions {
   std::string target = "builtin:satellite";
   std::string reader;
   double leaf = NAN;
+  std::string units;                // --units, --scale, --transform: as for plan
+  double scale = NAN;
+  std::string transform;
+  bool from_voxels = false;         // a mesh: cast against its voxels, not its triangles
   std::vector<std::string> plugin_dirs;
   std::string camera = "phoxi";     // preset
   int width = 0, height = 0;        // 0: the preset's

@@ -1,7 +1,9 @@
 // `graspmap depthmap`: depth images of a target for learned grasp planners.
-// The target (any reader: octree, built-in, mesh, or a map.ot written by
-// `plan`) is voxelised, its surface voxels ray cast (io/voxel_raycast.hpp)
-// from a pinhole camera given on the command line, and written as
+// A mesh is ray cast exactly, triangle by triangle (io/mesh_raycast.hpp,
+// Embree); any other target (octree, built-in, cloud, a map.ot written by
+// `plan`, or a mesh with --from-voxels) is voxelised and its surface voxels
+// ray cast (io/voxel_raycast.hpp), from a pinhole camera given on the command
+// line. Written:
 //   depth.npy     float32 H x W, z-depth along the optical axis in metres, 0 where no surface
 //   depth.png     16-bit grey, the same depth in millimetres (rounded), 0 where no surface
 //   mask.png      8-bit grey, 255 where the surface is, 0 elsewhere
@@ -12,12 +14,16 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
 #include "graspmap/io/atomic_file.hpp"
+#include "graspmap/io/mesh.hpp"
+#include "graspmap/io/mesh_raycast.hpp"
 #include "graspmap/io/png_write.hpp"
+#include "graspmap/io/reader_options.hpp"
 #include "graspmap/io/voxel_raycast.hpp"
 #include "graspmap/surface.hpp"
 #include "graspmap/target.hpp"
@@ -110,20 +116,41 @@ int run_depthmap(const DepthOptions& o) {
     cyw = -1.0 * normalized(u);
     cxw = cross(cyw, czw);
   }
-  // The target's surface voxels.
+  // The surface to cast against: a mesh's own triangles (exact depth, Embree),
+  // or the surface voxels of any other target (and of a mesh with
+  // --from-voxels), whose faces are what the planners would see of the map.
   PluginRegistry reg;
   reg.discover(o.plugin_dirs);
   report_plugin_notes(reg, o.quiet);
-  TargetRequest req{o.target, o.reader, {}};
-  if (!std::isnan(o.leaf)) req.options.push_back({"leaf", exact(o.leaf)});
-  std::string reader;
-  VoxelSet set = read_target(reg, req, &reader);
-  const double h = set.leaf;
-  OccupancyGrid grid = build_grid(set, 1);
-  set = VoxelSet{};
-  Surface surf = extract_surface(grid);
-  if (surf.voxels.empty()) throw std::runtime_error("the target '" + o.target + "' has no occupied voxel");
-  io::VoxelScene scene(surf.voxels, h);
+  std::vector<std::pair<std::string, std::string>> geometry;
+  if (!std::isnan(o.leaf)) geometry.push_back({"leaf", exact(o.leaf)});
+  if (!o.units.empty()) geometry.push_back({"units", o.units});
+  if (!std::isnan(o.scale)) geometry.push_back({"scale", exact(o.scale)});
+  if (!o.transform.empty()) geometry.push_back({"transform", o.transform});
+  const std::string reader = reg.reader_for(o.target, o.reader).info->name;
+  const bool exact_mesh = reader == std::string("mesh") && !o.from_voxels;
+  std::string surface_what;
+  std::unique_ptr<io::MeshScene> mesh_scene;
+  std::unique_ptr<io::VoxelScene> voxel_scene;
+  double h = 0;
+  if (exact_mesh) {
+    io::GeometryOptions geo;
+    for (const auto& kv : geometry)
+      if (kv.first != "leaf") io::take_geometry_option(geo, kv.first, kv.second, reader);
+    io::TriMesh mesh = io::load_mesh(o.target, geo);
+    mesh_scene = std::make_unique<io::MeshScene>(mesh);
+    surface_what = std::to_string(mesh.triangles.size()) + " triangles, exact ray cast (Embree)";
+  } else {
+    TargetRequest req{o.target, o.reader, geometry};
+    VoxelSet set = read_target(reg, req, nullptr);
+    h = set.leaf;
+    OccupancyGrid grid = build_grid(set, 1);
+    set = VoxelSet{};
+    Surface surf = extract_surface(grid);
+    if (surf.voxels.empty()) throw std::runtime_error("the target '" + o.target + "' has no occupied voxel");
+    voxel_scene = std::make_unique<io::VoxelScene>(surf.voxels, h);
+    surface_what = "leaf " + fmt(h) + " m, " + std::to_string(surf.voxels.size()) + " surface voxels";
+  }
   // Cast one ray per pixel.
   std::vector<float> depth(size_t(W) * size_t(H), 0.0f);
   std::vector<uint16_t> mm(depth.size(), 0);
@@ -133,11 +160,19 @@ int run_depthmap(const DepthOptions& o) {
     for (int u = 0; u < W; ++u) {
       double a = (u - cx) / fx, b = (v - cy) / fy;
       Vec3 d = a * cxw + b * cyw + czw;  // camera z component 1: t is the z-depth
-      io::RayHit hit = scene.cast(eye, d);
-      if (!hit.hit || !(hit.t > 0)) continue;
+      bool hit = false;
+      double t = 0;
+      if (mesh_scene) {
+        io::MeshHit mh = mesh_scene->cast(eye, d);
+        hit = mh.hit, t = mh.t;
+      } else {
+        io::RayHit vh = voxel_scene->cast(eye, d);
+        hit = vh.hit, t = vh.t;
+      }
+      if (!hit || !(t > 0)) continue;
       size_t p = size_t(v) * size_t(W) + size_t(u);
-      depth[p] = float(hit.t);
-      mm[p] = uint16_t(std::min(65535.0, std::round(hit.t * 1000.0)));
+      depth[p] = float(t);
+      mm[p] = uint16_t(std::min(65535.0, std::round(t * 1000.0)));
       mask[p] = 255;
     }
   size_t valid = 0;
@@ -164,7 +199,8 @@ int run_depthmap(const DepthOptions& o) {
   pose["t"] = {eye.x, eye.y, eye.z};
   pose["target"] = o.target;
   pose["reader"] = reader;
-  pose["resolution"] = h;
+  pose["surface"] = exact_mesh ? "mesh triangles" : "surface voxels";
+  if (!exact_mesh) pose["resolution"] = h;
   const std::vector<std::pair<std::string, std::string>> files = {
       {"depth.npy", encode_npy_f32(uint32_t(H), uint32_t(W), depth)},
       {"depth.png", io::encode_png_grey16(uint32_t(W), uint32_t(H), mm)},
@@ -174,8 +210,7 @@ int run_depthmap(const DepthOptions& o) {
   };
   for (const auto& f : files) io::write_file_atomically(o.out + "/" + f.first, f.second);
   if (!o.quiet) {
-    std::printf("target   %s (reader %s), leaf %s m, %zu surface voxels\n", o.target.c_str(), reader.c_str(),
-                fmt(h).c_str(), surf.voxels.size());
+    std::printf("target   %s (reader %s), %s\n", o.target.c_str(), reader.c_str(), surface_what.c_str());
     std::printf("camera   %s: %d x %d, fx %s fy %s cx %s cy %s; at (%s, %s, %s)\n", frame.c_str(), W, H,
                 fmt(fx).c_str(), fmt(fy).c_str(), fmt(cx).c_str(), fmt(cy).c_str(), fmt(eye.x).c_str(),
                 fmt(eye.y).c_str(), fmt(eye.z).c_str());

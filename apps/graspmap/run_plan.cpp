@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "graspmap/cancel.hpp"
 #include "graspmap/io/grasps_json.hpp"
 #include "graspmap/io/map_ply.hpp"
 #include "graspmap/pose.hpp"
@@ -19,6 +20,7 @@
 #include "export.hpp"
 #include "job.hpp"
 #include "progress.hpp"
+#include "ranks.hpp"
 
 namespace graspmap::app {
 
@@ -151,19 +153,35 @@ SweepResult sweep(const Job& job, const RunOptions& o, const std::vector<uint32_
 }  // namespace
 
 int run_plan(const RunOptions& o) {
-  auto job = prepare_job(o, true);
+  // --backend mpi (ranks.hpp): every rank prepares the target, then scores its
+  // block of the candidate voxels; an error or interrupt on any rank ends all
+  // of them after that phase, reported once by rank 0, which alone gathers
+  // and writes. Without MPI the phases just run.
+  RunOptions ro = o;
+  if (!mpi_root()) ro.quiet = true;  // only rank 0 prints
+  std::unique_ptr<Job> job;
+  std::vector<uint32_t> voxels;
+  ProbeSetup setup;
+  SweepResult r;
+  int status = on_all_ranks([&] {
+    job = prepare_job(ro, true);
+    voxels = candidate_voxels(*job, ro);
+    if (voxels.empty())
+      throw std::runtime_error(o.roi.empty() ? "the target has no surface voxel"
+                                             : "no surface voxel lies inside --roi; widen it (see `graspmap info`)");
+    if (mpi_root())  // rank 0 holds every candidate and writes every file
+      guard_plan_resources(uint64_t(voxels.size()) * o.rolls, voxels.size(), o.rolls, o.top, job->metrics.size(), o.out);
+    setup = make_probe_setup(job->gripper, job->target.leaf, metric_needs(job->metrics));
+  });
+  if (status < 0)
+    status = on_all_ranks([&] {
+      r = sweep(*job, ro, my_block(voxels), setup);
+      if (r.cancelled || interrupted()) throw Interrupted();  // exit 3, no output written
+    });
+  if (status >= 0) return status;
+  gather_blocks(r, voxels);
+  if (!mpi_root()) return 0;
   const double h = job->target.leaf;
-  std::vector<uint32_t> voxels = candidate_voxels(*job, o);
-  if (voxels.empty())
-    throw std::runtime_error(o.roi.empty() ? "the target has no surface voxel"
-                                           : "no surface voxel lies inside --roi; widen it (see `graspmap info`)");
-  guard_plan_resources(uint64_t(voxels.size()) * o.rolls, voxels.size(), o.rolls, o.top, job->metrics.size(), o.out);
-  ProbeSetup setup = make_probe_setup(job->gripper, h, metric_needs(job->metrics));
-  SweepResult r = sweep(*job, o, voxels, setup);
-  if (r.cancelled || interrupted()) {
-    std::fprintf(stderr, "graspmap: interrupted; no output was written\n");
-    return 3;
-  }
   const double nms = std::isnan(o.nms_radius) ? job->gripper.width / 2 : o.nms_radius;
   if (!o.quiet) {
     std::printf("target   %s (reader %s), leaf %s m, %llu occupied, %zu surface voxels\n",
@@ -176,6 +194,7 @@ int run_plan(const RunOptions& o) {
                 (unsigned long long)r.candidates(), r.seconds, r.threads,
                 r.seconds > 0 ? double(r.candidates()) / r.seconds : 0.0,
                 r.seconds > 0 ? double(r.candidates()) / r.seconds / r.threads : 0.0);
+    if (std::string ranks = ranks_summary(); !ranks.empty()) std::printf("%s\n", ranks.c_str());
   }
   std::vector<const LoadedPlugin*> exporters = select_exporters(job->plugins, o.formats);
   PendingOutputs pending;
@@ -219,6 +238,8 @@ int run_plan(const RunOptions& o) {
 }
 
 int run_local(const RunOptions& o) {
+  if (o.backend == "mpi")
+    throw std::runtime_error("--backend mpi is for plan: local scores the rolls of one voxel; use --backend cpu");
   auto job = prepare_job(o, true);
   const double h = job->target.leaf;
   const Surface& s = job->target.surface;

@@ -1,6 +1,7 @@
 // `graspmap voxelize INPUT --leaf H | --voxels N -o OUT.bt`: a mesh or cloud
 // through its reader plugin, written as an OctoMap .bt (by key, spec section
 // 1) that liboctomap and octovis read. What binvox + binvox2bt did.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -35,6 +36,16 @@ int run_voxelize(const RunOptions& o) {
         for (uint32_t i = 0; i < b.size[0]; ++i)
           voxels.push_back({b.min.i + int32_t(i), b.min.j + int32_t(j), b.min.k + int32_t(k)});
   VoxelSet().boxes.swap(lt.set.boxes);
+  // Several inputs merged without registration overlap where the views do: a
+  // voxel seen twice is one voxel (the count printed is of distinct voxels).
+  if (o.targets.size() > 1) {
+    std::sort(voxels.begin(), voxels.end(), [](const Index3& a, const Index3& b) {
+      return a.k != b.k ? a.k < b.k : a.j != b.j ? a.j < b.j : a.i < b.i;
+    });
+    voxels.erase(std::unique(voxels.begin(), voxels.end(),
+                             [](const Index3& a, const Index3& b) { return a.i == b.i && a.j == b.j && a.k == b.k; }),
+                 voxels.end());
+  }
   io::write_binary_octree(o.output, lt.set.leaf, voxels);
   double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!o.quiet) {

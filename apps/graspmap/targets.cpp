@@ -18,7 +18,7 @@ void add_reader_flags(CLI::App* c, RunOptions& o) {
   c->add_option("--scale", o.scale, "scale factor applied after --units (mesh and cloud readers)");
   c->add_option("--transform", o.transform,
                 "affine map applied after units and scale: 3 numbers (translation) or 12/16 (row-major 3x4/4x4)");
-  c->add_flag("--register", o.register_views, "align several --target clouds to the first by ICP");
+  c->add_flag("--register", o.register_views, "align several cloud targets (--target, or voxelize inputs) to the first by ICP");
   c->add_option("--reader-option", o.reader_options,
                 "extra reader option KEY=VALUE (repeatable), e.g. roi=X0,Y0,Z0,X1,Y1,Z1 sor_k=30 range=0,2");
 }

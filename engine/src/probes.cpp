@@ -61,11 +61,18 @@ IndexRange box_index_range(const Box& b, const Frame& f, double h, double eps) {
       hi[a] = std::max(hi[a], p[a]);
     }
   }
-  // Centres (i + 1/2) h inside [lo, hi], padded by one for rounding: the
-  // exact membership test decides.
+  // Exactly the centres (i + 1/2) h inside the bounding box [lo, hi] of the
+  // eps-widened posed box (the reference path's definition: every voxel
+  // centre of the bounding box is looked up). `slack`, in voxels, covers only
+  // the rounding of the corners and of box_contains (about 1e-15 of the
+  // coordinates' magnitude), far below a voxel: no whole layer of centres
+  // outside the bounding box is added.
+  double mag = std::fabs(f.o.x) + std::fabs(f.o.y) + std::fabs(f.o.z);
+  for (int a = 0; a < 3; ++a) mag = std::max(mag, std::max(std::fabs(lo[a]), std::fabs(hi[a])));
+  const double slack = 1e-12 * mag / h + 1e-9;
   for (int a = 0; a < 3; ++a) {
-    r.lo[a] = int64_t(std::floor(lo[a] / h - 0.5)) - 1;
-    r.hi[a] = int64_t(std::ceil(hi[a] / h - 0.5)) + 1;
+    r.lo[a] = int64_t(std::ceil(lo[a] / h - 0.5 - slack));
+    r.hi[a] = int64_t(std::floor(hi[a] / h - 0.5 + slack));
   }
   return r;
 }

@@ -393,3 +393,42 @@ TEST(Depthmap, AMapOtGivesTheDepthOfItsTarget) {
   EXPECT_EQ(intr["_frame"], "primesense");
   EXPECT_EQ(intr["_fx"].get<double>(), 525.0);
 }
+
+// A mesh is ray cast against its own triangles: a tilted plane z = 0.2 x
+// seen from (0, 0, 1) looking down has, at pixel ray (a, b, 1) in the camera
+// frame (world x = t a, z = 1 - t), the z-depth t = 1 / (1 + 0.2 a) exactly,
+// which no voxelisation would give.
+TEST(Depthmap, AMeshIsCastExactlyAgainstItsTriangles) {
+  std::string d = test::temp_dir();
+  {
+    std::ofstream obj(d + "/tilted.obj");
+    obj << "v -2 -2 -0.4\nv 2 -2 0.4\nv 2 2 0.4\nv -2 2 -0.4\nf 1 2 3\nf 1 3 4\n";
+  }
+  auto r = test::run_cli({"depthmap", "--target", d + "/tilted.obj", "--camera", "phoxi", "--eye", "0", "0", "1",
+                          "--look-at", "0", "0", "0", "--up", "0", "1", "0", "--out", d + "/out"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("exact ray cast"), std::string::npos) << r.out;
+  size_t rows = 0, cols = 0;
+  std::vector<float> depth = read_npy(d + "/out/depth.npy", &rows, &cols);
+  ASSERT_EQ(rows, 386u);
+  ASSERT_EQ(cols, 516u);
+  for (size_t v = 0; v < rows; ++v)
+    for (size_t u = 0; u < cols; ++u) {
+      // Camera x is world +x here (y down = world -y, z forward = world -z).
+      double a = (double(u) - 255.5) / 552.5;
+      ASSERT_FLOAT_EQ(depth[v * cols + u], float(1.0 / (1.0 + 0.2 * a))) << u << "," << v;
+    }
+  // The same mesh through its voxels is only right to about a leaf.
+  auto rv = test::run_cli({"depthmap", "--target", d + "/tilted.obj", "--from-voxels", "--leaf", "0.01", "--eye",
+                           "0", "0", "1", "--look-at", "0", "0", "0", "--up", "0", "1", "0", "--out", d + "/vox",
+                           "--quiet"});
+  ASSERT_EQ(rv.status, 0) << rv.err;
+  std::vector<float> vdepth = read_npy(d + "/vox/depth.npy", &rows, &cols);
+  double worst = 0;
+  for (size_t p = 0; p < depth.size(); ++p) {
+    ASSERT_GT(vdepth[p], 0.0f);
+    worst = std::max(worst, std::fabs(double(vdepth[p]) - double(depth[p])));
+  }
+  EXPECT_GT(worst, 1e-4);
+  EXPECT_LT(worst, 0.02);
+}

@@ -126,6 +126,23 @@ std::map<std::string, std::map<std::string, std::string>> seeds() {
     b.append(reinterpret_cast<const char*>(pts), sizeof pts);
     s["fuzz_cloud_pcd"]["binary.pcd"] = b;
   }
+  {
+    // binary_compressed: sizes, then LZF of the fields one after another
+    // (x x x y y y z z z); LZF literal runs only: a control byte n-1 < 32
+    // followed by n bytes.
+    std::string b = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+                    "WIDTH 3\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA binary_compressed\n";
+    const float soa[9] = {0, 0.05f, 0, 0, 0, 0.05f, 0, 0, 0.05f};
+    const std::string raw(reinterpret_cast<const char*>(soa), sizeof soa);
+    const std::string lzf = char(31) + raw.substr(0, 32) + char(3) + raw.substr(32);
+    const uint32_t sizes[2] = {uint32_t(lzf.size()), uint32_t(raw.size())};
+    b.append(reinterpret_cast<const char*>(sizes), sizeof sizes);
+    b += lzf;
+    s["fuzz_cloud_pcd"]["binary_compressed.pcd"] = b;
+  }
+  s["fuzz_cloud_ply"]["points.ply"] =
+      "ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty float z\n"
+      "end_header\n0 0 0\n0.01 0 0\n0 0.01 0\n0 0 0.01\n0.02 0.02 0.02\n";
   s["fuzz_binvox"]["full.binvox"] = std::string("#binvox 1\ndim 3 3 3\ndata\n") + std::string("\x01\x1b", 2);
   return s;
 }
@@ -168,8 +185,8 @@ void accept(const std::string& target, const std::string& name, const std::strin
     EXPECT_NO_THROW(m = io::load_mesh(path, io::GeometryOptions{}));
     EXPECT_GE(m.triangles.size(), 4u);
     fs::remove_all(fs::path(path).parent_path());
-  } else if (target == "fuzz_cloud_pcd") {
-    const std::string path = test::temp_dir() + "/seed.pcd";
+  } else if (target.rfind("fuzz_cloud_", 0) == 0) {
+    const std::string path = test::temp_dir() + "/seed." + target.substr(11);
     std::ofstream(path, std::ios::binary) << bytes;
     io::CloudOptions opt;
     opt.sor_k = 0;
@@ -210,5 +227,5 @@ TEST(FuzzCorpus, EveryCommittedSeedIsValidInput) {
       ++n;
     }
   }
-  EXPECT_GE(n, 23u);
+  EXPECT_GE(n, 25u);
 }

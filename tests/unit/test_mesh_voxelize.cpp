@@ -25,15 +25,22 @@ namespace {
 
 const double kPi = 3.14159265358979323846;
 
+// ../shared/data relative to the repository (a build-time path); the
+// environment variable GRASPMAP_TEST_SHARED_DATA points elsewhere (a path
+// that does not exist shows the real-data tests skipping).
+std::string shared_root() {
+  const char* e = std::getenv("GRASPMAP_TEST_SHARED_DATA");
+  return e && *e ? std::string(e) : std::string(GRASPMAP_SHARED_DATA);
+}
 bool have_shared(const std::string& rel) {
   struct stat st;
-  return stat((std::string(GRASPMAP_SHARED_DATA) + "/" + rel).c_str(), &st) == 0;
+  return stat((shared_root() + "/" + rel).c_str(), &st) == 0;
 }
 #define REQUIRE_SHARED(rel)                                                                          \
-  if (!have_shared(rel)) GTEST_SKIP() << "shared data " << (rel) << " not found under " GRASPMAP_SHARED_DATA \
+  if (!have_shared(rel)) GTEST_SKIP() << "shared data " << (rel) << " not found under " << shared_root() \
                                       << " (../shared/data is absent): real-data test skipped"
 
-std::string shared(const std::string& rel) { return std::string(GRASPMAP_SHARED_DATA) + "/" + rel; }
+std::string shared(const std::string& rel) { return shared_root() + "/" + rel; }
 
 struct Builder {
   TriMesh m;
@@ -365,11 +372,13 @@ TEST(MeshVoxelize, BadInputsAreOneLineAndNonZero) {
     std::ofstream(d + "/nan.obj") << "v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n";
     auto r = test::run_cli({"voxelize", d + "/nan.obj", "--leaf", "0.01", "-o", d + "/o.bt"});
     one_line(r);
+    EXPECT_NE(r.err.find("NaN or infinite"), std::string::npos) << r.err;
   }
   {
     std::ofstream(d + "/x.xyz") << "1 2 3\n";
     auto r = test::run_cli({"voxelize", d + "/x.xyz", "--leaf", "0.01", "-o", d + "/o.bt"});
     one_line(r);
+    EXPECT_NE(r.err.find("no reader for"), std::string::npos) << r.err;
   }
   {
     std::ofstream(d + "/nan.pcd") << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
@@ -383,6 +392,9 @@ TEST(MeshVoxelize, BadInputsAreOneLineAndNonZero) {
     auto r = test::run_cli({"voxelize", d + "/big.obj", "--leaf", "0.02", "-o", d + "/o.bt"});
     one_line(r);
     EXPECT_NE(r.err.find("memory"), std::string::npos) << r.err;
+    // Refused with the estimate: the grid and what it would need.
+    EXPECT_NE(r.err.find("(30001 x 30001 x 30001 voxels to classify) needs"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("GiB but only"), std::string::npos) << r.err;
   }
   {
     write_obj(d + "/ok.obj", box_mesh({0, 0, 0}, {1, 1, 1}));
@@ -539,8 +551,12 @@ TEST(RealData, MugScanCroppedToTheMug) {
   auto r = test::run_cli({"voxelize", shared("pcl/table_scene_mug_stereo_textured.pcd"), "--leaf", "0.004",
                           "--transform", level, "--reader-option", mug, "-o", d + "/mug.bt"});
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_NE(r.out.find("307200 points, 209280 finite"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("cloud_outliers_dropped"), std::string::npos) << r.out;
+  // The figures of docs/readers.md: the box keeps 15,849 points; the outlier
+  // filter (k = 30, alpha = 1) drops 1,182 and keeps 14,667; 1,218 voxels.
+  EXPECT_NE(r.out.find("307200 points, 209280 finite, 209280 in range, 15849 in roi, 1182 outliers dropped, 14667 kept"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("voxels   1218 occupied"), std::string::npos) << r.out;
   octomap::OcTree t(0.1);
   ASSERT_TRUE(t.readBinary(d + "/mug.bt"));
   double mx, my, mz, Mx, My, Mz;
@@ -556,15 +572,22 @@ TEST(RealData, MugScanCroppedToTheMug) {
 
 TEST(RealData, MilkAndScene) {
   REQUIRE_SHARED("pcl/milk.pcd");
+  REQUIRE_SHARED("pcl/milk_cartoon_all_small_clorox.pcd");
   std::string d = test::temp_dir();
   auto r = test::run_cli({"voxelize", shared("pcl/milk.pcd"), "--leaf", "0.005", "-o", d + "/milk.bt"});
   ASSERT_EQ(r.status, 0) << r.err;
   r = test::run_cli({"voxelize", shared("pcl/milk_cartoon_all_small_clorox.pcd"), "--leaf", "0.01", "-o", d + "/scene.bt"});
   ASSERT_EQ(r.status, 0) << r.err;
+  // A binary_compressed PCD with x y z rgba: the figures of docs/readers.md.
+  EXPECT_NE(r.out.find("307200 points, 241407 finite, 241407 in range, 241407 in roi, 40088 outliers dropped, 201319 kept"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("voxels   12056 occupied"), std::string::npos) << r.out;
 }
 
 TEST(RealData, BunnyViewsMergedAndRegistered) {
   REQUIRE_SHARED("pcl/bun0.pcd");
+  REQUIRE_SHARED("pcl/bun4.pcd");
   std::string d = test::temp_dir();
   auto r = test::run_cli({"voxelize", shared("pcl/bun0.pcd"), shared("pcl/bun4.pcd"), "--leaf", "0.003", "-o",
                           d + "/shared_frame.bt"});

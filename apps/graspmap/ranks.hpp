@@ -1,0 +1,68 @@
+// `plan --backend mpi` (docs/cli.md, README "Across several machines"): the
+// ranks an MPI launcher started, the block of candidate voxels each scores,
+// the agreement on errors and the gather onto rank 0. All MPI calls live in
+// ranks.cpp, built with MPI only when CMake found it; without MPI, or
+// outside a launcher, this is one rank and every call below is a no-op.
+//
+// Block rule: n candidate voxels (in voxel order, after --roi) over P ranks;
+// rank r scores the contiguous block [r*q + min(r, m), (r+1)*q + min(r+1, m))
+// with q = n / P, m = n % P: the first m ranks get one voxel more. Rank 0
+// gathers the blocks in rank order (MPI_Gatherv), so its arrays are exactly
+// those of one process, and it alone reduces the map, picks the best grasps
+// and writes.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "graspmap/sweep.hpp"
+
+namespace graspmap::app {
+
+// A launcher's rank and size from its environment (Open MPI, MPICH/Hydra,
+// MVAPICH), before MPI is initialised; size 0 when no launcher started us.
+int launcher_rank();
+int launcher_size();
+
+// Called by main once the command line is parsed, for `plan`: initialises MPI
+// when `backend` is "mpi" and a launcher started this process. Throws (one
+// line) for a request that cannot be honoured: --backend mpi under a launcher
+// with several ranks in a build without MPI, or another backend under a
+// launcher with several ranks (every rank would write the same files).
+// Outside a launcher, --backend mpi runs as one rank (a note unless quiet).
+void ranks_start(const std::string& backend, bool quiet);
+// MPI_Finalize when ranks_start initialised MPI (main, on every exit path).
+void ranks_stop();
+
+int mpi_rank();      // 0 without MPI
+int mpi_size();      // 1 without MPI
+bool mpi_root();     // mpi_rank() == 0
+bool mpi_active();   // MPI is initialised (possibly with one rank)
+
+// [begin, end) of rank r's block of n items (the rule above).
+std::pair<uint64_t, uint64_t> block_of(uint64_t n, int r, int p);
+// This rank's block of `voxels`.
+std::vector<uint32_t> my_block(const std::vector<uint32_t>& voxels);
+
+// Runs `phase` on every rank. Without MPI: just runs it (exceptions pass).
+// With MPI, an exception on any rank ends every rank: the ranks agree on the
+// outcome (MPI_Allreduce), rank 0 prints one line, that of the lowest rank
+// that failed ("rank R of P: " prefixed when R > 0), and the exit status is
+// returned on every rank (1 error, 3 interrupted). -1: every rank succeeded.
+int on_all_ranks(const std::function<void()>& phase);
+
+// After a successful on_all_ranks(): rank 0 receives every block's terms and scores
+// in rank order, so `r` holds exactly the single-process arrays over `voxels`;
+// threads and CPU time are summed over ranks, `seconds` is rank 0's from the
+// start of its block to the end of the gather. Other ranks keep their block.
+void gather_blocks(SweepResult& r, const std::vector<uint32_t>& voxels);
+
+// "ranks    P (MPI): voxels per rank, block seconds and CPU seconds (least..most),
+// gather seconds" on rank 0
+// after gather_blocks(), for the summary; "" without MPI.
+std::string ranks_summary();
+
+}  // namespace graspmap::app
