@@ -172,15 +172,18 @@ int main(int argc, char** argv) {
     }
   const int W = 1650, H = 640;
   Canvas c(W, H);
-  c.text(40, 16, "graspmap bench: " + target + " (one thread, per CPU second; rolls 4)", kInk, 2);
+  c.text(40, 16, "graspmap bench: " + target + " (one thread, per CPU second, rolls 4)", kInk, 2);
   Panel a{130, 120, 560, 520, std::floor(std::log10(rmin)), std::ceil(std::log10(rmax)), true, dv};
   Panel b{680, 120, 1060, 520, std::floor(std::log10(smin)), std::ceil(std::log10(smax)), true, dv};
-  double klo = 0.75;  // the scaling panel reaches down to the lowest ratio measured
+  double klo = 0.75, khi = 2.25;  // the scaling panel holds every ratio measured
   for (const auto& [name, ser] : series)
     for (const auto& [d, p] : ser)
       for (double v : {p.scaling, p.scaling_cpu})
-        if (v > 0) klo = std::min(klo, std::floor(v * 4) / 4);
-  Panel s{1180, 120, 1560, 520, klo, 2.25, false, dv};
+        if (v > 0) {
+          klo = std::min(klo, std::floor(v * 4) / 4);
+          khi = std::max(khi, std::ceil(v * 4) / 4);
+        }
+  Panel s{1180, 120, 1560, 520, klo, khi, false, dv};
   frame(c, a, "candidates/s, one thread", "fast solid, reference dashed");
   frame(c, b, "speed-up fast / reference", "same candidates, one thread");
   frame(c, s, "two-thread scaling (ideal 2)", "wall solid, per CPU second dashed");

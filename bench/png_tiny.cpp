@@ -3,37 +3,13 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <exception>
+
+#include "graspmap/io/png_write.hpp"
 
 namespace graspmap::bench {
 
 namespace {
-
-uint32_t crc32(const uint8_t* p, size_t n, uint32_t c = 0xffffffffu) {
-  static uint32_t table[256];
-  static bool init = false;
-  if (!init) {
-    for (uint32_t i = 0; i < 256; ++i) {
-      uint32_t v = i;
-      for (int k = 0; k < 8; ++k) v = (v & 1) ? 0xedb88320u ^ (v >> 1) : v >> 1;
-      table[i] = v;
-    }
-    init = true;
-  }
-  for (size_t i = 0; i < n; ++i) c = table[(c ^ p[i]) & 0xff] ^ (c >> 8);
-  return c;
-}
-
-void be32(std::vector<uint8_t>& o, uint32_t v) {
-  for (int s = 24; s >= 0; s -= 8) o.push_back(uint8_t(v >> s));
-}
-
-void chunk(std::vector<uint8_t>& out, const char* type, const std::vector<uint8_t>& data) {
-  be32(out, uint32_t(data.size()));
-  std::vector<uint8_t> td(type, type + 4);
-  td.insert(td.end(), data.begin(), data.end());
-  out.insert(out.end(), td.begin(), td.end());
-  be32(out, crc32(td.data(), td.size()) ^ 0xffffffffu);
-}
 
 // 5x7 glyphs, one byte per row (bit 4 = leftmost column).
 struct Glyph {
@@ -122,42 +98,16 @@ void Canvas::text(int x, int y, const std::string& s, Rgb c, int scale) {
 }
 
 bool Canvas::write_png(const std::string& path) const {
-  std::vector<uint8_t> raw;
-  raw.reserve(size_t(h_) * (size_t(w_) * 3 + 1));
-  for (int y = 0; y < h_; ++y) {
-    raw.push_back(0);  // filter: none
-    raw.insert(raw.end(), px_.begin() + long(y) * w_ * 3, px_.begin() + long(y + 1) * w_ * 3);
+  // The project's own encoder (io/src/png_write.cpp, libpng, compressed).
+  std::string bytes;
+  try {
+    bytes = graspmap::io::encode_png_rgb(uint32_t(w_), uint32_t(h_), px_);
+  } catch (const std::exception&) {
+    return false;
   }
-  std::vector<uint8_t> z{0x78, 0x01};
-  for (size_t off = 0; off < raw.size() || off == 0;) {
-    const size_t n = std::min<size_t>(65535, raw.size() - off);
-    const bool last = off + n >= raw.size();
-    z.push_back(last ? 1 : 0);
-    z.push_back(uint8_t(n));
-    z.push_back(uint8_t(n >> 8));
-    z.push_back(uint8_t(~n));
-    z.push_back(uint8_t(~n >> 8));
-    z.insert(z.end(), raw.begin() + long(off), raw.begin() + long(off + n));
-    off += n;
-    if (last) break;
-  }
-  uint32_t a = 1, b = 0;
-  for (uint8_t v : raw) {
-    a = (a + v) % 65521u;
-    b = (b + a) % 65521u;
-  }
-  be32(z, (b << 16) | a);
-  std::vector<uint8_t> out{0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  std::vector<uint8_t> ihdr;
-  be32(ihdr, uint32_t(w_));
-  be32(ihdr, uint32_t(h_));
-  ihdr.insert(ihdr.end(), {8, 2, 0, 0, 0});
-  chunk(out, "IHDR", ihdr);
-  chunk(out, "IDAT", z);
-  chunk(out, "IEND", {});
   FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) return false;
-  bool ok = std::fwrite(out.data(), 1, out.size(), f) == out.size();
+  bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
   ok = (std::fclose(f) == 0) && ok;
   return ok;
 }

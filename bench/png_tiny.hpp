@@ -1,5 +1,5 @@
-// A tiny RGB canvas and PNG writer for the benchmark plots: stored (level 0)
-// deflate blocks, CRC-32 and Adler-32 computed here, so no zlib is needed.
+// A tiny RGB canvas for the benchmark plots (lines, rectangles, a 5x7 font),
+// written as PNG through graspmap_io's libpng encoder.
 #pragma once
 
 #include <cstdint>

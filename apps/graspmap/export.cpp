@@ -75,6 +75,7 @@ struct ViewStorage {
   std::vector<double> normals;
   std::vector<gm_grasp_view> grasps;
   std::vector<gm_option> props;
+  std::vector<const char*> label_names;
 };
 
 void build_view(ViewStorage& st, const io::GraspsDocument& d, const io::MapPlyData& m,
@@ -148,6 +149,10 @@ void build_view(ViewStorage& st, const io::GraspsDocument& d, const io::MapPlyDa
   for (const auto& kv : m.comments) st.props.push_back({kv.first.c_str(), kv.second.c_str()});
   v.property_count = st.props.size();
   v.properties = st.props.data();
+  for (const std::string& n : m.label_names) st.label_names.push_back(n.c_str());
+  v.label_count = st.label_names.size();
+  v.label_names = st.label_names.empty() ? nullptr : st.label_names.data();
+  v.voxel_label = m.label.empty() ? nullptr : m.label.data();
   v.output_folder = dir.c_str();
 }
 

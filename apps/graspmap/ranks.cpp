@@ -12,6 +12,8 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include <time.h>
+
 #include "graspmap/cancel.hpp"
 #include "graspmap/io/atomic_file.hpp"
 
@@ -48,6 +50,21 @@ const char* const kRankVars[] = {"OMPI_COMM_WORLD_RANK", "PMI_RANK", "MV2_COMM_W
 const char* const kSizeVars[] = {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "MV2_COMM_WORLD_SIZE"};
 
 [[maybe_unused]] double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+#if GRASPMAP_HAVE_MPI
+// Completes a non-blocking collective without spinning: a rank that is done
+// early sleeps in 1 ms steps while the others score or write (they may share
+// its cores; Open MPI's blocking calls busy-poll).
+void wait_gently(MPI_Request& req) {
+  int done = 0;
+  MPI_Test(&req, &done, MPI_STATUS_IGNORE);
+  while (!done) {
+    struct timespec ms{0, 1000000};
+    nanosleep(&ms, nullptr);
+    MPI_Test(&req, &done, MPI_STATUS_IGNORE);
+  }
+}
+#endif
 
 }  // namespace
 
@@ -116,6 +133,9 @@ void ranks_stop() {
 #if GRASPMAP_HAVE_MPI
   if (g_ranks.active) {
     g_ranks.active = false;
+    MPI_Request req;  // the other ranks wait here, asleep, while rank 0 writes
+    MPI_Ibarrier(MPI_COMM_WORLD, &req);
+    wait_gently(req);
     MPI_Finalize();
   }
 #endif
@@ -143,7 +163,9 @@ int on_all_ranks(const std::function<void()>& phase) {
   g_ranks.block_end = Clock::now();
 #if GRASPMAP_HAVE_MPI
   int worst = kOk;
-  MPI_Allreduce(&outcome, &worst, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  MPI_Request req;  // the ranks done first wait for the slowest block here
+  MPI_Iallreduce(&outcome, &worst, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD, &req);
+  wait_gently(req);
   if (worst == kOk) return -1;
   int mine = outcome == worst ? g_ranks.rank : g_ranks.size, first = 0;
   MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);

@@ -98,6 +98,10 @@ MapPlyData map_data(const Job& job, const RunOptions& o, const SelectedMetric& m
     d.voxels.push_back(job.target.surface.voxels[si]);
     d.normals.push_back(job.target.surface.normals[si]);
   }
+  if (!job.target.surface_label.empty()) {
+    d.label_names = job.target.label_names;
+    for (uint32_t si : r.voxels) d.label.push_back(job.target.surface_label[si]);
+  }
   d.value = mv.value;
   d.best_roll = mv.best_roll;
   d.roll_scores = scores;

@@ -103,7 +103,7 @@ LoadedTargets load_targets(const PluginRegistry& reg, const RunOptions& o, const
         throw std::runtime_error("targets '" + targets[0] + "' and '" + targets[v] + "' have different leaf sizes (" +
                                  exact(out.set.leaf) + " and " + exact(s.leaf) + " m); they cannot be merged");
       if (reader != out.reader) out.reader += "+" + reader;
-      out.set.boxes.insert(out.set.boxes.end(), s.boxes.begin(), s.boxes.end());
+      out.set.merge_voxels(s);
       for (auto& kv : s.info) out.set.info[kv.first + "[" + std::to_string(v) + "]"] = kv.second;
     }
     if (targets.size() > 1) out.set.info["views"] = std::to_string(targets.size()) + " merged (shared frame)";

@@ -53,6 +53,16 @@ void sink_set_info(void* host, const char* key, const char* value) {
   if (key && value) s->set->info[key] = value;
 }
 
+int sink_add_label(void* host, const int32_t index[3], const char* label) {
+  auto* s = static_cast<SinkState*>(host);
+  if (!label) {
+    s->error = "the reader sent a NULL label";
+    return GM_ERROR;
+  }
+  s->set->labels.push_back({{index[0], index[1], index[2]}, s->set->label_id(label)});
+  return GM_OK;
+}
+
 }  // namespace
 
 VoxelSet read_target(const PluginRegistry& reg, const TargetRequest& req, std::string* reader_name) {
@@ -60,7 +70,7 @@ VoxelSet read_target(const PluginRegistry& reg, const TargetRequest& req, std::s
   if (reader_name) *reader_name = p.info->name;
   VoxelSet set;
   SinkState st{&set, false, {}};
-  gm_voxel_sink sink{&st, sink_set_resolution, sink_add_box, sink_set_info};
+  gm_voxel_sink sink{&st, sink_set_resolution, sink_add_box, sink_set_info, sink_add_label};
   std::vector<gm_option> opts;
   for (const auto& kv : req.options) opts.push_back({kv.first.c_str(), kv.second.c_str()});
   char err[1024] = {0};
@@ -110,6 +120,16 @@ PreparedTarget prepare_target(VoxelSet&& set, const Gripper& g, double standoff,
   throw_if_cancelled(np.cancel);
   t.occupied = t.grid.count_all();
   t.surface = extract_surface(t.grid);
+  if (!set.labels.empty()) {
+    // A voxel labelled twice keeps its first label (the order the reader sent).
+    t.label_names = set.label_names;
+    t.surface_label.assign(t.surface.voxels.size(), PreparedTarget::kNoLabel);
+    for (const VoxelLabelEntry& e : set.labels) {
+      int64_t s = t.surface.find(t.grid, e.voxel.i, e.voxel.j, e.voxel.k);
+      if (s >= 0 && t.surface_label[size_t(s)] == PreparedTarget::kNoLabel) t.surface_label[size_t(s)] = e.label;
+    }
+  }
+  std::vector<VoxelLabelEntry>().swap(set.labels);
   throw_if_cancelled(np.cancel);
   int saved = omp_get_max_threads();
   omp_set_num_threads(threads > 0 ? threads : omp_get_num_procs());

@@ -5,6 +5,20 @@
 
 namespace graspmap {
 
+uint32_t VoxelSet::label_id(const std::string& name) {
+  for (uint32_t i = 0; i < label_names.size(); ++i)
+    if (label_names[i] == name) return i;
+  label_names.push_back(name);
+  return uint32_t(label_names.size() - 1);
+}
+
+void VoxelSet::merge_voxels(const VoxelSet& other) {
+  boxes.insert(boxes.end(), other.boxes.begin(), other.boxes.end());
+  std::vector<uint32_t> remap;
+  for (const std::string& n : other.label_names) remap.push_back(label_id(n));
+  for (const VoxelLabelEntry& e : other.labels) labels.push_back({e.voxel, remap[e.label]});
+}
+
 IndexBounds bounds_of(const VoxelSet& set) {
   IndexBounds b;
   for (const VoxelBox& v : set.boxes) {

@@ -133,7 +133,10 @@ TriMesh load_mesh(const std::string& path, const GeometryOptions& geo) {
   for (unsigned i = 0; i < sc->mNumMaterials; ++i) {
     aiString name;
     sc->mMaterials[i]->Get(AI_MATKEY_NAME, name);
-    m.material_names.emplace_back(name.C_Str());
+    // assimp names the material it invents for a file without any
+    // AI_DEFAULT_MATERIAL_NAME: that is no label of the user's.
+    const std::string n = name.C_Str();
+    m.material_names.push_back(n == AI_DEFAULT_MATERIAL_NAME ? std::string() : n);
   }
   if (m.material_names.empty()) m.material_names.emplace_back("");
   uint64_t points = 0, bad = 0;

@@ -56,6 +56,7 @@ std::string encode_grasps_json(const GraspsDocument& d) {
                     {"hits_left", t.hits_left},
                     {"hits_right", t.hits_right},
                     {"hits_with_normal", t.hits_with_normal}}}});
+    if (!g.material.empty()) gs.back()["material"] = g.material;
   }
   j["grasps"] = gs;
   return j.dump(2) + "\n";

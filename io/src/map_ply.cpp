@@ -23,6 +23,9 @@ std::string encode_map_ply(const MapPlyData& d) {
   if (d.normals.size() != n || d.value.size() != n || d.best_roll.size() != n ||
       d.roll_scores.size() != n * d.rolls)
     throw std::logic_error("map.ply: inconsistent array sizes");
+  const bool labelled = !d.label_names.empty();
+  if (labelled && (d.label.size() != n || d.label_names.size() > 65535))
+    throw std::logic_error("map.ply: inconsistent labels");
   std::string h = "ply\nformat binary_little_endian 1.0\n";
   for (const auto& kv : d.comments) {
     std::string k = kv.first, v = kv.second;
@@ -30,12 +33,20 @@ std::string encode_map_ply(const MapPlyData& d) {
       if (c == '\n' || c == '\r') c = ' ';
     h += "comment graspmap " + k + "=" + v + "\n";
   }
+  for (size_t l = 0; labelled && l < d.label_names.size(); ++l) {
+    std::string v = d.label_names[l];
+    for (char& c : v)
+      if (c == '\n' || c == '\r') c = ' ';
+    h += "comment graspmap material_" + std::to_string(l) + "=" + v + "\n";
+  }
   h += "element vertex " + std::to_string(n) + "\n";
   h += "property float x\nproperty float y\nproperty float z\n";
   h += "property double nx\nproperty double ny\nproperty double nz\n";
   h += "property double score\nproperty uchar best_roll\n";
   for (uint32_t k = 0; k < d.rolls; ++k) h += "property double score_r" + std::to_string(k) + "\n";
-  h += "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n";
+  h += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+  if (labelled) h += "property ushort material\n";
+  h += "end_header\n";
   std::string out = h;
   out.reserve(h.size() + n * (12 + 24 + 8 + 1 + 8 * d.rolls + 3));
   for (size_t v = 0; v < n; ++v) {
@@ -47,6 +58,7 @@ std::string encode_map_ply(const MapPlyData& d) {
     for (uint32_t k = 0; k < d.rolls; ++k) put(out, d.roll_scores[v * d.rolls + k]);
     auto rgb = viridis(d.value[v]);
     put(out, rgb[0]), put(out, rgb[1]), put(out, rgb[2]);
+    if (labelled) put(out, uint16_t(d.label[v] < d.label_names.size() ? d.label[v] : 65535u));
   }
   return out;
 }

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstddef>
 #include <cstring>
 #include <exception>
 #include <stdexcept>
@@ -61,6 +62,12 @@ inline std::string exact(double v) {
 
 inline Vec3 vec_of(const double* a) { return {a[0], a[1], a[2]}; }
 
+// True when the host's view carries per-voxel labels (and is new enough to).
+inline bool has_labels(const gm_run_view* v) {
+  return v->struct_size >= offsetof(gm_run_view, voxel_label) + sizeof(v->voxel_label) && v->label_count > 0 &&
+         v->label_names && v->voxel_label;
+}
+
 inline io::MapPlyData map_of(const gm_run_view* v) {
   io::MapPlyData d;
   d.leaf = v->leaf;
@@ -73,6 +80,10 @@ inline io::MapPlyData map_of(const gm_run_view* v) {
   d.best_roll.assign(v->best_roll, v->best_roll + v->voxel_count);
   d.roll_scores.assign(v->roll_scores, v->roll_scores + v->voxel_count * v->rolls);
   for (size_t i = 0; i < v->property_count; ++i) d.comments.push_back({v->properties[i].key, v->properties[i].value});
+  if (has_labels(v)) {
+    d.label_names.assign(v->label_names, v->label_names + v->label_count);
+    d.label.assign(v->voxel_label, v->voxel_label + v->voxel_count);
+  }
   return d;
 }
 
@@ -120,6 +131,8 @@ inline io::GraspsDocument document_of(const gm_run_view* v) {
     const gm_probes& t = g.terms;
     r.terms = {t.region_total, t.region_occupied, t.collisions, t.rays, t.hits, t.hits_left, t.hits_right,
                t.hits_with_normal};
+    if (has_labels(v) && g.map_index < v->voxel_count && v->voxel_label[g.map_index] < v->label_count)
+      r.material = v->label_names[v->voxel_label[g.map_index]];
     d.grasps.push_back(r);
   }
   return d;

@@ -60,7 +60,12 @@ int read_mesh(const char* source, const gm_option* options, size_t option_count,
     mesh_bounds(mesh, lo, hi);
     vo.leaf = resolve_leaf(geo, lo, hi, "mesh");
     vo.what = std::string("mesh '") + source + "'";
-    vo.want_labels = !labels_path.empty();
+    // Named materials travel with their shell voxels to the host (add_label)
+    // and so into map.ply and grasps.json; labels=PATH also writes them as CSV.
+    bool named = false;
+    for (const std::string& n : mesh.material_names) named |= !n.empty();
+    const bool to_host = named && sink->add_label;
+    vo.want_labels = !labels_path.empty() || to_host;
     check_index_range(lo, hi, vo.leaf, vo.what);
     if (sink->set_resolution(sink->host, vo.leaf) != GM_OK)
       return report(err, err_len, "reader 'mesh': the host refused the leaf size " + num(vo.leaf) + " m");
@@ -73,6 +78,14 @@ int read_mesh(const char* source, const gm_option* options, size_t option_count,
           if (sink->add_box(sink->host, mn, size) != GM_OK) throw SinkError{"reader 'mesh': the host refused a voxel run"};
         },
         &labels);
+    if (to_host)
+      for (const VoxelLabel& l : labels) {
+        const std::string& name = mesh.material_names[l.material];
+        if (name.empty()) continue;
+        const int32_t ijk[3] = {l.voxel.i, l.voxel.j, l.voxel.k};
+        if (sink->add_label(sink->host, ijk, name.c_str()) != GM_OK)
+          return report(err, err_len, "reader 'mesh': the host refused a voxel label");
+      }
     if (!labels_path.empty()) {
       std::string csv = "i,j,k,material\n";
       for (const VoxelLabel& l : labels)

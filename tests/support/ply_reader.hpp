@@ -3,6 +3,7 @@
 // from the PLY format description, independent of the exporter's code.
 #pragma once
 
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -60,6 +61,10 @@ inline Ply read_ply(const std::string& path) {
       } else if (type == "uchar") {
         unsigned char x;
         f.read(reinterpret_cast<char*>(&x), 1);
+        d = x;
+      } else if (type == "ushort") {
+        uint16_t x;
+        f.read(reinterpret_cast<char*>(&x), 2);
         d = x;
       } else {
         throw std::runtime_error("unexpected property type " + type);

@@ -22,7 +22,9 @@
 
 #include "graspmap/io/cloud.hpp"
 #include "graspmap/io/mesh.hpp"
+#include "ply_reader.hpp"
 #include "run_cli.hpp"
+#include <nlohmann/json.hpp>
 
 using namespace graspmap;
 using namespace graspmap::io;
@@ -334,6 +336,70 @@ TEST(MeshFormats, ObjMaterialNamesBecomePerVoxelLabels) {
   VoxelizeStats st = voxelize_mesh(m, vo, [](const Index3&, uint32_t) {}, &labels);
   EXPECT_EQ(labels.size(), st.shell);
   EXPECT_EQ(st.occupied, 2u * 512);
+}
+
+// The labels travel with the voxels through the reader ABI into the map:
+// map.ply's `material` property names each surface voxel's material (its
+// header lists the names), and grasps.json names the material of each grasp.
+TEST(MeshFormats, ObjMaterialsReachTheMapAndTheGrasps) {
+  std::string d = test::temp_dir();
+  std::ofstream(d + "/two.mtl") << "newmtl red_paint\nKd 1 0 0\nnewmtl blue_foil\nKd 0 0 1\n";
+  {
+    std::ofstream f(d + "/two.obj");
+    f.precision(17);
+    f << "mtllib two.mtl\n";
+    // Two 4 cm wide bars 20 cm apart: narrow enough for the jaws to close on.
+    CubeMesh a = box({0.0023, 0.0023, 0.0023}, {0.0377, 0.0377, 0.1977}),
+             b = box({0.2023, 0.0023, 0.0023}, {0.2377, 0.0377, 0.1977});
+    for (const Vec3& p : a.v) f << "v " << p.x << " " << p.y << " " << p.z << "\n";
+    for (const Vec3& p : b.v) f << "v " << p.x << " " << p.y << " " << p.z << "\n";
+    f << "o a\nusemtl red_paint\n";
+    for (auto t : a.f) f << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
+    f << "o b\nusemtl blue_foil\n";
+    for (auto t : b.f) f << "f " << t[0] + 9 << " " << t[1] + 9 << " " << t[2] + 9 << "\n";
+  }
+  auto r = test::run_cli({"plan", "--target", d + "/two.obj", "--leaf", "0.005", "--metric", "1", "--top", "20",
+                          "--formats", "ply,json", "--out", d + "/out", "--quiet"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  test::Ply ply = test::read_ply(d + "/out/map.ply");
+  ASSERT_TRUE(ply.columns.count("material")) << "no material property";
+  std::map<std::string, int> id;
+  for (const std::string& c : ply.comments) {
+    const std::string pre = "graspmap material_";
+    if (c.rfind(pre, 0) != 0) continue;
+    size_t eq = c.find('=');
+    id[c.substr(eq + 1)] = std::stoi(c.substr(pre.size(), eq - pre.size()));
+  }
+  ASSERT_EQ(id.size(), 2u);
+  ASSERT_TRUE(id.count("red_paint") && id.count("blue_foil"));
+  size_t seen[2] = {0, 0};
+  for (size_t v = 0; v < ply.count; ++v) {
+    // Every surface voxel of these solid bars is a shell voxel: each one has
+    // the material of the bar it lies in (bar a: x < 0.1 m).
+    const double x = ply.columns["x"][v];
+    const int m = int(ply.columns["material"][v]);
+    ASSERT_EQ(m, x < 0.1 ? id["red_paint"] : id["blue_foil"]) << "voxel " << v << " at x " << x;
+    ++seen[x < 0.1 ? 0 : 1];
+  }
+  EXPECT_GT(seen[0], 100u);
+  EXPECT_GT(seen[1], 100u);
+  auto doc = nlohmann::json::parse(test::slurp(d + "/out/grasps.json"));
+  ASSERT_FALSE(doc["grasps"].empty());
+  for (const auto& g : doc["grasps"])
+    EXPECT_EQ(g["material"], g["position"][0].get<double>() < 0.1 ? "red_paint" : "blue_foil") << g.dump();
+  // A mesh without named materials writes neither the property nor the field.
+  {
+    std::ofstream f(d + "/plain.obj");
+    f.precision(17);
+    CubeMesh a = box({0.0023, 0.0023, 0.0023}, {0.0377, 0.0377, 0.1977});
+    for (const Vec3& p : a.v) f << "v " << p.x << " " << p.y << " " << p.z << "\n";
+    for (auto t : a.f) f << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
+  }
+  auto p = test::run_cli({"plan", "--target", d + "/plain.obj", "--leaf", "0.005", "--metric", "1", "--formats",
+                          "ply,json", "--out", d + "/plain", "--quiet"});
+  ASSERT_EQ(p.status, 0) << p.err;
+  EXPECT_FALSE(test::read_ply(d + "/plain/map.ply").columns.count("material"));
+  EXPECT_EQ(test::slurp(d + "/plain/grasps.json").find("material"), std::string::npos);
 }
 
 // Units, scale, then the transform (3, 12 or 16 numbers): p -> T (units * scale * p).

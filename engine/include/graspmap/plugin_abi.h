@@ -135,6 +135,12 @@ typedef struct gm_voxel_sink {
   int (*add_box)(void* host, const int32_t min_index[3], const uint32_t size[3]);
   /* Optional provenance for outputs (may be NULL-safe no-op). */
   void (*set_info)(void* host, const char* key, const char* value);
+  /* Optional: a label for one occupied voxel (the mesh reader sends each
+   * shell voxel's OBJ material name). Labels travel with the voxels into the
+   * outputs (map.ply's `material` property, grasps.json). A voxel labelled
+   * twice keeps the first label. NULL where the host keeps no labels: check
+   * before calling. */
+  int (*add_label)(void* host, const int32_t index[3], const char* label);
 } gm_voxel_sink;
 
 /* One reader option, "key=value", as given on the command line. */
@@ -241,7 +247,15 @@ typedef struct gm_run_view {
   const gm_option* properties;
   /* where the files go (informational: write through the sink) */
   const char* output_folder;
+  /* per-voxel labels (reader labels such as OBJ material names); present
+   * when struct_size covers them. voxel_label[v] indexes label_names, or is
+   * GM_NO_LABEL; NULL with label_count 0 when the target has no labels. */
+  size_t label_count;
+  const char* const* label_names;
+  const uint32_t* voxel_label;
 } gm_run_view;
+
+#define GM_NO_LABEL 0xffffffffu
 
 /* The host's file writer. `name` is a plain file name (no '/', not "." or
  * ".."): the file lands in the output folder. open returns a handle >= 0, or

@@ -38,6 +38,12 @@ struct PreparedTarget {
   double leaf = 0;
   OccupancyGrid grid;
   Surface surface;
+  // Reader labels carried to the surface: surface_label[s] indexes
+  // label_names, or is kNoLabel (an unlabelled voxel, or no labels at all:
+  // then surface_label is empty).
+  static constexpr uint32_t kNoLabel = 0xffffffffu;
+  std::vector<std::string> label_names;
+  std::vector<uint32_t> surface_label;
   uint64_t occupied = 0;
   double seconds_load = 0, seconds_prepare = 0;
 };

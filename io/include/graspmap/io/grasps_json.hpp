@@ -24,6 +24,7 @@ struct GraspRecord {
   uint32_t roll_index = 0;
   double roll_deg = 0;
   ProbeTerms terms;
+  std::string material;  // the voxel's reader label (OBJ material); "" = none, not written
 };
 
 struct GraspsDocument {

@@ -1,7 +1,8 @@
 // map.ply (outputs.md): binary little-endian PLY, one vertex per scored
 // surface voxel in voxel order: float x y z (centre), double nx ny nz (inward
 // normal), double score, uchar best_roll, double score_r0..score_r{R-1},
-// uchar red green blue (viridis). Header comments "graspmap key=value".
+// uchar red green blue (viridis), then ushort material where the target has
+// labels. Header comments "graspmap key=value".
 #pragma once
 
 #include <string>
@@ -21,6 +22,11 @@ struct MapPlyData {
   std::vector<uint8_t> best_roll;  // per voxel
   std::vector<double> roll_scores; // voxel*rolls + k
   std::vector<std::pair<std::string, std::string>> comments;  // key=value
+  // Reader labels (OBJ materials), when the target has them: a trailing
+  // `property ushort material` (65535: none) and one header comment
+  // "graspmap material_N=NAME" per name. Empty: neither is written.
+  std::vector<std::string> label_names;
+  std::vector<uint32_t> label;     // per voxel, index into label_names or 0xffffffff
 };
 
 std::string encode_map_ply(const MapPlyData& d);
