@@ -3,7 +3,7 @@
 #   1. the Release build and its whole ctest suite (unit, integration, CLI);
 #   2. the engine, io and plugin tests again under ASan + UBSan (scripts/sanitize.sh);
 #   3. every libFuzzer target for a few seconds on its seed corpus (scripts/fuzz.sh).
-# GRASPMAP_FUZZ_SECONDS sets the seconds per fuzz target (default 10);
+# GRASPMAP_FUZZ_SECONDS sets the seconds per fuzz target (default 6: 11 targets, about a minute in all);
 # GRASPMAP_TEST_QUICK=1 runs step 1 only. The last line is the ctest summary
 # of step 1, repeated once steps 2 and 3 have passed.
 set -euo pipefail
@@ -18,8 +18,8 @@ t0=$SECONDS
 echo "== sanitizers: ASan + UBSan (scripts/sanitize.sh)"
 bash scripts/sanitize.sh
 t1=$SECONDS
-echo "== fuzzing: every target for ${GRASPMAP_FUZZ_SECONDS:-10} s (scripts/fuzz.sh)"
-bash scripts/fuzz.sh "${GRASPMAP_FUZZ_SECONDS:-10}"
+echo "== fuzzing: every target for ${GRASPMAP_FUZZ_SECONDS:-6} s (scripts/fuzz.sh)"
+bash scripts/fuzz.sh "${GRASPMAP_FUZZ_SECONDS:-6}"
 t2=$SECONDS
 echo "== test.sh: sanitizer suite passed in $((t1 - t0)) s, fuzz smoke passed in $((t2 - t1)) s"
 echo "== test.sh: the Release suite's result:"

@@ -28,20 +28,6 @@ using namespace graspmap::io;
 
 namespace {
 
-void make_dirs(const std::string& path) {
-  std::string cur;
-  for (size_t i = 0; i <= path.size(); ++i) {
-    if (i == path.size() || path[i] == '/') {
-      if (!cur.empty() && cur != "." && mkdir(cur.c_str(), 0755) != 0 && errno != EEXIST)
-        throw std::runtime_error("cannot create output folder '" + cur + "': " + std::strerror(errno));
-    }
-    if (i < path.size()) cur += path[i];
-  }
-  struct stat st;
-  if (stat(path.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
-    throw std::runtime_error("output path '" + path + "' is not a folder");
-}
-
 GraspsDocument base_document(const Job& job, const RunOptions& o, const SelectedMetric& m,
                              const SweepResult& r, double nms) {
   GraspsDocument d;
@@ -205,7 +191,7 @@ int run_plan(const RunOptions& o) {
   for (size_t m = 0; m < job->metrics.size(); ++m) {
     const SelectedMetric& met = job->metrics[m];
     const std::string dir = job->metrics.size() > 1 ? o.out + "/" + met.name : o.out;
-    make_dirs(dir);
+    make_output_dirs(dir);
     std::vector<Grasp> best = best_grasps(r, r.scores[m], job->target.surface, h, o.standoff, o.top, nms);
     GraspsDocument doc = base_document(*job, o, met, r, nms);
     std::vector<uint32_t> grasp_map_index;
@@ -271,15 +257,16 @@ int run_local(const RunOptions& o) {
   for (size_t m = 0; m < job->metrics.size(); ++m) {
     const SelectedMetric& met = job->metrics[m];
     const std::string dir = job->metrics.size() > 1 ? o.out + "/" + met.name : o.out;
-    make_dirs(dir);
+    make_output_dirs(dir);
     GraspsDocument doc = base_document(*job, o, met, r, nms);
     doc.local = true;
     doc.at = {o.at[0], o.at[1], o.at[2]};
     // Rank of each roll by score (ties: lower roll first), entries in roll order.
     std::vector<uint32_t> order(r.rolls);
     for (uint32_t k = 0; k < r.rolls; ++k) order[k] = k;
-    std::stable_sort(order.begin(), order.end(),
-                     [&](uint32_t a, uint32_t b) { return r.scores[m][a] > r.scores[m][b]; });
+    std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+      return r.scores[m][a] > r.scores[m][b] || (r.scores[m][a] == r.scores[m][b] && a < b);
+    });
     std::vector<uint32_t> rank(r.rolls);
     for (uint32_t p = 0; p < r.rolls; ++p) rank[order[p]] = p + 1;
     const Vec3 c = voxel_centre(v, h);

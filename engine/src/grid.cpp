@@ -42,20 +42,6 @@ void OccupancyGrid::set_span(int32_t i0, int32_t i1, int32_t j, int32_t k) {
   r[wb] |= mb;
 }
 
-uint64_t OccupancyGrid::count_span_in_row(const uint64_t* r, int64_t i0, int64_t i1) const {
-  if (!r) return 0;
-  int64_t a = std::max<int64_t>(i0 - shape_.min.i, 0);
-  int64_t b = std::min<int64_t>(i1 - shape_.min.i, shape_.nx - 1);
-  if (a > b) return 0;
-  int64_t wa = a >> 6, wb = b >> 6;
-  uint64_t ma = ~uint64_t(0) << (a & 63);
-  uint64_t mb = ~uint64_t(0) >> (63 - (b & 63));
-  if (wa == wb) return uint64_t(__builtin_popcountll(r[wa] & ma & mb));
-  uint64_t n = uint64_t(__builtin_popcountll(r[wa] & ma));
-  for (int64_t w = wa + 1; w < wb; ++w) n += uint64_t(__builtin_popcountll(r[w]));
-  return n + uint64_t(__builtin_popcountll(r[wb] & mb));
-}
-
 uint64_t OccupancyGrid::count_all() const {
   uint64_t n = 0;
   for (uint64_t w : words_) n += uint64_t(__builtin_popcountll(w));

@@ -478,21 +478,9 @@ GM_ALWAYS_INLINE IndexRange tight_index_range(const Box& b, const Frame& f, doub
   return r;
 }
 
-// Occupied voxels among i0..i1 (world indices) of a row: the grid's
-// count_span_in_row, inlined so that it compiles with the caller's target.
-GM_ALWAYS_INLINE uint64_t span_count(const uint64_t* r, int64_t mini, int64_t nx, int64_t i0,
-                                     int64_t i1) {
-  if (!r) return 0;
-  int64_t a = std::max<int64_t>(i0 - mini, 0);
-  int64_t b = std::min<int64_t>(i1 - mini, nx - 1);
-  if (a > b) return 0;
-  int64_t wa = a >> 6, wb = b >> 6;
-  uint64_t ma = ~uint64_t(0) << (a & 63);
-  uint64_t mb = ~uint64_t(0) >> (63 - (b & 63));
-  if (wa == wb) return uint64_t(__builtin_popcountll(r[wa] & ma & mb));
-  uint64_t n = uint64_t(__builtin_popcountll(r[wa] & ma));
-  for (int64_t w = wa + 1; w < wb; ++w) n += uint64_t(__builtin_popcountll(r[w]));
-  return n + uint64_t(__builtin_popcountll(r[wb] & mb));
+// Occupied voxels among i0..i1 (world indices) of a row (grid.hpp).
+GM_ALWAYS_INLINE uint64_t span_count(const uint64_t* r, int64_t mini, int64_t nx, int64_t i0, int64_t i1) {
+  return count_row_span(r, mini, nx, i0, i1);
 }
 
 GM_HOT_CLONES void probe_boxes(const OccupancyGrid& g, const ProbeSetup& setup, const Frame& f,

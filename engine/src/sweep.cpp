@@ -125,8 +125,11 @@ std::vector<Grasp> best_grasps(const SweepResult& r, const std::vector<double>& 
   for (uint64_t c = 0; c < scores.size(); ++c)
     if (scores[c] > 0) order.push_back(c);
   // Candidate index order is voxel order, then roll: the spec's tie-breaks.
-  std::stable_sort(order.begin(), order.end(),
-                   [&](uint64_t a, uint64_t b) { return scores[a] > scores[b]; });
+  // A total order (score, then index) with std::sort: the same result as a
+  // stable sort, without its temporary buffer (which GCC 12's libstdc++
+  // frees in a way ASan reports as an alloc-dealloc mismatch).
+  std::sort(order.begin(), order.end(),
+            [&](uint64_t a, uint64_t b) { return scores[a] > scores[b] || (scores[a] == scores[b] && a < b); });
   const double radius = nms_radius + 1e-6 * h;
   std::vector<Grasp> kept;
   for (uint64_t c : order) {

@@ -16,15 +16,11 @@
 #include "graspmap/io/grasps_json.hpp"
 #include "graspmap/io/map_ply.hpp"
 #include "graspmap/plugin_abi.h"
+#include "../plugin_common.hpp"
 
 namespace graspmap::exporters {
 
-inline void put_error(char* err, size_t len, const std::string& msg) {
-  if (!err || !len) return;
-  size_t n = std::min(msg.size(), len - 1);
-  std::memcpy(err, msg.data(), n);
-  err[n] = 0;
-}
+using plugins::put_error;
 
 // Runs `body`, turning any exception into GM_ERROR and one line in `err`.
 template <class F>

@@ -9,38 +9,25 @@
 #include <string>
 
 #include "graspmap/io/cloud.hpp"
-#include "graspmap/plugin_abi.h"
-
-#ifndef GRASPMAP_VERSION
-#define GRASPMAP_VERSION "unknown"
-#endif
+#include "reader_common.hpp"
 
 namespace {
 
 using namespace graspmap;
 using namespace graspmap::io;
 
-int report(char* err, size_t err_len, const std::string& message) {
-  if (err && err_len > 0) std::snprintf(err, err_len, "%s", message.c_str());
-  return GM_ERROR;
-}
 
-struct SinkError {
-  std::string what;
-};
 
 int read_cloud(const char* source, const gm_option* options, size_t option_count, const gm_voxel_sink* sink,
                char* err, size_t err_len) {
-  try {
-    if (!source || !sink || !sink->set_resolution || !sink->add_box)
-      return report(err, err_len, "reader 'cloud': called without a source or a complete sink (host error)");
+  return graspmap::readers::guarded_read("cloud", source, sink, err, err_len, [&] {
     CloudOptions co;
     for (size_t o = 0; o < option_count; ++o) {
       std::string key = options[o].key ? options[o].key : "", value = options[o].value ? options[o].value : "";
       if (!take_cloud_option(co, key, value))
-        return report(err, err_len, "reader 'cloud': unknown option '" + key +
-                                        "' (accepted: leaf, voxels, units, scale, transform, range, roi, sor_k, "
-                                        "sor_alpha, register, icp_distance, icp_iterations)");
+        throw std::runtime_error("reader 'cloud': unknown option '" + key +
+                                 "' (accepted: leaf, voxels, units, scale, transform, range, roi, sor_k, "
+                                 "sor_alpha, register, icp_distance, icp_iterations)");
     }
     std::vector<std::string> paths = split_sources(source);
     CloudResult cr = load_clouds(paths, co);
@@ -50,13 +37,9 @@ int read_cloud(const char* source, const gm_option* options, size_t option_count
       hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
     double h = resolve_leaf(co.geo, lo, hi, "cloud");
     check_index_range(lo, hi, h, std::string("cloud '") + source + "'");
-    if (sink->set_resolution(sink->host, h) != GM_OK)
-      return report(err, err_len, "reader 'cloud': the host refused the leaf size " + num(h) + " m");
-    uint64_t voxels = voxelize_points(cr.points, h, [&](const Index3& m, uint32_t len) {
-      const int32_t mn[3] = {m.i, m.j, m.k};
-      const uint32_t size[3] = {len, 1, 1};
-      if (sink->add_box(sink->host, mn, size) != GM_OK) throw SinkError{"reader 'cloud': the host refused a voxel run"};
-    });
+    readers::send_resolution(sink, h, "cloud", num(h));
+    uint64_t voxels =
+        voxelize_points(cr.points, h, [&](const Index3& m, uint32_t len) { readers::send_run(sink, m, len, "cloud"); });
     if (sink->set_info) {
       uint64_t pts = 0, kept = 0, dropped = 0;
       std::string per_view;
@@ -79,23 +62,12 @@ int read_cloud(const char* source, const gm_option* options, size_t option_count
                                       std::to_string(co.sor_k) + " alpha=" + num(co.sor_alpha) +
                                       (co.register_icp ? ", icp registration" : ""));
     }
-    return GM_OK;
-  } catch (const SinkError& e) {
-    return report(err, err_len, e.what);
-  } catch (const std::exception& e) {
-    return report(err, err_len, e.what());
-  } catch (...) {
-    return report(err, err_len, std::string("reader 'cloud': unknown error reading '") + source + "'");
-  }
+  });
 }
-
-const gm_reader_api kApi = {sizeof(gm_reader_api), "pcd", "", &read_cloud};
-
-const gm_plugin_info kInfo = {GM_ABI_VERSION, GM_KIND_READER, "cloud", GRASPMAP_VERSION,
-                              "point clouds (pcd; ply with --reader cloud) via PCL: nan/range/roi crop, outlier "
-                              "removal k=30 alpha=1, icp for several views, voxel occupancy in double",
-                              &kApi};
 
 }  // namespace
 
-extern "C" GM_PLUGIN_EXPORT const gm_plugin_info* graspmap_plugin_info(void) { return &kInfo; }
+GM_DEFINE_READER("cloud", GRASPMAP_VERSION, "pcd", "",
+                 "point clouds (pcd; ply with --reader cloud) via PCL: nan/range/roi crop, outlier "
+                 "removal k=30 alpha=1, icp for several views, voxel occupancy in double",
+                 &read_cloud)

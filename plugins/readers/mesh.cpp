@@ -10,31 +10,18 @@
 
 #include "graspmap/io/atomic_file.hpp"
 #include "graspmap/io/mesh.hpp"
-#include "graspmap/plugin_abi.h"
-
-#ifndef GRASPMAP_VERSION
-#define GRASPMAP_VERSION "unknown"
-#endif
+#include "reader_common.hpp"
 
 namespace {
 
 using namespace graspmap;
 using namespace graspmap::io;
 
-int report(char* err, size_t err_len, const std::string& message) {
-  if (err && err_len > 0) std::snprintf(err, err_len, "%s", message.c_str());
-  return GM_ERROR;
-}
 
-struct SinkError {
-  std::string what;
-};
 
 int read_mesh(const char* source, const gm_option* options, size_t option_count, const gm_voxel_sink* sink,
               char* err, size_t err_len) {
-  try {
-    if (!source || !sink || !sink->set_resolution || !sink->add_box)
-      return report(err, err_len, "reader 'mesh': called without a source or a complete sink (host error)");
+  return graspmap::readers::guarded_read("mesh", source, sink, err, err_len, [&] {
     GeometryOptions geo;
     VoxelizeOptions vo;
     std::string labels_path;
@@ -42,17 +29,17 @@ int read_mesh(const char* source, const gm_option* options, size_t option_count,
       std::string key = options[o].key ? options[o].key : "", value = options[o].value ? options[o].value : "";
       if (take_geometry_option(geo, key, value, "mesh")) continue;
       if (key == "fill") {
-        if (value != "0" && value != "1") return report(err, err_len, "reader 'mesh': fill=" + value + " must be 0 or 1");
+        if (value != "0" && value != "1") throw std::runtime_error("reader 'mesh': fill=" + value + " must be 0 or 1");
         vo.fill = value == "1";
       } else if (key == "max_sky") {
         double m = parse_number(key, value);
-        if (!(m >= 0 && m <= 26)) return report(err, err_len, "reader 'mesh': max_sky=" + value + " must be in [0, 26]");
+        if (!(m >= 0 && m <= 26)) throw std::runtime_error("reader 'mesh': max_sky=" + value + " must be in [0, 26]");
         vo.max_sky = m;
       } else if (key == "labels") {
         labels_path = value;
       } else {
-        return report(err, err_len, "reader 'mesh': unknown option '" + key +
-                                        "' (accepted: leaf, voxels, units, scale, transform, fill, max_sky, labels)");
+        throw std::runtime_error("reader 'mesh': unknown option '" + key +
+                                 "' (accepted: leaf, voxels, units, scale, transform, fill, max_sky, labels)");
       }
     }
     TriMesh mesh = load_mesh(source, geo);
@@ -67,24 +54,17 @@ int read_mesh(const char* source, const gm_option* options, size_t option_count,
     const bool to_host = named && sink->add_label;
     vo.want_labels = !labels_path.empty() || to_host;
     check_index_range(lo, hi, vo.leaf, vo.what);
-    if (sink->set_resolution(sink->host, vo.leaf) != GM_OK)
-      return report(err, err_len, "reader 'mesh': the host refused the leaf size " + num(vo.leaf) + " m");
+    readers::send_resolution(sink, vo.leaf, "mesh", num(vo.leaf));
     std::vector<VoxelLabel> labels;
     VoxelizeStats st = voxelize_mesh(
-        mesh, vo,
-        [&](const Index3& m, uint32_t len) {
-          const int32_t mn[3] = {m.i, m.j, m.k};
-          const uint32_t size[3] = {len, 1, 1};
-          if (sink->add_box(sink->host, mn, size) != GM_OK) throw SinkError{"reader 'mesh': the host refused a voxel run"};
-        },
-        &labels);
+        mesh, vo, [&](const Index3& m, uint32_t len) { readers::send_run(sink, m, len, "mesh"); }, &labels);
     if (to_host)
       for (const VoxelLabel& l : labels) {
         const std::string& name = mesh.material_names[l.material];
         if (name.empty()) continue;
         const int32_t ijk[3] = {l.voxel.i, l.voxel.j, l.voxel.k};
         if (sink->add_label(sink->host, ijk, name.c_str()) != GM_OK)
-          return report(err, err_len, "reader 'mesh': the host refused a voxel label");
+          throw std::runtime_error("reader 'mesh': the host refused a voxel label");
       }
     if (!labels_path.empty()) {
       std::string csv = "i,j,k,material\n";
@@ -118,25 +98,12 @@ int read_mesh(const char* source, const gm_option* options, size_t option_count,
       if (geo.units != 1) info("units", geo.units_name);
       if (geo.scale != 1) info("scale", num(geo.scale));
     }
-    return GM_OK;
-  } catch (const SinkError& e) {
-    return report(err, err_len, e.what);
-  } catch (const std::bad_alloc&) {
-    return report(err, err_len, std::string("reader 'mesh': out of memory voxelising '") + source + "'; use a coarser leaf");
-  } catch (const std::exception& e) {
-    return report(err, err_len, e.what());
-  } catch (...) {
-    return report(err, err_len, std::string("reader 'mesh': unknown error reading '") + source + "'");
-  }
+  });
 }
-
-const gm_reader_api kApi = {sizeof(gm_reader_api), "obj,stl,ply,off,gltf,glb", "", &read_mesh};
-
-const gm_plugin_info kInfo = {GM_ABI_VERSION, GM_KIND_READER, "mesh", GRASPMAP_VERSION,
-                              "triangle meshes (obj, stl, ply, off, gltf, glb) via assimp, voxelised: shell + "
-                              "6-ray parity vote; options leaf|voxels, units, scale, transform, fill, labels",
-                              &kApi};
 
 }  // namespace
 
-extern "C" GM_PLUGIN_EXPORT const gm_plugin_info* graspmap_plugin_info(void) { return &kInfo; }
+GM_DEFINE_READER("mesh", GRASPMAP_VERSION, "obj,stl,ply,off,gltf,glb", "",
+                 "triangle meshes (obj, stl, ply, off, gltf, glb) via assimp, voxelised: shell + "
+                 "6-ray parity vote; options leaf|voxels, units, scale, transform, fill, labels",
+                 &read_mesh)

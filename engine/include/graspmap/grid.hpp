@@ -19,6 +19,27 @@
 
 namespace graspmap {
 
+// Occupied voxels among i0..i1 (inclusive, world indices) of a bit row whose
+// bit 0 is voxel `mini` and which is `nx` voxels long (NULL: a row outside
+// the grid): the masked popcount behind OccupancyGrid::count_span. Always
+// inlined, so that the probes' hot loop compiles it for its own target clones.
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+inline uint64_t count_row_span(const uint64_t* r, int64_t mini, int64_t nx, int64_t i0, int64_t i1) {
+  if (!r) return 0;
+  int64_t a = i0 - mini > 0 ? i0 - mini : 0;
+  int64_t b = i1 - mini < nx - 1 ? i1 - mini : nx - 1;
+  if (a > b) return 0;
+  int64_t wa = a >> 6, wb = b >> 6;
+  uint64_t ma = ~uint64_t(0) << (a & 63);
+  uint64_t mb = ~uint64_t(0) >> (63 - (b & 63));
+  if (wa == wb) return uint64_t(__builtin_popcountll(r[wa] & ma & mb));
+  uint64_t n = uint64_t(__builtin_popcountll(r[wa] & ma));
+  for (int64_t w = wa + 1; w < wb; ++w) n += uint64_t(__builtin_popcountll(r[w]));
+  return n + uint64_t(__builtin_popcountll(r[wb] & mb));
+}
+
 struct GridShape {
   Index3 min;                 // lowest voxel index covered
   int64_t nx = 0, ny = 0, nz = 0;
@@ -63,7 +84,9 @@ class OccupancyGrid {
   uint64_t count_span(int32_t i0, int32_t i1, int32_t j, int32_t k) const {
     return count_span_in_row(row(j, k), i0, i1);
   }
-  uint64_t count_span_in_row(const uint64_t* r, int64_t i0, int64_t i1) const;
+  uint64_t count_span_in_row(const uint64_t* r, int64_t i0, int64_t i1) const {
+    return count_row_span(r, shape_.min.i, shape_.nx, i0, i1);
+  }
 
   uint64_t count_all() const;
   // Linear position of a voxel in the spec's voxel order (inside the grid).
