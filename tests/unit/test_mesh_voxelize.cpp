@@ -17,6 +17,11 @@
 #include "graspmap/io/cloud.hpp"
 #include "graspmap/io/mesh.hpp"
 #include "run_cli.hpp"
+#include "shared_data.hpp"
+
+using graspmap::test::have_shared;
+using graspmap::test::shared;
+using graspmap::test::shared_root;
 
 using namespace graspmap;
 using namespace graspmap::io;
@@ -25,22 +30,7 @@ namespace {
 
 const double kPi = 3.14159265358979323846;
 
-// ../shared/data relative to the repository (a build-time path); the
-// environment variable GRASPMAP_TEST_SHARED_DATA points elsewhere (a path
-// that does not exist shows the real-data tests skipping).
-std::string shared_root() {
-  const char* e = std::getenv("GRASPMAP_TEST_SHARED_DATA");
-  return e && *e ? std::string(e) : std::string(GRASPMAP_SHARED_DATA);
-}
-bool have_shared(const std::string& rel) {
-  struct stat st;
-  return stat((shared_root() + "/" + rel).c_str(), &st) == 0;
-}
-#define REQUIRE_SHARED(rel)                                                                          \
-  if (!have_shared(rel)) GTEST_SKIP() << "shared data " << (rel) << " not found under " << shared_root() \
-                                      << " (../shared/data is absent): real-data test skipped"
 
-std::string shared(const std::string& rel) { return shared_root() + "/" + rel; }
 
 struct Builder {
   TriMesh m;

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "plugin_test_util.hpp"
 #include "graspmap/plugin_abi.h"
 #include "graspmap/plugin_host.hpp"
 
@@ -84,20 +85,9 @@ struct TempDir {
   }
 };
 
-struct CwdGuard {
-  fs::path saved = fs::current_path();
-  explicit CwdGuard(const fs::path& to) { fs::current_path(to); }
-  ~CwdGuard() {
-    std::error_code ec;
-    fs::current_path(saved, ec);
-  }
-};
+using graspmap::test::CwdGuard;
 
-const PluginNote* note_for(const PluginRegistry& reg, const std::string& path) {
-  for (const PluginNote& n : reg.notes())
-    if (n.path == path) return &n;
-  return nullptr;
-}
+using graspmap::test::note_for;
 
 const LoadedPlugin* plugin_named(const PluginRegistry& reg, const std::string& name) {
   for (const LoadedPlugin& p : reg.plugins())

@@ -24,6 +24,11 @@
 #include "graspmap/io/mesh.hpp"
 #include "ply_reader.hpp"
 #include "run_cli.hpp"
+#include "shared_data.hpp"
+
+using graspmap::test::have_shared;
+using graspmap::test::shared;
+using graspmap::test::shared_root;
 #include <nlohmann/json.hpp>
 
 using namespace graspmap;
@@ -33,21 +38,6 @@ namespace {
 
 using Cells = std::set<std::tuple<int, int, int>>;
 
-// ../shared/data relative to the repository (a build-time path); the
-// environment variable GRASPMAP_TEST_SHARED_DATA points elsewhere (a path
-// that does not exist shows the real-data tests skipping).
-std::string shared_root() {
-  const char* e = std::getenv("GRASPMAP_TEST_SHARED_DATA");
-  return e && *e ? std::string(e) : std::string(GRASPMAP_SHARED_DATA);
-}
-bool have_shared(const std::string& rel) {
-  struct stat st;
-  return stat((shared_root() + "/" + rel).c_str(), &st) == 0;
-}
-std::string shared(const std::string& rel) { return shared_root() + "/" + rel; }
-#define REQUIRE_SHARED(rel)                                                                          \
-  if (!have_shared(rel)) GTEST_SKIP() << "shared data " << (rel) << " not found under " << shared_root() \
-                                      << " (../shared/data is absent): real-data test skipped"
 
 // An axis-aligned box as 8 vertices and 12 outward-facing triangles.
 struct CubeMesh {

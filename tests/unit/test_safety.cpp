@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "plugin_test_util.hpp"
 #include "graspmap/plugin_host.hpp"
 #include "graspmap/resource_guard.hpp"
 #include "run_cli.hpp"
@@ -68,20 +69,9 @@ struct NoPluginPath {
   }
 };
 
-struct InDir {
-  fs::path saved = fs::current_path();
-  explicit InDir(const fs::path& to) { fs::current_path(to); }
-  ~InDir() {
-    std::error_code ec;
-    fs::current_path(saved, ec);
-  }
-};
+using InDir = graspmap::test::CwdGuard;
 
-const PluginNote* note_for(const PluginRegistry& reg, const std::string& path) {
-  for (const PluginNote& n : reg.notes())
-    if (n.path == path) return &n;
-  return nullptr;
-}
+using graspmap::test::note_for;
 
 bool loaded(const PluginRegistry& reg, const std::string& name) {
   for (const LoadedPlugin& p : reg.plugins())
