@@ -42,9 +42,11 @@ for t in "${targets[@]}"; do
   [ -n "${GRASPMAP_FUZZ_SEED:-}" ] && extra+=(-seed="$GRASPMAP_FUZZ_SEED")
   # assimp and PCL are not ours and leak on some malformed files: leaks are
   # checked in the targets whose whole parser is graspmap's.
-  case "$t" in fuzz_mesh_*|fuzz_cloud_*) extra+=(-detect_leaks=0) ;; esac
+  # LeakSanitizer's report at exit is turned off with them too.
+  asan="$ASAN_OPTIONS"
+  case "$t" in fuzz_mesh_*|fuzz_cloud_*) extra+=(-detect_leaks=0); asan="${ASAN_OPTIONS/detect_leaks=1/detect_leaks=0}" ;; esac
   rc=0
-  "$bin" "${extra[@]}" -max_total_time="$SECS" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=1024 -max_len=65536 \
+  ASAN_OPTIONS="$asan" "$bin" "${extra[@]}" -max_total_time="$SECS" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=1024 -max_len=65536 \
     -print_final_stats=1 -artifact_prefix="$BUILD_DIR/artifacts/$t-" "$work" "${seeds[@]}" >"$log" 2>&1 || rc=$?
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)

@@ -106,6 +106,20 @@ std::vector<Vec3> read_xyz(const std::string& path, CloudViewStats& vs) {
   bool x = false, y = false, z = false;
   for (const auto& f : blob.fields) x |= f.name == "x", y |= f.name == "y", z |= f.name == "z";
   if (!(x && y && z)) throw std::runtime_error("cloud '" + path + "' has no x, y, z fields");
+  // PCL's conversion trusts the blob's geometry (found by
+  // tests/fuzz/fuzz_cloud.cpp: a zero width indexes an empty cloud, a short
+  // field reads past the point): check it first.
+  const uint64_t n = uint64_t(blob.width) * uint64_t(blob.height);
+  if (n == 0) throw std::runtime_error("cloud '" + path + "' has no points (width x height is 0)");
+  if (blob.point_step == 0 || uint64_t(blob.row_step) < uint64_t(blob.width) * blob.point_step ||
+      uint64_t(blob.data.size()) < uint64_t(blob.row_step) * blob.height)
+    throw std::runtime_error("cloud '" + path + "' is inconsistent: " + std::to_string(n) +
+                             " points declared but the data or the point size does not hold them");
+  for (const auto& f : blob.fields)
+    if ((f.name == "x" || f.name == "y" || f.name == "z") &&
+        (f.datatype != pcl::PCLPointField::FLOAT32 || f.count < 1 || uint64_t(f.offset) + 4 > blob.point_step))
+      throw std::runtime_error("cloud '" + path + "': field " + f.name +
+                               " must be a 4-byte float (TYPE F, SIZE 4) inside the point; fix the header");
   pcl::PointCloud<pcl::PointXYZ> c;
   pcl::fromPCLPointCloud2(blob, c);
   vs.points = c.size();

@@ -674,3 +674,58 @@ TEST(RealData, BunnyMergedPlanEndToEnd) {
   EXPECT_FALSE(test::slurp(d + "/out/grasps.json").empty());
   EXPECT_FALSE(test::slurp(d + "/out/map.ply").empty());
 }
+
+// Inputs the fuzzers found (tests/fuzz): each is refused with one line, at
+// once, before assimp or PCL can hang, allocate without bound, or read past
+// their buffers.
+TEST(FuzzFindings, MalformedFilesAreRefusedBeforeTheLibrariesSeeThem) {
+  std::string d = test::temp_dir();
+  struct Case {
+    const char* name;
+    std::string bytes;
+    std::vector<std::string> extra;
+    const char* needle;
+  };
+  const std::vector<Case> cases = {
+      // assimp's PLY reader spun for more than 10 s on a broken header line.
+      {"hang.ply",
+       "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+       "element 3a(e 4\np 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n",
+       {},
+       "malformed PLY header: line 8 'p 2 1' (not a PLY header keyword)"},
+      // ... and allocated for a count the file cannot hold.
+      {"huge.ply",
+       "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\nproperty float y\n"
+       "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n",
+       {},
+       "its elements need at least 12000000001 bytes but the file has"},
+      // PCL's conversion indexed an empty cloud (a PCD without WIDTH, a PLY of 0 vertices with data).
+      {"nowidth.pcd",
+       std::string("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTO 3\nHEIGHT 1\n"
+                   "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA binary\n") +
+           std::string(36, '\0'),
+       {"--reader", "cloud"},
+       "has no points (width x height is 0)"},
+      {"zero.ply",
+       "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\nproperty float z\nend_header\n"
+       "0 0 0\n0.01 0 0\n",
+       {"--reader", "cloud"},
+       "has no points (width x height is 0)"},
+      // ... and read a 3-byte x as a float.
+      {"short.pcd",
+       std::string("VERSION 0.7\nFIELDS x y z\nSIZE 3 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\n"
+                   "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA binary\n") +
+           std::string(33, '\0'),
+       {"--reader", "cloud"},
+       "must be a 4-byte float"},
+  };
+  for (const Case& c : cases) {
+    std::ofstream(d + "/" + c.name, std::ios::binary) << c.bytes;
+    std::vector<std::string> args = {"info", d + "/" + c.name, "--leaf", "0.01"};
+    args.insert(args.end(), c.extra.begin(), c.extra.end());
+    auto r = test::run_cli(args);
+    EXPECT_EQ(r.status, 1) << c.name << ": " << r.err;
+    EXPECT_NE(r.err.find(c.needle), std::string::npos) << c.name << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << c.name << ": " << r.err;
+  }
+}
