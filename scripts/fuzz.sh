@@ -7,7 +7,8 @@
 #   bash scripts/fuzz.sh 3600       # a longer local run: an hour per target
 #   bash scripts/fuzz.sh 10 fuzz_params   # only the named targets
 # Exits non-zero when any target crashes, leaks, hangs or breaks an invariant.
-# GRASPMAP_FUZZ_SEED=N fixes libFuzzer's random seed (CI: a reproducible run);
+# GRASPMAP_FUZZ_SEED=N fixes libFuzzer's random seed and starts from the committed
+# seeds only (CI: the same inputs on every machine);
 # GRASPMAP_FUZZ_SKIP="a b" leaves targets out (see tests/fuzz/README.md for
 # the known third-party findings).
 set -euo pipefail
@@ -33,6 +34,10 @@ for t in "${targets[@]}"; do
   bin="$BUILD_DIR/fuzz/$t"
   [ -x "$bin" ] || { echo "fuzz: no target $t in $BUILD_DIR/fuzz" >&2; exit 1; }
   work="$BUILD_DIR/corpus-work/$t"
+  # With a fixed seed the run starts from the committed seeds alone, so the
+  # inputs it tries are the same sequence on every machine (a slower machine
+  # runs a prefix of it): CI's smoke run cannot fail by chance.
+  [ -n "${GRASPMAP_FUZZ_SEED:-}" ] && rm -rf "$work"
   mkdir -p "$work"
   seeds=()
   [ -d "tests/fuzz/corpus/$t" ] && seeds+=("tests/fuzz/corpus/$t")

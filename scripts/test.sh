@@ -19,7 +19,7 @@ echo "== sanitizers: ASan + UBSan (scripts/sanitize.sh)"
 bash scripts/sanitize.sh
 t1=$SECONDS
 echo "== fuzzing: every target for ${GRASPMAP_FUZZ_SECONDS:-6} s (scripts/fuzz.sh)"
-bash scripts/fuzz.sh "${GRASPMAP_FUZZ_SECONDS:-6}"
+GRASPMAP_FUZZ_SEED=${GRASPMAP_FUZZ_SEED:-1} bash scripts/fuzz.sh "${GRASPMAP_FUZZ_SECONDS:-6}"
 t2=$SECONDS
 echo "== test.sh: sanitizer suite passed in $((t1 - t0)) s, fuzz smoke passed in $((t2 - t1)) s"
 echo "== test.sh: the Release suite's result:"

@@ -13,6 +13,8 @@
 #include <stdexcept>
 
 #include "graspmap/io/cloud.hpp"
+#include "graspmap/io/pcd_header.hpp"
+#include "graspmap/io/ply_header.hpp"
 
 namespace graspmap::io {
 
@@ -94,9 +96,11 @@ std::vector<Vec3> read_xyz(const std::string& path, CloudViewStats& vs) {
     if (empty) throw std::runtime_error("cloud '" + path + "' is empty; give a PCD or PLY point cloud");
   }
   if (ext == "pcd") {
+    check_pcd_header(path);
     pcl::PCDReader r;
     rc = r.read(path, blob);
   } else if (ext == "ply") {
+    check_ply_header(path, "cloud");
     pcl::PLYReader r;
     rc = r.read(path, blob);
   } else {

@@ -6,6 +6,8 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include "graspmap/io/ply_header.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -47,75 +49,6 @@ long long ply_point_cloud_vertices(const std::string& path) {
     }
   }
   return -1;
-}
-
-// assimp's PLY reader trusts the header: a malformed header line can keep it
-// busy for many seconds and a large element count makes it allocate before
-// it reads a byte of the body (both found by tests/fuzz/fuzz_mesh.cpp). The
-// header is checked here first: known keywords only, well-formed element and
-// property lines, and element counts that the file's size can hold.
-void check_ply_header(const std::string& path) {
-  std::ifstream f(path, std::ios::binary | std::ios::ate);
-  if (!f) return;  // explain_refusal names a missing file
-  const uint64_t size = uint64_t(f.tellg());
-  f.seekg(0);
-  std::string line;
-  auto bad = [&](const std::string& why) {
-    throw std::runtime_error("mesh '" + path + "' has a malformed PLY header: " + why + "; fix or re-export the file");
-  };
-  if (!std::getline(f, line) || (line != "ply" && line != "ply\r")) return;  // not ours to judge
-  static const char* kTypes[] = {"char", "uchar", "short", "ushort", "int", "uint", "float", "double",
-                                 "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
-  auto known = [](const std::string& t) {
-    for (const char* k : kTypes)
-      if (t == k) return true;
-    return false;
-  };
-  bool ascii = true, ended = false;
-  long double min_body = 0, per_element = 0;  // bytes the declared elements need at the least
-  long double count = 0;
-  for (int n = 1; n < 4096 && std::getline(f, line); ++n) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    std::istringstream in(line);
-    std::string word;
-    in >> word;
-    const std::string where = "line " + std::to_string(n + 1) + " '" + line.substr(0, 40) + "'";
-    if (word == "end_header") {
-      ended = true;
-      break;
-    }
-    if (word == "comment" || word == "obj_info") continue;
-    if (word == "format") {
-      std::string fmt, ver;
-      if (!(in >> fmt >> ver) || (fmt != "ascii" && fmt != "binary_little_endian" && fmt != "binary_big_endian"))
-        bad(where);
-      ascii = fmt == "ascii";
-    } else if (word == "element") {
-      std::string name, num, extra;
-      if (!(in >> name >> num) || (in >> extra) || num.empty() || num.size() > 10 ||
-          num.find_first_not_of("0123456789") != std::string::npos)
-        bad(where + " (expected: element NAME COUNT)");
-      min_body += count * per_element;
-      count = std::stold(num), per_element = 0;
-    } else if (word == "property") {
-      std::string type, a, b, name, extra;
-      if (!(in >> type)) bad(where);
-      if (type == "list") {
-        if (!(in >> a >> b >> name) || (in >> extra) || !known(a) || !known(b)) bad(where);
-        per_element += ascii ? 2 : 1;  // at least the list's length
-      } else {
-        if (!(in >> name) || (in >> extra) || !known(type)) bad(where);
-        per_element += ascii ? 2 : 1;
-      }
-    } else {
-      bad(where + " (not a PLY header keyword)");
-    }
-  }
-  if (!ended) bad("no end_header");
-  min_body += count * per_element;
-  if (min_body > (long double)size)
-    bad("its elements need at least " + std::to_string((unsigned long long)min_body) + " bytes but the file has " +
-        std::to_string(size));
 }
 
 // Why assimp refused a file, in terms of the mesh when it can be told: an
@@ -170,7 +103,7 @@ TriMesh load_mesh(const std::string& path, const GeometryOptions& geo) {
       if (c == '\n' || c == '\r') c = ' ';
     throw std::runtime_error("cannot load mesh '" + path + "': " + (why.empty() ? "unreadable or unsupported" : why));
   };
-  if (lower_extension(path) == "ply") check_ply_header(path);
+  if (lower_extension(path) == "ply") check_ply_header(path, "mesh");
   // Read first, check the vertices as the file has them, then post-process:
   // joining identical vertices compares NaN coordinates and would silently
   // merge a NaN vertex into a finite one.

@@ -705,7 +705,17 @@ TEST(FuzzFindings, MalformedFilesAreRefusedBeforeTheLibrariesSeeThem) {
                    "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA binary\n") +
            std::string(36, '\0'),
        {"--reader", "cloud"},
-       "has no points (width x height is 0)"},
+       "'WIDTO 3' (not a PCD header keyword)"},
+      // PCL's PCDReader crashed (SEGV) on a misspelt FIELDS line.
+      {"fields.pcd",
+       std::string("VERSION 0.7\nFIELMS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\n"
+                   "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA binary\n") +
+           std::string(36, '\0'),
+       {"--reader", "cloud"},
+       "'FIELMS x y z' (not a PCD header keyword)"},
+      // assimp took a first line that only starts with "ply" for PLY and spun.
+      {"prefix.ply", "plyproperty floaply\nformat ascii 1.0\nelement vertex 4\nprt opertz", {},
+       "malformed PLY header: the first line is not 'ply'"},
       {"zero.ply",
        "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\nproperty float z\nend_header\n"
        "0 0 0\n0.01 0 0\n",
@@ -717,7 +727,7 @@ TEST(FuzzFindings, MalformedFilesAreRefusedBeforeTheLibrariesSeeThem) {
                    "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA binary\n") +
            std::string(33, '\0'),
        {"--reader", "cloud"},
-       "must be a 4-byte float"},
+       "SIZE of field x must be 1, 2, 4 or 8"},
   };
   for (const Case& c : cases) {
     std::ofstream(d + "/" + c.name, std::ios::binary) << c.bytes;
