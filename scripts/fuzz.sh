@@ -8,7 +8,8 @@
 #   bash scripts/fuzz.sh 10 fuzz_params   # only the named targets
 # Exits non-zero when any target crashes, leaks, hangs or breaks an invariant.
 # GRASPMAP_FUZZ_SEED=N fixes libFuzzer's random seed and starts from the committed
-# seeds only (CI: the same inputs on every machine);
+# seeds only (CI: the same inputs on every machine); GRASPMAP_FUZZ_RUNS=N stops a
+# target after N inputs (CI: at most that many, whatever the machine's speed);
 # GRASPMAP_FUZZ_SKIP="a b" leaves targets out (see tests/fuzz/README.md for
 # the known third-party findings).
 set -euo pipefail
@@ -45,6 +46,7 @@ for t in "${targets[@]}"; do
   case " ${GRASPMAP_FUZZ_SKIP:-} " in *" $t "*) echo "fuzz: $t skipped (GRASPMAP_FUZZ_SKIP)"; continue ;; esac
   extra=()
   [ -n "${GRASPMAP_FUZZ_SEED:-}" ] && extra+=(-seed="$GRASPMAP_FUZZ_SEED")
+  [ -n "${GRASPMAP_FUZZ_RUNS:-}" ] && extra+=(-runs="$GRASPMAP_FUZZ_RUNS")
   # assimp and PCL are not ours and leak on some malformed files: leaks are
   # checked in the targets whose whole parser is graspmap's.
   # LeakSanitizer's report at exit is turned off with them too.

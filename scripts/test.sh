@@ -2,7 +2,8 @@
 # One command from a fresh Debian 12 machine: install, build, run every test:
 #   1. the Release build and its whole ctest suite (unit, integration, CLI);
 #   2. the engine, io and plugin tests again under ASan + UBSan (scripts/sanitize.sh);
-#   3. every libFuzzer target for a few seconds on its seed corpus (scripts/fuzz.sh).
+#   3. every libFuzzer target on its seed corpus (scripts/fuzz.sh): seed 1, at most
+#      3000 inputs and 6 s a target, so CI tries the same inputs on every machine.
 # GRASPMAP_FUZZ_SECONDS sets the seconds per fuzz target (default 6: 11 targets, about a minute in all);
 # GRASPMAP_TEST_QUICK=1 runs step 1 only. The last line is the ctest summary
 # of step 1, repeated once steps 2 and 3 have passed.
@@ -19,7 +20,7 @@ echo "== sanitizers: ASan + UBSan (scripts/sanitize.sh)"
 bash scripts/sanitize.sh
 t1=$SECONDS
 echo "== fuzzing: every target for ${GRASPMAP_FUZZ_SECONDS:-6} s (scripts/fuzz.sh)"
-GRASPMAP_FUZZ_SEED=${GRASPMAP_FUZZ_SEED:-1} bash scripts/fuzz.sh "${GRASPMAP_FUZZ_SECONDS:-6}"
+GRASPMAP_FUZZ_SEED=${GRASPMAP_FUZZ_SEED:-1} GRASPMAP_FUZZ_RUNS=${GRASPMAP_FUZZ_RUNS:-3000} bash scripts/fuzz.sh "${GRASPMAP_FUZZ_SECONDS:-6}"
 t2=$SECONDS
 echo "== test.sh: sanitizer suite passed in $((t1 - t0)) s, fuzz smoke passed in $((t2 - t1)) s"
 echo "== test.sh: the Release suite's result:"

@@ -35,6 +35,9 @@ void check_pcd_header(const std::string& path) {
   for (int n = 1; n <= 64 && data.empty(); ++n) {
     if (!std::getline(f, line)) bad("no DATA line");
     if (!line.empty() && line.back() == '\r') line.pop_back();
+    for (unsigned char ch : line)
+      if ((ch < 0x20 && ch != '\t') || ch >= 0x7f)
+        bad("line " + std::to_string(n) + " holds a control or non-ASCII byte (" + std::to_string(int(ch)) + ")");
     if (line.empty() || line[0] == '#') continue;
     std::istringstream in(line);
     std::string key, w;

@@ -31,6 +31,8 @@ void check_ply_header(const std::string& path, const std::string& what) {
   long double count = 0;
   for (int n = 1; n < 4096 && std::getline(f, line); ++n) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
+    for (unsigned char ch : line)
+      if ((ch < 0x20 && ch != '\t') || ch >= 0x7f) bad("line " + std::to_string(n + 1) + " holds a control or non-ASCII byte");
     std::istringstream in(line);
     std::string word;
     in >> word;
@@ -67,6 +69,27 @@ void check_ply_header(const std::string& path, const std::string& what) {
     }
   }
   if (!ended) bad("no end_header");
+  if (ascii) {
+    // assimp aborts the process on some malformed ascii bodies (found by
+    // tests/fuzz/fuzz_mesh.cpp): an ascii body holds numbers and white space only.
+    char buf[65536];
+    uint64_t at = 0;
+    while (f.read(buf, sizeof buf) || f.gcount() > 0) {
+      const std::streamsize got = f.gcount();
+      for (std::streamsize i = 0; i < got; ++i) {
+        const char ch = buf[i];
+        const bool ok = (ch >= '0' && ch <= '9') || ch == ' ' || ch == '\t' || ch == '\n' || ch == '\r' || ch == '-' ||
+                        ch == '+' || ch == '.' || ch == 'e' || ch == 'E' || ch == 'n' || ch == 'a' || ch == 'i' ||
+                        ch == 'f' || ch == 'N' || ch == 'A' || ch == 'I' || ch == 'F';
+        if (!ok)
+          throw std::runtime_error(what + " '" + path + "': its ascii PLY body holds a byte that is no number (" +
+                                   std::to_string(int((unsigned char)ch)) + " at body offset " +
+                                   std::to_string(at + uint64_t(i)) + "); fix or re-export the file");
+      }
+      at += uint64_t(got);
+      if (!f) break;
+    }
+  }
   min_body += count * per_element;
   if (min_body > (long double)size)
     bad("its elements need at least " + std::to_string((unsigned long long)min_body) + " bytes but the file has " +

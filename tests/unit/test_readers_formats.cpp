@@ -716,6 +716,20 @@ TEST(FuzzFindings, MalformedFilesAreRefusedBeforeTheLibrariesSeeThem) {
       // assimp took a first line that only starts with "ply" for PLY and spun.
       {"prefix.ply", "plyproperty floaply\nformat ascii 1.0\nelement vertex 4\nprt opertz", {},
        "malformed PLY header: the first line is not 'ply'"},
+      // assimp aborted the process on a face line with bytes that are no number.
+      {"abort.ply",
+       "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+       "element face 4\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
+       "3 0 2 1\n3 0 1 3\n3 0 3 2\n\xcb\xdf\xce\xdf2 3\n",
+       {},
+       "its ascii PLY body holds a byte that is no number"},
+      // PCL's PCDReader crashed on a vertical tab inside COUNT.
+      {"vtab.pcd",
+       std::string("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1\v 1\nWIDTH 3\nHEIGHT 1\n"
+                   "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA binary\n") +
+           std::string(36, '\0'),
+       {"--reader", "cloud"},
+       "holds a control or non-ASCII byte"},
       {"zero.ply",
        "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\nproperty float z\nend_header\n"
        "0 0 0\n0.01 0 0\n",
