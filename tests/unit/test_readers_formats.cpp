@@ -54,6 +54,28 @@ CubeMesh box(Vec3 lo, Vec3 hi) {
   return b;
 }
 
+// An OBJ of boxes, box i under `usemtl materials[i]` when given (with a .mtl
+// beside it naming them all); no materials: a plain OBJ.
+void write_boxes_obj(const std::string& path, const std::vector<CubeMesh>& boxes,
+                     const std::vector<std::string>& materials = {}) {
+  std::ofstream f(path);
+  f.precision(17);
+  if (!materials.empty()) {
+    const std::string mtl = path.substr(0, path.rfind('.')) + ".mtl";
+    std::ofstream m(mtl);
+    for (const std::string& n : materials) m << "newmtl " << n << "\nKd 1 1 1\n";
+    f << "mtllib " << mtl.substr(mtl.rfind('/') + 1) << "\n";
+  }
+  for (const CubeMesh& b : boxes)
+    for (const Vec3& p : b.v) f << "v " << p.x << " " << p.y << " " << p.z << "\n";
+  uint32_t base = 1;
+  for (size_t i = 0; i < boxes.size(); ++i) {
+    if (!materials.empty()) f << "o box" << i << "\nusemtl " << materials[i] << "\n";
+    for (auto t : boxes[i].f) f << "f " << t[0] + base << " " << t[1] + base << " " << t[2] + base << "\n";
+    base += uint32_t(boxes[i].v.size());
+  }
+}
+
 // The cells of a .bt file, by key (spec section 1), and its resolution.
 Cells read_bt(const std::string& path, double* res = nullptr) {
   octomap::OcTree t(0.1);
@@ -282,19 +304,10 @@ TEST(MeshFormats, EmptyAndNonFiniteMeshesAreNamed) {
 // labelled with its own box's material; the names are in the info too.
 TEST(MeshFormats, ObjMaterialNamesBecomePerVoxelLabels) {
   std::string d = test::temp_dir();
-  std::ofstream(d + "/two.mtl") << "newmtl red_paint\nKd 1 0 0\nnewmtl blue_foil\nKd 0 0 1\n";
-  {
-    std::ofstream f(d + "/two.obj");
-    f.precision(17);
-    f << "mtllib two.mtl\n";
-    CubeMesh a = box({0.0123, 0.0123, 0.0123}, {0.0877, 0.0877, 0.0877}), b = box({0.2123, 0.0123, 0.0123}, {0.2877, 0.0877, 0.0877});
-    for (const Vec3& p : a.v) f << "v " << p.x << " " << p.y << " " << p.z << "\n";
-    for (const Vec3& p : b.v) f << "v " << p.x << " " << p.y << " " << p.z << "\n";
-    f << "o a\nusemtl red_paint\n";
-    for (auto t : a.f) f << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
-    f << "o b\nusemtl blue_foil\n";
-    for (auto t : b.f) f << "f " << t[0] + 9 << " " << t[1] + 9 << " " << t[2] + 9 << "\n";
-  }
+  write_boxes_obj(d + "/two.obj",
+                  {box({0.0123, 0.0123, 0.0123}, {0.0877, 0.0877, 0.0877}),
+                   box({0.2123, 0.0123, 0.0123}, {0.2877, 0.0877, 0.0877})},
+                  {"red_paint", "blue_foil"});
   auto r = test::run_cli({"voxelize", d + "/two.obj", "--leaf", "0.01", "--reader-option", "labels=" + d + "/labels.csv",
                           "-o", d + "/two.bt"});
   ASSERT_EQ(r.status, 0) << r.err;
@@ -333,21 +346,11 @@ TEST(MeshFormats, ObjMaterialNamesBecomePerVoxelLabels) {
 // header lists the names), and grasps.json names the material of each grasp.
 TEST(MeshFormats, ObjMaterialsReachTheMapAndTheGrasps) {
   std::string d = test::temp_dir();
-  std::ofstream(d + "/two.mtl") << "newmtl red_paint\nKd 1 0 0\nnewmtl blue_foil\nKd 0 0 1\n";
-  {
-    std::ofstream f(d + "/two.obj");
-    f.precision(17);
-    f << "mtllib two.mtl\n";
-    // Two 4 cm wide bars 20 cm apart: narrow enough for the jaws to close on.
-    CubeMesh a = box({0.0023, 0.0023, 0.0023}, {0.0377, 0.0377, 0.1977}),
-             b = box({0.2023, 0.0023, 0.0023}, {0.2377, 0.0377, 0.1977});
-    for (const Vec3& p : a.v) f << "v " << p.x << " " << p.y << " " << p.z << "\n";
-    for (const Vec3& p : b.v) f << "v " << p.x << " " << p.y << " " << p.z << "\n";
-    f << "o a\nusemtl red_paint\n";
-    for (auto t : a.f) f << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
-    f << "o b\nusemtl blue_foil\n";
-    for (auto t : b.f) f << "f " << t[0] + 9 << " " << t[1] + 9 << " " << t[2] + 9 << "\n";
-  }
+  // Two 4 cm wide bars 20 cm apart: narrow enough for the jaws to close on.
+  write_boxes_obj(d + "/two.obj",
+                  {box({0.0023, 0.0023, 0.0023}, {0.0377, 0.0377, 0.1977}),
+                   box({0.2023, 0.0023, 0.0023}, {0.2377, 0.0377, 0.1977})},
+                  {"red_paint", "blue_foil"});
   auto r = test::run_cli({"plan", "--target", d + "/two.obj", "--leaf", "0.005", "--metric", "1", "--top", "20",
                           "--formats", "ply,json", "--out", d + "/out", "--quiet"});
   ASSERT_EQ(r.status, 0) << r.err;
@@ -378,13 +381,7 @@ TEST(MeshFormats, ObjMaterialsReachTheMapAndTheGrasps) {
   for (const auto& g : doc["grasps"])
     EXPECT_EQ(g["material"], g["position"][0].get<double>() < 0.1 ? "red_paint" : "blue_foil") << g.dump();
   // A mesh without named materials writes neither the property nor the field.
-  {
-    std::ofstream f(d + "/plain.obj");
-    f.precision(17);
-    CubeMesh a = box({0.0023, 0.0023, 0.0023}, {0.0377, 0.0377, 0.1977});
-    for (const Vec3& p : a.v) f << "v " << p.x << " " << p.y << " " << p.z << "\n";
-    for (auto t : a.f) f << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
-  }
+  write_boxes_obj(d + "/plain.obj", {box({0.0023, 0.0023, 0.0023}, {0.0377, 0.0377, 0.1977})});
   auto p = test::run_cli({"plan", "--target", d + "/plain.obj", "--leaf", "0.005", "--metric", "1", "--formats",
                           "ply,json", "--out", d + "/plain", "--quiet"});
   ASSERT_EQ(p.status, 0) << p.err;
