@@ -247,14 +247,16 @@ json run_config(PluginRegistry& reg, const std::string& source, const std::strin
     M["metric_id"] = m.id;
     SweepOptions so;
     so.rolls = g_opt.rolls;
-    // Fast path, every thread count, repeated.
-    std::vector<FastRun> runs;
+    // Fast path, every thread count, repeated. The thread counts take turns
+    // within each repetition, so that a slow minute of this shared machine
+    // hits both sides of a scaling ratio (scaling_paired_median).
+    std::vector<FastRun> runs(g_opt.threads.size());
+    for (size_t ti = 0; ti < runs.size(); ++ti) runs[ti].threads = g_opt.threads[ti];
     SweepResult keep1;
     bool identical = true;
-    for (int th : g_opt.threads) {
-      FastRun fr;
-      fr.threads = th;
-      for (int rep = 0; rep < std::max(1, g_opt.repeat); ++rep) {
+    for (int rep = 0; rep < std::max(1, g_opt.repeat); ++rep) {
+      for (FastRun& fr : runs) {
+        const int th = fr.threads;
         malloc_trim(0);
         reset_hwm();
         so.backend = Backend::Cpu;
@@ -276,9 +278,8 @@ json run_config(PluginRegistry& reg, const std::string& source, const std::strin
         } else if (r.scores[0] != keep1.scores[0] || !(r.terms == keep1.terms)) {
           identical = false;
         }
+        allocs_scoring = std::max(allocs_scoring, fr.allocations);
       }
-      allocs_scoring = std::max(allocs_scoring, fr.allocations);
-      runs.push_back(fr);
     }
     // Reference path on the sample, one thread.
     malloc_trim(0);
@@ -327,7 +328,19 @@ json run_config(PluginRegistry& reg, const std::string& source, const std::strin
                    {"heap_allocations", fr.allocations},
                    {"repeats", fr.loop_s.size()}});
     }
-    for (json& f : F) {
+    const FastRun* one_thread = nullptr;
+    for (const FastRun& fr : runs)
+      if (fr.threads == 1) one_thread = &fr;
+    for (size_t ti = 0; ti < F.size(); ++ti) {
+      json& f = F[ti];
+      // Throughput with n threads over one thread, repetition by repetition
+      // (the two sweeps ran back to back), then the median of those ratios.
+      if (one_thread) {
+        std::vector<double> ratio;
+        for (size_t rep = 0; rep < runs[ti].loop_s.size() && rep < one_thread->loop_s.size(); ++rep)
+          ratio.push_back(one_thread->loop_s[rep] / runs[ti].loop_s[rep]);
+        f["scaling_paired_median"] = median(ratio);
+      }
       if (rate1_best > 0)
         f["scaling_best"] = f["candidates_per_s_per_thread_best"].get<double>() * f["threads"].get<double>() / rate1_best;
       // What the threads would give on free cores: per-thread CPU efficiency
@@ -414,7 +427,8 @@ void print_table(const json& doc) {
               mc.value("loadavg_start", std::string("?")).c_str(), mc.value("loadavg_end", std::string("?")).c_str());
   std::printf("candidates per second on one thread, per CPU second (the reference on its sample, the fast path on all\n"
               "candidates, median of %d); speedup = their ratio; 2t = wall-clock rate per thread with two threads (best),\n"
-              "scale = two-thread over one-thread wall-clock throughput (best); w/cand = 64-bit words read per candidate;\n"
+              "scale = two-thread over one-thread wall-clock throughput (median over repetitions of back-to-back pairs);\n"
+              "w/cand = 64-bit words read per candidate; "
               "limit = the one-thread rate as a share of popcount rate / words per candidate\n\n",
               doc["repeat"].get<int>());
   std::printf("%-22s %-13s %-5s %-28s %9s %7s %9s %10s %8s %10s %7s %9s %6s %6s\n", "target", "gripper", "leaf",
@@ -431,7 +445,7 @@ void print_table(const json& doc) {
         if (f["threads"] == 1) f1 = f["candidates_per_cpu_s"];
         if (f["threads"] == 2) {
           f2 = f["candidates_per_s_per_thread_best"];
-          sc = f.value("scaling_best", 0.0);
+          sc = f.value("scaling_paired_median", f.value("scaling_best", 0.0));
         }
       }
       std::printf("%-22s %-13s %-5s %-28s %9s %7s %9s %10s %7.0fx %10s %6.2fx %9.2g %6.0f %5.0f%%\n",
