@@ -53,8 +53,10 @@ for t in "${targets[@]}"; do
   asan="$ASAN_OPTIONS"
   case "$t" in fuzz_mesh_*|fuzz_cloud_*) extra+=(-detect_leaks=0); asan="${ASAN_OPTIONS/detect_leaks=1/detect_leaks=0}" ;; esac
   rc=0
+  t0=$(date +%s.%N)
   ASAN_OPTIONS="$asan" "$bin" "${extra[@]}" -max_total_time="$SECS" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=1024 -max_len=65536 \
     -print_final_stats=1 -artifact_prefix="$BUILD_DIR/artifacts/$t-" "$work" "${seeds[@]}" >"$log" 2>&1 || rc=$?
+  took=$(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }')
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
   cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 || true)
@@ -64,7 +66,7 @@ for t in "${targets[@]}"; do
     echo "fuzz: $t FAILED (exit $rc) after ${execs:-?} executions; see $log and $BUILD_DIR/artifacts/" >&2
     grep -E 'ERROR|SUMMARY|invariant|Test unit written' "$log" | head -20 >&2 || true
   else
-    echo "fuzz: $t ok: ${execs:-?} executions in ${SECS}s (${rate:-?}/s, ${cov:-cov ?}), 0 crashes"
+    echo "fuzz: $t ok: ${execs:-?} executions in ${took}s of at most ${SECS}s (${rate:-?}/s, ${cov:-cov ?}), 0 crashes"
   fi
 done
 echo "fuzz: ${#targets[@]} targets, $total executions, ${#failed[@]} failing${failed:+: ${failed[*]}}"
