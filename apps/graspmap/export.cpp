@@ -85,6 +85,11 @@ void build_view(ViewStorage& st, const io::GraspsDocument& d, const io::MapPlyDa
   v.engine_version = d.version.c_str();
   v.backend = d.backend.c_str();
   v.threads = d.threads;
+  v.grid_layout = d.grid_layout.empty() ? nullptr : d.grid_layout.c_str();
+  v.grid_bytes = d.grid_bytes;
+  v.grid_dense_need_bytes = d.dense_need;
+  v.grid_sparse_need_bytes = d.sparse_need;
+  v.memory_budget_bytes = d.budget;
   for (const std::string& c : d.command) st.command.push_back(c.c_str());
   v.command_count = st.command.size();
   v.command = st.command.data();

@@ -75,6 +75,7 @@ void validate_options(const RunOptions& o) {
 
 std::unique_ptr<Job> prepare_job(const RunOptions& o, bool with_metrics) {
   validate_options(o);
+  set_memory_budget(o.max_memory);  // every guard of the run checks against it
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   auto job = std::make_unique<Job>();
@@ -95,16 +96,17 @@ std::unique_ptr<Job> prepare_job(const RunOptions& o, bool with_metrics) {
   job->gripper = resolve_gripper(o.gripper, set.leaf);
   for (const std::string& w : check_resolution(set.leaf, job->gripper))
     if (!o.quiet) std::fprintf(stderr, "graspmap: warning: %s\n", w.c_str());
-  if (!o.quiet) {  // the grid's memory, stated before it is allocated
-    GridShape gs = shape_with_margin(bounds_of(set), grid_margin(job->gripper, set.leaf, o.standoff));
-    std::printf("grid     %lld x %lld x %lld voxels, dense bit-packed: %s (available %s)\n",
-                 (long long)gs.nx, (long long)gs.ny, (long long)gs.nz, format_bytes(gs.bytes()).c_str(),
-                 format_bytes(available_memory_bytes()).c_str());
-  }
+  // The layout, against the budget, before anything is allocated: a refusal
+  // (neither fits) leaves no output.
+  LayoutPlan plan = plan_layout(set, grid_margin(job->gripper, set.leaf, o.standoff), parse_layout(o.layout),
+                                memory_budget_bytes());
+  if (!o.quiet)
+    std::printf("grid     %lld x %lld x %lld voxels, layout %s\n", (long long)plan.shape.nx, (long long)plan.shape.ny,
+                (long long)plan.shape.nz, describe_layout(plan).c_str());
   NormalParams np;
   np.radius = o.normal_radius;
   np.cancel = &g_interrupted;
-  job->target = prepare_target(std::move(set), job->gripper, o.standoff, np, o.threads);
+  job->target = prepare_target(std::move(set), std::move(plan), np, o.threads);
   job->target.source = loaded.source;
   job->target.reader = reader;
   job->target.seconds_load = load_s;

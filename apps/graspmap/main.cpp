@@ -18,6 +18,7 @@ void add_run_options(CLI::App* c, RunOptions& o) {
   c->add_option("--target", o.targets,
                  "octree/mesh/cloud file or builtin:NAME (default builtin:satellite); repeat to merge views");
   add_reader_flags(c, o);
+  add_layout_flags(c, o.layout, o.max_memory);
   c->add_option("--reader", o.reader, "reader plugin (default: by prefix or extension)");
   c->add_option("--leaf", o.leaf, "leaf size in metres, for readers that voxelise (builtin: 0.01)");
   c->add_option("--gripper", o.gripper, "preset (simple, robotiq-2f85, yumi) or JSON file")->capture_default_str();
@@ -33,7 +34,7 @@ void add_run_options(CLI::App* c, RunOptions& o) {
   c->add_option("--normal-radius", o.normal_radius, "normal estimator neighbourhood in voxels")->capture_default_str();
   c->add_option("--plugin-dir", o.plugin_dirs, "extra plugin folder, searched first (repeatable)");
   c->add_option("--backend", o.backend,
-                 "cpu (row spans on the dense grid), reference (plain octree walk) or mpi (plan under mpirun: "
+                 "cpu (row spans on the grid), reference (plain octree walk) or mpi (plan under mpirun: "
                  "the surface voxels split across ranks)")
       ->check(CLI::IsMember({"cpu", "reference", "mpi"}))
       ->capture_default_str();
@@ -61,6 +62,7 @@ int main(int argc, char** argv) {
   auto* info = app.add_subcommand("info", "resolution, voxel counts, bounding box, memory of a plan");
   info->add_option("target", info_o.targets, "octree/mesh/cloud file(s) or builtin:NAME")->required();
   add_reader_flags(info, info_o);
+  add_layout_flags(info, info_o.layout, info_o.max_memory);
   info->add_option("--reader", info_o.reader, "reader plugin");
   info->add_option("--leaf", info_o.leaf, "leaf size in metres, for readers that voxelise");
   info->add_option("--gripper", info_o.gripper, "gripper whose margin and guard apply")->capture_default_str();

@@ -34,6 +34,8 @@ struct RunOptions {
   bool register_views = false;      // --register (ICP of several clouds)
   std::vector<std::string> reader_options;  // --reader-option KEY=VALUE
   std::string output;               // voxelize: -o OUT.bt
+  std::string layout = "auto";      // --layout auto|dense|sparse (grid_layout.hpp)
+  uint64_t max_memory = 0;          // --max-memory BYTES; 0: the memory available now
   std::vector<std::string> plugin_dirs;
   std::vector<double> at;           // local only
   std::string formats;              // plan only: exporter formats, "" = all found

@@ -34,6 +34,7 @@
 #include "graspmap/target.hpp"
 #include "job.hpp"
 #include "options.hpp"
+#include "targets.hpp"
 
 // ---- heap allocations, counted (to show none happen per candidate) ---------
 // Replaceable global operator new/delete over malloc/free (legal C++; GCC's
@@ -79,6 +80,8 @@ struct BenchOptions {
   bool json = false, smoke = false, quiet = false, no_cassini = false;
   std::string json_out;
   std::vector<std::string> plugin_dirs;
+  std::string layout = "auto";  // --layout, --max-memory: as for plan
+  uint64_t max_memory = 0;
 };
 
 BenchOptions g_opt;
@@ -212,7 +215,7 @@ json run_config(PluginRegistry& reg, const std::string& source, const std::strin
   VoxelSet set = read_target(reg, req, &reader);
   const double load_s = now_s() - t0;
   Gripper gr = resolve_gripper(gripper_name, set.leaf);
-  PreparedTarget T = prepare_target(std::move(set), gr, 0, NormalParams{}, 0);
+  PreparedTarget T = prepare_target(std::move(set), gr, 0, NormalParams{}, 0, parse_layout(g_opt.layout));
   const uint64_t prepare_peak = hwm_bytes();
   const Surface& S = T.surface;
   J["reader"] = reader;
@@ -222,6 +225,7 @@ json run_config(PluginRegistry& reg, const std::string& source, const std::strin
   J["seconds_prepare"] = T.seconds_prepare;
   const GridShape& gs = T.grid.shape();
   J["grid"] = {gs.nx, gs.ny, gs.nz};
+  J["layout"] = layout_name(T.grid.layout());
   const std::vector<uint32_t> fast_voxels =
       evenly(S.voxels.size(), g_opt.max_candidates ? (g_opt.max_candidates + g_opt.rolls - 1) / g_opt.rolls
                                                    : S.voxels.size());
@@ -237,7 +241,7 @@ json run_config(PluginRegistry& reg, const std::string& source, const std::strin
                  source.c_str(), gripper_name.c_str(), div_name(div).c_str(), leaf, S.voxels.size(), cand);
   uint64_t peak_scoring = 0, allocs_scoring = 0, map_bytes = 0;
   const uint64_t surface_bytes = S.voxels.size() * (sizeof(Index3) + sizeof(uint64_t) + sizeof(Vec3));
-  BrickIndex bricks(T.grid);
+  const BrickIndex bricks = T.grid.visit([](const auto& g) { return BrickIndex(g); });
   json metrics = json::array();
   for (const SelectedMetric& m : all_metrics) {
     std::vector<SelectedMetric> one{m};
@@ -349,11 +353,13 @@ json run_config(PluginRegistry& reg, const std::string& source, const std::strin
     {
       std::vector<gm_ray> rays(std::max<uint32_t>(setup.rays(), 1));
       gm_probes p;
-      for (uint32_t v : ref_voxels)
-        for (uint32_t k = 0; k < g_opt.rolls; ++k) {
-          Frame f = candidate_frame(voxel_centre(S.voxels[v], T.leaf), S.normals[v], 0, k, g_opt.rolls);
-          probe_fast(T.grid, S, setup, f, p, rays.data(), (setup.needs & GM_NEEDS_BODY) ? &bricks : nullptr, &st);
-        }
+      T.grid.visit([&](const auto& g) {
+        for (uint32_t v : ref_voxels)
+          for (uint32_t k = 0; k < g_opt.rolls; ++k) {
+            Frame f = candidate_frame(voxel_centre(S.voxels[v], T.leaf), S.normals[v], 0, k, g_opt.rolls);
+            probe_fast(g, S, setup, f, p, rays.data(), (setup.needs & GM_NEEDS_BODY) ? &bricks : nullptr, &st);
+          }
+      });
     }
     const double n = double(std::max<uint64_t>(st.candidates, 1));
     const double words = (double(st.span_words) + double(st.ray_cells)) / n;
@@ -512,6 +518,7 @@ CLI::App* add_bench_command(CLI::App& app) {
   c->add_option("--repeat", o.repeat, "fast-path repetitions per thread count (best and median reported)")
       ->capture_default_str();
   c->add_option("--plugin-dir", o.plugin_dirs, "extra plugin folder, searched first (repeatable)");
+  add_layout_flags(c, o.layout, o.max_memory);
   c->add_option("--json-out", o.json_out, "also write the JSON document to this file");
   c->add_flag("--json", o.json, "print JSON instead of the table");
   c->add_flag("--smoke", o.smoke, "a few seconds: two small solids, W/8, both grippers, metrics 1,4,7 (CI)");
@@ -534,6 +541,7 @@ int run_bench() {
     o.sample = std::min(o.sample, 240u);
     o.repeat = 1;
   }
+  set_memory_budget(o.max_memory);
   PluginRegistry reg;
   reg.discover(o.plugin_dirs);
   report_plugin_notes(reg, o.quiet);

@@ -89,14 +89,20 @@ int run_info(const RunOptions& o) {
   std::printf("              metres [%s %s %s] .. [%s %s %s]\n", fmt(lo.i * h).c_str(), fmt(lo.j * h).c_str(),
               fmt(lo.k * h).c_str(), fmt((hi.i + 1) * h).c_str(), fmt((hi.j + 1) * h).c_str(),
               fmt((hi.k + 1) * h).c_str());
-  std::printf("grid          %lld x %lld x %lld voxels with a %d-voxel margin for %s: %s\n",
+  const LayoutPlan& L = t.layout;
+  std::printf("grid          %lld x %lld x %lld voxels with a %d-voxel margin for %s: %s %s\n",
               (long long)s.nx, (long long)s.ny, (long long)s.nz, grid_margin(job->gripper, h, o.standoff),
-              job->gripper.name.c_str(), format_bytes(s.bytes()).c_str());
-  std::printf("plan needs    about %s (grid %s, surface %s, %llu candidates x %u rolls: %s per metric)\n",
-              format_bytes(s.bytes() + surface_bytes + sweep_bytes).c_str(), format_bytes(s.bytes()).c_str(),
+              job->gripper.name.c_str(), layout_name(t.grid.layout()), format_bytes(t.grid.bytes()).c_str());
+  std::printf("layout        %s\n", describe_layout(L).c_str());
+  std::printf("              dense grid %s, sparse grid %s (%llu bricks of 64x8x8 voxels)\n",
+              format_bytes(L.dense_grid).c_str(), format_bytes(L.sparse_grid).c_str(), (unsigned long long)L.bricks);
+  const uint64_t need = t.grid.layout() == GridLayout::Sparse ? L.sparse_need : L.dense_need;
+  std::printf("plan needs    about %s (grid and surface mask %s, surface %s, %llu candidates x %u rolls: %s per metric)\n",
+              format_bytes(need + surface_bytes + sweep_bytes).c_str(), format_bytes(need).c_str(),
               format_bytes(surface_bytes).c_str(), (unsigned long long)ns, o.rolls,
               format_bytes(sweep_bytes).c_str());
-  std::printf("available     %s\n", format_bytes(available_memory_bytes()).c_str());
+  std::printf("available     %s%s\n", format_bytes(available_memory_bytes()).c_str(),
+              memory_budget_is_set() ? (", budget " + format_bytes(memory_budget_bytes()) + " (--max-memory)").c_str() : "");
   return 0;
 }
 

@@ -34,6 +34,12 @@ GraspsDocument base_document(const Job& job, const RunOptions& o, const Selected
   d.version = GRASPMAP_VERSION;
   d.threads = r.threads;
   d.backend = o.backend;
+  const LayoutPlan& L = job.target.layout;
+  d.grid_layout = layout_name(job.target.grid.layout());
+  d.grid_bytes = job.target.grid.bytes();
+  d.dense_need = L.dense_need;
+  d.sparse_need = L.sparse_need;
+  d.budget = L.budget;
   d.command = o.command;
   d.input_sha256 = job.input_sha256;
   d.source = job.target.source;

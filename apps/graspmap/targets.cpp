@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "graspmap/grid.hpp"
 #include "graspmap/io/sha256.hpp"
 #include "graspmap/target.hpp"
 #include "job.hpp"
@@ -21,6 +22,27 @@ void add_reader_flags(CLI::App* c, RunOptions& o) {
   c->add_flag("--register", o.register_views, "align several cloud targets (--target, or voxelize inputs) to the first by ICP");
   c->add_option("--reader-option", o.reader_options,
                 "extra reader option KEY=VALUE (repeatable), e.g. roi=X0,Y0,Z0,X1,Y1,Z1 sor_k=30 range=0,2");
+}
+
+void add_layout_flags(CLI::App* c, std::string& layout, uint64_t& max_memory) {
+  c->add_option("--layout", layout,
+                "grid layout: dense (bit-packed box), sparse (only the 64x8x8 bricks holding voxels) or auto "
+                "(dense when it fits --max-memory, else sparse); the maps are identical")
+      ->check(CLI::IsMember({"auto", "dense", "sparse"}))
+      ->capture_default_str();
+  c->add_option_function<std::string>(
+       "--max-memory", [&max_memory](const std::string& v) { max_memory = parse_bytes(v); },
+       "memory budget in bytes, K/M/G/T suffixes (512M, 4G); default: the memory available now")
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            try {
+              parse_bytes(v);
+              return std::string();
+            } catch (const std::exception& e) {
+              return std::string(e.what());
+            }
+          },
+          "BYTES"));
 }
 
 bool reader_voxelises(const std::string& name) { return name == "mesh" || name == "cloud"; }

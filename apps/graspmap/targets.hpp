@@ -19,6 +19,10 @@ namespace graspmap::app {
 // --voxels, --units, --scale, --transform, --register, --reader-option.
 void add_reader_flags(CLI::App* c, RunOptions& o);
 
+// --layout auto|dense|sparse and --max-memory BYTES (grid_layout.hpp):
+// everywhere a target is prepared.
+void add_layout_flags(CLI::App* c, std::string& layout, uint64_t& max_memory);
+
 // Readers that voxelise continuous geometry and so take a leaf size (the
 // default leaf rule applies to them only).
 bool reader_voxelises(const std::string& reader_name);

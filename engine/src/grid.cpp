@@ -1,7 +1,11 @@
 #include "graspmap/grid.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <cctype>
 #include <cinttypes>
+#include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <fstream>
 #include <stdexcept>
@@ -13,33 +17,11 @@ OccupancyGrid::OccupancyGrid(double leaf, const GridShape& shape)
   words_.assign(size_t(wpr_ * shape.rows()), 0u);
 }
 
-bool OccupancyGrid::occupied(int32_t i, int32_t j, int32_t k) const {
-  const uint64_t* r = row(j, k);
-  if (!r) return false;
-  int64_t di = int64_t(i) - shape_.min.i;
-  if (di < 0 || di >= shape_.nx) return false;
-  return (r[di >> 6] >> (di & 63)) & 1u;
-}
-
-void OccupancyGrid::set(int32_t i, int32_t j, int32_t k) { set_span(i, i, j, k); }
-
 void OccupancyGrid::set_span(int32_t i0, int32_t i1, int32_t j, int32_t k) {
-  int64_t dj = int64_t(j) - shape_.min.j, dk = int64_t(k) - shape_.min.k;
-  if (dj < 0 || dj >= shape_.ny || dk < 0 || dk >= shape_.nz) return;
-  int64_t a = std::max<int64_t>(int64_t(i0) - shape_.min.i, 0);
-  int64_t b = std::min<int64_t>(int64_t(i1) - shape_.min.i, shape_.nx - 1);
-  if (a > b) return;
-  uint64_t* r = row_mut(dj, dk);
-  int64_t wa = a >> 6, wb = b >> 6;
-  uint64_t ma = ~uint64_t(0) << (a & 63);
-  uint64_t mb = ~uint64_t(0) >> (63 - (b & 63));
-  if (wa == wb) {
-    r[wa] |= ma & mb;
-    return;
-  }
-  r[wa] |= ma;
-  for (int64_t w = wa + 1; w < wb; ++w) r[w] = ~uint64_t(0);
-  r[wb] |= mb;
+  int64_t a = 0, b = 0;
+  if (!shape_.clip_span(i0, i1, j, k, a, b)) return;
+  uint64_t* r = row_mut(int64_t(j) - shape_.min.j, int64_t(k) - shape_.min.k);
+  set_row_bits([r](int64_t w) -> uint64_t& { return r[w]; }, a, b);
 }
 
 uint64_t OccupancyGrid::count_all() const {
@@ -102,13 +84,54 @@ std::string format_bytes(uint64_t bytes) {
   return buf;
 }
 
+namespace {
+std::atomic<uint64_t> g_budget{0};  // --max-memory; 0: none set
+}
+
+uint64_t memory_budget_bytes() {
+  const uint64_t b = g_budget.load(std::memory_order_relaxed);
+  return b != 0 ? b : available_memory_bytes();
+}
+
+void set_memory_budget(uint64_t bytes) { g_budget.store(bytes, std::memory_order_relaxed); }
+
+bool memory_budget_is_set() { return g_budget.load(std::memory_order_relaxed) != 0; }
+
+uint64_t parse_bytes(const std::string& text) {
+  const std::string bad = "'" + text + "' is not a size in bytes: give a number with an optional K, M, G or T (powers of 1024), e.g. 512M or 4G";
+  size_t pos = 0;
+  double v = 0;
+  try {
+    v = std::stod(text, &pos);
+  } catch (...) {
+    throw std::invalid_argument(bad);
+  }
+  if (text.empty() || !std::isdigit(static_cast<unsigned char>(text[0]))) throw std::invalid_argument(bad);
+  std::string unit = text.substr(pos);
+  double scale = 1;
+  if (!unit.empty()) {
+    const char c = char(std::toupper(static_cast<unsigned char>(unit[0])));
+    const char* units = "KMGT";
+    const char* u = std::strchr(units, c);
+    if (u && c != 0) {
+      scale = std::pow(1024.0, double(u - units + 1));
+      unit = unit.substr(1);
+    }
+    if (!(unit.empty() || unit == "B" || unit == "b" || ((u && c != 0) && (unit == "iB" || unit == "ib"))))
+      throw std::invalid_argument(bad);
+  }
+  const double bytes = v * scale;
+  if (!(bytes >= 1) || !(bytes <= 9.2e18)) throw std::invalid_argument(bad);
+  return uint64_t(bytes);
+}
+
 void require_memory(uint64_t bytes, const std::string& what) {
-  uint64_t avail = available_memory_bytes();
+  const bool user = memory_budget_is_set();
+  uint64_t avail = memory_budget_bytes();
   if (avail != 0 && bytes > avail)
-    throw std::runtime_error(what + " needs " + format_bytes(bytes) + " but only " +
-                             format_bytes(avail) +
-                             " of memory is available; use a coarser leaf size, a region "
-                             "of interest, or a machine with more memory");
+    throw std::runtime_error(what + " needs " + format_bytes(bytes) + " but only " + format_bytes(avail) +
+                             (user ? " of memory is allowed (--max-memory)" : " of memory is available") +
+                             "; use a coarser leaf size, a region of interest, or a machine with more memory");
 }
 
 }  // namespace graspmap

@@ -46,15 +46,16 @@ constexpr double kLineVariance = 0.5;
 constexpr double kSignEpsilon = 0.05;  // material offset from the surface layer: none below
 constexpr double kSheetOffset = 0.75;  // voxel offset from a one-voxel sheet's plane: <= ~0.6
 
-// Bits [a, a+len) of a row (local voxel indices, may stick out of [0, nx)),
-// bit 0 of the result is voxel a. len <= 63.
-inline uint64_t row_bits(const uint64_t* r, int64_t a, int64_t len, int64_t nx, int64_t wpr) {
+// Bits [a, a+len) of a row of either layout (local voxel indices, may stick
+// out of [0, nx)), bit 0 of the result is voxel a. len <= 63.
+template <class Row>
+inline uint64_t row_bits(const Row& r, int64_t a, int64_t len, int64_t nx, int64_t wpr) {
   if (!r) return 0;
   int64_t lo = std::max<int64_t>(a, 0), hi = std::min<int64_t>(a + len - 1, nx - 1);
   if (lo > hi) return 0;
   int64_t w = lo >> 6, off = lo & 63;
-  uint64_t v = r[w] >> off;
-  if (off && w + 1 < wpr) v |= r[w + 1] << (64 - off);
+  uint64_t v = row_word(r, w) >> off;
+  if (off && w + 1 < wpr) v |= row_word(r, w + 1) << (64 - off);
   int64_t n = hi - lo + 1;  // <= 63
   v &= (uint64_t(1) << n) - 1u;
   return v << (lo - a);
@@ -130,7 +131,8 @@ std::map<std::string, double> normal_estimator_params(const NormalParams& p) {
 
 Vec3 undefined_normal() { return {0.0, 0.0, 1.0}; }
 
-void estimate_normals(const OccupancyGrid& g, Surface& s, const NormalParams& p) {
+template <class G>
+void estimate_normals(const G& g, Surface& s, const NormalParams& p) {
   const int r = std::clamp(p.radius, kMinRadius, kMaxRadius);
   const GridShape& sh = g.shape();
   const int64_t nx = sh.nx, wpr = sh.words_per_row();
@@ -138,7 +140,7 @@ void estimate_normals(const OccupancyGrid& g, Surface& s, const NormalParams& p)
   // The surface voxels as a second bit grid of the same layout, so that a
   // row of the neighbourhood is one word like the occupancy.
   require_memory(g.bytes(), "the surface mask for normal estimation");
-  OccupancyGrid surf(g.leaf(), sh);
+  G surf = G::blank_like(g);
   for (const Index3& v : s.voxels) surf.set(v.i, v.j, v.k);
 
   // The neighbourhood cube [-r, r]^3 is (2r+1)^2 rows of 2r+1 bits, bit x+r
@@ -256,6 +258,13 @@ void estimate_normals(const OccupancyGrid& g, Surface& s, const NormalParams& p)
       s.normals[size_t(idx)] = nv;
     }
   }
+}
+
+template void estimate_normals<OccupancyGrid>(const OccupancyGrid&, Surface&, const NormalParams&);
+template void estimate_normals<SparseGrid>(const SparseGrid&, Surface&, const NormalParams&);
+
+void estimate_normals(const Grid& g, Surface& s, const NormalParams& p) {
+  g.visit([&](const auto& x) { estimate_normals(x, s, p); });
 }
 
 }  // namespace graspmap

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 namespace graspmap {
 
@@ -159,14 +160,24 @@ void row_interval(const Box& b, const Frame& f, double h, double eps, int32_t j,
 
 // ---- the coarse brick index -----------------------------------------------
 
-BrickIndex::BrickIndex(const OccupancyGrid& g) {
+uint64_t BrickIndex::bytes_for(const GridShape& s, int x_shift) {
+  const int64_t B = int64_t(1) << kShift, X = int64_t(1) << x_shift;
+  return uint64_t((s.nx + X - 1) / X + 1) * uint64_t((s.ny + B - 1) / B + 1) * uint64_t((s.nz + B - 1) / B + 1) *
+         sizeof(uint32_t);
+}
+
+template <class G>
+BrickIndex::BrickIndex(const G& g) {
   const GridShape& sh = g.shape();
   min_ = sh.min;
   nx_ = sh.nx;
   ny_ = sh.ny;
   nz_ = sh.nz;
-  const int64_t B = int64_t(1) << kShift;
-  bx_ = (nx_ + B - 1) / B;
+  // Over a sparse grid, one cell per sparse brick (64 long in x): the index
+  // then costs what its top table does.
+  xs_ = std::is_same_v<G, SparseGrid> ? kSparseShiftX : kShift;
+  const int64_t B = int64_t(1) << kShift, X = int64_t(1) << xs_;
+  bx_ = (nx_ + X - 1) / X;
   by_ = (ny_ + B - 1) / B;
   bz_ = (nz_ + B - 1) / B;
   if (nx_ <= 0 || ny_ <= 0 || nz_ <= 0) return;
@@ -175,18 +186,13 @@ BrickIndex::BrickIndex(const OccupancyGrid& g) {
   auto cell = [&](int64_t x, int64_t y, int64_t z) -> uint32_t& {
     return sat_[size_t((z * (by_ + 1) + y) * (bx_ + 1) + x)];
   };
-  const int64_t wpr = sh.words_per_row();
-  for (int64_t dk = 0; dk < nz_; ++dk)
-    for (int64_t dj = 0; dj < ny_; ++dj) {
-      const uint64_t* r = g.row_local(dj, dk);
-      for (int64_t w = 0; w < wpr; ++w) {
-        uint64_t v = r[w];
-        if (!v) continue;
-        for (int b = 0; b < 64 / int(B); ++b)
-          if ((v >> (b * B)) & ((uint64_t(1) << B) - 1))
-            cell(w * (64 / B) + b + 1, (dj >> kShift) + 1, (dk >> kShift) + 1) = 1;
-      }
-    }
+  const int per_word = int(64 / X);  // cells per word: 8, or 1 over a sparse grid
+  const uint64_t cell_mask = X >= 64 ? ~uint64_t(0) : (uint64_t(1) << X) - 1;
+  g.for_each_word([&](int64_t w, int64_t dj, int64_t dk, uint64_t v) {
+    if (!v) return;
+    for (int b = 0; b < per_word; ++b)
+      if ((v >> (b * X)) & cell_mask) cell(w * per_word + b + 1, (dj >> kShift) + 1, (dk >> kShift) + 1) = 1;
+  });
   for (int64_t z = 1; z <= bz_; ++z)
     for (int64_t y = 1; y <= by_; ++y)
       for (int64_t x = 1; x <= bx_; ++x)
@@ -194,6 +200,9 @@ BrickIndex::BrickIndex(const OccupancyGrid& g) {
                          cell(x - 1, y - 1, z) - cell(x - 1, y, z - 1) - cell(x, y - 1, z - 1) +
                          cell(x - 1, y - 1, z - 1);
 }
+
+template BrickIndex::BrickIndex(const OccupancyGrid&);
+template BrickIndex::BrickIndex(const SparseGrid&);
 
 bool BrickIndex::any(int64_t i0, int64_t i1, int64_t j0, int64_t j1, int64_t k0, int64_t k1) const {
   if (sat_.empty()) return false;
@@ -204,7 +213,7 @@ bool BrickIndex::any(int64_t i0, int64_t i1, int64_t j0, int64_t j1, int64_t k0,
   k0 = std::max<int64_t>(k0 - min_.k, 0);
   k1 = std::min<int64_t>(k1 - min_.k, nz_ - 1);
   if (i0 > i1 || j0 > j1 || k0 > k1) return false;
-  const int64_t x0 = i0 >> kShift, x1 = (i1 >> kShift) + 1, y0 = j0 >> kShift,
+  const int64_t x0 = i0 >> xs_, x1 = (i1 >> xs_) + 1, y0 = j0 >> kShift,
                 y1 = (j1 >> kShift) + 1, z0 = k0 >> kShift, z1 = (k1 >> kShift) + 1;
   const int64_t n = int64_t(at(x1, y1, z1)) - at(x0, y1, z1) - at(x1, y0, z1) - at(x1, y1, z0) +
                     at(x0, y0, z1) + at(x0, y1, z0) + at(x1, y0, z0) - at(x0, y0, z0);
@@ -478,17 +487,20 @@ GM_ALWAYS_INLINE IndexRange tight_index_range(const Box& b, const Frame& f, doub
   return r;
 }
 
-// Occupied voxels among i0..i1 (world indices) of a row (grid.hpp).
-GM_ALWAYS_INLINE uint64_t span_count(const uint64_t* r, int64_t mini, int64_t nx, int64_t i0, int64_t i1) {
+// Occupied voxels among i0..i1 (world indices) of a row of either layout (grid.hpp).
+template <class Row>
+GM_ALWAYS_INLINE uint64_t span_count(const Row& r, int64_t mini, int64_t nx, int64_t i0, int64_t i1) {
   return count_row_span(r, mini, nx, i0, i1);
 }
 
-GM_HOT_CLONES void probe_boxes(const OccupancyGrid& g, const ProbeSetup& setup, const Frame& f,
+template <class G>
+GM_HOT_CLONES void probe_boxes(const G& g, const ProbeSetup& setup, const Frame& f,
                                gm_probes& out, const BrickIndex* bricks, ProbeStats* st);
 
 }  // namespace
 
-void probe_fast(const OccupancyGrid& g, const Surface& s, const ProbeSetup& setup,
+template <class G>
+void probe_fast(const G& g, const Surface& s, const ProbeSetup& setup,
                 const Frame& f, gm_probes& out, gm_ray* rays, const BrickIndex* bricks,
                 ProbeStats* stats) {
   out = gm_probes{};
@@ -521,12 +533,14 @@ inline uint64_t span_words(int64_t mini, int64_t nx, int64_t i0, int64_t i1) {
   return a > b ? 0 : uint64_t((b >> 6) - (a >> 6) + 1);
 }
 
-void probe_boxes(const OccupancyGrid& g, const ProbeSetup& setup, const Frame& f, gm_probes& out,
+template <class G>
+void probe_boxes(const G& g, const ProbeSetup& setup, const Frame& f, gm_probes& out,
                  const BrickIndex* bricks, ProbeStats* st) {
+  using Row = typename G::Row;
   const int64_t gmi = g.shape().min.i, gnx = g.shape().nx;
   const double h = setup.leaf, eps = setup.eps;
   uint64_t words = 0, rows = 0, box_rows = 0, queries = 0;
-  auto cnt = [&](const uint64_t* r, int64_t a, int64_t c) {
+  auto cnt = [&](const Row& r, int64_t a, int64_t c) {
     if (st) words += span_words(gmi, gnx, a, c);
     return span_count(r, gmi, gnx, a, c);
   };
@@ -569,8 +583,7 @@ void probe_boxes(const OccupancyGrid& g, const ProbeSetup& setup, const Frame& f
     }
   }
   const Index3 gmin = g.shape().min;
-  const int64_t gny = g.shape().ny, gnz = g.shape().nz, gwpr = g.shape().words_per_row();
-  const uint64_t* gwords = (gny > 0 && gnz > 0) ? g.row_local(0, 0) : nullptr;
+  const int64_t gny = g.shape().ny, gnz = g.shape().nz;
   constexpr int kB = BrickIndex::kShift;
   Span iv[kMaxBodyBoxes];
   uint32_t total = 0, occ = 0, coll = 0;
@@ -596,12 +609,12 @@ void probe_boxes(const OccupancyGrid& g, const ProbeSetup& setup, const Frame& f
     const int64_t kb = (k - gmin.k) >> kB;
     const int64_t dk = k - gmin.k;
     const bool dk_ok = dk >= 0 && dk < gnz;
-    const uint64_t* layer = dk_ok ? gwords + dk * gny * gwpr : nullptr;
+    const typename G::Layer layer = dk_ok ? g.layer_local(dk) : typename G::Layer{};
     const bool reg_k = k >= reg.r.lo[2] && k <= reg.r.hi[2];
     for (int64_t j = j0; j <= j1; ++j) {
       ++rows;
       const int64_t dj = j - gmin.j;
-      const uint64_t* row = (dj >= 0 && dj < gny && dk_ok) ? layer + dj * gwpr : nullptr;
+      const Row row = (dj >= 0 && dj < gny && dk_ok) ? g.row_in_layer(layer, dj) : Row{};
       const bool in_reg = reg_k && j >= reg.r.lo[1] && j <= reg.r.hi[1];
       // Body intervals first: a row none of them needs costs no set-up.
       size_t n = 0;
@@ -685,5 +698,10 @@ void probe_boxes(const OccupancyGrid& g, const ProbeSetup& setup, const Frame& f
 }
 
 }  // namespace
+
+template void probe_fast<OccupancyGrid>(const OccupancyGrid&, const Surface&, const ProbeSetup&, const Frame&,
+                                        gm_probes&, gm_ray*, const BrickIndex*, ProbeStats*);
+template void probe_fast<SparseGrid>(const SparseGrid&, const Surface&, const ProbeSetup&, const Frame&,
+                                     gm_probes&, gm_ray*, const BrickIndex*, ProbeStats*);
 
 }  // namespace graspmap

@@ -4,7 +4,7 @@
 
 namespace graspmap {
 
-int64_t Surface::find(const OccupancyGrid& g, int32_t i, int32_t j, int32_t k) const {
+int64_t Surface::find_in(const GridShape& g, int32_t i, int32_t j, int32_t k) const {
   if (!g.in_bounds(i, j, k)) return -1;
   uint64_t key = g.linear(i, j, k);
   auto it = std::lower_bound(keys.begin(), keys.end(), key);
@@ -12,44 +12,63 @@ int64_t Surface::find(const OccupancyGrid& g, int32_t i, int32_t j, int32_t k) c
   return int64_t(it - keys.begin());
 }
 
-Surface extract_surface(const OccupancyGrid& g) {
+// Word by word, only where the row holds an occupied voxel: a voxel is
+// interior when its 26 neighbours are, i.e. when bit i is set in each of the
+// nine neighbouring rows shifted by -1, 0 and +1 (carrying across words; a
+// row outside the grid is empty). The cost follows the occupied words, not
+// the bounding box: a long, mostly empty row costs one read per word.
+template <class G>
+Surface extract_surface(const G& g) {
+  using Row = typename G::Row;
   const GridShape& s = g.shape();
   const int64_t wpr = s.words_per_row();
   Surface out;
-  std::vector<uint64_t> interior(static_cast<size_t>(wpr));
-  const std::vector<uint64_t> zero(size_t(wpr), 0u);
+  Row nb[9];
   for (int64_t dk = 0; dk < s.nz; ++dk)
     for (int64_t dj = 0; dj < s.ny; ++dj) {
-      const uint64_t* r = g.row_local(dj, dk);
-      bool any = false;
-      for (int64_t w = 0; w < wpr; ++w) any |= r[w] != 0;
-      if (!any) continue;
-      std::fill(interior.begin(), interior.end(), ~uint64_t(0));
-      for (int64_t ek = dk - 1; ek <= dk + 1; ++ek)
-        for (int64_t ej = dj - 1; ej <= dj + 1; ++ej) {
-          const uint64_t* n = (ek < 0 || ek >= s.nz || ej < 0 || ej >= s.ny) ? zero.data()
-                                                                              : g.row_local(ej, ek);
-          for (int64_t w = 0; w < wpr; ++w) {
-            // Neighbour i-1 shifted up, i+1 shifted down, carrying across words.
-            uint64_t left = (n[w] << 1) | (w > 0 ? n[w - 1] >> 63 : 0u);
-            uint64_t right = (n[w] >> 1) | (w + 1 < wpr ? n[w + 1] << 63 : 0u);
-            interior[size_t(w)] &= n[w] & left & right;
-          }
-        }
+      const Row r = g.row_local(dj, dk);
+      bool have_nb = false;
       for (int64_t w = 0; w < wpr; ++w) {
-        uint64_t surf = r[w] & ~interior[size_t(w)];
+        const uint64_t x = row_word(r, w);
+        if (!x) continue;
+        if (!have_nb) {
+          int q = 0;
+          for (int64_t ek = dk - 1; ek <= dk + 1; ++ek)
+            for (int64_t ej = dj - 1; ej <= dj + 1; ++ej)
+              nb[q++] = (ek < 0 || ek >= s.nz || ej < 0 || ej >= s.ny) ? Row{} : g.row_local(ej, ek);
+          have_nb = true;
+        }
+        uint64_t interior = ~uint64_t(0);
+        for (const Row& n : nb) {
+          if (!n) {
+            interior = 0;
+            break;
+          }
+          const uint64_t c = row_word(n, w);
+          // Neighbour i-1 shifted up, i+1 shifted down, carrying across words.
+          const uint64_t left = (c << 1) | (w > 0 ? row_word(n, w - 1) >> 63 : 0u);
+          const uint64_t right = (c >> 1) | (w + 1 < wpr ? row_word(n, w + 1) << 63 : 0u);
+          interior &= c & left & right;
+        }
+        uint64_t surf = x & ~interior;
         while (surf) {
           int b = __builtin_ctzll(surf);
           surf &= surf - 1;
           int64_t di = w * 64 + b;
           Index3 v{int32_t(s.min.i + di), int32_t(s.min.j + dj), int32_t(s.min.k + dk)};
           out.voxels.push_back(v);
-          out.keys.push_back((uint64_t(dk) * uint64_t(s.ny) + uint64_t(dj)) * uint64_t(s.nx) +
-                             uint64_t(di));
+          out.keys.push_back((uint64_t(dk) * uint64_t(s.ny) + uint64_t(dj)) * uint64_t(s.nx) + uint64_t(di));
         }
       }
     }
   return out;
+}
+
+template Surface extract_surface<OccupancyGrid>(const OccupancyGrid&);
+template Surface extract_surface<SparseGrid>(const SparseGrid&);
+
+Surface extract_surface(const Grid& g) {
+  return g.visit([](const auto& x) { return extract_surface(x); });
 }
 
 }  // namespace graspmap

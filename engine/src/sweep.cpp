@@ -18,7 +18,8 @@ const char* backend_name(Backend b) { return b == Backend::Cpu ? "cpu" : "refere
 
 int resolve_threads(int threads) { return threads > 0 ? threads : omp_get_num_procs(); }
 
-SweepResult run_sweep(const OccupancyGrid& g, const Surface& s, const ProbeSetup& setup,
+template <class G>
+SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
                       const std::vector<SelectedMetric>& metrics, const std::vector<uint32_t>& voxels,
                       const SweepOptions& opt) {
   auto t0 = std::chrono::steady_clock::now();
@@ -101,6 +102,19 @@ SweepResult run_sweep(const OccupancyGrid& g, const Surface& s, const ProbeSetup
   if (opt.progress && !r.cancelled) opt.progress(n * R, n * R);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
+}
+
+template SweepResult run_sweep<OccupancyGrid>(const OccupancyGrid&, const Surface&, const ProbeSetup&,
+                                             const std::vector<SelectedMetric>&, const std::vector<uint32_t>&,
+                                             const SweepOptions&);
+template SweepResult run_sweep<SparseGrid>(const SparseGrid&, const Surface&, const ProbeSetup&,
+                                          const std::vector<SelectedMetric>&, const std::vector<uint32_t>&,
+                                          const SweepOptions&);
+
+SweepResult run_sweep(const Grid& g, const Surface& s, const ProbeSetup& setup,
+                      const std::vector<SelectedMetric>& metrics, const std::vector<uint32_t>& voxels,
+                      const SweepOptions& opt) {
+  return g.visit([&](const auto& x) { return run_sweep(x, s, setup, metrics, voxels, opt); });
 }
 
 MapValues reduce_map(const std::vector<double>& scores, uint32_t R) {

@@ -109,13 +109,19 @@ int32_t grid_margin(const Gripper& g, double h, double standoff) {
 }
 
 PreparedTarget prepare_target(VoxelSet&& set, const Gripper& g, double standoff,
-                              const NormalParams& np, int threads) {
+                              const NormalParams& np, int threads, GridLayout layout) {
+  LayoutPlan plan = plan_layout(set, grid_margin(g, set.leaf, standoff), layout, memory_budget_bytes());
+  return prepare_target(std::move(set), std::move(plan), np, threads);
+}
+
+PreparedTarget prepare_target(VoxelSet&& set, LayoutPlan&& layout, const NormalParams& np, int threads) {
   auto t0 = std::chrono::steady_clock::now();
   PreparedTarget t;
   t.leaf = set.leaf;
   t.info = set.info;
   throw_if_cancelled(np.cancel);
-  t.grid = build_grid(set, grid_margin(g, set.leaf, standoff));
+  t.grid = build_layout(set, layout);
+  t.layout = std::move(layout);
   VoxelSet().boxes.swap(set.boxes);  // release the reader's boxes now
   throw_if_cancelled(np.cancel);
   t.occupied = t.grid.count_all();

@@ -51,7 +51,7 @@ GridShape shape_with_margin(const IndexBounds& b, int32_t margin) {
   return s;
 }
 
-OccupancyGrid build_grid(const VoxelSet& set, int32_t margin) {
+GridShape checked_shape(const VoxelSet& set, int32_t margin) {
   IndexBounds b = bounds_of(set);
   if (b.empty) throw std::runtime_error("the target has no occupied voxel");
   GridShape s = shape_with_margin(b, margin);
@@ -59,14 +59,15 @@ OccupancyGrid build_grid(const VoxelSet& set, int32_t margin) {
   long double words = (long double)s.words_per_row() * (long double)s.ny * (long double)s.nz;
   if (words * 8.0L > 1.0e18L)
     throw std::runtime_error("the dense grid would need more than 10^18 bytes; use a coarser leaf size");
+  return s;
+}
+
+OccupancyGrid build_grid(const VoxelSet& set, int32_t margin) {
+  GridShape s = checked_shape(set, margin);
   require_memory(s.bytes(), "the dense occupancy grid (" + std::to_string(s.nx) + " x " +
                                 std::to_string(s.ny) + " x " + std::to_string(s.nz) + " voxels)");
   OccupancyGrid g(set.leaf, s);
-  for (const VoxelBox& v : set.boxes)
-    for (uint32_t dk = 0; dk < v.size[2]; ++dk)
-      for (uint32_t dj = 0; dj < v.size[1]; ++dj)
-        g.set_span(v.min.i, int32_t(int64_t(v.min.i) + v.size[0] - 1), int32_t(int64_t(v.min.j) + dj),
-                   int32_t(int64_t(v.min.k) + dk));
+  fill_boxes(g, set);
   return g;
 }
 

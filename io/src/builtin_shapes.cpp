@@ -350,9 +350,26 @@ Shape satellite() {
   return s;
 }
 
+Shape boom_array(double length, double span, double height) {
+  // Metres: a small bus at the origin, a long thin boom along +x and a wide,
+  // thin solar array across its far end (the y-z plane). The bounding box,
+  // length x span x height, is almost all empty: the target of the sparse
+  // layout (docs/targets.md). Fixed sizes sit on multiples of 1 cm.
+  Shape s;
+  s.name = "boom-array";
+  s.description = "procedural boom and array: 0.4 m bus, " + fmt("%g", length) +
+                  " m boom of 4 cm square along +x, " + fmt("%g", span) + " x " + fmt("%g", height) +
+                  " m solar array of 2 cm at its end (y-z plane)";
+  s.parts.push_back({"bus", box_between({-0.2, -0.2, -0.2}, {0.2, 0.2, 0.2})});
+  s.parts.push_back({"boom", box_between({0.2, -0.02, -0.02}, {0.2 + length, 0.02, 0.02})});
+  s.parts.push_back({"array", box_between({0.2 + length, -span / 2, -height / 2},
+                                          {0.22 + length, span / 2, height / 2})});
+  return s;
+}
+
 const char* builtin_forms() {
-  return "builtin:satellite, builtin:box[:AxBxC], builtin:cylinder[:R:L], builtin:sphere[:R] "
-         "(metres, finite and > 0)";
+  return "builtin:satellite, builtin:box[:AxBxC], builtin:cylinder[:R:L], builtin:sphere[:R], "
+         "builtin:boom-array[:L:W:H] (metres, finite and > 0)";
 }
 
 namespace {
@@ -398,26 +415,26 @@ Shape builtin_shape(const std::string& source) {
     if (has_args) malformed(source, "builtin:satellite takes no sizes");
     return satellite();
   }
+  // The sizes after the name, separated by `sep`, into v[0..n) (defaults
+  // kept when there are none).
+  auto sizes = [&](char sep, double* v, size_t n, const char* why) {
+    if (!has_args) return;
+    std::vector<std::string> t = split(args, sep);
+    if (t.size() != n) malformed(source, why);
+    for (size_t a = 0; a < n; ++a) v[a] = size_of(source, t[a]);
+  };
   if (name == "box") {
     double v[3] = {0.3, 0.2, 0.1};
-    if (has_args) {
-      std::vector<std::string> t = split(args, 'x');
-      if (t.size() != 3) malformed(source, "a box needs three sizes AxBxC");
-      for (int a = 0; a < 3; ++a) v[a] = size_of(source, t[a]);
-    }
+    sizes('x', v, 3, "a box needs three sizes AxBxC");
     s.parts.push_back({"box", make_box({v[0], v[1], v[2]})});
     s.description = "solid box " + fmt("%g", v[0]) + " x " + fmt("%g", v[1]) + " x " + fmt("%g", v[2]) +
                     " m centred at the origin";
     return s;
   }
   if (name == "cylinder") {
-    double r = 0.1, len = 0.3;
-    if (has_args) {
-      std::vector<std::string> t = split(args, ':');
-      if (t.size() != 2) malformed(source, "a cylinder needs a radius and a length R:L");
-      r = size_of(source, t[0]);
-      len = size_of(source, t[1]);
-    }
+    double v[2] = {0.1, 0.3};
+    sizes(':', v, 2, "a cylinder needs a radius and a length R:L");
+    const double r = v[0], len = v[1];
     s.parts.push_back({"cylinder", make_cylinder(r, len)});
     s.description = "solid cylinder radius " + fmt("%g", r) + " m, length " + fmt("%g", len) +
                     " m, axis z, centred at the origin";
@@ -425,14 +442,15 @@ Shape builtin_shape(const std::string& source) {
   }
   if (name == "sphere") {
     double r = 0.1;
-    if (has_args) {
-      std::vector<std::string> t = split(args, ':');
-      if (t.size() != 1) malformed(source, "a sphere needs one radius R");
-      r = size_of(source, t[0]);
-    }
+    sizes(':', &r, 1, "a sphere needs one radius R");
     s.parts.push_back({"sphere", make_sphere(r)});
     s.description = "solid sphere radius " + fmt("%g", r) + " m centred at the origin";
     return s;
+  }
+  if (name == "boom-array") {
+    double v[3] = {20, 4, 0.5};
+    sizes(':', v, 3, "a boom-array needs the boom length, the array span and height L:W:H");
+    return boom_array(v[0], v[1], v[2]);
   }
   malformed(source, "unknown built-in shape '" + name + "'");
 }

@@ -14,6 +14,12 @@ std::string encode_grasps_json(const GraspsDocument& d) {
   ojson j;
   j["format_version"] = 1;
   j["engine"] = {{"name", "graspmap"}, {"version", d.version}, {"backend", d.backend}, {"threads", d.threads}};
+  if (!d.grid_layout.empty())
+    j["engine"]["grid"] = {{"layout", d.grid_layout},
+                           {"bytes", d.grid_bytes},
+                           {"dense_need_bytes", d.dense_need},
+                           {"sparse_need_bytes", d.sparse_need},
+                           {"memory_budget_bytes", d.budget}};
   j["run"] = {{"command", d.command}, {"input_sha256", d.input_sha256}};
   j["target"] = {{"source", d.source},     {"reader", d.reader},           {"resolution", d.leaf},
                  {"occupied_voxels", d.occupied}, {"surface_voxels", d.surface}};

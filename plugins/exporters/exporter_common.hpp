@@ -88,6 +88,13 @@ inline io::GraspsDocument document_of(const gm_run_view* v) {
   d.version = v->engine_version;
   d.backend = v->backend;
   d.threads = v->threads;
+  if (v->grid_layout) {
+    d.grid_layout = v->grid_layout;
+    d.grid_bytes = v->grid_bytes;
+    d.dense_need = v->grid_dense_need_bytes;
+    d.sparse_need = v->grid_sparse_need_bytes;
+    d.budget = v->memory_budget_bytes;
+  }
   d.command.assign(v->command, v->command + v->command_count);
   d.input_sha256 = v->input_sha256;
   d.source = v->source;

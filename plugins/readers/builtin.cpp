@@ -52,5 +52,5 @@ int read_builtin(const char* source, const gm_option* options, size_t option_cou
 
 GM_DEFINE_READER("builtin", "1", "", "builtin:",
                  "procedural targets: builtin:satellite, builtin:box[:AxBxC], "
-                 "builtin:cylinder[:R:L], builtin:sphere[:R]; option leaf=METRES (default 0.01)",
+                 "builtin:cylinder[:R:L], builtin:sphere[:R], builtin:boom-array[:L:W:H]; option leaf=METRES (default 0.01)",
                  &read_builtin)

@@ -19,14 +19,25 @@
 
 namespace graspmap {
 
-// Occupied voxels among i0..i1 (inclusive, world indices) of a bit row whose
-// bit 0 is voxel `mini` and which is `nx` voxels long (NULL: a row outside
-// the grid): the masked popcount behind OccupancyGrid::count_span. Always
-// inlined, so that the probes' hot loop compiles it for its own target clones.
+// The word sources of a row, for code written once for both layouts
+// (grid.hpp: dense, sparse_grid.hpp: sparse). A dense row is a plain word
+// pointer (nullptr: a row outside the grid); a sparse row is a SparseRow
+// (sparse_grid.hpp) with its own row_word. Code templated on the row type
+// compiles, for a dense row, to exactly the raw-pointer loads it had before.
 #if defined(__GNUC__)
-__attribute__((always_inline))
+#define GM_ROW_INLINE inline __attribute__((always_inline))
+#else
+#define GM_ROW_INLINE inline
 #endif
-inline uint64_t count_row_span(const uint64_t* r, int64_t mini, int64_t nx, int64_t i0, int64_t i1) {
+GM_ROW_INLINE uint64_t row_word(const uint64_t* r, int64_t w) { return r[w]; }
+
+// Occupied voxels among i0..i1 (inclusive, world indices) of a bit row whose
+// bit 0 is voxel `mini` and which is `nx` voxels long (a null row: outside
+// the grid): the masked popcount behind count_span, for either layout.
+// Always inlined, so that the probes' hot loop compiles it for its own
+// target clones.
+template <class Row>
+GM_ROW_INLINE uint64_t count_row_span(const Row& r, int64_t mini, int64_t nx, int64_t i0, int64_t i1) {
   if (!r) return 0;
   int64_t a = i0 - mini > 0 ? i0 - mini : 0;
   int64_t b = i1 - mini < nx - 1 ? i1 - mini : nx - 1;
@@ -34,10 +45,35 @@ inline uint64_t count_row_span(const uint64_t* r, int64_t mini, int64_t nx, int6
   int64_t wa = a >> 6, wb = b >> 6;
   uint64_t ma = ~uint64_t(0) << (a & 63);
   uint64_t mb = ~uint64_t(0) >> (63 - (b & 63));
-  if (wa == wb) return uint64_t(__builtin_popcountll(r[wa] & ma & mb));
-  uint64_t n = uint64_t(__builtin_popcountll(r[wa] & ma));
-  for (int64_t w = wa + 1; w < wb; ++w) n += uint64_t(__builtin_popcountll(r[w]));
-  return n + uint64_t(__builtin_popcountll(r[wb] & mb));
+  if (wa == wb) return uint64_t(__builtin_popcountll(row_word(r, wa) & ma & mb));
+  uint64_t n = uint64_t(__builtin_popcountll(row_word(r, wa) & ma));
+  for (int64_t w = wa + 1; w < wb; ++w) n += uint64_t(__builtin_popcountll(row_word(r, w)));
+  return n + uint64_t(__builtin_popcountll(row_word(r, wb) & mb));
+}
+
+// Voxel i (world) of a row of either layout: false outside the row.
+template <class Row>
+GM_ROW_INLINE bool row_has(const Row& r, int64_t mini, int64_t nx, int32_t i) {
+  if (!r) return false;
+  const int64_t di = int64_t(i) - mini;
+  if (di < 0 || di >= nx) return false;
+  return (row_word(r, di >> 6) >> (di & 63)) & 1u;
+}
+
+// Sets bits a..b (local, inclusive, a <= b) of a row given as a word writer
+// `word(w)` returning uint64_t&: shared by both layouts' set_span.
+template <class Word>
+inline void set_row_bits(Word&& word, int64_t a, int64_t b) {
+  int64_t wa = a >> 6, wb = b >> 6;
+  uint64_t ma = ~uint64_t(0) << (a & 63);
+  uint64_t mb = ~uint64_t(0) >> (63 - (b & 63));
+  if (wa == wb) {
+    word(wa) |= ma & mb;
+    return;
+  }
+  word(wa) |= ma;
+  for (int64_t w = wa + 1; w < wb; ++w) word(w) = ~uint64_t(0);
+  word(wb) |= mb;
 }
 
 struct GridShape {
@@ -45,56 +81,97 @@ struct GridShape {
   int64_t nx = 0, ny = 0, nz = 0;
   int64_t words_per_row() const { return (nx + 63) / 64; }
   int64_t rows() const { return ny * nz; }
-  // Bytes of the occupancy words, stated before anything is allocated.
+  // Bytes of the dense occupancy words, stated before anything is allocated.
   uint64_t bytes() const { return uint64_t(words_per_row()) * uint64_t(rows()) * 8u; }
+  bool in_bounds(int32_t i, int32_t j, int32_t k) const {
+    return int64_t(i) - min.i >= 0 && int64_t(i) - min.i < nx && int64_t(j) - min.j >= 0 &&
+           int64_t(j) - min.j < ny && int64_t(k) - min.k >= 0 && int64_t(k) - min.k < nz;
+  }
+  // Linear position of a voxel in the spec's voxel order (inside the grid).
+  uint64_t linear(int32_t i, int32_t j, int32_t k) const {
+    return (uint64_t(int64_t(k) - min.k) * uint64_t(ny) + uint64_t(int64_t(j) - min.j)) * uint64_t(nx) +
+           uint64_t(int64_t(i) - min.i);
+  }
+  // Clips voxels i0..i1 (world) of row (j, k) to local bits [a, b]; false
+  // when nothing of it lies inside the grid.
+  bool clip_span(int32_t i0, int32_t i1, int32_t j, int32_t k, int64_t& a, int64_t& b) const {
+    int64_t dj = int64_t(j) - min.j, dk = int64_t(k) - min.k;
+    if (dj < 0 || dj >= ny || dk < 0 || dk >= nz) return false;
+    a = int64_t(i0) - min.i > 0 ? int64_t(i0) - min.i : 0;
+    b = int64_t(i1) - min.i < nx - 1 ? int64_t(i1) - min.i : nx - 1;
+    return a <= b;
+  }
 };
 
-class OccupancyGrid {
+// What both layouts derive from their row interface (row(j, k), shape(),
+// set_span): lookups, span counts and voxel order, written once.
+template <class Derived>
+class RowGrid {
  public:
+  bool in_bounds(int32_t i, int32_t j, int32_t k) const { return self().shape().in_bounds(i, j, k); }
+  bool occupied(int32_t i, int32_t j, int32_t k) const {
+    return row_has(self().row(j, k), self().shape().min.i, self().shape().nx, i);
+  }
+  void set(int32_t i, int32_t j, int32_t k) { static_cast<Derived&>(*this).set_span(i, i, j, k); }
+  // Occupied voxels among i0..i1 (inclusive, world indices) of row (j, k):
+  // a masked popcount over the row's words; parts outside the grid count 0.
+  uint64_t count_span(int32_t i0, int32_t i1, int32_t j, int32_t k) const {
+    return count_span_in_row(self().row(j, k), i0, i1);
+  }
+  template <class Row>
+  uint64_t count_span_in_row(const Row& r, int64_t i0, int64_t i1) const {
+    return count_row_span(r, self().shape().min.i, self().shape().nx, i0, i1);
+  }
+  // Linear position of a voxel in the spec's voxel order (inside the grid).
+  uint64_t linear(int32_t i, int32_t j, int32_t k) const { return self().shape().linear(i, j, k); }
+
+ private:
+  const Derived& self() const { return static_cast<const Derived&>(*this); }
+};
+
+// The dense layout. Its row interface (Row, row, row_local, layer_local,
+// row_in_layer, for_each_word) is the one SparseGrid also has, so that the
+// surface, normals, probes and sweep are written once, as templates over the
+// grid type, and compile for this class to the plain pointer code.
+class OccupancyGrid : public RowGrid<OccupancyGrid> {
+ public:
+  using Row = const uint64_t*;    // nullptr: a row outside the grid
+  using Layer = const uint64_t*;  // the first row of a layer dk
   OccupancyGrid() = default;
   OccupancyGrid(double leaf, const GridShape& shape);  // allocates shape.bytes()
+  // An all-empty grid of the same shape and leaf (the surface mask).
+  static OccupancyGrid blank_like(const OccupancyGrid& g) { return OccupancyGrid(g.leaf_, g.shape_); }
 
   double leaf() const { return leaf_; }
   const GridShape& shape() const { return shape_; }
   uint64_t bytes() const { return words_.size() * 8u; }
 
-  bool in_bounds(int32_t i, int32_t j, int32_t k) const {
-    return int64_t(i) - shape_.min.i >= 0 && int64_t(i) - shape_.min.i < shape_.nx &&
-           int64_t(j) - shape_.min.j >= 0 && int64_t(j) - shape_.min.j < shape_.ny &&
-           int64_t(k) - shape_.min.k >= 0 && int64_t(k) - shape_.min.k < shape_.nz;
-  }
-  bool occupied(int32_t i, int32_t j, int32_t k) const;
-  void set(int32_t i, int32_t j, int32_t k);
   // Sets voxels i0..i1 (inclusive) of row (j, k); parts outside are ignored.
   void set_span(int32_t i0, int32_t i1, int32_t j, int32_t k);
 
   // Row (j, k) as a word pointer, or nullptr when the row is outside the grid.
-  const uint64_t* row(int32_t j, int32_t k) const {
+  Row row(int32_t j, int32_t k) const {
     int64_t dj = int64_t(j) - shape_.min.j, dk = int64_t(k) - shape_.min.k;
     if (dj < 0 || dj >= shape_.ny || dk < 0 || dk >= shape_.nz) return nullptr;
     return words_.data() + (dk * shape_.ny + dj) * wpr_;
   }
   uint64_t* row_mut(int64_t dj, int64_t dk) { return words_.data() + (dk * shape_.ny + dj) * wpr_; }
-  const uint64_t* row_local(int64_t dj, int64_t dk) const {
-    return words_.data() + (dk * shape_.ny + dj) * wpr_;
-  }
-
-  // Occupied voxels among i0..i1 (inclusive, world indices) of row (j, k):
-  // a masked popcount over the row's words; parts outside the grid count 0.
-  uint64_t count_span(int32_t i0, int32_t i1, int32_t j, int32_t k) const {
-    return count_span_in_row(row(j, k), i0, i1);
-  }
-  uint64_t count_span_in_row(const uint64_t* r, int64_t i0, int64_t i1) const {
-    return count_row_span(r, shape_.min.i, shape_.nx, i0, i1);
+  Row row_local(int64_t dj, int64_t dk) const { return words_.data() + (dk * shape_.ny + dj) * wpr_; }
+  // Layer dk (local, inside the grid), then its row dj: the probes' walk
+  // over the rows of a layer.
+  Layer layer_local(int64_t dk) const { return words_.data() + dk * shape_.ny * wpr_; }
+  Row row_in_layer(Layer l, int64_t dj) const { return l + dj * wpr_; }
+  // Calls f(w, dj, dk, word) for every word that may be non-zero (here: all),
+  // in storage order.
+  template <class F>
+  void for_each_word(F&& f) const {
+    const uint64_t* p = words_.data();
+    for (int64_t dk = 0; dk < shape_.nz; ++dk)
+      for (int64_t dj = 0; dj < shape_.ny; ++dj)
+        for (int64_t w = 0; w < wpr_; ++w) f(w, dj, dk, *p++);
   }
 
   uint64_t count_all() const;
-  // Linear position of a voxel in the spec's voxel order (inside the grid).
-  uint64_t linear(int32_t i, int32_t j, int32_t k) const {
-    return (uint64_t(int64_t(k) - shape_.min.k) * uint64_t(shape_.ny) +
-            uint64_t(int64_t(j) - shape_.min.j)) * uint64_t(shape_.nx) +
-           uint64_t(int64_t(i) - shape_.min.i);
-  }
 
  private:
   double leaf_ = 0;
@@ -105,24 +182,23 @@ class OccupancyGrid {
 
 // Random lookups with the last row cached (OpenVDB's accessor idea): the
 // hot loops (ray walks, neighbourhoods) step along a row most of the time.
+// For either layout (G::Row and row_word).
+template <class G>
 class GridAccessor {
  public:
-  explicit GridAccessor(const OccupancyGrid& g) : g_(&g) {}
+  explicit GridAccessor(const G& g) : g_(&g) {}
   bool occupied(int32_t i, int32_t j, int32_t k) {
     if (j != cj_ || k != ck_) {
       cj_ = j;
       ck_ = k;
       row_ = g_->row(j, k);
     }
-    if (!row_) return false;
-    int64_t di = int64_t(i) - g_->shape().min.i;
-    if (di < 0 || di >= g_->shape().nx) return false;
-    return (row_[di >> 6] >> (di & 63)) & 1u;
+    return row_has(row_, g_->shape().min.i, g_->shape().nx, i);
   }
 
  private:
-  const OccupancyGrid* g_;
-  const uint64_t* row_ = nullptr;
+  const G* g_;
+  typename G::Row row_{};
   int32_t cj_ = INT32_MIN, ck_ = INT32_MIN;
 };
 
@@ -130,9 +206,22 @@ class GridAccessor {
 // limit minus current usage where that is lower. 0 when unknown.
 uint64_t available_memory_bytes();
 
-// Throws std::runtime_error naming the estimate when `bytes` would not fit.
+// The memory budget every guard checks against: --max-memory when the
+// command set one (set_memory_budget, once, before the target is prepared:
+// a process-wide setting like the thread count), else what is available now.
+// 0 when unknown.
+uint64_t memory_budget_bytes();
+void set_memory_budget(uint64_t bytes);  // 0: back to the memory available
+bool memory_budget_is_set();
+
+// Throws std::runtime_error naming the estimate when `bytes` would not fit
+// the memory budget.
 void require_memory(uint64_t bytes, const std::string& what);
 
 std::string format_bytes(uint64_t bytes);
+// "4G", "512M", "1.5GiB", "100000" -> bytes (K, M, G, T are powers of 1024;
+// an optional "B" or "iB" may follow). Throws std::invalid_argument with one
+// line for anything else, for zero and for more than 2^63 bytes.
+uint64_t parse_bytes(const std::string& text);
 
 }  // namespace graspmap

@@ -40,7 +40,10 @@ Vec3 undefined_normal();
 // a slab about the plane), pointing towards the occupied voxels' centre of
 // volume. On a one-voxel sheet, symmetric, the sign is the spec's convention:
 // first component with |c| > 1e-9 positive. Deterministic: identical bits
-// for any thread count. Allocates a second grid of g's size (the surface mask).
-void estimate_normals(const OccupancyGrid& g, Surface& s, const NormalParams& p);
+// for any thread count. Allocates a second grid of g's size and layout (the
+// surface mask). For either layout (OccupancyGrid, SparseGrid), and through Grid.
+template <class G>
+void estimate_normals(const G& g, Surface& s, const NormalParams& p);
+void estimate_normals(const Grid& g, Surface& s, const NormalParams& p);
 
 }  // namespace graspmap

@@ -12,18 +12,19 @@
 
 namespace graspmap {
 
-// The grid's occupied voxels as a pruned OcTree, set by key.
-inline std::unique_ptr<octomap::OcTree> octree_of(const OccupancyGrid& g) {
+// The grid's occupied voxels (either layout) as a pruned OcTree, set by key.
+template <class G>
+std::unique_ptr<octomap::OcTree> octree_of(const G& g) {
   auto t = std::make_unique<octomap::OcTree>(g.leaf());
   const GridShape& s = g.shape();
-  for (int64_t dk = 0; dk < s.nz; ++dk)
-    for (int64_t dj = 0; dj < s.ny; ++dj)
-      for (int64_t di = 0; di < s.nx; ++di) {
-        int32_t i = int32_t(s.min.i + di), j = int32_t(s.min.j + dj), k = int32_t(s.min.k + dk);
-        if (g.occupied(i, j, k))
-          t->updateNode(octomap::OcTreeKey(uint16_t(i + 32768), uint16_t(j + 32768), uint16_t(k + 32768)),
-                        true, true);
-      }
+  g.for_each_word([&](int64_t w, int64_t dj, int64_t dk, uint64_t v) {
+    while (v) {
+      const int b = __builtin_ctzll(v);
+      v &= v - 1;
+      const int32_t i = int32_t(s.min.i + w * 64 + b), j = int32_t(s.min.j + dj), k = int32_t(s.min.k + dk);
+      t->updateNode(octomap::OcTreeKey(uint16_t(i + 32768), uint16_t(j + 32768), uint16_t(k + 32768)), true, true);
+    }
+  });
   t->updateInnerOccupancy();
   t->prune();  // as OctoMap itself stores a map
   return t;

@@ -253,6 +253,15 @@ typedef struct gm_run_view {
   size_t label_count;
   const char* const* label_names;
   const uint32_t* voxel_label;
+  /* the occupancy grid the run used (present when struct_size covers them):
+   * its layout ("dense" or "sparse", docs/architecture.md), its bytes, each
+   * layout's estimate at its peak (grid and surface mask) and the memory
+   * budget the choice was made against (0: unknown) */
+  const char* grid_layout;
+  uint64_t grid_bytes;
+  uint64_t grid_dense_need_bytes;
+  uint64_t grid_sparse_need_bytes;
+  uint64_t memory_budget_bytes;
 } gm_run_view;
 
 #define GM_NO_LABEL 0xffffffffu

@@ -14,6 +14,7 @@
 #include "graspmap/gripper.hpp"
 #include "graspmap/plugin_abi.h"
 #include "graspmap/ray_walk.hpp"
+#include "graspmap/sparse_grid.hpp"
 #include "graspmap/surface.hpp"
 
 namespace graspmap {
@@ -59,12 +60,20 @@ void row_interval(const Box& b, const Frame& f, double h, double eps, int32_t j,
 // this index box hold any occupied voxel?" is 8 lookups. Collisions only
 // count occupied voxels, so a body box (or a brick layer of it) whose index
 // range meets no occupied brick is skipped without changing any term.
-// Memory: about 4 bytes per brick, 1/128 of the dense grid's bits.
+// Memory: about 4 bytes per brick, 1/128 of the dense grid's bits. Over a
+// sparse grid the bricks are 64 voxels long in x (kSparseShiftX): one flag
+// per sparse brick, so the index costs what the sparse top table does
+// (1/128 of the dense bytes) instead of 1/16; y and z stay 8 (kShift), the
+// brick layers the probes step through.
 class BrickIndex {
  public:
-  static constexpr int kShift = 3;  // 8 voxels per brick edge
+  static constexpr int kShift = 3;  // 8 voxels per brick edge (y, z; x of a dense grid)
+  static constexpr int kSparseShiftX = 6;
   BrickIndex() = default;
-  explicit BrickIndex(const OccupancyGrid& g);
+  template <class G>
+  explicit BrickIndex(const G& g);
+  // Bytes of the index over `shape` with bricks 2^x_shift voxels long in x.
+  static uint64_t bytes_for(const GridShape& shape, int x_shift);
   // True when some voxel of [i0,i1] x [j0,j1] x [k0,k1] (world indices,
   // inclusive) may be occupied: exact "false" means none is.
   bool any(int64_t i0, int64_t i1, int64_t j0, int64_t j1, int64_t k0, int64_t k1) const;
@@ -73,6 +82,7 @@ class BrickIndex {
 
  private:
   Index3 min_;
+  int xs_ = kShift;                      // x shift of the bricks
   int64_t nx_ = 0, ny_ = 0, nz_ = 0;     // grid extent in voxels
   int64_t bx_ = 0, by_ = 0, bz_ = 0;     // bricks per axis
   std::vector<uint32_t> sat_;            // (bx+1)(by+1)(bz+1), inclusive prefix counts
@@ -96,22 +106,25 @@ struct ProbeStats {
 
 // Fills `out` (and `rays`, 2P entries when rays are needed) for one pose.
 // `bricks` (optional, built from the same grid) lets body boxes that hang in
-// free space be skipped; every term is identical with or without it.
-void probe_fast(const OccupancyGrid& g, const Surface& s, const ProbeSetup& setup,
+// free space be skipped; every term is identical with or without it. For
+// either layout (OccupancyGrid, SparseGrid): the same terms.
+template <class G>
+void probe_fast(const G& g, const Surface& s, const ProbeSetup& setup,
                 const Frame& f, gm_probes& out, gm_ray* rays, const BrickIndex* bricks = nullptr,
                 ProbeStats* stats = nullptr);
 
-// Shared by both paths: evaluates the jaw rays through `occupied`.
-template <class Occupied>
-void probe_rays(const Surface& s, const OccupancyGrid& g, const ProbeSetup& setup,
+// Shared by both paths: evaluates the jaw rays through `occupied` (`g`
+// only for the surface lookup of a hit cell).
+template <class G, class Occupied>
+void probe_rays(const Surface& s, const G& g, const ProbeSetup& setup,
                 const Frame& f, Occupied&& occupied, gm_probes& out, gm_ray* rays);
 
 // The plain, slow path: every centre of each box's bounding range is looked
 // up through `occupied` (one liboctomap search each with OctreeOracle) and
 // then tested with box_contains, one by one, as the 2021 engine walked its
 // octree; rays make one lookup per visited cell.
-template <class Occupied>
-void probe_reference(const OccupancyGrid& surface_grid, const Surface& s,
+template <class G, class Occupied>
+void probe_reference(const G& surface_grid, const Surface& s,
                      const ProbeSetup& setup, const Frame& f, Occupied&& occupied,
                      gm_probes& out, gm_ray* rays);
 
@@ -119,8 +132,8 @@ void probe_reference(const OccupancyGrid& surface_grid, const Surface& s,
 
 double contact_angle_deg(const Vec3& n, const Vec3& u);
 
-template <class Occupied>
-void probe_rays(const Surface& s, const OccupancyGrid& g, const ProbeSetup& setup,
+template <class G, class Occupied>
+void probe_rays(const Surface& s, const G& g, const ProbeSetup& setup,
                 const Frame& f, Occupied&& occupied, gm_probes& out, gm_ray* rays) {
   const uint32_t P = setup.pairs();
   const double W = setup.width;
@@ -152,8 +165,8 @@ void probe_rays(const Surface& s, const OccupancyGrid& g, const ProbeSetup& setu
   }
 }
 
-template <class Occupied>
-void probe_reference(const OccupancyGrid& g, const Surface& s, const ProbeSetup& setup,
+template <class G, class Occupied>
+void probe_reference(const G& g, const Surface& s, const ProbeSetup& setup,
                      const Frame& f, Occupied&& occupied, gm_probes& out, gm_ray* rays) {
   out = gm_probes{};
   const double h = setup.leaf, eps = setup.eps;

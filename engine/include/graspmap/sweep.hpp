@@ -8,7 +8,7 @@
 #include <functional>
 #include <vector>
 
-#include "graspmap/grid.hpp"
+#include "graspmap/grid_layout.hpp"
 #include "graspmap/metric_set.hpp"
 #include "graspmap/probes.hpp"
 #include "graspmap/surface.hpp"
@@ -47,7 +47,13 @@ struct SweepResult {
 // Threads a request for `threads` resolves to (0 = all cores).
 int resolve_threads(int threads);
 
-SweepResult run_sweep(const OccupancyGrid& g, const Surface& s, const ProbeSetup& setup,
+// For either layout (OccupancyGrid, SparseGrid: identical results), and
+// through Grid.
+template <class G>
+SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
+                      const std::vector<SelectedMetric>& metrics, const std::vector<uint32_t>& voxels,
+                      const SweepOptions& opt);
+SweepResult run_sweep(const Grid& g, const Surface& s, const ProbeSetup& setup,
                       const std::vector<SelectedMetric>& metrics, const std::vector<uint32_t>& voxels,
                       const SweepOptions& opt);
 

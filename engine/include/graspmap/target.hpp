@@ -1,6 +1,6 @@
 // From a source (file or builtin:name) to a prepared target: reader plugin ->
-// voxel boxes -> dense grid -> surface voxels -> normals. The reader's boxes
-// are released as soon as the grid is built.
+// voxel boxes -> grid (dense or sparse, grid_layout.hpp) -> surface voxels ->
+// normals. The reader's boxes are released as soon as the grid is built.
 #pragma once
 
 #include <map>
@@ -8,7 +8,7 @@
 #include <utility>
 #include <vector>
 
-#include "graspmap/grid.hpp"
+#include "graspmap/grid_layout.hpp"
 #include "graspmap/gripper.hpp"
 #include "graspmap/normals.hpp"
 #include "graspmap/plugin_host.hpp"
@@ -36,7 +36,8 @@ struct PreparedTarget {
   std::string source, reader;
   std::map<std::string, std::string> info;
   double leaf = 0;
-  OccupancyGrid grid;
+  Grid grid;
+  LayoutPlan layout;  // both layouts' estimates and the one built (no brick flags)
   Surface surface;
   // Reader labels carried to the surface: surface_label[s] indexes
   // label_names, or is kNoLabel (an unlabelled voxel, or no labels at all:
@@ -48,9 +49,14 @@ struct PreparedTarget {
   double seconds_load = 0, seconds_prepare = 0;
 };
 
-// Builds grid, surface and normals from a read voxel set (consumed). Throws
-// Interrupted (cancel.hpp) between phases once normals.cancel is set.
+// Builds grid, surface and normals from a read voxel set (consumed), in the
+// layout of `layout` (plan_layout with grid_margin's margin; its brick flags
+// are consumed). Throws Interrupted (cancel.hpp) between phases once
+// normals.cancel is set.
+PreparedTarget prepare_target(VoxelSet&& set, LayoutPlan&& layout, const NormalParams& normals, int threads);
+// The same, planned here: `layout` requested against the memory budget
+// (memory_budget_bytes); throws plan_layout's refusal.
 PreparedTarget prepare_target(VoxelSet&& set, const Gripper& g, double standoff,
-                              const NormalParams& normals, int threads);
+                              const NormalParams& normals, int threads, GridLayout layout = GridLayout::Dense);
 
 }  // namespace graspmap

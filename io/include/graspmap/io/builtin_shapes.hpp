@@ -103,9 +103,14 @@ VoxelSet voxelize(const Shape& shape, double leaf);
 // The procedural satellite (see docs/targets.md for its parts).
 Shape satellite();
 
+// A long thin boom along +x with a wide thin solar array at its end: a
+// target whose bounding box (length x span x height) is almost all empty.
+Shape boom_array(double length, double span, double height);
+
 // Parses a source string: "builtin:satellite", "builtin:box[:AxBxC]",
-// "builtin:cylinder[:R:L]", "builtin:sphere[:R]" (metres). Throws
-// std::invalid_argument with one line listing the accepted forms.
+// "builtin:cylinder[:R:L]", "builtin:sphere[:R]", "builtin:boom-array[:L:W:H]"
+// (metres). Throws std::invalid_argument with one line listing the accepted
+// forms.
 Shape builtin_shape(const std::string& source);
 
 // The accepted forms, for error messages and help text.

@@ -30,6 +30,10 @@ struct GraspRecord {
 struct GraspsDocument {
   std::string version, backend = "cpu";
   int threads = 1;
+  // The grid the run used (engine.grid; written when grid_layout is set):
+  // an engine choice like the backend, so outside the compared fields.
+  std::string grid_layout;
+  uint64_t grid_bytes = 0, dense_need = 0, sparse_need = 0, budget = 0;
   std::vector<std::string> command;
   std::string input_sha256;
   std::string source, reader;
