@@ -11,6 +11,7 @@
 #include "graspmap/grid_layout.hpp"
 #include "graspmap/gripper.hpp"
 #include "graspmap/normals.hpp"
+#include "graspmap/octree_oracle.hpp"
 #include "graspmap/pose.hpp"
 #include "graspmap/probes.hpp"
 #include "graspmap/surface.hpp"
@@ -152,6 +153,17 @@ TEST(SparseGrid, SurfaceNormalsAndProbesMatchDense) {
       ASSERT_TRUE(terms_of(a) == terms_of(b)) << v << " " << k;
       ASSERT_TRUE(terms_of(a) == terms_of(c)) << v << " " << k;
     }
+  // The reference path's octree, built from the sparse grid, agrees too.
+  auto tree = octree_of(p.sparse);
+  const OctreeOracle oracle{tree.get()};
+  EXPECT_EQ(tree->size(), octree_of(p.dense)->size());
+  for (size_t v = 0; v < sd.voxels.size(); v += sd.voxels.size() / 12) {
+    Frame f = candidate_frame(voxel_centre(sd.voxels[v], h), sd.normals[v], 0, 1, 4);
+    gm_probes a, r;
+    probe_fast(p.dense, sd, setup, f, a, rd.data(), &bd);
+    probe_reference(p.sparse, ss, setup, f, oracle, r, rs.data());
+    ASSERT_TRUE(terms_of(a) == terms_of(r)) << v;
+  }
 }
 
 TEST(GridLayout, AutoPicksSparseWhenDenseDoesNotFit) {
