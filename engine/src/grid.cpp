@@ -5,7 +5,6 @@
 #include <cctype>
 #include <cinttypes>
 #include <cmath>
-#include <cstring>
 #include <cstdio>
 #include <fstream>
 #include <stdexcept>
@@ -98,30 +97,27 @@ void set_memory_budget(uint64_t bytes) { g_budget.store(bytes, std::memory_order
 bool memory_budget_is_set() { return g_budget.load(std::memory_order_relaxed) != 0; }
 
 uint64_t parse_bytes(const std::string& text) {
-  const std::string bad = "'" + text + "' is not a size in bytes: give a number with an optional K, M, G or T (powers of 1024), e.g. 512M or 4G";
-  size_t pos = 0;
-  double v = 0;
-  try {
-    v = std::stod(text, &pos);
-  } catch (...) {
-    throw std::invalid_argument(bad);
-  }
-  if (text.empty() || !std::isdigit(static_cast<unsigned char>(text[0]))) throw std::invalid_argument(bad);
-  std::string unit = text.substr(pos);
+  const std::invalid_argument bad("'" + text +
+                                  "' is not a size in bytes: give a number with an optional K, M, G or T "
+                                  "(powers of 1024), e.g. 512M or 4G");
+  // A plain decimal number (no sign, exponent, hex, inf or nan), then the unit.
+  const size_t pos = text.find_first_not_of("0123456789.");
+  const std::string number = text.substr(0, pos);
+  if (number.empty() || !std::isdigit(static_cast<unsigned char>(number[0])) ||
+      number.find('.') != number.rfind('.'))
+    throw bad;
+  std::string unit = pos == std::string::npos ? "" : text.substr(pos);
   double scale = 1;
-  if (!unit.empty()) {
-    const char c = char(std::toupper(static_cast<unsigned char>(unit[0])));
-    const char* units = "KMGT";
-    const char* u = std::strchr(units, c);
-    if (u && c != 0) {
-      scale = std::pow(1024.0, double(u - units + 1));
-      unit = unit.substr(1);
-    }
-    if (!(unit.empty() || unit == "B" || unit == "b" || ((u && c != 0) && (unit == "iB" || unit == "ib"))))
-      throw std::invalid_argument(bad);
+  static const std::string prefixes = "KMGT";
+  const size_t p = unit.empty() ? std::string::npos : prefixes.find(char(std::toupper(static_cast<unsigned char>(unit[0]))));
+  if (p != std::string::npos) {
+    scale = std::pow(1024.0, double(p + 1));
+    unit = unit.substr(1);
+    if (unit == "iB" || unit == "ib") unit.clear();
   }
-  const double bytes = v * scale;
-  if (!(bytes >= 1) || !(bytes <= 9.2e18)) throw std::invalid_argument(bad);
+  if (!(unit.empty() || unit == "B" || unit == "b")) throw bad;
+  const double bytes = std::stod(number) * scale;
+  if (!(bytes >= 1) || !(bytes <= 9.2e18)) throw bad;
   return uint64_t(bytes);
 }
 

@@ -201,7 +201,8 @@ TEST(GridLayout, ParsesBytesAndLayouts) {
   EXPECT_EQ(parse_bytes("1.5GiB"), uint64_t(3) << 29);
   EXPECT_EQ(parse_bytes("100000"), 100000u);
   EXPECT_EQ(parse_bytes("2k"), 2048u);
-  for (const char* bad : {"", "G", "-1G", "4X", "4GG", "0", "1e30"})
+  EXPECT_EQ(parse_bytes("3B"), 3u);
+  for (const char* bad : {"", "G", "-1G", "4X", "4GG", "0", "1e30", "0x10", "1.2.3M", "4 G", "inf", "4iB"})
     EXPECT_THROW(parse_bytes(bad), std::invalid_argument) << bad;
   EXPECT_EQ(parse_layout("sparse"), GridLayout::Sparse);
   EXPECT_THROW(parse_layout("octree"), std::runtime_error);
