@@ -29,14 +29,14 @@ namespace {
 // some box of the set touches. Boxes lie inside the shape (it was grown
 // from their bounds), so no clipping is needed.
 std::vector<bool> occupied_bricks(const VoxelSet& set, const GridShape& s) {
-  const int64_t bx = s.words_per_row(), by = (s.ny + 7) >> 3;
+  const int64_t bx = s.words_per_row(), by = SparseGrid::bricks_y(s);
   std::vector<bool> f(size_t(SparseGrid::brick_count(s)), false);
   for (const VoxelBox& v : set.boxes) {
     const int64_t i0 = int64_t(v.min.i) - s.min.i, j0 = int64_t(v.min.j) - s.min.j, k0 = int64_t(v.min.k) - s.min.k;
     const int64_t w1 = (i0 + v.size[0] - 1) >> 6, j1 = (j0 + v.size[1] - 1) >> 3, k1 = (k0 + v.size[2] - 1) >> 3;
     for (int64_t bk = k0 >> 3; bk <= k1; ++bk)
       for (int64_t bj = j0 >> 3; bj <= j1; ++bj)
-        for (int64_t bw = i0 >> 6; bw <= w1; ++bw) f[size_t((bk * by + bj) * bx + bw)] = true;
+        for (int64_t bw = i0 >> 6; bw <= w1; ++bw) f[size_t(SparseGrid::top_index(bx, by, bw, bj, bk))] = true;
   }
   return f;
 }

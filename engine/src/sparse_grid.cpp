@@ -6,10 +6,16 @@ namespace graspmap {
 
 namespace {
 int64_t bricks_along(int64_t n, int shift) { return (n + (int64_t(1) << shift) - 1) >> shift; }
+
+// Offsets are uint32 (0 = the empty brick): up to 2^32 - 1 bricks, 2 TiB.
+void check_brick_limit(uint64_t bricks) {
+  if (bricks >= UINT32_MAX)
+    throw std::runtime_error("the sparse grid would hold more than 2^32 bricks; use a coarser leaf size");
+}
 }  // namespace
 
 uint64_t SparseGrid::brick_count(const GridShape& s) {
-  return uint64_t(s.words_per_row()) * uint64_t(bricks_along(s.ny, kBrickShiftY)) *
+  return uint64_t(s.words_per_row()) * uint64_t(bricks_y(s)) *
          uint64_t(bricks_along(s.nz, kBrickShiftZ));
 }
 
@@ -21,13 +27,12 @@ SparseGrid::SparseGrid(double leaf, const GridShape& shape, const std::vector<bo
     : leaf_(leaf),
       shape_(shape),
       bx_(shape.words_per_row()),
-      by_(bricks_along(shape.ny, kBrickShiftY)),
+      by_(bricks_y(shape)),
       bz_(bricks_along(shape.nz, kBrickShiftZ)) {
   if (bricks.size() != brick_count(shape)) throw std::logic_error("SparseGrid: one flag per brick expected");
   uint64_t n = 0;
   for (bool b : bricks) n += b;
-  // Offsets are uint32 (0 = the empty brick): up to 2^32 - 1 bricks, 2 TiB.
-  if (n >= UINT32_MAX) throw std::runtime_error("the sparse grid would hold more than 2^32 bricks; use a coarser leaf size");
+  check_brick_limit(n);
   top_.assign(bricks.size(), 0u);
   words_.assign(size_t((n + 1) * kBrickWords), 0u);
   uint32_t next = 1;
@@ -56,8 +61,7 @@ void SparseGrid::set_span(int32_t i0, int32_t i1, int32_t j, int32_t k) {
       [&](int64_t w) -> uint64_t& {
         uint32_t& off = top_[size_t(brick_of(w, dj, dk))];
         if (off == 0) {  // not stored yet: append an empty brick
-          if (words_.size() / kBrickWords >= UINT32_MAX)
-            throw std::runtime_error("the sparse grid would hold more than 2^32 bricks; use a coarser leaf size");
+          check_brick_limit(words_.size() / kBrickWords);
           off = uint32_t(words_.size() / kBrickWords);
           words_.resize(words_.size() + kBrickWords, 0u);
         }

@@ -62,9 +62,18 @@ class SparseGrid : public RowGrid<SparseGrid> {
   const GridShape& shape() const { return shape_; }
   uint64_t bytes() const { return top_.size() * 4u + words_.size() * 8u; }
   uint64_t stored_bricks() const { return words_.size() / kBrickWords - 1; }
-  // The brick (bw, bj, bk) of the top table, for callers that mark bricks.
+  // Brick rows along y of a grid of `shape`, and the top-table index of brick
+  // (bw, bj, bk): the one addressing rule of the table, for the grid and for
+  // callers that flag bricks before it exists.
+  static int64_t bricks_y(const GridShape& shape) {
+    return (shape.ny + (int64_t(1) << kBrickShiftY) - 1) >> kBrickShiftY;
+  }
+  static uint64_t top_index(int64_t bx, int64_t by, int64_t bw, int64_t bj, int64_t bk) {
+    return uint64_t((bk * by + bj) * bx + bw);
+  }
+  // The brick holding word w of row (dj, dk).
   uint64_t brick_of(int64_t w, int64_t dj, int64_t dk) const {
-    return uint64_t(((dk >> kBrickShiftZ) * by_ + (dj >> kBrickShiftY)) * bx_ + w);
+    return top_index(bx_, by_, w, dj >> kBrickShiftY, dk >> kBrickShiftZ);
   }
 
   // Sets voxels i0..i1 of row (j, k), parts outside ignored; a brick not yet
@@ -90,7 +99,7 @@ class SparseGrid : public RowGrid<SparseGrid> {
     for (int64_t bk = 0; bk < bz_; ++bk)
       for (int64_t bj = 0; bj < by_; ++bj)
         for (int64_t bw = 0; bw < bx_; ++bw) {
-          const uint32_t b = top_[size_t((bk * by_ + bj) * bx_ + bw)];
+          const uint32_t b = top_[size_t(top_index(bx_, by_, bw, bj, bk))];
           if (b == 0) continue;
           const uint64_t* words = words_.data() + uint64_t(b) * kBrickWords;
           for (int64_t r = 0; r < int64_t(kBrickWords); ++r) {
