@@ -25,7 +25,9 @@ include(GNUInstallDirs)
 
 # Every path that computes a score must round identically (spec section 7):
 # no fused multiply-add contraction, no fast-math, anywhere.
-add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra)
+# (nvcc gets its own equivalents below: --fmad=false, IEEE div and sqrt.)
+add_compile_options($<$<COMPILE_LANGUAGE:C,CXX>:-ffp-contract=off> $<$<COMPILE_LANGUAGE:C,CXX>:-fno-fast-math>
+                    $<$<COMPILE_LANGUAGE:C,CXX>:-Wall> $<$<COMPILE_LANGUAGE:C,CXX>:-Wextra>)
 
 # Build tree mirrors the install tree, so the plugin search relative to the
 # executable (../lib/graspmap/plugins) works in both.
@@ -59,6 +61,38 @@ if(MPI_CXX_FOUND)
   message(STATUS "graspmap: MPI ${MPI_CXX_VERSION} found: --backend mpi splits the work across ranks")
 else()
   message(STATUS "graspmap: no MPI (GRASPMAP_WITH_MPI=${GRASPMAP_WITH_MPI}): --backend mpi runs as one rank")
+endif()
+
+# ---- CUDA (issue 6): `--backend cuda` runs the probes and metric formulas
+# in kernels. Built when CMake finds nvcc (the CUDA install's nvcc is looked
+# for too); otherwise the backend says so at run time. CI has no GPU to
+# detect, so the architectures are named: 90 (H100/H200) as SASS, plus PTX
+# for newer GPUs to JIT. GRASPMAP_CUDA_ARCHITECTURES overrides them.
+option(GRASPMAP_WITH_CUDA "Build the CUDA backend when CMake finds nvcc" ON)
+set(GRASPMAP_CUDA_ARCHITECTURES "90-real;90-virtual" CACHE STRING "CUDA architectures of the GPU backend")
+set(GRASPMAP_HAVE_CUDA OFF)
+if(GRASPMAP_WITH_CUDA)
+  if(NOT CMAKE_CUDA_COMPILER AND NOT DEFINED ENV{CUDACXX} AND EXISTS /usr/local/cuda/bin/nvcc)
+    set(CMAKE_CUDA_COMPILER /usr/local/cuda/bin/nvcc)
+  endif()
+  include(CheckLanguage)
+  check_language(CUDA)
+  if(CMAKE_CUDA_COMPILER)
+    set(CMAKE_CUDA_ARCHITECTURES ${GRASPMAP_CUDA_ARCHITECTURES})
+    enable_language(CUDA)
+    set(CMAKE_CUDA_STANDARD 17)
+    set(CMAKE_CUDA_STANDARD_REQUIRED ON)
+    find_package(CUDAToolkit REQUIRED)
+    if(CCACHE_PROGRAM)
+      set(CMAKE_CUDA_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+    endif()
+    set(GRASPMAP_HAVE_CUDA ON)
+  endif()
+endif()
+if(GRASPMAP_HAVE_CUDA)
+  message(STATUS "graspmap: CUDA ${CMAKE_CUDA_COMPILER_VERSION} found (${CMAKE_CUDA_COMPILER}): --backend cuda for ${GRASPMAP_CUDA_ARCHITECTURES}")
+else()
+  message(STATUS "graspmap: no nvcc (GRASPMAP_WITH_CUDA=${GRASPMAP_WITH_CUDA}): --backend cuda reports that it is not built")
 endif()
 
 add_subdirectory(engine)

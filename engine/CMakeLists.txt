@@ -10,3 +10,16 @@ target_include_directories(graspmap_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/in
 target_link_libraries(graspmap_engine PUBLIC graspmap_plugin_api OpenMP::OpenMP_CXX Eigen3::Eigen ${OCTOMAP_LIBRARIES} ${CMAKE_DL_LIBS})
 target_compile_definitions(graspmap_engine PUBLIC GRASPMAP_VERSION="${PROJECT_VERSION}"
   GRASPMAP_PLUGIN_SUBDIR="${GRASPMAP_PLUGIN_SUBDIR}")
+
+# The CUDA device (sweep_device.hpp): the kernels are one-line wrappers of
+# sweep_kernels.hpp's bodies. Spec section 7: no FMA contraction, IEEE
+# division and square root (nvcc's defaults, stated anyway).
+if(GRASPMAP_HAVE_CUDA)
+  target_sources(graspmap_engine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cuda/cuda_device.cu)
+  target_compile_options(graspmap_engine PRIVATE
+    $<$<COMPILE_LANGUAGE:CUDA>:--fmad=false --prec-div=true --prec-sqrt=true --expt-relaxed-constexpr>)
+  target_link_libraries(graspmap_engine PUBLIC CUDA::cudart_static)
+  target_compile_definitions(graspmap_engine PUBLIC GRASPMAP_HAVE_CUDA=1)
+else()
+  target_sources(graspmap_engine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cuda/absent.cpp)
+endif()

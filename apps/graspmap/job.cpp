@@ -106,7 +106,7 @@ std::unique_ptr<Job> prepare_job(const RunOptions& o, bool with_metrics) {
   NormalParams np;
   np.radius = o.normal_radius;
   np.cancel = &g_interrupted;
-  job->target = prepare_target(std::move(set), std::move(plan), np, o.threads);
+  job->target = prepare_target(std::move(set), std::move(plan), np, o.threads, o.backend == "cuda");
   job->target.source = loaded.source;
   job->target.reader = reader;
   job->target.seconds_load = load_s;

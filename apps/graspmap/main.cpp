@@ -34,9 +34,9 @@ void add_run_options(CLI::App* c, RunOptions& o) {
   c->add_option("--normal-radius", o.normal_radius, "normal estimator neighbourhood in voxels")->capture_default_str();
   c->add_option("--plugin-dir", o.plugin_dirs, "extra plugin folder, searched first (repeatable)");
   c->add_option("--backend", o.backend,
-                 "cpu (row spans on the grid), reference (plain octree walk) or mpi (plan under mpirun: "
-                 "the surface voxels split across ranks)")
-      ->check(CLI::IsMember({"cpu", "reference", "mpi"}))
+                 "cpu (row spans on the grid), reference (plain octree walk), cuda (surface, probes and "
+                 "metric formulas on the GPU) or mpi (plan under mpirun: the surface voxels split across ranks)")
+      ->check(CLI::IsMember({"cpu", "reference", "cuda", "mpi"}))
       ->capture_default_str();
   c->add_flag("--quiet", o.quiet, "no progress bar and no summary");
 }

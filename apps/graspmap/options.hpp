@@ -19,7 +19,7 @@ struct RunOptions {
   unsigned top = 10;
   int threads = 0;
   std::string out = "graspmap-out";
-  std::string backend = "cpu";      // cpu | reference | mpi (plan only, ranks.hpp)
+  std::string backend = "cpu";      // cpu | reference | cuda | mpi (plan only, ranks.hpp)
   bool quiet = false;
   std::vector<double> roi;          // xmin ymin zmin xmax ymax zmax
   double nms_radius = NAN;          // default W/2

@@ -140,10 +140,15 @@ SweepResult sweep(const Job& job, const RunOptions& o, const std::vector<uint32_
   so.rolls = o.rolls;
   so.standoff = o.standoff;
   so.threads = o.threads;
-  so.backend = o.backend == "reference" ? Backend::Reference : Backend::Cpu;
+  so.backend = o.backend == "reference" ? Backend::Reference : (o.backend == "cuda" ? Backend::Cuda : Backend::Cpu);
   so.cancel = &interrupted();
   so.progress = [&](uint64_t d, uint64_t t) { bar.update(d, t); };
-  return run_sweep(job.target.grid, job.target.surface, setup, job.metrics, voxels, so);
+  SweepResult r = run_sweep(job.target.grid, job.target.surface, setup, job.metrics, voxels, so);
+  if (!o.quiet) {
+    if (!r.device.empty()) std::fprintf(stderr, "graspmap: device %s\n", r.device.c_str());
+    for (const std::string& n : r.notes) std::fprintf(stderr, "graspmap: note: %s\n", n.c_str());
+  }
+  return r;
 }
 
 }  // namespace

@@ -60,6 +60,7 @@ std::vector<SelectedMetric> select_metrics(const PluginRegistry& reg, const std:
     m.api = p.metric();
     m.name = p.info->name;
     m.id = m.api->id;
+    m.gpu_formula = p.gpu_formula();
     for (uint32_t i = 0; i < m.api->param_count; ++i) m.values.push_back(m.api->params[i].default_value);
     out.push_back(std::move(m));
   }

@@ -1,5 +1,7 @@
 #include "graspmap/plugin_host.hpp"
 
+#include "graspmap/scoring.h"
+
 #include <dirent.h>
 #include <dlfcn.h>
 #include <sys/stat.h>
@@ -38,12 +40,20 @@ std::string check_descriptor(const gm_plugin_info* info) {
   if (!info->api) return "descriptor has no API table";
   if (info->kind == GM_KIND_METRIC) {
     auto m = static_cast<const gm_metric_api*>(info->api);
-    if (m->struct_size < sizeof(gm_metric_api)) return "metric API table is smaller than this ABI's";
+    if (m->struct_size < GM_METRIC_API_MIN_SIZE) return "metric API table is smaller than this ABI's";
     if (!m->score) return "metric has no score callback";
     if (m->param_count && !m->params) return "metric declares parameters but no table";
     for (uint32_t i = 0; i < m->param_count; ++i)
       if (!m->params[i].name || !*m->params[i].name) return "metric parameter without a name";
     if (m->id < 0) return "metric id must be >= 0";
+    LoadedPlugin probe{"", info};
+    if (const uint32_t f = probe.gpu_formula()) {
+      if (f > GM_GPU_THESIS_M7)
+        return "metric declares GPU formula " + std::to_string(f) + "; known are 1..7 (GM_GPU_THESIS_M1..M7) or 0";
+      if (m->param_count != gm_thesis_param_count(f))
+        return "metric declares GPU formula M" + std::to_string(f) + ", which reads " +
+               std::to_string(gm_thesis_param_count(f)) + " parameters, but has " + std::to_string(m->param_count);
+    }
   } else if (info->kind == GM_KIND_READER) {
     auto r = static_cast<const gm_reader_api*>(info->api);
     if (r->struct_size < sizeof(gm_reader_api)) return "reader API table is smaller than this ABI's";

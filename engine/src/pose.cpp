@@ -4,26 +4,16 @@
 
 namespace graspmap {
 
+void roll_cos_sin(uint32_t k, uint32_t R, double& c, double& s) {
+  const double theta = double(k) * M_PI / double(R);
+  c = std::cos(theta);
+  s = std::sin(theta);
+}
+
 Frame candidate_frame(const Vec3& c, const Vec3& n, double standoff, uint32_t k, uint32_t R) {
-  Frame f;
-  f.o = {c.x - standoff * n.x, c.y - standoff * n.y, c.z - standoff * n.z};
-  f.y = n;
-  // Reference tangent: the world axis with the smallest |component| of n
-  // (exact comparison, ties x before y before z), projected and normalised.
-  double ax = std::fabs(n.x), ay = std::fabs(n.y), az = std::fabs(n.z);
-  Vec3 e{1, 0, 0};
-  if (ay < ax && ay <= az)
-    e = {0, 1, 0};
-  else if (az < ax && az < ay)
-    e = {0, 0, 1};
-  double en = dot(e, n);
-  Vec3 t0 = normalized(Vec3{e.x - en * n.x, e.y - en * n.y, e.z - en * n.z});
-  Vec3 t1 = cross(n, t0);
-  double theta = double(k) * M_PI / double(R);
-  double ct = std::cos(theta), st = std::sin(theta);
-  f.x = {ct * t0.x + st * t1.x, ct * t0.y + st * t1.y, ct * t0.z + st * t1.z};
-  f.z = cross(f.x, f.y);
-  return f;
+  double ct, st;
+  roll_cos_sin(k, R, ct, st);
+  return candidate_frame_cs(c, n, standoff, ct, st);
 }
 
 double roll_degrees(uint32_t k, uint32_t R) { return double(k) * 180.0 / double(R); }

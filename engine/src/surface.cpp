@@ -1,15 +1,13 @@
 #include "graspmap/surface.hpp"
 
+#include "graspmap/probe_core.hpp"
+
 #include <algorithm>
 
 namespace graspmap {
 
 int64_t Surface::find_in(const GridShape& g, int32_t i, int32_t j, int32_t k) const {
-  if (!g.in_bounds(i, j, k)) return -1;
-  uint64_t key = g.linear(i, j, k);
-  auto it = std::lower_bound(keys.begin(), keys.end(), key);
-  if (it == keys.end() || *it != key) return -1;
-  return int64_t(it - keys.begin());
+  return SurfaceView{keys.data(), uint64_t(keys.size()), normals.data()}.find(g, i, j, k);
 }
 
 // Word by word, only where the row holds an occupied voxel: a voxel is
@@ -38,19 +36,7 @@ Surface extract_surface(const G& g) {
               nb[q++] = (ek < 0 || ek >= s.nz || ej < 0 || ej >= s.ny) ? Row{} : g.row_local(ej, ek);
           have_nb = true;
         }
-        uint64_t interior = ~uint64_t(0);
-        for (const Row& n : nb) {
-          if (!n) {
-            interior = 0;
-            break;
-          }
-          const uint64_t c = row_word(n, w);
-          // Neighbour i-1 shifted up, i+1 shifted down, carrying across words.
-          const uint64_t left = (c << 1) | (w > 0 ? row_word(n, w - 1) >> 63 : 0u);
-          const uint64_t right = (c >> 1) | (w + 1 < wpr ? row_word(n, w + 1) << 63 : 0u);
-          interior &= c & left & right;
-        }
-        uint64_t surf = x & ~interior;
+        uint64_t surf = surface_bits(nb, w, wpr, x);
         while (surf) {
           int b = __builtin_ctzll(surf);
           surf &= surf - 1;

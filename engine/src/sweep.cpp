@@ -14,7 +14,9 @@
 
 namespace graspmap {
 
-const char* backend_name(Backend b) { return b == Backend::Cpu ? "cpu" : "reference"; }
+const char* backend_name(Backend b) {
+  return b == Backend::Cpu ? "cpu" : (b == Backend::Reference ? "reference" : "cuda");
+}
 
 int resolve_threads(int threads) { return threads > 0 ? threads : omp_get_num_procs(); }
 
@@ -114,6 +116,7 @@ template SweepResult run_sweep<SparseGrid>(const SparseGrid&, const Surface&, co
 SweepResult run_sweep(const Grid& g, const Surface& s, const ProbeSetup& setup,
                       const std::vector<SelectedMetric>& metrics, const std::vector<uint32_t>& voxels,
                       const SweepOptions& opt) {
+  if (opt.backend == Backend::Cuda) return run_sweep_cuda(g, s, setup, metrics, voxels, opt);
   return g.visit([&](const auto& x) { return run_sweep(x, s, setup, metrics, voxels, opt); });
 }
 

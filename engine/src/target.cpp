@@ -1,5 +1,7 @@
 #include "graspmap/target.hpp"
 
+#include "graspmap/sweep.hpp"
+
 #include <omp.h>
 
 #include <chrono>
@@ -114,7 +116,8 @@ PreparedTarget prepare_target(VoxelSet&& set, const Gripper& g, double standoff,
   return prepare_target(std::move(set), std::move(plan), np, threads);
 }
 
-PreparedTarget prepare_target(VoxelSet&& set, LayoutPlan&& layout, const NormalParams& np, int threads) {
+PreparedTarget prepare_target(VoxelSet&& set, LayoutPlan&& layout, const NormalParams& np, int threads,
+                              bool device_surface) {
   auto t0 = std::chrono::steady_clock::now();
   PreparedTarget t;
   t.leaf = set.leaf;
@@ -125,7 +128,7 @@ PreparedTarget prepare_target(VoxelSet&& set, LayoutPlan&& layout, const NormalP
   VoxelSet().boxes.swap(set.boxes);  // release the reader's boxes now
   throw_if_cancelled(np.cancel);
   t.occupied = t.grid.count_all();
-  t.surface = extract_surface(t.grid);
+  t.surface = device_surface ? extract_surface_cuda(t.grid) : extract_surface(t.grid);
   if (!set.labels.empty()) {
     // A voxel labelled twice keeps its first label (the order the reader sent).
     t.label_names = set.label_names;

@@ -48,16 +48,22 @@ int score_batch(F one, const double* params, const gm_metric_context* ctx, const
 
 }  // namespace thesis
 
-// Defines the plugin's entry point for a metric with these parameters.
-#define THESIS_METRIC(NAME, ID, NEEDS, DESCRIPTION, SCORE_ONE, ...)                                  \
+// Defines the plugin's entry point for thesis metric ID with these
+// parameters (in gm_thesis_score's order): the score is scoring.h's
+// gm_thesis_score(ID, ...), which the cuda backend evaluates on the GPU too
+// (gpu_formula = ID).
+#define THESIS_METRIC(NAME, ID, NEEDS, DESCRIPTION, ...)                                           \
   namespace {                                                                                      \
   const gm_param_info kParams[] = {__VA_ARGS__};                                                   \
+  double one(const double* p, const gm_metric_context* ctx, const gm_probes* pr, double* scratch) { \
+    return gm_thesis_score(ID, p, ctx, pr, scratch);                                               \
+  }                                                                                                \
   int score(const double* p, const gm_metric_context* ctx, const gm_probes* pr, size_t n,          \
             double* out, double* scratch, char* err, size_t len) {                                 \
-    return thesis::score_batch(SCORE_ONE, p, ctx, pr, n, out, scratch, err, len);                  \
+    return thesis::score_batch(one, p, ctx, pr, n, out, scratch, err, len);                        \
   }                                                                                                \
   const gm_metric_api kApi = {sizeof(gm_metric_api), ID, NEEDS,                                    \
-                              uint32_t(sizeof kParams / sizeof kParams[0]), kParams, score};       \
+                              uint32_t(sizeof kParams / sizeof kParams[0]), kParams, score, ID};   \
   const gm_plugin_info kInfo = {GM_ABI_VERSION, GM_KIND_METRIC, NAME, "1.0.0", DESCRIPTION, &kApi}; \
   }                                                                                                \
   extern "C" GM_PLUGIN_EXPORT const gm_plugin_info* graspmap_plugin_info(void) { return &kInfo; }

@@ -9,22 +9,24 @@
 #include <cmath>
 #include <cstdint>
 
+#include "graspmap/hd.hpp"
+
 namespace graspmap {
 
 struct Vec3 {
   double x = 0, y = 0, z = 0;
-  double operator[](int a) const { return a == 0 ? x : (a == 1 ? y : z); }
+  GM_HD double operator[](int a) const { return a == 0 ? x : (a == 1 ? y : z); }
 };
 
-inline Vec3 operator+(Vec3 a, Vec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-inline Vec3 operator-(Vec3 a, Vec3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-inline Vec3 operator*(double s, Vec3 a) { return {s * a.x, s * a.y, s * a.z}; }
-inline double dot(Vec3 a, Vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-inline Vec3 cross(Vec3 a, Vec3 b) {
+GM_HD inline Vec3 operator+(Vec3 a, Vec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+GM_HD inline Vec3 operator-(Vec3 a, Vec3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+GM_HD inline Vec3 operator*(double s, Vec3 a) { return {s * a.x, s * a.y, s * a.z}; }
+GM_HD inline double dot(Vec3 a, Vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+GM_HD inline Vec3 cross(Vec3 a, Vec3 b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
-inline double norm(Vec3 a) { return std::sqrt(dot(a, a)); }
-inline Vec3 normalized(Vec3 a) {
+GM_HD inline double norm(Vec3 a) { return std::sqrt(dot(a, a)); }
+GM_HD inline Vec3 normalized(Vec3 a) {
   double n = norm(a);
   return {a.x / n, a.y / n, a.z / n};
 }
@@ -32,18 +34,18 @@ inline Vec3 normalized(Vec3 a) {
 // Integer voxel index (spec section 1): the half-open cell [i*h, (i+1)*h).
 struct Index3 {
   int32_t i = 0, j = 0, k = 0;
-  bool operator==(const Index3& o) const { return i == o.i && j == o.j && k == o.k; }
-  bool operator!=(const Index3& o) const { return !(*this == o); }
+  GM_HD bool operator==(const Index3& o) const { return i == o.i && j == o.j && k == o.k; }
+  GM_HD bool operator!=(const Index3& o) const { return !(*this == o); }
 };
 
 // Centre coordinate of voxel index v along one axis: (v + 1/2) * h.
-inline double voxel_centre(int32_t v, double h) { return (double(v) + 0.5) * h; }
-inline Vec3 voxel_centre(Index3 v, double h) {
+GM_HD inline double voxel_centre(int32_t v, double h) { return (double(v) + 0.5) * h; }
+GM_HD inline Vec3 voxel_centre(Index3 v, double h) {
   return {voxel_centre(v.i, h), voxel_centre(v.j, h), voxel_centre(v.k, h)};
 }
 
 // The cell of a coordinate: floor(x / h), in double (spec section 1).
-inline int64_t cell_of(double x, double h) { return int64_t(std::floor(x / h)); }
+GM_HD inline int64_t cell_of(double x, double h) { return int64_t(std::floor(x / h)); }
 
 // A gripper frame (spec section 3): origin o and axes x (closing), y
 // (approach), z (binormal); a world point p has local coordinates R^T (p - o).
@@ -53,7 +55,7 @@ struct Frame {
 
 // Local coordinate of world point (qx,qy,qz) along axis a of a frame with
 // origin o: a.x*(qx-o.x) + a.y*(qy-o.y) + a.z*(qz-o.z), left to right.
-inline double local_coord(const Vec3& a, const Vec3& o, double qx, double qy, double qz) {
+GM_HD inline double local_coord(const Vec3& a, const Vec3& o, double qx, double qy, double qz) {
   return a.x * (qx - o.x) + a.y * (qy - o.y) + a.z * (qz - o.z);
 }
 
@@ -63,7 +65,7 @@ struct Box {
 };
 
 // Spec section 5: inclusive membership with tolerance eps on every face.
-inline bool box_contains(const Box& b, const Frame& f, double eps, double qx, double qy,
+GM_HD inline bool box_contains(const Box& b, const Frame& f, double eps, double qx, double qy,
                          double qz) {
   double lx = local_coord(f.x, f.o, qx, qy, qz);
   if (lx < b.lo.x - eps || lx > b.hi.x + eps) return false;
@@ -75,7 +77,7 @@ inline bool box_contains(const Box& b, const Frame& f, double eps, double qx, do
 
 // World point of local point (px,py,pz): o + x*px + y*py + z*pz, per component,
 // left to right.
-inline Vec3 frame_point(const Frame& f, double px, double py, double pz) {
+GM_HD inline Vec3 frame_point(const Frame& f, double px, double py, double pz) {
   return {f.o.x + f.x.x * px + f.y.x * py + f.z.x * pz,
           f.o.y + f.x.y * px + f.y.y * py + f.z.y * pz,
           f.o.z + f.x.z * px + f.y.z * py + f.z.z * pz};

@@ -24,11 +24,7 @@ namespace graspmap {
 // pointer (nullptr: a row outside the grid); a sparse row is a SparseRow
 // (sparse_grid.hpp) with its own row_word. Code templated on the row type
 // compiles, for a dense row, to exactly the raw-pointer loads it had before.
-#if defined(__GNUC__)
-#define GM_ROW_INLINE inline __attribute__((always_inline))
-#else
-#define GM_ROW_INLINE inline
-#endif
+#define GM_ROW_INLINE GM_HD_INLINE
 GM_ROW_INLINE uint64_t row_word(const uint64_t* r, int64_t w) { return r[w]; }
 
 // Occupied voxels among i0..i1 (inclusive, world indices) of a bit row whose
@@ -45,10 +41,10 @@ GM_ROW_INLINE uint64_t count_row_span(const Row& r, int64_t mini, int64_t nx, in
   int64_t wa = a >> 6, wb = b >> 6;
   uint64_t ma = ~uint64_t(0) << (a & 63);
   uint64_t mb = ~uint64_t(0) >> (63 - (b & 63));
-  if (wa == wb) return uint64_t(__builtin_popcountll(row_word(r, wa) & ma & mb));
-  uint64_t n = uint64_t(__builtin_popcountll(row_word(r, wa) & ma));
-  for (int64_t w = wa + 1; w < wb; ++w) n += uint64_t(__builtin_popcountll(row_word(r, w)));
-  return n + uint64_t(__builtin_popcountll(row_word(r, wb) & mb));
+  if (wa == wb) return uint64_t(popcount64(row_word(r, wa) & ma & mb));
+  uint64_t n = uint64_t(popcount64(row_word(r, wa) & ma));
+  for (int64_t w = wa + 1; w < wb; ++w) n += uint64_t(popcount64(row_word(r, w)));
+  return n + uint64_t(popcount64(row_word(r, wb) & mb));
 }
 
 // Voxel i (world) of a row of either layout: false outside the row.
@@ -79,16 +75,16 @@ inline void set_row_bits(Word&& word, int64_t a, int64_t b) {
 struct GridShape {
   Index3 min;                 // lowest voxel index covered
   int64_t nx = 0, ny = 0, nz = 0;
-  int64_t words_per_row() const { return (nx + 63) / 64; }
-  int64_t rows() const { return ny * nz; }
+  GM_HD int64_t words_per_row() const { return (nx + 63) / 64; }
+  GM_HD int64_t rows() const { return ny * nz; }
   // Bytes of the dense occupancy words, stated before anything is allocated.
   uint64_t bytes() const { return uint64_t(words_per_row()) * uint64_t(rows()) * 8u; }
-  bool in_bounds(int32_t i, int32_t j, int32_t k) const {
+  GM_HD bool in_bounds(int32_t i, int32_t j, int32_t k) const {
     return int64_t(i) - min.i >= 0 && int64_t(i) - min.i < nx && int64_t(j) - min.j >= 0 &&
            int64_t(j) - min.j < ny && int64_t(k) - min.k >= 0 && int64_t(k) - min.k < nz;
   }
   // Linear position of a voxel in the spec's voxel order (inside the grid).
-  uint64_t linear(int32_t i, int32_t j, int32_t k) const {
+  GM_HD uint64_t linear(int32_t i, int32_t j, int32_t k) const {
     return (uint64_t(int64_t(k) - min.k) * uint64_t(ny) + uint64_t(int64_t(j) - min.j)) * uint64_t(nx) +
            uint64_t(int64_t(i) - min.i);
   }
@@ -101,6 +97,25 @@ struct GridShape {
     b = int64_t(i1) - min.i < nx - 1 ? int64_t(i1) - min.i : nx - 1;
     return a <= b;
   }
+};
+
+// A plain, copyable view of a dense grid's words (no ownership): what the
+// probes run on, on the host and, with the words in device memory, in the
+// CUDA kernels. Its row interface is OccupancyGrid's.
+struct DenseGridView {
+  using Row = const uint64_t*;
+  using Layer = const uint64_t*;
+  GridShape shape_;
+  int64_t wpr = 0;
+  const uint64_t* words = nullptr;
+  GM_HD const GridShape& shape() const { return shape_; }
+  GM_HD Row row(int32_t j, int32_t k) const {
+    int64_t dj = int64_t(j) - shape_.min.j, dk = int64_t(k) - shape_.min.k;
+    if (dj < 0 || dj >= shape_.ny || dk < 0 || dk >= shape_.nz) return nullptr;
+    return words + (dk * shape_.ny + dj) * wpr;
+  }
+  GM_HD Layer layer_local(int64_t dk) const { return words + dk * shape_.ny * wpr; }
+  GM_HD Row row_in_layer(Layer l, int64_t dj) const { return l + dj * wpr; }
 };
 
 // What both layouts derive from their row interface (row(j, k), shape(),
@@ -150,17 +165,15 @@ class OccupancyGrid : public RowGrid<OccupancyGrid> {
   void set_span(int32_t i0, int32_t i1, int32_t j, int32_t k);
 
   // Row (j, k) as a word pointer, or nullptr when the row is outside the grid.
-  Row row(int32_t j, int32_t k) const {
-    int64_t dj = int64_t(j) - shape_.min.j, dk = int64_t(k) - shape_.min.k;
-    if (dj < 0 || dj >= shape_.ny || dk < 0 || dk >= shape_.nz) return nullptr;
-    return words_.data() + (dk * shape_.ny + dj) * wpr_;
-  }
+  // Addressing through the view: one rule for the grid, its views and the
+  // CUDA kernels.
+  Row row(int32_t j, int32_t k) const { return view().row(j, k); }
   uint64_t* row_mut(int64_t dj, int64_t dk) { return words_.data() + (dk * shape_.ny + dj) * wpr_; }
-  Row row_local(int64_t dj, int64_t dk) const { return words_.data() + (dk * shape_.ny + dj) * wpr_; }
+  Row row_local(int64_t dj, int64_t dk) const { return row_in_layer(layer_local(dk), dj); }
   // Layer dk (local, inside the grid), then its row dj: the probes' walk
   // over the rows of a layer.
-  Layer layer_local(int64_t dk) const { return words_.data() + dk * shape_.ny * wpr_; }
-  Row row_in_layer(Layer l, int64_t dj) const { return l + dj * wpr_; }
+  Layer layer_local(int64_t dk) const { return view().layer_local(dk); }
+  Row row_in_layer(Layer l, int64_t dj) const { return view().row_in_layer(l, dj); }
   // Calls f(w, dj, dk, word) for every word that may be non-zero (here: all),
   // in storage order.
   template <class F>
@@ -172,6 +185,8 @@ class OccupancyGrid : public RowGrid<OccupancyGrid> {
   }
 
   uint64_t count_all() const;
+  DenseGridView view() const { return {shape_, wpr_, words_.data()}; }
+  const std::vector<uint64_t>& words() const { return words_; }
 
  private:
   double leaf_ = 0;
@@ -182,12 +197,12 @@ class OccupancyGrid : public RowGrid<OccupancyGrid> {
 
 // Random lookups with the last row cached (OpenVDB's accessor idea): the
 // hot loops (ray walks, neighbourhoods) step along a row most of the time.
-// For either layout (G::Row and row_word).
+// For either layout and its view (G::Row and row_word), host or device.
 template <class G>
 class GridAccessor {
  public:
-  explicit GridAccessor(const G& g) : g_(&g) {}
-  bool occupied(int32_t i, int32_t j, int32_t k) {
+  GM_HD explicit GridAccessor(const G& g) : g_(&g) {}
+  GM_HD bool occupied(int32_t i, int32_t j, int32_t k) {
     if (j != cj_ || k != ck_) {
       cj_ = j;
       ck_ = k;

@@ -16,6 +16,7 @@ struct SelectedMetric {
   const gm_metric_api* api = nullptr;
   std::string name;
   int32_t id = 0;
+  uint32_t gpu_formula = 0;    // GM_GPU_*: evaluated on the GPU by --backend cuda; 0: CPU only
   std::vector<double> values;  // in the order of api->params
   std::vector<std::pair<std::string, double>> params() const;
 };

@@ -114,6 +114,19 @@ typedef int (*gm_score_fn)(const double* params, const gm_metric_context* ctx,
                            const gm_probes* probes, size_t count, double* scores,
                            double* scratch, char* err, size_t err_len);
 
+/* GPU implementations (--backend cuda). A plugin is a host shared object,
+ * so it cannot hand the engine device code; instead it may declare that its
+ * score is, exactly, one of the device formulas of graspmap/scoring.h
+ * (gm_thesis_score), with its parameters in that formula's order. The cuda
+ * backend then evaluates that formula on the GPU; with GM_GPU_NONE (or a
+ * table from before this field) the metric is CPU-only: the GPU's probes
+ * are copied back and `score` runs on the host, and the run says so. */
+enum {
+  GM_GPU_NONE = 0,
+  GM_GPU_THESIS_M1 = 1, GM_GPU_THESIS_M2, GM_GPU_THESIS_M3, GM_GPU_THESIS_M4,
+  GM_GPU_THESIS_M5, GM_GPU_THESIS_M6, GM_GPU_THESIS_M7
+};
+
 typedef struct gm_metric_api {
   uint32_t struct_size;          /* sizeof(gm_metric_api) */
   int32_t id;                    /* thesis number 1..7, or 0 */
@@ -121,7 +134,12 @@ typedef struct gm_metric_api {
   uint32_t param_count;
   const gm_param_info* params;
   gm_score_fn score;
+  /* Added within ABI 1: read only when struct_size covers it, so a table
+   * that ends at `score` (GM_METRIC_API_MIN_SIZE) is still accepted. */
+  uint32_t gpu_formula;          /* GM_GPU_*: the device formula `score` equals */
 } gm_metric_api;
+
+#define GM_METRIC_API_MIN_SIZE (offsetof(gm_metric_api, score) + sizeof(gm_score_fn))
 
 /* ---- reader plugins ----------------------------------------------------- */
 

@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include <cstddef>
+
 #include "graspmap/plugin_abi.h"
 
 namespace graspmap {
@@ -23,6 +25,13 @@ struct LoadedPlugin {
   const gm_plugin_info* info = nullptr;
   const gm_metric_api* metric() const {
     return info->kind == GM_KIND_METRIC ? static_cast<const gm_metric_api*>(info->api) : nullptr;
+  }
+  // The metric's GM_GPU_* formula: 0 for a CPU-only metric, and for a table
+  // from before the field (struct_size ends at `score`).
+  uint32_t gpu_formula() const {
+    const gm_metric_api* m = metric();
+    if (!m || m->struct_size < offsetof(gm_metric_api, gpu_formula) + sizeof(uint32_t)) return 0;
+    return m->gpu_formula;
   }
   const gm_reader_api* reader() const {
     return info->kind == GM_KIND_READER ? static_cast<const gm_reader_api*>(info->api) : nullptr;

@@ -13,6 +13,7 @@
 #include "graspmap/grid.hpp"
 #include "graspmap/gripper.hpp"
 #include "graspmap/plugin_abi.h"
+#include "graspmap/probe_core.hpp"
 #include "graspmap/ray_walk.hpp"
 #include "graspmap/sparse_grid.hpp"
 #include "graspmap/surface.hpp"
@@ -31,6 +32,11 @@ struct ProbeSetup {
   uint32_t pairs() const { return ny * nz; }
   uint32_t rays() const { return (needs & (GM_NEEDS_RAYS | GM_NEEDS_NORMALS)) ? 2 * ny * nz : 0; }
   gm_metric_context context() const;
+  // The same as plain data for probe_core.hpp (the CPU path and the GPU's).
+  BoxSet boxes;  // body boxes only when GM_NEEDS_BODY
+  RaySet ray_set() const {
+    return {leaf, width, pairs(), ray_y.data(), ray_z.data(), (needs & GM_NEEDS_NORMALS) != 0};
+  }
 };
 
 ProbeSetup make_probe_setup(const Gripper& g, double leaf, uint32_t needs);
@@ -43,10 +49,6 @@ struct ProbeTerms {
 };
 ProbeTerms terms_of(const gm_probes& p);
 
-// The axis-aligned index range of the voxel centres a posed box can contain.
-struct IndexRange {
-  int64_t lo[3], hi[3];
-};
 IndexRange box_index_range(const Box& b, const Frame& f, double h, double eps);
 
 // The centres of row (j, k) inside a posed box form one interval [i0, i1],
@@ -76,32 +78,22 @@ class BrickIndex {
   static uint64_t bytes_for(const GridShape& shape, int x_shift);
   // True when some voxel of [i0,i1] x [j0,j1] x [k0,k1] (world indices,
   // inclusive) may be occupied: exact "false" means none is.
-  bool any(int64_t i0, int64_t i1, int64_t j0, int64_t j1, int64_t k0, int64_t k1) const;
+  bool any(int64_t i0, int64_t i1, int64_t j0, int64_t j1, int64_t k0, int64_t k1) const {
+    return view().any(i0, i1, j0, j1, k0, k1);
+  }
   uint64_t bytes() const { return sat_.size() * sizeof(uint32_t); }
   bool empty() const { return sat_.empty(); }
+  // The index as plain data (probe_core.hpp); `sat` points into this object.
+  BrickView view() const {
+    BrickView v = v_;
+    v.sat = sat_.empty() ? nullptr : sat_.data();
+    return v;
+  }
+  const std::vector<uint32_t>& prefix_counts() const { return sat_; }
 
  private:
-  Index3 min_;
-  int xs_ = kShift;                      // x shift of the bricks
-  int64_t nx_ = 0, ny_ = 0, nz_ = 0;     // grid extent in voxels
-  int64_t bx_ = 0, by_ = 0, bz_ = 0;     // bricks per axis
+  BrickView v_;                          // extents and shifts (sat unset)
   std::vector<uint32_t> sat_;            // (bx+1)(by+1)(bz+1), inclusive prefix counts
-  uint32_t at(int64_t x, int64_t y, int64_t z) const {
-    return sat_[size_t((z * (by_ + 1) + y) * (bx_ + 1) + x)];
-  }
-};
-
-// What one call of probe_fast touched (for `graspmap bench`; counted only
-// when a ProbeStats is passed).
-struct ProbeStats {
-  uint64_t candidates = 0;
-  uint64_t rows = 0;         // grid rows visited (j, k)
-  uint64_t box_rows = 0;     // row intervals solved
-  uint64_t tests = 0;        // exact membership tests (three slab comparisons each)
-  uint64_t span_words = 0;   // 64-bit words popcounted
-  uint64_t brick_queries = 0;
-  uint64_t ray_cells = 0;    // lattice cells visited by jaw rays (one word read each)
-  uint64_t surface_lookups = 0;  // hit cells looked up among the surface voxels
 };
 
 // Fills `out` (and `rays`, 2P entries when rays are needed) for one pose.
@@ -130,39 +122,15 @@ void probe_reference(const G& surface_grid, const Surface& s,
 
 // ---- implementation of the templates ------------------------------------
 
-double contact_angle_deg(const Vec3& n, const Vec3& u);
+// A Surface as plain data (probe_core.hpp).
+inline SurfaceView surface_view(const Surface& s) {
+  return {s.keys.data(), uint64_t(s.keys.size()), s.normals.data()};
+}
 
 template <class G, class Occupied>
 void probe_rays(const Surface& s, const G& g, const ProbeSetup& setup,
                 const Frame& f, Occupied&& occupied, gm_probes& out, gm_ray* rays) {
-  const uint32_t P = setup.pairs();
-  const double W = setup.width;
-  out.rays = 2 * P;
-  out.hits = out.hits_left = out.hits_right = out.hits_with_normal = 0;
-  out.ray = rays;
-  const bool want_normals = (setup.needs & GM_NEEDS_NORMALS) != 0;
-  for (uint32_t p = 0; p < P; ++p) {
-    const double yb = setup.ray_y[p], zc = setup.ray_z[p];
-    const Vec3 L = frame_point(f, -W / 2, yb, zc), R = frame_point(f, W / 2, yb, zc);
-    for (int side = 0; side < 2; ++side) {
-      gm_ray& r = rays[2 * p + side];
-      r = gm_ray{};
-      RayHit h = side == 0 ? walk_segment(L, R, setup.leaf, occupied)
-                           : walk_segment(R, L, setup.leaf, occupied);
-      if (!h.hit) continue;
-      r.hit = 1;
-      double depth = h.t * W;
-      r.depth = depth < 0 ? 0 : (depth > W ? W : depth);
-      ++out.hits;
-      ++(side == 0 ? out.hits_left : out.hits_right);
-      int64_t idx = s.find(g, h.cell.i, h.cell.j, h.cell.k);
-      if (idx >= 0) {
-        r.has_normal = 1;
-        ++out.hits_with_normal;
-        if (want_normals) r.angle_deg = contact_angle_deg(s.normals[size_t(idx)], f.x);
-      }
-    }
-  }
+  probe_rays_core(surface_view(s), g.shape(), setup.ray_set(), f, occupied, out, rays);
 }
 
 template <class G, class Occupied>

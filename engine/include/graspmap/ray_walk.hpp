@@ -27,7 +27,7 @@ struct RayHit {
 };
 
 template <class Occupied>
-inline RayHit walk_segment(const Vec3& A, const Vec3& B, double h, Occupied&& occupied) {
+GM_HD inline RayHit walk_segment(const Vec3& A, const Vec3& B, double h, Occupied&& occupied) {
   const double tol = 1e-9 * h;
   const double a[3] = {A.x, A.y, A.z};
   const double b[3] = {B.x, B.y, B.z};

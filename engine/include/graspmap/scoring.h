@@ -147,6 +147,37 @@ GM_HD static inline double gm_composite(double a, double m1, double mx) {
   return gm_clamp01(a * m1 + (1.0 - a) * mx);
 }
 
+/* Parameters gm_thesis_score reads for metric `id` (0 for an unknown one). */
+GM_HD static inline uint32_t gm_thesis_param_count(uint32_t id) {
+  static const uint8_t n[8] = {0, 2, 3, 5, 2, 4, 4, 6};
+  return id < 8 ? n[id] : 0u;
+}
+
+/* The seven thesis metrics by number (GM_GPU_THESIS_M1..M7), with their
+ * parameters in the order the built-in plugins declare them:
+ *   1 reward, penalty                       4 penalty, zero_crossing
+ *   2 penalty, normal_weight, angle_sat.    5 penalty, bin_steps, bin_sat., coplanarity_weight
+ *   3 reward, penalty, normal_weight, angle_saturation, m1_weight
+ *   6 reward, penalty, zero_crossing, m1_weight
+ *   7 reward, penalty, bin_steps, bin_saturation, coplanarity_weight, m1_weight
+ * The built-in plugins score through it and the cuda backend's kernel calls
+ * it: one copy of every formula. `scratch` holds at least `pairs` doubles.
+ * Returns 0 for an unknown number. */
+GM_HD static inline double gm_thesis_score(uint32_t id, const double* p, const gm_metric_context* c,
+                                           const gm_probes* pr, double* scratch) {
+  switch (id) {
+    case GM_GPU_THESIS_M1: return gm_m1(pr, p[0], p[1]);
+    case GM_GPU_THESIS_M2: return gm_m2(pr, p[0], p[1], p[2]);
+    case GM_GPU_THESIS_M3: return gm_composite(p[4], gm_m1(pr, p[0], p[1]), gm_m2(pr, p[1], p[2], p[3]));
+    case GM_GPU_THESIS_M4: return gm_m4(pr, p[0], p[1]);
+    case GM_GPU_THESIS_M5: return gm_m5(pr, c->width, p[0], p[1], p[2], p[3], scratch);
+    case GM_GPU_THESIS_M6: return gm_composite(p[3], gm_m1(pr, p[0], p[1]), gm_m4(pr, p[1], p[2]));
+    case GM_GPU_THESIS_M7:
+      return gm_composite(p[5], gm_m1(pr, p[0], p[1]), gm_m5(pr, c->width, p[1], p[2], p[3], p[4], scratch));
+    default: return 0.0;
+  }
+}
+
 #ifdef __cplusplus
 }
 #endif

@@ -32,12 +32,31 @@ namespace graspmap {
 struct SparseRow {
   const uint32_t* top = nullptr;
   const uint64_t* base = nullptr;
-  explicit operator bool() const { return top != nullptr; }
+  GM_HD explicit operator bool() const { return top != nullptr; }
 };
 
 // Word w of a sparse row: the brick is looked up per word (one load); a span
 // within one word (most of them) is one brick.
 GM_ROW_INLINE uint64_t row_word(const SparseRow& r, int64_t w) { return r.base[uint64_t(r.top[w]) << 6]; }
+
+// A plain, copyable view of a sparse grid (no ownership), with its row
+// interface: what the probes run on, host or device (DenseGridView's twin).
+struct SparseGridView {
+  using Row = SparseRow;
+  using Layer = SparseRow;
+  GridShape shape_;
+  int64_t bx = 0, by = 0;
+  const uint32_t* top = nullptr;
+  const uint64_t* words = nullptr;
+  GM_HD const GridShape& shape() const { return shape_; }
+  GM_HD Layer layer_local(int64_t dk) const { return {top + (dk >> 3) * by * bx, words + (dk & 7) * 8}; }
+  GM_HD Row row_in_layer(const Layer& l, int64_t dj) const { return {l.top + (dj >> 3) * bx, l.base + (dj & 7)}; }
+  GM_HD Row row(int32_t j, int32_t k) const {
+    int64_t dj = int64_t(j) - shape_.min.j, dk = int64_t(k) - shape_.min.k;
+    if (dj < 0 || dj >= shape_.ny || dk < 0 || dk >= shape_.nz) return Row{};
+    return row_in_layer(layer_local(dk), dj);
+  }
+};
 
 class SparseGrid : public RowGrid<SparseGrid> {
  public:
@@ -80,18 +99,15 @@ class SparseGrid : public RowGrid<SparseGrid> {
   // stored is added (appended: the build allocates them all up front).
   void set_span(int32_t i0, int32_t i1, int32_t j, int32_t k);
 
-  Row row(int32_t j, int32_t k) const {
-    int64_t dj = int64_t(j) - shape_.min.j, dk = int64_t(k) - shape_.min.k;
-    if (dj < 0 || dj >= shape_.ny || dk < 0 || dk >= shape_.nz) return Row{};
-    return row_local(dj, dk);
-  }
+  // Rows through the view: one addressing rule for the grid, its views
+  // and the CUDA kernels.
+  SparseGridView view() const { return {shape_, bx_, by_, top_.data(), words_.data()}; }
+  Row row(int32_t j, int32_t k) const { return view().row(j, k); }
   Row row_local(int64_t dj, int64_t dk) const { return row_in_layer(layer_local(dk), dj); }
-  Layer layer_local(int64_t dk) const {
-    return {top_.data() + (dk >> kBrickShiftZ) * by_ * bx_, words_.data() + (dk & 7) * 8};
-  }
-  Row row_in_layer(const Layer& l, int64_t dj) const {
-    return {l.top + (dj >> kBrickShiftY) * bx_, l.base + (dj & 7)};
-  }
+  Layer layer_local(int64_t dk) const { return view().layer_local(dk); }
+  Row row_in_layer(const Layer& l, int64_t dj) const { return view().row_in_layer(l, dj); }
+  const std::vector<uint32_t>& top() const { return top_; }
+  const std::vector<uint64_t>& words() const { return words_; }
   // Calls f(w, dj, dk, word) for every word of every stored brick inside the
   // grid (the others are zero), in top-table order.
   template <class F>

@@ -24,6 +24,26 @@ struct Surface {
   }
 };
 
+// The surface voxels among the occupied bits `x` of word w of a row, given
+// the nine rows around it (dj-1..dj+1 x dk-1..dk+1, k-major; a null row is
+// outside the grid): a voxel is interior when bit i is set in each of them
+// shifted by -1, 0 and +1 (carrying across words). Shared by the CPU
+// extraction and the CUDA kernel.
+template <class Row>
+GM_HD inline uint64_t surface_bits(const Row nb[9], int64_t w, int64_t wpr, uint64_t x) {
+  uint64_t interior = ~uint64_t(0);
+  for (int q = 0; q < 9; ++q) {
+    const Row& n = nb[q];
+    if (!n) return x;
+    const uint64_t c = row_word(n, w);
+    // Neighbour i-1 shifted up, i+1 shifted down, carrying across words.
+    const uint64_t left = (c << 1) | (w > 0 ? row_word(n, w - 1) >> 63 : 0u);
+    const uint64_t right = (c >> 1) | (w + 1 < wpr ? row_word(n, w + 1) << 63 : 0u);
+    interior &= c & left & right;
+  }
+  return x & ~interior;
+}
+
 // Word-parallel: a voxel is interior when all 26 neighbours are occupied,
 // computed with shifts and ANDs of the nine neighbouring rows' words, for
 // the occupied words only. For either layout

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "graspmap/grid_layout.hpp"
@@ -18,7 +19,8 @@ namespace graspmap {
 // Which probe implementation scores: the row-span fast path on the dense
 // grid, or the plain reference path (every voxel centre of each box's bounding
 // box tested, one liboctomap search per lookup and per ray cell).
-enum class Backend { Cpu, Reference };
+// (cuda: sweep_device.hpp, the same probes and formulas in CUDA kernels.)
+enum class Backend { Cpu, Reference, Cuda };
 const char* backend_name(Backend b);
 
 struct SweepOptions {
@@ -41,6 +43,8 @@ struct SweepResult {
   double seconds_setup = 0;          // of which: the reference octree or the fast path's brick index
   double cpu_seconds = 0;            // CPU time of the scoring threads inside the loop, summed
   bool cancelled = false;
+  std::string device;                // cuda: the device that scored
+  std::vector<std::string> notes;    // one line each, for stderr (e.g. a CPU-only metric on cuda)
   uint64_t candidates() const { return uint64_t(voxels.size()) * rolls; }
 };
 
@@ -56,6 +60,17 @@ SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
 SweepResult run_sweep(const Grid& g, const Surface& s, const ProbeSetup& setup,
                       const std::vector<SelectedMetric>& metrics, const std::vector<uint32_t>& voxels,
                       const SweepOptions& opt);
+
+// --backend cuda (sweep_cuda.cpp): the grid, surface, gripper and metric
+// formulas uploaded to the device, candidates scored there in batches; a
+// metric without a device formula (gm_metric_api.gpu_formula) is scored on
+// the host from the device's probes, and a note says so. Same terms as
+// run_sweep's CPU path, scores within spec section 7's 1e-12.
+SweepResult run_sweep_cuda(const Grid& g, const Surface& s, const ProbeSetup& setup,
+                           const std::vector<SelectedMetric>& metrics, const std::vector<uint32_t>& voxels,
+                           const SweepOptions& opt);
+// The surface voxels, with the 26-neighbour test run on the device.
+Surface extract_surface_cuda(const Grid& g);
 
 // The map value of each scored voxel: max over rolls, lowest roll on ties.
 struct MapValues {

@@ -53,7 +53,10 @@ struct PreparedTarget {
 // layout of `layout` (plan_layout with grid_margin's margin; its brick flags
 // are consumed). Throws Interrupted (cancel.hpp) between phases once
 // normals.cancel is set.
-PreparedTarget prepare_target(VoxelSet&& set, LayoutPlan&& layout, const NormalParams& normals, int threads);
+// `device_surface`: the surface's 26-neighbour test runs on the cuda
+// backend's device (sweep_device.hpp; the same voxels).
+PreparedTarget prepare_target(VoxelSet&& set, LayoutPlan&& layout, const NormalParams& normals, int threads,
+                              bool device_surface = false);
 // The same, planned here: `layout` requested against the memory budget
 // (memory_budget_bytes); throws plan_layout's refusal.
 PreparedTarget prepare_target(VoxelSet&& set, const Gripper& g, double standoff,

@@ -1,0 +1,564 @@
+// The probes of one candidate (spec section 5) as plain code over plain data:
+// one source for the CPU fast path and the CUDA kernels (hd.hpp). Everything
+// here takes views (pointers and sizes, no containers, no exceptions, no
+// allocation), so the host's tests exercise exactly what the GPU runs.
+//
+// Region and body counts: per grid row (j, k) the centres inside each posed
+// box form one interval [i0, i1] (box_row), counted with masked popcounts of
+// the row's words; the body's intervals are united (each voxel once) and the
+// region's subtracted. Jaw rays: the DDA walk of ray_walk.hpp.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "graspmap/geometry.hpp"
+#include "graspmap/grid.hpp"
+#include "graspmap/gripper.hpp"
+#include "graspmap/hd.hpp"
+#include "graspmap/plugin_abi.h"
+#include "graspmap/ray_walk.hpp"
+#include "graspmap/sparse_grid.hpp"
+
+namespace graspmap {
+
+// The axis-aligned index range of the voxel centres a posed box can contain.
+struct IndexRange {
+  int64_t lo[3], hi[3];
+};
+
+// What the box probes of some candidates touched (for `graspmap bench`;
+// counted only when a ProbeStats is passed).
+struct ProbeStats {
+  uint64_t candidates = 0;
+  uint64_t rows = 0;         // grid rows visited (j, k)
+  uint64_t box_rows = 0;     // row intervals solved
+  uint64_t tests = 0;        // exact membership tests (three slab comparisons each)
+  uint64_t span_words = 0;   // 64-bit words popcounted
+  uint64_t brick_queries = 0;
+  uint64_t ray_cells = 0;    // lattice cells visited by jaw rays (one word read each)
+  uint64_t surface_lookups = 0;  // hit cells looked up among the surface voxels
+};
+
+// The gripper's boxes at one leaf, as plain data.
+struct BoxSet {
+  double leaf = 0, eps = 0;
+  Box region;
+  Box body[kMaxBodyBoxes];
+  uint32_t nbody = 0;  // body boxes used (0 when collisions are not needed)
+};
+
+// The jaw-ray set-up: pair p starts at (-W/2, ray_y[p], ray_z[p]).
+struct RaySet {
+  double leaf = 0, width = 0;
+  uint32_t pairs = 0;
+  const double* ray_y = nullptr;
+  const double* ray_z = nullptr;
+  bool want_normals = false;
+};
+
+// The surface voxels' sorted keys (GridShape::linear) and normals.
+struct SurfaceView {
+  const uint64_t* keys = nullptr;
+  uint64_t count = 0;
+  const Vec3* normals = nullptr;
+  // Index of the surface voxel at (i, j, k) of a grid of shape `g`, or -1.
+  GM_HD int64_t find(const GridShape& g, int32_t i, int32_t j, int32_t k) const {
+    if (!g.in_bounds(i, j, k)) return -1;
+    const uint64_t key = g.linear(i, j, k);
+    uint64_t lo = 0, n = count;  // lower_bound
+    while (n > 0) {
+      const uint64_t half = n / 2;
+      if (keys[lo + half] < key) {
+        lo += half + 1;
+        n -= half + 1;
+      } else {
+        n = half;
+      }
+    }
+    return (lo < count && keys[lo] == key) ? int64_t(lo) : -1;
+  }
+};
+
+// A coarse occupancy summary (BrickIndex, probes.hpp) as plain data: one
+// inclusive prefix count per brick corner; any() is 8 lookups.
+struct BrickView {
+  Index3 min;
+  int xs = 3, ys = 3;                 // log2 of the brick edge in x, and in y and z
+  int64_t nx = 0, ny = 0, nz = 0;     // grid extent in voxels
+  int64_t bx = 0, by = 0, bz = 0;     // bricks per axis
+  const uint32_t* sat = nullptr;      // (bx+1)(by+1)(bz+1)
+  GM_HD uint32_t at(int64_t x, int64_t y, int64_t z) const {
+    return sat[(z * (by + 1) + y) * (bx + 1) + x];
+  }
+  // True when some voxel of [i0,i1] x [j0,j1] x [k0,k1] (world indices,
+  // inclusive) may be occupied: "false" means none is.
+  GM_HD bool any(int64_t i0, int64_t i1, int64_t j0, int64_t j1, int64_t k0, int64_t k1) const {
+    if (!sat) return false;
+    i0 = hd_max<int64_t>(i0 - min.i, 0);
+    i1 = hd_min<int64_t>(i1 - min.i, nx - 1);
+    j0 = hd_max<int64_t>(j0 - min.j, 0);
+    j1 = hd_min<int64_t>(j1 - min.j, ny - 1);
+    k0 = hd_max<int64_t>(k0 - min.k, 0);
+    k1 = hd_min<int64_t>(k1 - min.k, nz - 1);
+    if (i0 > i1 || j0 > j1 || k0 > k1) return false;
+    const int64_t x0 = i0 >> xs, x1 = (i1 >> xs) + 1, y0 = j0 >> ys, y1 = (j1 >> ys) + 1,
+                  z0 = k0 >> ys, z1 = (k1 >> ys) + 1;
+    const int64_t n = int64_t(at(x1, y1, z1)) - at(x0, y1, z1) - at(x1, y0, z1) - at(x1, y1, z0) +
+                      at(x0, y0, z1) + at(x0, y1, z0) + at(x1, y0, z0) - at(x0, y0, z0);
+    return n != 0;
+  }
+};
+
+// phi of spec section 5 in degrees: acos(min(1, |n . u|)).
+GM_HD inline double contact_angle_deg(const Vec3& n, const Vec3& u) {
+  double c = std::fabs(dot(n, u));
+  return std::acos(c < 1.0 ? c : 1.0) * 180.0 / M_PI;
+}
+
+namespace probe_detail {
+
+// voxel_centre's expression.
+GM_HD_INLINE double centre_of(int64_t v, double h) { return (double(int32_t(v)) + 0.5) * h; }
+
+// Floor of a finite x with |x| < 2^62, without a library call.
+GM_HD_INLINE int64_t floor_i(double x) {
+  int64_t t = int64_t(x);
+  return double(t) > x ? t - 1 : t;
+}
+
+// Per candidate, the three local coordinates of a centre (i, j, k) are
+//   c_s = (a_s.x * (qx - o.x) + a_s.y * (qy - o.y)) + a_s.z * (qz - o.z)
+// for the frame axes a_0 = x, a_1 = y, a_2 = z: exactly local_coord's
+// expression, so every comparison below is box_contains' own. The terms in
+// qy and qz are the same for every box of the gripper, so they are computed
+// once per row; a membership test at i is then one subtraction and three
+// multiply-adds (without contraction). Each box keeps its faces widened by
+// eps exactly as box_contains computes them (lo - eps, hi + eps).
+struct FrameRows {
+  double h = 0, ox = 0, oy = 0, oz = 0;
+  double ax[3], ay[3], az[3];
+  double inv[3];  // 1 / (a_s.x * h), 0 when a_s.x == 0 (no estimate from that slab)
+  double tol_max = 0;  // bound on |estimated root - true root| + rounding of the test, in voxels
+  double off = 0; // o.x / h - 0.5
+  // Per row (j, k):
+  double Y[3] = {0, 0, 0}, Z[3] = {0, 0, 0}, C[3] = {0, 0, 0};
+  uint64_t tests = 0;  // exact membership tests made (statistics)
+  // `mag` bounds the magnitude of every coordinate the tests combine.
+  GM_HD_INLINE void set_frame(const Frame& f, double leaf, double mag) {
+    h = leaf;
+    ox = f.o.x;
+    oy = f.o.y;
+    oz = f.o.z;
+    const Vec3* a[3] = {&f.x, &f.y, &f.z};
+    for (int s = 0; s < 3; ++s) {
+      ax[s] = a[s]->x;
+      ay[s] = a[s]->y;
+      az[s] = a[s]->z;
+      inv[s] = ax[s] != 0.0 ? 1.0 / (ax[s] * h) : 0.0;
+      const double tol = ax[s] != 0.0 ? 1e-14 * mag / (std::fabs(ax[s]) * h) + 1e-9 : 0.0;
+      tol_max = hd_max(tol_max, tol);
+    }
+    off = ox / h - 0.5;
+  }
+  GM_HD_INLINE void set_k(int64_t k) {
+    const double qz = centre_of(k, h);
+    for (int s = 0; s < 3; ++s) Z[s] = az[s] * (qz - oz);
+  }
+  GM_HD_INLINE void set_j(int64_t j) {
+    const double qy = centre_of(j, h);
+    for (int s = 0; s < 3; ++s) {
+      Y[s] = ay[s] * (qy - oy);
+      C[s] = Y[s] + Z[s];
+    }
+  }
+};
+
+struct PosedBox {
+  double L[3], H[3];  // faces widened by eps, as box_contains computes them
+  IndexRange r;
+  bool active = true;
+  int64_t cur_kb = INT64_MIN;  // brick layer of the cached skip test
+  bool column_any = true;
+  GM_HD_INLINE void set(const Box& b, double eps) {
+    L[0] = b.lo.x - eps;
+    L[1] = b.lo.y - eps;
+    L[2] = b.lo.z - eps;
+    H[0] = b.hi.x + eps;
+    H[1] = b.hi.y + eps;
+    H[2] = b.hi.z + eps;
+  }
+};
+
+enum : int { kInside = 0, kUp = 1, kDown = 2, kEmpty = 3 };
+
+// Where centre i of the current row stands against box b.
+GM_HD_INLINE int classify(FrameRows& c, const PosedBox& b, int64_t i) {
+  const double dx = centre_of(i, c.h) - c.ox;
+  ++c.tests;
+  int up = 0, down = 0;
+  for (int s = 0; s < 3; ++s) {
+    const double v = (c.ax[s] * dx + c.Y[s]) + c.Z[s];
+    if (v < b.L[s]) {
+      if (c.ax[s] > 0) up = 1;
+      else if (c.ax[s] < 0) down = 1;
+      else return kEmpty;
+    } else if (v > b.H[s]) {
+      if (c.ax[s] > 0) down = 1;
+      else if (c.ax[s] < 0) up = 1;
+      else return kEmpty;
+    }
+  }
+  if (up & down) return kEmpty;
+  return up ? kUp : (down ? kDown : kInside);
+}
+
+// The centres of the current row inside b, searched within [lo, hi].
+//
+// Shortcut without any membership test. A slab's comparison at centre i is
+// decided by the real geometry whenever i lies farther than tol (in voxels)
+// from the slab's real root: the test's rounding error (8 roundings of
+// values below `mag`, < 1e-15 mag) and the estimate's error are both far
+// below 1e-14 mag / (|a.x| h). The interval's true lower end is the first
+// integer above the largest lower root (ceil is monotone, so only the
+// largest one matters, and the max of estimates is within the largest error
+// of the max of roots); likewise the upper end. So when the largest lower
+// and the smallest upper estimate (where they fall inside [lo - 1, hi + 1])
+// both sit farther than the largest tol from an integer, the interval is
+// [ceil(max lower), floor(min upper)] clipped to [lo, hi], exactly.
+// Otherwise (faces on lattice centres, tiny slopes) the exact walk below
+// settles it with box_contains' comparisons: a failed test says, per failing
+// slab, on which side of i the slab's passing set lies (each slab's
+// coordinate is monotone in i), so the walk knows which way to go, and a row
+// is proven empty as soon as two slabs point in opposite directions. No
+// estimate error can change the result; it only costs steps.
+GM_HD_INLINE bool box_row(FrameRows& c, const PosedBox& b, int64_t lo, int64_t hi, int64_t& i0,
+                          int64_t& i1) {
+  if (lo > hi) return false;
+  double rl = -INFINITY, ru = INFINITY;  // largest lower root, smallest upper root
+  for (int s = 0; s < 3; ++s) {
+    if (c.inv[s] == 0.0) {
+      // a_s.x == 0: the coordinate is C_s = Y_s + Z_s at every i, exactly
+      // as the test computes it ((0*dx + Y) + Z).
+      if (c.C[s] < b.L[s] || c.C[s] > b.H[s]) return false;
+      continue;
+    }
+    const double tl = (b.L[s] - c.C[s]) * c.inv[s] + c.off;
+    const double th = (b.H[s] - c.C[s]) * c.inv[s] + c.off;
+    const double a = c.ax[s] > 0 ? tl : th, z = c.ax[s] > 0 ? th : tl;
+    rl = a > rl ? a : rl;
+    ru = z < ru ? z : ru;
+  }
+  const double flo = double(lo), fhi = double(hi);
+  if (c.tol_max <= 0.25) {
+    bool safe = true;
+    int64_t a = lo, z = hi;
+    if (rl > flo - 1) {
+      if (rl < fhi + 1) {
+        const int64_t f = floor_i(rl);
+        const double fr = rl - double(f);
+        safe = fr > c.tol_max && fr < 1 - c.tol_max;
+        a = hd_max(lo, f + 1);
+      } else {
+        return false;  // every centre of the range lies below the lower root
+      }
+    } else if (!(rl == rl)) {
+      safe = false;
+    }
+    if (safe) {
+      if (ru < fhi + 1) {
+        if (ru > flo - 1) {
+          const int64_t f = floor_i(ru);
+          const double fr = ru - double(f);
+          safe = fr > c.tol_max && fr < 1 - c.tol_max;
+          z = hd_min(hi, f);
+        } else {
+          return false;
+        }
+      } else if (!(ru == ru)) {
+        safe = false;
+      }
+    }
+    if (safe) {
+      i0 = a;
+      i1 = z;
+      return a <= z;
+    }
+  }
+  double elo = rl > flo ? rl : flo, ehi = ru < fhi ? ru : fhi;
+  // Estimates as indices inside [lo, hi] (NaN and infinities clamp; elo
+  // never falls below lo nor ehi above hi). Truncation instead of
+  // ceil/floor: they are library calls without SSE4.1, and an estimate
+  // needs no exact rounding.
+  int64_t i = elo < double(hi) ? int64_t(elo) : hi;
+  if (double(i) < elo && i < hi) ++i;
+  int64_t e1 = ehi > double(lo) ? int64_t(ehi) : lo;
+  int dir = 0;
+  for (;;) {
+    const int cl = classify(c, b, i);
+    if (cl == kInside) break;
+    if (cl == kEmpty) return false;
+    const int d = cl == kUp ? 1 : -1;
+    if (dir != 0 && d != dir) return false;  // passed between two failing sides: empty
+    dir = d;
+    i += d;
+    if (i < lo || i > hi) return false;
+  }
+  // i is inside; the set is an interval.
+  int64_t a = i, z = i;
+  if (dir != 1)  // walking up from outside settled the lower end already
+    while (a > lo && classify(c, b, a - 1) == kInside) --a;
+  if (dir != -1) {
+    z = e1 < i ? i : e1;
+    if (z == i || classify(c, b, z) == kInside) {
+      while (z < hi && classify(c, b, z + 1) == kInside) ++z;
+    } else {
+      do --z;
+      while (classify(c, b, z) != kInside);  // stops at i at the latest
+    }
+  }
+  i0 = a;
+  i1 = z;
+  return true;
+}
+
+struct Span {
+  int64_t a, c;
+};
+
+// The index range of the centres a posed box can hold, tight: padded by
+// `slack` voxels (far above the rounding of the corners, far below a voxel).
+// Every centre inside the box lies inside it, so every path counts the same
+// centres.
+GM_HD_INLINE IndexRange tight_index_range(const Box& b, const Frame& f, double h, double eps,
+                                          double slack) {
+  IndexRange r;
+  // The extent of the posed box per world axis: centre +- half-extent, from
+  // |axis components| (equal to the corners' min and max up to rounding,
+  // which the slack covers).
+  const double cx = 0.5 * (b.lo.x + b.hi.x), cy = 0.5 * (b.lo.y + b.hi.y), cz = 0.5 * (b.lo.z + b.hi.z);
+  const double ex = 0.5 * (b.hi.x - b.lo.x) + eps, ey = 0.5 * (b.hi.y - b.lo.y) + eps,
+               ez = 0.5 * (b.hi.z - b.lo.z) + eps;
+  const double ctr[3] = {f.o.x + f.x.x * cx + f.y.x * cy + f.z.x * cz, f.o.y + f.x.y * cx + f.y.y * cy + f.z.y * cz,
+                         f.o.z + f.x.z * cx + f.y.z * cy + f.z.z * cz};
+  const double ext[3] = {std::fabs(f.x.x) * ex + std::fabs(f.y.x) * ey + std::fabs(f.z.x) * ez,
+                         std::fabs(f.x.y) * ex + std::fabs(f.y.y) * ey + std::fabs(f.z.y) * ez,
+                         std::fabs(f.x.z) * ex + std::fabs(f.y.z) * ey + std::fabs(f.z.z) * ez};
+  for (int a = 0; a < 3; ++a) {
+    const double lo = ctr[a] - ext[a], hi = ctr[a] + ext[a];
+    r.lo[a] = -floor_i(-(lo / h - 0.5 - slack));  // ceil
+    r.hi[a] = floor_i(hi / h - 0.5 + slack);
+  }
+  return r;
+}
+
+// Words a span count reads (for the statistics).
+GM_HD_INLINE uint64_t span_words(int64_t mini, int64_t nx, int64_t i0, int64_t i1) {
+  int64_t a = hd_max<int64_t>(i0 - mini, 0), b = hd_min<int64_t>(i1 - mini, nx - 1);
+  return a > b ? 0 : uint64_t((b >> 6) - (a >> 6) + 1);
+}
+
+GM_HD_INLINE double box_reach(const Box& b) {
+  return hd_max(std::fabs(b.lo.x), std::fabs(b.hi.x)) + hd_max(std::fabs(b.lo.y), std::fabs(b.hi.y)) +
+         hd_max(std::fabs(b.lo.z), std::fabs(b.hi.z));
+}
+
+}  // namespace probe_detail
+
+// region_total, region_occupied and collisions of one pose over a grid view
+// (DenseGridView, SparseGridView, or the grids themselves on the host).
+// `bricks` (optional, built from the same grid) lets body boxes that hang in
+// free space be skipped; every term is identical with or without it.
+template <class G>
+GM_HD_INLINE void probe_boxes_core(const G& g, const BoxSet& bs, const Frame& f, gm_probes& out,
+                                   const BrickView* bricks, ProbeStats* st) {
+  using namespace probe_detail;
+  using Row = typename G::Row;
+  const int64_t gmi = g.shape().min.i, gnx = g.shape().nx;
+  const double h = bs.leaf, eps = bs.eps;
+  uint64_t words = 0, rows = 0, box_rows = 0, queries = 0;
+  auto cnt = [&](const Row& r, int64_t a, int64_t c) {
+    if (st) words += span_words(gmi, gnx, a, c);
+    return count_row_span(r, gmi, gnx, a, c);
+  };
+  const uint32_t nb = bs.nbody;
+
+  // A bound on every coordinate magnitude the tests combine: |o| plus twice
+  // the farthest box corner plus a few voxels of index-range padding.
+  double corner = box_reach(bs.region);
+  for (uint32_t b = 0; b < nb; ++b) corner = hd_max(corner, box_reach(bs.body[b]));
+  const double mag = std::fabs(f.o.x) + std::fabs(f.o.y) + std::fabs(f.o.z) + 2 * corner + 8 * h;
+  FrameRows fr;
+  fr.set_frame(f, h, mag);
+  PosedBox reg;
+  reg.set(bs.region, eps);
+  const double slack = 1e-12 * mag / h + 1e-6;
+  reg.r = tight_index_range(bs.region, f, h, eps, slack);
+  PosedBox bx[kMaxBodyBoxes];
+  // Rows to visit: the region's and those of the body boxes that can meet
+  // an occupied voxel at all.
+  IndexRange all = reg.r;
+  for (uint32_t b = 0; b < nb; ++b) {
+    PosedBox& p = bx[b];
+    p.set(bs.body[b], eps);
+    p.r = tight_index_range(bs.body[b], f, h, eps, slack);
+    p.active = !bricks || bricks->any(p.r.lo[0], p.r.hi[0], p.r.lo[1], p.r.hi[1], p.r.lo[2], p.r.hi[2]);
+    if (!p.active) continue;
+    for (int a = 0; a < 3; ++a) {
+      all.lo[a] = hd_min(all.lo[a], p.r.lo[a]);
+      all.hi[a] = hd_max(all.hi[a], p.r.hi[a]);
+    }
+  }
+  const Index3 gmin = g.shape().min;
+  const int64_t gny = g.shape().ny, gnz = g.shape().nz;
+  constexpr int kB = 3;  // brick layers of 8 (BrickIndex::kShift)
+  Span iv[kMaxBodyBoxes];
+  uint32_t total = 0, occ = 0, coll = 0;
+  for (int64_t k = all.lo[2]; k <= all.hi[2]; ++k) {
+    // The j-range this layer needs: the union over the boxes that hold k.
+    int64_t j0 = INT64_MAX, j1 = INT64_MIN;
+    if (k >= reg.r.lo[2] && k <= reg.r.hi[2]) {
+      j0 = reg.r.lo[1];
+      j1 = reg.r.hi[1];
+    }
+    // The body boxes that hold layer k, in box order.
+    uint8_t act[kMaxBodyBoxes];
+    uint32_t na = 0;
+    for (uint32_t b = 0; b < nb; ++b) {
+      const PosedBox& p = bx[b];
+      if (!p.active || k < p.r.lo[2] || k > p.r.hi[2]) continue;
+      act[na++] = uint8_t(b);
+      j0 = hd_min(j0, p.r.lo[1]);
+      j1 = hd_max(j1, p.r.hi[1]);
+    }
+    if (j0 > j1) continue;
+    fr.set_k(k);
+    const int64_t kb = (k - gmin.k) >> kB;
+    const int64_t dk = k - gmin.k;
+    const bool dk_ok = dk >= 0 && dk < gnz;
+    const typename G::Layer layer = dk_ok ? g.layer_local(dk) : typename G::Layer{};
+    const bool reg_k = k >= reg.r.lo[2] && k <= reg.r.hi[2];
+    for (int64_t j = j0; j <= j1; ++j) {
+      ++rows;
+      const int64_t dj = j - gmin.j;
+      const Row row = (dj >= 0 && dj < gny && dk_ok) ? g.row_in_layer(layer, dj) : Row{};
+      const bool in_reg = reg_k && j >= reg.r.lo[1] && j <= reg.r.hi[1];
+      // Body intervals first: a row none of them needs costs no set-up.
+      uint32_t n = 0;
+      bool row_set = false;
+      if (na && row) {
+        for (uint32_t q = 0; q < na; ++q) {
+          PosedBox& p = bx[act[q]];
+          if (j < p.r.lo[1] || j > p.r.hi[1]) continue;
+          // A brick layer (8 values of k) of the box that meets no occupied
+          // brick needs no row of it looked at.
+          if (bricks && kb != p.cur_kb) {
+            p.cur_kb = kb;
+            const int64_t bk0 = gmin.k + (kb << kB);
+            ++queries;
+            p.column_any = bricks->any(p.r.lo[0], p.r.hi[0], p.r.lo[1], p.r.hi[1],
+                                       hd_max(p.r.lo[2], bk0), hd_min(p.r.hi[2], bk0 + (1 << kB) - 1));
+          }
+          if (!p.column_any) continue;
+          if (cnt(row, p.r.lo[0], p.r.hi[0]) == 0) continue;
+          if (!row_set) {
+            fr.set_j(j);
+            row_set = true;
+          }
+          int64_t a, c;
+          ++box_rows;
+          if (box_row(fr, p, p.r.lo[0], p.r.hi[0], a, c)) iv[n++] = {a, c};
+        }
+      }
+      int64_t r0 = 1, r1 = 0;
+      if (in_reg) {
+        if (!row_set) {
+          fr.set_j(j);
+          row_set = true;
+        }
+        ++box_rows;
+        if (box_row(fr, reg, reg.r.lo[0], reg.r.hi[0], r0, r1)) {
+          total += uint32_t(r1 - r0 + 1);
+          occ += uint32_t(cnt(row, r0, r1));
+        } else {
+          r0 = 1;
+          r1 = 0;
+        }
+      }
+      if (n == 0) continue;
+      // Union of the body intervals (each voxel once), minus the region's.
+      for (uint32_t q = 1; q < n; ++q)  // insertion sort by start: n is small
+        for (uint32_t t = q; t > 0 && iv[t].a < iv[t - 1].a; --t) {
+          const Span tmp = iv[t];
+          iv[t] = iv[t - 1];
+          iv[t - 1] = tmp;
+        }
+      auto count = [&](int64_t a, int64_t c) {
+        if (r0 <= r1) {  // subtract [r0, r1]
+          uint64_t m = 0;
+          if (a < r0) m += cnt(row, a, hd_min(c, r0 - 1));
+          if (c > r1) m += cnt(row, hd_max(a, r1 + 1), c);
+          return m;
+        }
+        return cnt(row, a, c);
+      };
+      int64_t ca = iv[0].a, cc = iv[0].c;
+      for (uint32_t q = 1; q < n; ++q) {
+        if (iv[q].a <= cc + 1) {
+          cc = hd_max(cc, iv[q].c);
+        } else {
+          coll += uint32_t(count(ca, cc));
+          ca = iv[q].a;
+          cc = iv[q].c;
+        }
+      }
+      coll += uint32_t(count(ca, cc));
+    }
+  }
+  out.region_total = total;
+  out.region_occupied = occ;
+  out.collisions = coll;
+  if (st) {
+    st->rows += rows;
+    st->box_rows += box_rows;
+    st->tests += fr.tests;
+    st->span_words += words;
+    st->brick_queries += queries + (bricks ? nb : 0);
+  }
+}
+
+// The jaw rays of one pose, through `occupied` (an accessor of the grid, or
+// an octree search on the reference path); `shape` is the surface keys' grid.
+// Fills the ray terms of `out` and the 2P entries of `rays`.
+template <class Occupied>
+GM_HD inline void probe_rays_core(const SurfaceView& s, const GridShape& shape, const RaySet& rs,
+                                  const Frame& f, Occupied&& occupied, gm_probes& out, gm_ray* rays) {
+  const uint32_t P = rs.pairs;
+  const double W = rs.width;
+  out.rays = 2 * P;
+  out.hits = out.hits_left = out.hits_right = out.hits_with_normal = 0;
+  out.ray = rays;
+  for (uint32_t p = 0; p < P; ++p) {
+    const double yb = rs.ray_y[p], zc = rs.ray_z[p];
+    const Vec3 L = frame_point(f, -W / 2, yb, zc), R = frame_point(f, W / 2, yb, zc);
+    for (int side = 0; side < 2; ++side) {
+      gm_ray& r = rays[2 * p + side];
+      r = gm_ray{};
+      RayHit hit = side == 0 ? walk_segment(L, R, rs.leaf, occupied) : walk_segment(R, L, rs.leaf, occupied);
+      if (!hit.hit) continue;
+      r.hit = 1;
+      double depth = hit.t * W;
+      r.depth = depth < 0 ? 0 : (depth > W ? W : depth);
+      ++out.hits;
+      ++(side == 0 ? out.hits_left : out.hits_right);
+      int64_t idx = s.find(shape, hit.cell.i, hit.cell.j, hit.cell.k);
+      if (idx >= 0) {
+        r.has_normal = 1;
+        ++out.hits_with_normal;
+        if (rs.want_normals) r.angle_deg = contact_angle_deg(s.normals[idx], f.x);
+      }
+    }
+  }
+}
+
+}  // namespace graspmap

@@ -1,0 +1,100 @@
+// The bodies of the CUDA backend's kernels, as plain functions of one index
+// over plain views (hd.hpp): the device runs them one thread per index, and
+// the host's emulated device (sweep_device.hpp) runs the very same functions
+// in a loop, so CI tests every line the GPU executes except the launch.
+//
+// candidate_body: one candidate (surface voxel v, roll k) posed, probed and
+// scored by every metric with a device formula (scoring.h). surface_body: one
+// 64-bit word of the surface mask (surface.hpp's rule).
+#pragma once
+
+#include <cstdint>
+
+#include "graspmap/hd.hpp"
+#include "graspmap/pose.hpp"
+#include "graspmap/probe_core.hpp"
+#include "graspmap/scoring.h"
+#include "graspmap/surface.hpp"
+
+namespace graspmap {
+
+// Probe terms of one candidate as stored by the backend (gm_probes less the ray pointer).
+struct TermsRecord {
+  uint32_t v[8];  // region_total, region_occupied, collisions, rays, hits, hits_left, hits_right, hits_with_normal
+};
+
+GM_HD_INLINE TermsRecord record_of(const gm_probes& p) {
+  return {{p.region_total, p.region_occupied, p.collisions, p.rays, p.hits, p.hits_left, p.hits_right,
+           p.hits_with_normal}};
+}
+
+// Everything candidate_body reads and writes: pointers into one memory
+// (device memory for the GPU, host memory for the emulation).
+template <class View>
+struct CandidateArgs {
+  View grid;
+  BrickView bricks;        // bricks.sat == nullptr: no skipping (terms are identical)
+  SurfaceView surface;
+  const Index3* surface_voxels = nullptr;
+  const BoxSet* boxes = nullptr;
+  RaySet rays;             // ray_y / ray_z point into the same memory
+  bool do_rays = false;
+  const uint32_t* voxels = nullptr;  // surface indices of the swept voxels
+  const double* roll_cos = nullptr;  // host std::cos / std::sin of k*pi/R
+  const double* roll_sin = nullptr;
+  uint32_t rolls = 1;
+  double standoff = 0, leaf = 0;
+  uint32_t nrays = 0;      // rays per candidate (0 without rays)
+  uint32_t nscratch = 2;   // scratch doubles per candidate
+  gm_metric_context ctx{};
+  uint32_t nmetrics = 0;   // metrics with a device formula
+  const uint32_t* formula = nullptr;
+  const double* params = nullptr;
+  const uint32_t* param_offset = nullptr;
+  // Candidates [first, first + count); outputs indexed by c - first.
+  uint64_t first = 0, count = 0;
+  TermsRecord* terms = nullptr;
+  gm_ray* ray_out = nullptr;  // count * nrays
+  double* scratch = nullptr;  // count * nscratch
+  double* scores = nullptr;   // nmetrics * count, metric-major
+};
+
+template <class View>
+GM_HD inline void candidate_body(const CandidateArgs<View>& a, uint64_t t) {
+  const uint64_t c = a.first + t;
+  const uint64_t v = c / a.rolls;
+  const uint32_t k = uint32_t(c % a.rolls);
+  const uint32_t si = a.voxels[v];
+  const Vec3 centre = voxel_centre(a.surface_voxels[si], a.leaf);
+  const Frame f = candidate_frame_cs(centre, a.surface.normals[si], a.standoff, a.roll_cos[k], a.roll_sin[k]);
+  gm_probes p = gm_probes{};
+  probe_boxes_core(a.grid, *a.boxes, f, p, a.bricks.sat ? &a.bricks : nullptr, nullptr);
+  if (a.do_rays) {
+    GridAccessor<View> acc(a.grid);
+    probe_rays_core(a.surface, a.grid.shape(), a.rays, f,
+                    [&](int32_t i, int32_t j, int32_t kk) { return acc.occupied(i, j, kk); }, p,
+                    a.ray_out + t * a.nrays);
+  }
+  a.terms[t] = record_of(p);
+  double* scratch = a.scratch + t * a.nscratch;
+  for (uint32_t m = 0; m < a.nmetrics; ++m)
+    a.scores[uint64_t(m) * a.count + t] = gm_thesis_score(a.formula[m], a.params + a.param_offset[m], &a.ctx, &p, scratch);
+}
+
+// Word w of row (dj, dk) (local) of the surface mask of grid view g: its
+// occupied voxels with a neighbour not occupied (surface_bits).
+template <class View>
+GM_HD inline uint64_t surface_body(const View& g, int64_t dj, int64_t dk, int64_t w) {
+  using Row = typename View::Row;
+  const GridShape& s = g.shape();
+  const Row r = g.row(int32_t(s.min.j + dj), int32_t(s.min.k + dk));
+  const uint64_t x = row_word(r, w);
+  if (!x) return 0;
+  Row nb[9];
+  int q = 0;
+  for (int64_t ek = -1; ek <= 1; ++ek)
+    for (int64_t ej = -1; ej <= 1; ++ej) nb[q++] = g.row(int32_t(s.min.j + dj + ej), int32_t(s.min.k + dk + ek));
+  return surface_bits(nb, w, s.words_per_row(), x);
+}
+
+}  // namespace graspmap

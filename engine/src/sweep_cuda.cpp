@@ -1,0 +1,159 @@
+// --backend cuda, the host side: upload once, score in batches sized to the
+// device's free memory, gather terms and scores into the same arrays the CPU
+// sweep fills, and score CPU-only metrics on the host from the device's
+// probes. Device-independent (sweep_device.hpp), so the emulated device runs
+// all of it in CI.
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <stdexcept>
+
+#include "graspmap/sweep.hpp"
+#include "graspmap/sweep_device.hpp"
+
+namespace graspmap {
+
+namespace {
+
+ProbeTerms terms_of(const TermsRecord& t) {
+  return {t.v[0], t.v[1], t.v[2], t.v[3], t.v[4], t.v[5], t.v[6], t.v[7]};
+}
+
+gm_probes probes_of(const TermsRecord& t, const gm_ray* rays) {
+  gm_probes p{};
+  p.region_total = t.v[0];
+  p.region_occupied = t.v[1];
+  p.collisions = t.v[2];
+  p.rays = t.v[3];
+  p.hits = t.v[4];
+  p.hits_left = t.v[5];
+  p.hits_right = t.v[6];
+  p.hits_with_normal = t.v[7];
+  p.ray = p.rays ? rays : nullptr;
+  return p;
+}
+
+}  // namespace
+
+SweepResult run_sweep_cuda(const Grid& g, const Surface& s, const ProbeSetup& setup,
+                           const std::vector<SelectedMetric>& metrics, const std::vector<uint32_t>& voxels,
+                           const SweepOptions& opt) {
+  auto t0 = std::chrono::steady_clock::now();
+  SweepResult r;
+  r.voxels = voxels;
+  r.rolls = opt.rolls;
+  r.threads = resolve_threads(opt.threads);
+  const uint64_t n = voxels.size();
+  const uint32_t R = opt.rolls;
+  r.terms.assign(n * R, ProbeTerms{});
+  r.scores.assign(metrics.size(), std::vector<double>(n * R, 0.0));
+
+  std::unique_ptr<SweepDevice> dev = open_sweep_device();
+  r.device = dev->describe();
+
+  // Which metrics the device evaluates; the rest are scored here.
+  std::vector<size_t> on_device, on_host;
+  for (size_t m = 0; m < metrics.size(); ++m) (metrics[m].gpu_formula ? on_device : on_host).push_back(m);
+  for (size_t m : on_host)
+    r.notes.push_back("metric '" + metrics[m].name +
+                      "' has no GPU implementation (gpu_formula 0): the GPU computes its probes, the CPU scores them");
+
+  SweepUpload u = grid_upload(g);
+  BrickIndex bricks;
+  if (setup.needs & GM_NEEDS_BODY) {
+    bricks = g.visit([](const auto& x) { return BrickIndex(x); });
+    u.bricks = bricks.view();
+    u.nsat = bricks.prefix_counts().size();
+  }
+  u.surface_voxels = s.voxels.data();
+  u.keys = s.keys.data();
+  u.normals = s.normals.data();
+  u.nsurface = s.voxels.size();
+  u.voxels = voxels.data();
+  u.nvoxels = n;
+  u.rolls = R;
+  u.standoff = opt.standoff;
+  u.leaf = g.leaf();
+  u.roll_cos.resize(R);
+  u.roll_sin.resize(R);
+  for (uint32_t k = 0; k < R; ++k) roll_cos_sin(k, R, u.roll_cos[k], u.roll_sin[k]);
+  u.boxes = setup.boxes;
+  u.rays = setup.ray_set();
+  u.nrays = setup.rays();
+  u.do_rays = u.nrays > 0;
+  if (!u.do_rays) u.rays.pairs = 0;
+  u.nscratch = std::max<uint32_t>(u.nrays, 2);
+  u.ctx = setup.context();
+  for (size_t m : on_device) {
+    u.formula.push_back(metrics[m].gpu_formula);
+    u.param_offset.push_back(uint32_t(u.params.size()));
+    u.params.insert(u.params.end(), metrics[m].values.begin(), metrics[m].values.end());
+  }
+  dev->upload(u);
+  r.seconds_setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  // Batches of whole voxels, each candidate costing its terms, rays, scratch
+  // and scores on the device (and the same again on the host): a quarter of
+  // the free memory, at most 2^22 candidates.
+  const uint64_t per = sizeof(TermsRecord) + uint64_t(u.nrays) * sizeof(gm_ray) + uint64_t(u.nscratch) * 8 +
+                       8 * uint64_t(on_device.size());
+  const uint64_t fit = std::max<uint64_t>(dev->free_bytes() / 4 / per, R);
+  const uint64_t batch_voxels = std::max<uint64_t>(1, std::min<uint64_t>(fit, uint64_t(1) << 22) / R);
+  const bool rays_back = !on_host.empty() && u.nrays > 0;
+  std::vector<TermsRecord> terms;
+  std::vector<double> scores;
+  std::vector<gm_ray> rays;
+  const gm_metric_context ctx = setup.context();
+  std::string failure;
+  for (uint64_t v0 = 0; v0 < n; v0 += batch_voxels) {
+    if (opt.cancel && opt.cancel->load()) break;
+    const uint64_t nv = std::min(batch_voxels, n - v0), first = v0 * R, count = nv * R;
+    terms.resize(count);
+    scores.resize(count * on_device.size());
+    rays.resize(rays_back ? count * u.nrays : 0);
+    dev->run(first, count, terms.data(), scores.data(), rays_back ? rays.data() : nullptr);
+    for (uint64_t t = 0; t < count; ++t) r.terms[first + t] = terms_of(terms[t]);
+    for (size_t d = 0; d < on_device.size(); ++d)
+      std::copy(scores.begin() + d * count, scores.begin() + (d + 1) * count, r.scores[on_device[d]].begin() + first);
+    if (!on_host.empty()) {
+#pragma omp parallel num_threads(r.threads)
+      {
+        std::vector<gm_probes> probes(R);
+        std::vector<double> scratch(u.nscratch);
+        char err[512];
+#pragma omp for schedule(dynamic, 16)
+        for (int64_t v = 0; v < int64_t(nv); ++v) {
+          for (uint32_t k = 0; k < R; ++k) {
+            const uint64_t t = uint64_t(v) * R + k;
+            probes[k] = probes_of(terms[t], rays_back ? rays.data() + t * u.nrays : nullptr);
+          }
+          for (size_t m : on_host) {
+            err[0] = 0;
+            int rc = metrics[m].api->score(metrics[m].values.data(), &ctx, probes.data(), R,
+                                           r.scores[m].data() + first + uint64_t(v) * R, scratch.data(), err,
+                                           sizeof err);
+            if (rc != GM_OK) {
+#pragma omp critical(graspmap_cuda_failure)
+              if (failure.empty()) failure = "metric '" + metrics[m].name + "' failed: " + (err[0] ? err : "no message");
+            }
+          }
+        }
+      }
+      if (!failure.empty()) throw std::runtime_error(failure);
+    }
+    if (opt.progress) opt.progress(first + count, n * R);
+  }
+  r.cancelled = opt.cancel && opt.cancel->load();
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+Surface extract_surface_cuda(const Grid& g) {
+  std::unique_ptr<SweepDevice> dev = open_sweep_device();
+  SweepUpload u = grid_upload(g);
+  dev->upload(u);
+  return surface_from_mask(u, dev->surface_mask());
+}
+
+}  // namespace graspmap

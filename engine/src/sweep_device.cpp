@@ -1,0 +1,162 @@
+// The device-independent half of the cuda backend: the grid's upload, the
+// surface from a device's mask, and the emulated device (the kernel bodies
+// of sweep_kernels.hpp run on the host, one OpenMP iteration per thread
+// index, exactly as the GPU runs them one thread each).
+#include "graspmap/sweep_device.hpp"
+
+#include <omp.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+
+namespace graspmap {
+
+SweepUpload grid_upload(const Grid& g) {
+  SweepUpload u;
+  u.leaf = g.leaf();
+  g.visit([&](const auto& x) {
+    using G = std::decay_t<decltype(x)>;
+    if constexpr (std::is_same_v<G, OccupancyGrid>) {
+      u.sparse = false;
+      u.dense = x.view();
+      u.nwords = x.words().size();
+    } else {
+      u.sparse = true;
+      u.sparse_view = x.view();
+      u.nwords = x.words().size();
+      u.ntop = x.top().size();
+    }
+  });
+  return u;
+}
+
+namespace {
+
+// Calls f(dj, dk, w, word of the mask) for every word of the grid in voxel
+// order (k, j, then w), reading the mask in the grid's own layout.
+template <class F>
+void for_each_mask_word(const SweepUpload& u, const std::vector<uint64_t>& mask, F&& f) {
+  const GridShape& s = u.sparse ? u.sparse_view.shape_ : u.dense.shape_;
+  const int64_t wpr = s.words_per_row();
+  for (int64_t dk = 0; dk < s.nz; ++dk)
+    for (int64_t dj = 0; dj < s.ny; ++dj)
+      for (int64_t w = 0; w < wpr; ++w) {
+        uint64_t m;
+        if (u.sparse) {
+          const SparseGridView& v = u.sparse_view;
+          const uint32_t b = v.top[uint64_t(((dk >> 3) * v.by + (dj >> 3)) * v.bx + w)];
+          if (b == 0) continue;
+          m = mask[uint64_t(b) * 64 + uint64_t((dk & 7) * 8 + (dj & 7))];
+        } else {
+          m = mask[uint64_t((dk * s.ny + dj) * wpr + w)];
+        }
+        if (m) f(dj, dk, w, m);
+      }
+}
+
+}  // namespace
+
+Surface surface_from_mask(const SweepUpload& u, const std::vector<uint64_t>& mask) {
+  const GridShape& s = u.sparse ? u.sparse_view.shape_ : u.dense.shape_;
+  Surface out;
+  for_each_mask_word(u, mask, [&](int64_t dj, int64_t dk, int64_t w, uint64_t m) {
+    while (m) {
+      const int b = lowest_bit(m);
+      m &= m - 1;
+      const int64_t di = w * 64 + b;
+      out.voxels.push_back({int32_t(s.min.i + di), int32_t(s.min.j + dj), int32_t(s.min.k + dk)});
+      out.keys.push_back((uint64_t(dk) * uint64_t(s.ny) + uint64_t(dj)) * uint64_t(s.nx) + uint64_t(di));
+    }
+  });
+  return out;
+}
+
+namespace {
+
+// The host emulation: the arrays stay where the upload has them.
+class EmulatedDevice final : public SweepDevice {
+ public:
+  std::string describe() const override { return "emulated on the host (GRASPMAP_CUDA_EMULATE=1)"; }
+  uint64_t free_bytes() const override { return uint64_t(1) << 30; }
+  void upload(const SweepUpload& u) override {
+    u_ = u;
+    p_.words = u.sparse ? u.sparse_view.words : u.dense.words;
+    p_.top = u.sparse ? u.sparse_view.top : nullptr;
+    p_.sat = u.bricks.sat;
+    p_.surface_voxels = u.surface_voxels;
+    p_.keys = u.keys;
+    p_.normals = u.normals;
+    p_.voxels = u.voxels;
+    p_.roll_cos = u_.roll_cos.data();
+    p_.roll_sin = u_.roll_sin.data();
+    p_.boxes = &u_.boxes;
+    p_.ray_y = u.rays.ray_y;
+    p_.ray_z = u.rays.ray_z;
+    p_.formula = u_.formula.data();
+    p_.params = u_.params.data();
+    p_.param_offset = u_.param_offset.data();
+  }
+  void run(uint64_t first, uint64_t count, TermsRecord* terms, double* scores, gm_ray* rays) override {
+    if (u_.sparse)
+      launch(candidate_args(u_, p_, sparse_view_at(u_, p_)), first, count, terms, scores, rays);
+    else
+      launch(candidate_args(u_, p_, dense_view_at(u_, p_)), first, count, terms, scores, rays);
+  }
+  std::vector<uint64_t> surface_mask() override {
+    std::vector<uint64_t> mask(u_.nwords, 0u);
+    if (u_.sparse) {
+      const SparseGridView v = sparse_view_at(u_, p_);
+      const GridShape& s = v.shape_;
+      const int64_t n = int64_t(u_.ntop) * 64;
+#pragma omp parallel for schedule(static)
+      for (int64_t t = 0; t < n; ++t) {  // thread t: word t % 64 of top entry t / 64
+        const int64_t e = t >> 6, r = t & 63;
+        const uint32_t b = v.top[e];
+        if (b == 0) continue;
+        const int64_t bw = e % v.bx, bj = (e / v.bx) % v.by, bk = e / (v.bx * v.by);
+        const int64_t dj = bj * 8 + (r & 7), dk = bk * 8 + (r >> 3);
+        if (dj < s.ny && dk < s.nz) mask[uint64_t(b) * 64 + uint64_t(r)] = surface_body(v, dj, dk, bw);
+      }
+    } else {
+      const DenseGridView v = dense_view_at(u_, p_);
+      const int64_t wpr = v.wpr, n = int64_t(u_.nwords);
+#pragma omp parallel for schedule(static)
+      for (int64_t t = 0; t < n; ++t) {
+        const int64_t row = t / wpr;
+        mask[uint64_t(t)] = surface_body(v, row % v.shape_.ny, row / v.shape_.ny, t % wpr);
+      }
+    }
+    return mask;
+  }
+
+ private:
+  template <class View>
+  void launch(CandidateArgs<View> a, uint64_t first, uint64_t count, TermsRecord* terms, double* scores,
+              gm_ray* rays) {
+    a.first = first;
+    a.count = count;
+    std::vector<gm_ray> ray_buf(rays ? 0 : size_t(count) * a.nrays);
+    std::vector<double> scratch(size_t(count) * a.nscratch);
+    a.terms = terms;
+    a.ray_out = rays ? rays : ray_buf.data();
+    a.scratch = scratch.data();
+    a.scores = scores;
+#pragma omp parallel for schedule(dynamic, 64)
+    for (int64_t t = 0; t < int64_t(count); ++t) candidate_body(a, uint64_t(t));
+  }
+  SweepUpload u_;
+  SweepPointers p_;
+};
+
+}  // namespace
+
+std::unique_ptr<SweepDevice> open_emulated_device() { return std::make_unique<EmulatedDevice>(); }
+
+std::unique_ptr<SweepDevice> open_sweep_device() {
+  const char* e = std::getenv("GRASPMAP_CUDA_EMULATE");
+  if (e && std::strcmp(e, "1") == 0) return open_emulated_device();
+  return open_cuda_device();
+}
+
+}  // namespace graspmap
