@@ -17,7 +17,8 @@ target_compile_definitions(graspmap_engine PUBLIC GRASPMAP_VERSION="${PROJECT_VE
 if(GRASPMAP_HAVE_CUDA)
   target_sources(graspmap_engine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cuda/cuda_device.cu)
   target_compile_options(graspmap_engine PRIVATE
-    $<$<COMPILE_LANGUAGE:CUDA>:--fmad=false --prec-div=true --prec-sqrt=true --expt-relaxed-constexpr>)
+    $<$<COMPILE_LANGUAGE:CUDA>:--fmad=false --prec-div=true --prec-sqrt=true --expt-relaxed-constexpr
+     -diag-suppress=20012>)
   target_link_libraries(graspmap_engine PUBLIC CUDA::cudart_static)
   target_compile_definitions(graspmap_engine PUBLIC GRASPMAP_HAVE_CUDA=1)
 else()

@@ -77,6 +77,13 @@ __global__ void sparse_surface_kernel(SparseGridView v, uint64_t n, uint64_t* ma
   if (dj < v.shape_.ny && dk < v.shape_.nz) mask[uint64_t(b) * 64 + uint64_t(r)] = surface_body(v, dj, dk, bw);
 }
 
+template <class View>
+__global__ void normals_kernel(View g, View surf, NormalTables tables, const Index3* voxels, uint64_t first,
+                               uint64_t count, uint64_t* rows, normal_detail::Off* pts, Vec3* out) {
+  const uint64_t t = uint64_t(blockIdx.x) * blockDim.x + threadIdx.x;
+  if (t < count) normal_body(g, surf, tables, voxels, first, t, rows, pts, out);
+}
+
 constexpr unsigned kBlock = 128;
 
 unsigned blocks_for(uint64_t n) { return unsigned((n + kBlock - 1) / kBlock); }
@@ -147,10 +154,35 @@ class CudaDevice final : public SweepDevice {
     else
       launch(candidate_args(u_, p_, dense_view_at(u_, p_)), first, count, terms, scores, rays);
   }
+  void normals(const NormalTables& t, uint64_t first, uint64_t count, Vec3* out) override {
+    if (!mask_ready_) surface_mask();
+    ball_mask_.assign(t.ball_mask, uint64_t(t.side) * uint64_t(t.side));
+    hide_.assign(t.hide, 3 * uint64_t(t.side) * uint64_t(t.side) * uint64_t(t.side));
+    NormalTables d = t;
+    d.ball_mask = ball_mask_.get();
+    d.hide = hide_.get();
+    nrows_.resize(count * 3 * uint64_t(t.side) * uint64_t(t.side));
+    pts_.resize(count * t.ball);
+    nout_.resize(count);
+    SweepPointers m = p_;
+    m.words = mask_.get();
+    if (count) {
+      if (u_.sparse)
+        normals_kernel<<<blocks_for(count), kBlock>>>(sparse_view_at(u_, p_), sparse_view_at(u_, m), d, svox_.get(),
+                                                      first, count, nrows_.get(), pts_.get(), nout_.get());
+      else
+        normals_kernel<<<blocks_for(count), kBlock>>>(dense_view_at(u_, p_), dense_view_at(u_, m), d, svox_.get(),
+                                                      first, count, nrows_.get(), pts_.get(), nout_.get());
+    }
+    check(cudaGetLastError(), "the normal kernel launch");
+    check(cudaDeviceSynchronize(), "the normal kernel");
+    nout_.to_host(out, count);
+  }
   std::vector<uint64_t> surface_mask() override {
     std::vector<uint64_t> mask(u_.nwords, 0u);
-    DeviceArray<uint64_t> m;
+    DeviceArray<uint64_t>& m = mask_;
     m.resize(u_.nwords);
+    mask_ready_ = true;
     check(cudaMemset(m.get(), 0, u_.nwords * sizeof(uint64_t)), "cudaMemset");
     if (u_.sparse) {
       const uint64_t n = u_.ntop * 64;
@@ -197,6 +229,12 @@ class CudaDevice final : public SweepDevice {
   DeviceArray<BoxSet> boxes_;
   DeviceArray<TermsRecord> terms_;
   DeviceArray<gm_ray> rays_;
+  // The surface mask (grid layout) and the normal kernel's tables and scratch.
+  DeviceArray<uint64_t> mask_, ball_mask_, nrows_;
+  bool mask_ready_ = false;
+  DeviceArray<CubeSample> hide_;
+  DeviceArray<normal_detail::Off> pts_;
+  DeviceArray<Vec3> nout_;
 };
 
 }  // namespace

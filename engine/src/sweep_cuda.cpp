@@ -9,6 +9,8 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "graspmap/cancel.hpp"
+#include "graspmap/normals.hpp"
 #include "graspmap/sweep.hpp"
 #include "graspmap/sweep_device.hpp"
 
@@ -149,11 +151,28 @@ SweepResult run_sweep_cuda(const Grid& g, const Surface& s, const ProbeSetup& se
   return r;
 }
 
-Surface extract_surface_cuda(const Grid& g) {
+Surface prepare_surface_cuda(const Grid& g, const NormalParams& p) {
   std::unique_ptr<SweepDevice> dev = open_sweep_device();
   SweepUpload u = grid_upload(g);
   dev->upload(u);
-  return surface_from_mask(u, dev->surface_mask());
+  Surface s = surface_from_mask(u, dev->surface_mask());
+  // The normals, with the surface voxels uploaded, in batches whose scratch
+  // takes at most a quarter of the free device memory.
+  u.surface_voxels = s.voxels.data();
+  u.keys = s.keys.data();
+  u.nsurface = s.voxels.size();
+  s.normals.assign(s.voxels.size(), undefined_normal());
+  u.normals = s.normals.data();
+  dev->upload(u);
+  const NormalTableData tables(normal_radius(p));
+  const uint64_t per = normal_scratch_bytes(tables.view) + sizeof(Vec3);
+  const uint64_t batch = std::max<uint64_t>(1, std::min<uint64_t>(dev->free_bytes() / 4 / per, uint64_t(1) << 20));
+  for (uint64_t first = 0; first < u.nsurface; first += batch) {
+    throw_if_cancelled(p.cancel);
+    dev->normals(tables.view, first, std::min(batch, u.nsurface - first), s.normals.data() + first);
+  }
+  throw_if_cancelled(p.cancel);
+  return s;
 }
 
 }  // namespace graspmap

@@ -4,8 +4,10 @@
 #include <atomic>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "graspmap/grid.hpp"
+#include "graspmap/normal_core.hpp"
 #include "graspmap/surface.hpp"
 
 namespace graspmap {
@@ -27,6 +29,20 @@ const char* normal_estimator_name();
 
 // Its effective parameters, as written into every output ("normals.params").
 std::map<std::string, double> normal_estimator_params(const NormalParams& p);
+
+// The effective radius in voxels (p.radius clamped to [2, 31]).
+int normal_radius(const NormalParams& p);
+
+// The estimator's tables for radius r (normal_core.hpp), owned; `view`
+// points into this object (not copyable).
+struct NormalTableData {
+  explicit NormalTableData(int r);
+  NormalTableData(const NormalTableData&) = delete;
+  NormalTableData& operator=(const NormalTableData&) = delete;
+  std::vector<uint64_t> ball_mask;
+  std::vector<CubeSample> hide;
+  NormalTables view;
+};
 
 // The fixed unit vector given to voxels without a defined normal: (0, 0, 1).
 // That is every surface voxel whose ball holds fewer than 3 surface voxels

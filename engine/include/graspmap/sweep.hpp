@@ -11,6 +11,7 @@
 
 #include "graspmap/grid_layout.hpp"
 #include "graspmap/metric_set.hpp"
+#include "graspmap/normals.hpp"
 #include "graspmap/probes.hpp"
 #include "graspmap/surface.hpp"
 
@@ -69,8 +70,10 @@ SweepResult run_sweep(const Grid& g, const Surface& s, const ProbeSetup& setup,
 SweepResult run_sweep_cuda(const Grid& g, const Surface& s, const ProbeSetup& setup,
                            const std::vector<SelectedMetric>& metrics, const std::vector<uint32_t>& voxels,
                            const SweepOptions& opt);
-// The surface voxels, with the 26-neighbour test run on the device.
-Surface extract_surface_cuda(const Grid& g);
+// The surface voxels and their normals computed on the device (the same
+// voxels as extract_surface and the same normals as estimate_normals);
+// throws Interrupted once p.cancel is set.
+Surface prepare_surface_cuda(const Grid& g, const NormalParams& p);
 
 // The map value of each scored voxel: max over rolls, lowest roll on ties.
 struct MapValues {

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "graspmap/grid_layout.hpp"
+#include "graspmap/normal_core.hpp"
 #include "graspmap/sweep_kernels.hpp"
 
 namespace graspmap {
@@ -131,7 +132,16 @@ class SweepDevice {
   // The uploaded grid's surface mask, word for word in the grid's layout
   // (dense: nwords words; sparse: one brick of words per stored brick).
   virtual std::vector<uint64_t> surface_mask() = 0;
+  // The normals of surface voxels [first, first + count) of the uploaded
+  // surface (voxel_normal over the grid and its surface mask, computed by
+  // surface_mask() if not yet), with tables `t` (host pointers).
+  virtual void normals(const NormalTables& t, uint64_t first, uint64_t count, Vec3* out) = 0;
 };
+
+// Bytes of device scratch voxel_normal needs per voxel for tables `t`.
+inline uint64_t normal_scratch_bytes(const NormalTables& t) {
+  return uint64_t(3 * t.side * t.side) * 8 + uint64_t(t.ball) * sizeof(normal_detail::Off);
+}
 
 // True when this graspmap was built with the CUDA backend (nvcc found).
 bool cuda_built();

@@ -11,6 +11,7 @@
 #include <cstdint>
 
 #include "graspmap/hd.hpp"
+#include "graspmap/normal_core.hpp"
 #include "graspmap/pose.hpp"
 #include "graspmap/probe_core.hpp"
 #include "graspmap/scoring.h"
@@ -95,6 +96,16 @@ GM_HD inline uint64_t surface_body(const View& g, int64_t dj, int64_t dk, int64_
   for (int64_t ek = -1; ek <= 1; ++ek)
     for (int64_t ej = -1; ej <= 1; ++ej) nb[q++] = g.row(int32_t(s.min.j + dj + ej), int32_t(s.min.k + dk + ek));
   return surface_bits(nb, w, s.words_per_row(), x);
+}
+
+// The normal of surface voxel `first + t` (voxel_normal), with this
+// thread's slice of the scratch.
+template <class View>
+GM_HD inline void normal_body(const View& g, const View& surf, const NormalTables& tables, const Index3* voxels,
+                              uint64_t first, uint64_t t, uint64_t* rows, normal_detail::Off* pts, Vec3* out) {
+  const uint64_t n = uint64_t(tables.side) * uint64_t(tables.side);
+  uint64_t* r = rows + t * 3 * n;
+  out[t] = voxel_normal(g, surf, tables, voxels[first + t], r, r + n, r + 2 * n, pts + t * tables.ball);
 }
 
 }  // namespace graspmap
