@@ -101,7 +101,9 @@ SweepResult run_sweep_cuda(const Grid& g, const Surface& s, const ProbeSetup& se
   const uint64_t per = sizeof(TermsRecord) + uint64_t(u.nrays) * sizeof(gm_ray) + uint64_t(u.nscratch) * 8 +
                        8 * uint64_t(on_device.size());
   const uint64_t fit = std::max<uint64_t>(dev->free_bytes() / 4 / per, R);
-  const uint64_t batch_voxels = std::max<uint64_t>(1, std::min<uint64_t>(fit, uint64_t(1) << 22) / R);
+  const uint64_t batch_voxels = opt.device_batch_voxels
+                                    ? opt.device_batch_voxels
+                                    : std::max<uint64_t>(1, std::min<uint64_t>(fit, uint64_t(1) << 22) / R);
   const bool rays_back = !on_host.empty() && u.nrays > 0;
   std::vector<TermsRecord> terms;
   std::vector<double> scores;

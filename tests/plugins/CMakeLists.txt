@@ -21,4 +21,17 @@ graspmap_test_plugin(gmtest_bad_kind bad_kind.c)            # kind 99
 graspmap_test_plugin(gmtest_dup_superimposition dup_superimposition.cpp)  # a second "superimposition"
 graspmap_test_plugin(gmtest_good_extra good_extra.c)        # a valid metric with a new name
 
+# The GPU declaration (tests/unit/test_cuda_backend.cpp), in a folder of
+# their own so the listing tests above keep theirs.
+set(GRASPMAP_TEST_GPU_PLUGIN_DIR ${CMAKE_BINARY_DIR}/test-gpu-plugins)
+set(GRASPMAP_TEST_GPU_PLUGIN_DIR ${GRASPMAP_TEST_GPU_PLUGIN_DIR} PARENT_SCOPE)
+foreach(case_name IN ITEMS 1:m1 2:bad_formula 3:bad_params 4:old_table)
+  string(REPLACE ":" ";" parts ${case_name})
+  list(GET parts 0 n)
+  list(GET parts 1 stem)
+  graspmap_test_plugin(gmtest_gpu_${stem} gpu_formulas.c)
+  target_compile_definitions(gmtest_gpu_${stem} PRIVATE GM_TEST_CASE=${n})
+  set_target_properties(gmtest_gpu_${stem} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${GRASPMAP_TEST_GPU_PLUGIN_DIR})
+endforeach()
+
 set(GRASPMAP_TEST_PLUGINS ${GRASPMAP_TEST_PLUGINS} PARENT_SCOPE)

@@ -30,6 +30,7 @@ struct SweepOptions {
   double standoff = 0;
   int threads = 0;                   // 0: all cores
   const std::atomic<bool>* cancel = nullptr;
+  uint64_t device_batch_voxels = 0;  // cuda: voxels per device batch (0: sized to the free memory)
   // Called from one thread now and then with (candidates done, total).
   std::function<void(uint64_t, uint64_t)> progress;
 };
