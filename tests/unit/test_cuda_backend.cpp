@@ -18,6 +18,7 @@
 #include "graspmap/sweep.hpp"
 #include "graspmap/sweep_device.hpp"
 #include "graspmap/target.hpp"
+#include "backend_compare.hpp"
 #include "plugin_test_util.hpp"
 #include "run_cli.hpp"
 #include "test_grids.hpp"
@@ -61,16 +62,6 @@ PreparedTarget target(GridLayout layout, bool device_surface, double h = 0.005) 
   return prepare_target(std::move(set), std::move(plan), NormalParams{}, 2, device_surface);
 }
 
-void expect_same_surface(const Surface& a, const Surface& b) {
-  ASSERT_EQ(a.keys, b.keys);
-  ASSERT_EQ(a.voxels.size(), b.voxels.size());
-  ASSERT_EQ(a.normals.size(), b.normals.size());
-  for (size_t v = 0; v < a.normals.size(); ++v) {
-    ASSERT_EQ(a.voxels[v], b.voxels[v]) << v;
-    ASSERT_EQ(std::memcmp(&a.normals[v], &b.normals[v], sizeof(Vec3)), 0) << "normal of surface voxel " << v;
-  }
-}
-
 class CudaEmulated : public ::testing::TestWithParam<GridLayout> {};
 
 TEST_P(CudaEmulated, SurfaceAndNormalsMatchTheCpu) {
@@ -78,7 +69,7 @@ TEST_P(CudaEmulated, SurfaceAndNormalsMatchTheCpu) {
   PreparedTarget cpu = target(GetParam(), false), dev = target(GetParam(), true);
   ASSERT_EQ(cpu.grid.layout(), GetParam());
   ASSERT_GT(cpu.surface.voxels.size(), 1000u);
-  expect_same_surface(cpu.surface, dev.surface);
+  test::expect_same_surface(cpu.surface, dev.surface);
 }
 
 TEST_P(CudaEmulated, SweepMatchesTheCpuForEveryMetricAndBatchSize) {
@@ -102,11 +93,8 @@ TEST_P(CudaEmulated, SweepMatchesTheCpuForEveryMetricAndBatchSize) {
     o.device_batch_voxels = batch;
     const SweepResult dev = run_sweep(t.grid, t.surface, st, metrics, voxels, o);
     EXPECT_EQ(dev.device, "emulated on the host (GRASPMAP_CUDA_EMULATE=1)");
-    ASSERT_EQ(dev.terms.size(), cpu.terms.size());
-    for (size_t c = 0; c < cpu.terms.size(); ++c) ASSERT_TRUE(dev.terms[c] == cpu.terms[c]) << "candidate " << c;
-    for (size_t m = 0; m < metrics.size(); ++m)
-      for (size_t c = 0; c < cpu.terms.size(); ++c)
-        ASSERT_EQ(dev.scores[m][c], cpu.scores[m][c]) << metrics[m].name << " candidate " << c << " batch " << batch;
+    SCOPED_TRACE("batch " + std::to_string(batch));
+    test::expect_same_sweep(cpu, dev, metrics, 0.0);  // the host's own arithmetic: identical
     // The host-scored metric is named, and only it.
     ASSERT_EQ(dev.notes.size(), 1u);
     EXPECT_NE(dev.notes[0].find("'test-gpu-old-table' has no GPU implementation"), std::string::npos) << dev.notes[0];
