@@ -28,8 +28,10 @@ int run_plugins(const std::vector<std::string>& dirs) {
   std::printf("\nmetrics:\n");
   for (const LoadedPlugin& p : reg.plugins())
     if (const gm_metric_api* m = p.metric()) {
-      std::printf("  %-28s id %d  v%s  needs %s\n      %s\n      params:", p.info->name, m->id,
-                  p.info->version, needs_text(m->needs).c_str(), p.path.c_str());
+      const uint32_t gpu = p.gpu_formula();  // --backend cuda: on the device, or scored on the host
+      std::printf("  %-28s id %d  v%s  needs %s  %s\n      %s\n      params:", p.info->name, m->id,
+                  p.info->version, needs_text(m->needs).c_str(),
+                  gpu ? ("gpu M" + std::to_string(gpu)).c_str() : "cpu only", p.path.c_str());
       for (uint32_t i = 0; i < m->param_count; ++i)
         std::printf(" %s=%s", m->params[i].name, fmt(m->params[i].default_value).c_str());
       std::printf("\n");

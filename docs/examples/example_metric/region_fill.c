@@ -49,6 +49,8 @@ static const gm_metric_api region_fill_api = {
     1,                     /* param_count */
     region_fill_params,    /* params */
     region_fill_score,     /* score */
+    GM_GPU_NONE,           /* gpu_formula: not one of scoring.h's device formulas, so --backend
+                              cuda scores it on the CPU from the GPU's probes */
 };
 
 static const gm_plugin_info region_fill_info = {
