@@ -149,10 +149,7 @@ class CudaDevice final : public SweepDevice {
     p_.param_offset = offset_.get();
   }
   void run(uint64_t first, uint64_t count, TermsRecord* terms, double* scores, gm_ray* rays) override {
-    if (u_.sparse)
-      launch(candidate_args(u_, p_, sparse_view_at(u_, p_)), first, count, terms, scores, rays);
-    else
-      launch(candidate_args(u_, p_, dense_view_at(u_, p_)), first, count, terms, scores, rays);
+    visit_grid_view(u_, p_, [&](const auto& v) { launch(candidate_args(u_, p_, v), first, count, terms, scores, rays); });
   }
   void normals(const NormalTables& t, uint64_t first, uint64_t count, Vec3* out) override {
     if (!mask_ready_) surface_mask();
@@ -164,16 +161,13 @@ class CudaDevice final : public SweepDevice {
     nrows_.resize(count * 3 * uint64_t(t.side) * uint64_t(t.side));
     pts_.resize(count * t.ball);
     nout_.resize(count);
-    SweepPointers m = p_;
-    m.words = mask_.get();
-    if (count) {
-      if (u_.sparse)
-        normals_kernel<<<blocks_for(count), kBlock>>>(sparse_view_at(u_, p_), sparse_view_at(u_, m), d, svox_.get(),
-                                                      first, count, nrows_.get(), pts_.get(), nout_.get());
-      else
-        normals_kernel<<<blocks_for(count), kBlock>>>(dense_view_at(u_, p_), dense_view_at(u_, m), d, svox_.get(),
-                                                      first, count, nrows_.get(), pts_.get(), nout_.get());
-    }
+    if (count)
+      visit_grid_view(u_, p_, [&](const auto& g) {
+        auto surf = g;  // the same layout over the surface mask
+        surf.words = mask_.get();
+        normals_kernel<<<blocks_for(count), kBlock>>>(g, surf, d, svox_.get(), first, count, nrows_.get(), pts_.get(),
+                                                      nout_.get());
+      });
     check(cudaGetLastError(), "the normal kernel launch");
     check(cudaDeviceSynchronize(), "the normal kernel");
     nout_.to_host(out, count);

@@ -20,19 +20,25 @@ const char* backend_name(Backend b) {
 
 int resolve_threads(int threads) { return threads > 0 ? threads : omp_get_num_procs(); }
 
+SweepResult sized_sweep_result(const std::vector<uint32_t>& voxels, size_t metrics, const SweepOptions& opt) {
+  SweepResult r;
+  r.voxels = voxels;
+  r.rolls = opt.rolls;
+  r.threads = resolve_threads(opt.threads);
+  const uint64_t c = uint64_t(voxels.size()) * opt.rolls;
+  r.terms.assign(c, ProbeTerms{});
+  r.scores.assign(metrics, std::vector<double>(c, 0.0));
+  return r;
+}
+
 template <class G>
 SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
                       const std::vector<SelectedMetric>& metrics, const std::vector<uint32_t>& voxels,
                       const SweepOptions& opt) {
   auto t0 = std::chrono::steady_clock::now();
-  SweepResult r;
-  r.voxels = voxels;
-  r.rolls = opt.rolls;
-  r.threads = resolve_threads(opt.threads);
+  SweepResult r = sized_sweep_result(voxels, metrics.size(), opt);
   const uint64_t n = voxels.size();
   const uint32_t R = opt.rolls;
-  r.terms.assign(n * R, ProbeTerms{});
-  r.scores.assign(metrics.size(), std::vector<double>(n * R, 0.0));
   const uint32_t nrays = setup.rays();
   const gm_metric_context ctx = setup.context();
   const double h = g.leaf();

@@ -42,14 +42,9 @@ SweepResult run_sweep_cuda(const Grid& g, const Surface& s, const ProbeSetup& se
                            const std::vector<SelectedMetric>& metrics, const std::vector<uint32_t>& voxels,
                            const SweepOptions& opt) {
   auto t0 = std::chrono::steady_clock::now();
-  SweepResult r;
-  r.voxels = voxels;
-  r.rolls = opt.rolls;
-  r.threads = resolve_threads(opt.threads);
+  SweepResult r = sized_sweep_result(voxels, metrics.size(), opt);
   const uint64_t n = voxels.size();
   const uint32_t R = opt.rolls;
-  r.terms.assign(n * R, ProbeTerms{});
-  r.scores.assign(metrics.size(), std::vector<double>(n * R, 0.0));
 
   std::unique_ptr<SweepDevice> dev = open_sweep_device();
   r.device = dev->describe();

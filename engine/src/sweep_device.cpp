@@ -98,21 +98,19 @@ class EmulatedDevice final : public SweepDevice {
     p_.param_offset = u_.param_offset.data();
   }
   void run(uint64_t first, uint64_t count, TermsRecord* terms, double* scores, gm_ray* rays) override {
-    if (u_.sparse)
-      launch(candidate_args(u_, p_, sparse_view_at(u_, p_)), first, count, terms, scores, rays);
-    else
-      launch(candidate_args(u_, p_, dense_view_at(u_, p_)), first, count, terms, scores, rays);
+    visit_grid_view(u_, p_, [&](const auto& v) { launch(candidate_args(u_, p_, v), first, count, terms, scores, rays); });
   }
   void normals(const NormalTables& t, uint64_t first, uint64_t count, Vec3* out) override {
     if (mask_.empty()) mask_ = surface_mask();
     std::vector<uint64_t> rows(size_t(count) * 3 * size_t(t.side * t.side));
     std::vector<normal_detail::Off> pts(size_t(count) * t.ball);
-    SweepPointers m = p_;
-    m.words = mask_.data();
-    if (u_.sparse)
-      normal_loop(sparse_view_at(u_, p_), sparse_view_at(u_, m), t, first, count, rows.data(), pts.data(), out);
-    else
-      normal_loop(dense_view_at(u_, p_), dense_view_at(u_, m), t, first, count, rows.data(), pts.data(), out);
+    visit_grid_view(u_, p_, [&](const auto& g) {
+      auto surf = g;  // the same layout over the surface mask
+      surf.words = mask_.data();
+#pragma omp parallel for schedule(dynamic, 256)
+      for (int64_t i = 0; i < int64_t(count); ++i)
+        normal_body(g, surf, t, u_.surface_voxels, first, uint64_t(i), rows.data(), pts.data(), out);
+    });
   }
   std::vector<uint64_t> surface_mask() override {
     std::vector<uint64_t> mask(u_.nwords, 0u);
@@ -142,13 +140,6 @@ class EmulatedDevice final : public SweepDevice {
   }
 
  private:
-  template <class View>
-  void normal_loop(const View& g, const View& surf, const NormalTables& t, uint64_t first, uint64_t count,
-                   uint64_t* rows, normal_detail::Off* pts, Vec3* out) {
-#pragma omp parallel for schedule(dynamic, 256)
-    for (int64_t i = 0; i < int64_t(count); ++i)
-      normal_body(g, surf, t, u_.surface_voxels, first, uint64_t(i), rows, pts, out);
-  }
   template <class View>
   void launch(CandidateArgs<View> a, uint64_t first, uint64_t count, TermsRecord* terms, double* scores,
               gm_ray* rays) {

@@ -7,6 +7,7 @@
 #include <stdlib.h>
 
 #include <cmath>
+#include <ostream>
 #include <string>
 
 #include "backend_compare.hpp"
@@ -25,6 +26,8 @@ struct Case {
   double leaf;
   GridLayout layout;
 };
+
+void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
 
 class GpuDevice : public ::testing::TestWithParam<Case> {
  protected:

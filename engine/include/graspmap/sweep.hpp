@@ -53,6 +53,10 @@ struct SweepResult {
 // Threads a request for `threads` resolves to (0 = all cores).
 int resolve_threads(int threads);
 
+// A result for `voxels` x opt.rolls candidates and `metrics` metrics, its
+// terms and scores zero, before any backend fills them.
+SweepResult sized_sweep_result(const std::vector<uint32_t>& voxels, size_t metrics, const SweepOptions& opt);
+
 // For either layout (OccupancyGrid, SparseGrid: identical results), and
 // through Grid.
 template <class G>

@@ -86,6 +86,16 @@ inline SparseGridView sparse_view_at(const SweepUpload& u, const SweepPointers& 
   return v;
 }
 
+// f(the upload's grid view over the arrays at p): the one place that
+// branches on the layout (both views have `words`, so f can re-point them).
+template <class F>
+void visit_grid_view(const SweepUpload& u, const SweepPointers& p, F&& f) {
+  if (u.sparse)
+    f(sparse_view_at(u, p));
+  else
+    f(dense_view_at(u, p));
+}
+
 // The kernel arguments of an upload whose arrays are at `p` (outputs unset).
 template <class View>
 CandidateArgs<View> candidate_args(const SweepUpload& u, const SweepPointers& p, const View& grid) {
