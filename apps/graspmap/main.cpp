@@ -6,6 +6,7 @@
 
 #include "graspmap/cancel.hpp"
 #include "graspmap/io/atomic_file.hpp"
+#include "graspmap/sweep_device.hpp"
 #include "options.hpp"
 #include "ranks.hpp"
 #include "targets.hpp"
@@ -46,7 +47,15 @@ void add_run_options(CLI::App* c, RunOptions& o) {
 int main(int argc, char** argv) {
   CLI::App app{"graspmap: global graspability maps of voxelised targets"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", std::string("graspmap ") + GRASPMAP_VERSION);
+  // The version and what this build can run (--backend).
+  app.set_version_flag("--version", std::string("graspmap ") + GRASPMAP_VERSION + "\nbackends: cpu, reference" +
+#ifdef GRASPMAP_HAVE_MPI
+                                        ", mpi" +
+#else
+                                        ", mpi (one rank: built without MPI)" +
+#endif
+                                        (graspmap::cuda_built() ? ", cuda (architectures " GRASPMAP_CUDA_ARCHS ")"
+                                                      : ", cuda (not built: no nvcc at configure time)"));
   RunOptions plan_o, local_o, info_o;
   std::vector<std::string> plugin_dirs;
   auto* plan = app.add_subcommand("plan", "map every surface voxel and roll, write the best grasps");

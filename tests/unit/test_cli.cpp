@@ -12,6 +12,7 @@
 #include "graspmap/pose.hpp"
 #include "graspmap/probes.hpp"
 #include "graspmap/scoring.h"
+#include "graspmap/sweep_device.hpp"
 #include "graspmap/surface.hpp"
 #include "graspmap/octree_oracle.hpp"
 #include "ply_reader.hpp"
@@ -218,6 +219,8 @@ TEST(Cli, ListingsAndInfo) {
   auto v = test::run_cli({"--version"});
   EXPECT_EQ(v.status, 0);
   EXPECT_NE(v.out.find("graspmap "), std::string::npos);
+  EXPECT_NE(v.out.find("\nbackends: cpu, reference, mpi"), std::string::npos) << v.out;
+  EXPECT_NE(v.out.find(graspmap::cuda_built() ? ", cuda (architectures " : ", cuda (not built"), std::string::npos) << v.out;
   for (const char* sub : {"plan", "local", "plugins", "grippers", "info"}) {
     auto h = test::run_cli({sub, "--help"});
     EXPECT_EQ(h.status, 0) << sub;
