@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The GPU checks of the cuda backend (issue 6), to run wherever a GPU is:
-#   bash tests/gpu/run.sh            (builds ./build first if it is missing)
+#   bash tests/gpu/run.sh   (on a machine set up with scripts/install-deps.sh;
+#                            builds ./build with scripts/build.sh if it is missing)
 # 1. the GpuDevice tests (tests/unit/test_cuda_device.cpp): CPU against GPU
 #    on the built-in satellite (dense and sparse layouts) and a large box:
 #    identical surface, normals and probe terms, every score within 1e-12,

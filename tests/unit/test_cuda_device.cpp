@@ -81,7 +81,7 @@ TEST_P(GpuDevice, SameSurfaceNormalsTermsScoresAndGrasps) {
     auto gb = best_grasps(b, b.scores[m], cpu.surface, cpu.leaf, 0, 10, g.width / 2);
     ASSERT_EQ(ga.size(), gb.size()) << metrics[m].name;
     for (size_t i = 0; i < ga.size(); ++i) {
-      if (std::fabs(ga[i].score - gb[i].score) > 1e-12) ADD_FAILURE() << metrics[m].name << " grasp " << i;
+      EXPECT_LE(std::fabs(ga[i].score - gb[i].score), 1e-12) << metrics[m].name << " grasp " << i;
       bool near_tie = false;  // spec 7: lists may differ only between scores within 1e-12
       for (size_t c2 = 0; c2 < a.scores[m].size(); ++c2)
         near_tie = near_tie || (c2 != ga[i].candidate && std::fabs(a.scores[m][c2] - ga[i].score) <= 1e-12);
