@@ -85,7 +85,9 @@ TEST_P(GpuDevice, SameSurfaceNormalsTermsScoresAndGrasps) {
       bool near_tie = false;  // spec 7: lists may differ only between scores within 1e-12
       for (size_t c2 = 0; c2 < a.scores[m].size(); ++c2)
         near_tie = near_tie || (c2 != ga[i].candidate && std::fabs(a.scores[m][c2] - ga[i].score) <= 1e-12);
-      if (!near_tie) EXPECT_EQ(ga[i].candidate, gb[i].candidate) << metrics[m].name << " grasp " << i;
+      if (!near_tie) {
+        EXPECT_EQ(ga[i].candidate, gb[i].candidate) << metrics[m].name << " grasp " << i;
+      }
     }
   }
   std::printf("%s: %llu candidates, cpu %.3f s (%d threads), gpu %.3f s: %.1fx\n", c.name,
