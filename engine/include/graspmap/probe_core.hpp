@@ -421,45 +421,57 @@ GM_HD_INLINE void probe_boxes_core(const G& g, const BoxSet& bs, const Frame& f,
       j0 = reg.r.lo[1];
       j1 = reg.r.hi[1];
     }
-    // The body boxes that hold layer k, in box order.
+    // The body boxes that hold layer k and whose brick layer (8 values of
+    // k) meets an occupied brick: the others need no row of this layer.
+    const int64_t kb = (k - gmin.k) >> kB;
     uint8_t act[kMaxBodyBoxes];
     uint32_t na = 0;
     for (uint32_t b = 0; b < nb; ++b) {
-      const PosedBox& p = bx[b];
+      PosedBox& p = bx[b];
       if (!p.active || k < p.r.lo[2] || k > p.r.hi[2]) continue;
-      act[na++] = uint8_t(b);
+      if (bricks) {
+        if (kb != p.cur_kb) {
+          p.cur_kb = kb;
+          const int64_t bk0 = gmin.k + (kb << kB);
+          ++queries;
+          p.column_any = bricks->any(p.r.lo[0], p.r.hi[0], p.r.lo[1], p.r.hi[1], hd_max(p.r.lo[2], bk0),
+                                     hd_min(p.r.hi[2], bk0 + (1 << kB) - 1));
+        }
+        if (!p.column_any) continue;
+      }
+      // Kept sorted by the first row (insertion; na is small), so that the
+      // row walk below takes boxes in as their rows begin.
+      uint32_t t = na++;
+      for (; t > 0 && bx[act[t - 1]].r.lo[1] > p.r.lo[1]; --t) act[t] = act[t - 1];
+      act[t] = uint8_t(b);
       j0 = hd_min(j0, p.r.lo[1]);
       j1 = hd_max(j1, p.r.hi[1]);
     }
     if (j0 > j1) continue;
     fr.set_k(k);
-    const int64_t kb = (k - gmin.k) >> kB;
     const int64_t dk = k - gmin.k;
     const bool dk_ok = dk >= 0 && dk < gnz;
     const typename G::Layer layer = dk_ok ? g.layer_local(dk) : typename G::Layer{};
     const bool reg_k = k >= reg.r.lo[2] && k <= reg.r.hi[2];
+    uint64_t live = 0;  // bit q: act[q]'s rows have begun (and perhaps ended: dropped when met)
+    uint32_t next = 0;
     for (int64_t j = j0; j <= j1; ++j) {
       ++rows;
+      while (next < na && bx[act[next]].r.lo[1] <= j) live |= uint64_t(1) << next++;
       const int64_t dj = j - gmin.j;
       const Row row = (dj >= 0 && dj < gny && dk_ok) ? g.row_in_layer(layer, dj) : Row{};
       const bool in_reg = reg_k && j >= reg.r.lo[1] && j <= reg.r.hi[1];
       // Body intervals first: a row none of them needs costs no set-up.
       uint32_t n = 0;
       bool row_set = false;
-      if (na && row) {
-        for (uint32_t q = 0; q < na; ++q) {
+      if (live && row) {
+        for (uint64_t m = live; m; m &= m - 1) {
+          const int q = lowest_bit(m);
           PosedBox& p = bx[act[q]];
-          if (j < p.r.lo[1] || j > p.r.hi[1]) continue;
-          // A brick layer (8 values of k) of the box that meets no occupied
-          // brick needs no row of it looked at.
-          if (bricks && kb != p.cur_kb) {
-            p.cur_kb = kb;
-            const int64_t bk0 = gmin.k + (kb << kB);
-            ++queries;
-            p.column_any = bricks->any(p.r.lo[0], p.r.hi[0], p.r.lo[1], p.r.hi[1],
-                                       hd_max(p.r.lo[2], bk0), hd_min(p.r.hi[2], bk0 + (1 << kB) - 1));
+          if (j > p.r.hi[1]) {
+            live &= ~(uint64_t(1) << q);
+            continue;
           }
-          if (!p.column_any) continue;
           if (cnt(row, p.r.lo[0], p.r.hi[0]) == 0) continue;
           if (!row_set) {
             fr.set_j(j);
