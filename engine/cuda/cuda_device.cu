@@ -61,20 +61,12 @@ __global__ void candidates_kernel(CandidateArgs<View> a) {
 
 __global__ void dense_surface_kernel(DenseGridView v, uint64_t n, uint64_t* mask) {
   const uint64_t t = uint64_t(blockIdx.x) * blockDim.x + threadIdx.x;
-  if (t >= n) return;
-  const int64_t row = int64_t(t) / v.wpr;
-  mask[t] = surface_body(v, row % v.shape_.ny, row / v.shape_.ny, int64_t(t) % v.wpr);
+  if (t < n) dense_surface_body(v, t, mask);
 }
 
 __global__ void sparse_surface_kernel(SparseGridView v, uint64_t n, uint64_t* mask) {
   const uint64_t t = uint64_t(blockIdx.x) * blockDim.x + threadIdx.x;
-  if (t >= n) return;
-  const int64_t e = int64_t(t >> 6), r = int64_t(t & 63);
-  const uint32_t b = v.top[e];
-  if (b == 0) return;
-  const int64_t bw = e % v.bx, bj = (e / v.bx) % v.by, bk = e / (v.bx * v.by);
-  const int64_t dj = bj * 8 + (r & 7), dk = bk * 8 + (r >> 3);
-  if (dj < v.shape_.ny && dk < v.shape_.nz) mask[uint64_t(b) * 64 + uint64_t(r)] = surface_body(v, dj, dk, bw);
+  if (t < n) sparse_surface_body(v, t, mask);
 }
 
 template <class View>
@@ -148,13 +140,16 @@ class CudaDevice final : public SweepDevice {
     p_.params = params_.get();
     p_.param_offset = offset_.get();
   }
-  void run(uint64_t first, uint64_t count, TermsRecord* terms, double* scores, gm_ray* rays) override {
+  void run(uint64_t first, uint64_t count, ProbeTerms* terms, double* scores, gm_ray* rays) override {
     visit_grid_view(u_, p_, [&](const auto& v) { launch(candidate_args(u_, p_, v), first, count, terms, scores, rays); });
   }
   void normals(const NormalTables& t, uint64_t first, uint64_t count, Vec3* out) override {
     if (!mask_ready_) surface_mask();
-    ball_mask_.assign(t.ball_mask, uint64_t(t.side) * uint64_t(t.side));
-    hide_.assign(t.hide, 3 * uint64_t(t.side) * uint64_t(t.side) * uint64_t(t.side));
+    if (tables_ != t.hide) {  // uploaded once per table set, not per batch
+      ball_mask_.assign(t.ball_mask, uint64_t(t.side) * uint64_t(t.side));
+      hide_.assign(t.hide, 3 * uint64_t(t.side) * uint64_t(t.side) * uint64_t(t.side));
+      tables_ = t.hide;
+    }
     NormalTables d = t;
     d.ball_mask = ball_mask_.get();
     d.hide = hide_.get();
@@ -193,7 +188,7 @@ class CudaDevice final : public SweepDevice {
 
  private:
   template <class View>
-  void launch(CandidateArgs<View> a, uint64_t first, uint64_t count, TermsRecord* terms, double* scores,
+  void launch(CandidateArgs<View> a, uint64_t first, uint64_t count, ProbeTerms* terms, double* scores,
               gm_ray* rays) {
     a.first = first;
     a.count = count;
@@ -221,11 +216,12 @@ class CudaDevice final : public SweepDevice {
   DeviceArray<Vec3> normals_;
   DeviceArray<double> cos_, sin_, ray_y_, ray_z_, params_, scratch_, scores_;
   DeviceArray<BoxSet> boxes_;
-  DeviceArray<TermsRecord> terms_;
+  DeviceArray<ProbeTerms> terms_;
   DeviceArray<gm_ray> rays_;
   // The surface mask (grid layout) and the normal kernel's tables and scratch.
   DeviceArray<uint64_t> mask_, ball_mask_, nrows_;
   bool mask_ready_ = false;
+  const CubeSample* tables_ = nullptr;  // the host tables last uploaded
   DeviceArray<CubeSample> hide_;
   DeviceArray<normal_detail::Off> pts_;
   DeviceArray<Vec3> nout_;

@@ -46,8 +46,7 @@ std::string check_descriptor(const gm_plugin_info* info) {
     for (uint32_t i = 0; i < m->param_count; ++i)
       if (!m->params[i].name || !*m->params[i].name) return "metric parameter without a name";
     if (m->id < 0) return "metric id must be >= 0";
-    LoadedPlugin probe{"", info};
-    if (const uint32_t f = probe.gpu_formula()) {
+    if (const uint32_t f = metric_gpu_formula(m)) {
       if (f > GM_GPU_THESIS_M7)
         return "metric declares GPU formula " + std::to_string(f) + "; known are 1..7 (GM_GPU_THESIS_M1..M7) or 0";
       if (m->param_count != gm_thesis_param_count(f))

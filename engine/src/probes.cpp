@@ -6,18 +6,6 @@
 
 namespace graspmap {
 
-bool ProbeTerms::operator==(const ProbeTerms& o) const {
-  return region_total == o.region_total && region_occupied == o.region_occupied &&
-         collisions == o.collisions && rays == o.rays && hits == o.hits &&
-         hits_left == o.hits_left && hits_right == o.hits_right &&
-         hits_with_normal == o.hits_with_normal;
-}
-
-ProbeTerms terms_of(const gm_probes& p) {
-  return {p.region_total, p.region_occupied, p.collisions, p.rays,
-          p.hits,         p.hits_left,       p.hits_right, p.hits_with_normal};
-}
-
 gm_metric_context ProbeSetup::context() const {
   return {leaf, width, depth, thickness, pairs(), ny, nz};
 }
@@ -29,15 +17,13 @@ ProbeSetup make_probe_setup(const Gripper& g, double leaf, uint32_t needs) {
   s.width = g.width;
   s.depth = g.depth;
   s.thickness = g.thickness;
-  s.region = g.region();
-  s.body = g.body;
   if (needs & GM_NEEDS_NORMALS) needs |= GM_NEEDS_RAYS;
   s.needs = needs | GM_NEEDS_REGION;
   s.boxes.leaf = leaf;
   s.boxes.eps = s.eps;
-  s.boxes.region = s.region;
-  s.boxes.nbody = (s.needs & GM_NEEDS_BODY) ? uint32_t(std::min(s.body.size(), kMaxBodyBoxes)) : 0u;
-  for (uint32_t b = 0; b < s.boxes.nbody; ++b) s.boxes.body[b] = s.body[b];
+  s.boxes.region = g.region();
+  s.boxes.nbody = (s.needs & GM_NEEDS_BODY) ? uint32_t(std::min(g.body.size(), kMaxBodyBoxes)) : 0u;
+  for (uint32_t b = 0; b < s.boxes.nbody; ++b) s.boxes.body[b] = g.body[b];
   s.ny = uint32_t(std::max<long>(1, std::lround(g.depth / leaf)));
   s.nz = uint32_t(std::max<long>(1, std::lround(g.thickness / leaf)));
   // Cell centres of the region's y-z face: y_b = (b + 1/2) D/ny,

@@ -31,6 +31,14 @@ SweepResult sized_sweep_result(const std::vector<uint32_t>& voxels, size_t metri
   return r;
 }
 
+std::string score_voxel(const SelectedMetric& m, const gm_metric_context& ctx, const gm_probes* probes, uint32_t R,
+                        double* scores, double* scratch) {
+  char err[512];
+  err[0] = 0;
+  if (m.api->score(m.values.data(), &ctx, probes, R, scores, scratch, err, sizeof err) == GM_OK) return {};
+  return "metric '" + m.name + "' failed: " + (err[0] ? err : "no message");
+}
+
 template <class G>
 SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
                       const std::vector<SelectedMetric>& metrics, const std::vector<uint32_t>& voxels,
@@ -63,7 +71,6 @@ SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
     std::vector<gm_ray> rays(size_t(R) * std::max<uint32_t>(nrays, 1));
     std::vector<gm_probes> probes(R);
     std::vector<double> scratch(size_t(std::max<uint32_t>(nrays, 2)));
-    char err[512];
     timespec c0{}, c1{};
     clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
 #pragma omp for schedule(dynamic, 16) nowait
@@ -82,14 +89,11 @@ SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
         r.terms[size_t(v) * R + k] = terms_of(probes[k]);
       }
       for (size_t m = 0; m < metrics.size(); ++m) {
-        err[0] = 0;
-        int rc = metrics[m].api->score(metrics[m].values.data(), &ctx, probes.data(), R,
-                                       r.scores[m].data() + size_t(v) * R, scratch.data(), err,
-                                       sizeof err);
-        if (rc != GM_OK) {
+        std::string e = score_voxel(metrics[m], ctx, probes.data(), R, r.scores[m].data() + size_t(v) * R,
+                                    scratch.data());
+        if (!e.empty()) {
 #pragma omp critical(graspmap_sweep_failure)
-          if (!failed.exchange(true))
-            failure = "metric '" + metrics[m].name + "' failed: " + (err[0] ? err : "no message");
+          if (!failed.exchange(true)) failure = e;
         }
       }
       uint64_t d = done.fetch_add(R, std::memory_order_relaxed) + R;

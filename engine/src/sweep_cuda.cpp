@@ -16,28 +16,6 @@
 
 namespace graspmap {
 
-namespace {
-
-ProbeTerms terms_of(const TermsRecord& t) {
-  return {t.v[0], t.v[1], t.v[2], t.v[3], t.v[4], t.v[5], t.v[6], t.v[7]};
-}
-
-gm_probes probes_of(const TermsRecord& t, const gm_ray* rays) {
-  gm_probes p{};
-  p.region_total = t.v[0];
-  p.region_occupied = t.v[1];
-  p.collisions = t.v[2];
-  p.rays = t.v[3];
-  p.hits = t.v[4];
-  p.hits_left = t.v[5];
-  p.hits_right = t.v[6];
-  p.hits_with_normal = t.v[7];
-  p.ray = p.rays ? rays : nullptr;
-  return p;
-}
-
-}  // namespace
-
 SweepResult run_sweep_cuda(const Grid& g, const Surface& s, const ProbeSetup& setup,
                            const std::vector<SelectedMetric>& metrics, const std::vector<uint32_t>& voxels,
                            const SweepOptions& opt) {
@@ -78,9 +56,8 @@ SweepResult run_sweep_cuda(const Grid& g, const Surface& s, const ProbeSetup& se
   u.boxes = setup.boxes;
   u.rays = setup.ray_set();
   u.nrays = setup.rays();
-  u.do_rays = u.nrays > 0;
-  if (!u.do_rays) u.rays.pairs = 0;
-  u.nscratch = std::max<uint32_t>(u.nrays, 2);
+  if (!u.nrays) u.rays.pairs = 0;
+  const uint32_t nscratch = std::max<uint32_t>(u.nrays, 2);
   u.ctx = setup.context();
   for (size_t m : on_device) {
     u.formula.push_back(metrics[m].gpu_formula);
@@ -93,48 +70,41 @@ SweepResult run_sweep_cuda(const Grid& g, const Surface& s, const ProbeSetup& se
   // Batches of whole voxels, each candidate costing its terms, rays, scratch
   // and scores on the device (and the same again on the host): a quarter of
   // the free memory, at most 2^22 candidates.
-  const uint64_t per = sizeof(TermsRecord) + uint64_t(u.nrays) * sizeof(gm_ray) + uint64_t(u.nscratch) * 8 +
+  const uint64_t per = sizeof(ProbeTerms) + uint64_t(u.nrays) * sizeof(gm_ray) + uint64_t(nscratch) * 8 +
                        8 * uint64_t(on_device.size());
   const uint64_t fit = std::max<uint64_t>(dev->free_bytes() / 4 / per, R);
   const uint64_t batch_voxels = opt.device_batch_voxels
                                     ? opt.device_batch_voxels
                                     : std::max<uint64_t>(1, std::min<uint64_t>(fit, uint64_t(1) << 22) / R);
   const bool rays_back = !on_host.empty() && u.nrays > 0;
-  std::vector<TermsRecord> terms;
   std::vector<double> scores;
   std::vector<gm_ray> rays;
-  const gm_metric_context ctx = setup.context();
   std::string failure;
   for (uint64_t v0 = 0; v0 < n; v0 += batch_voxels) {
     if (opt.cancel && opt.cancel->load()) break;
     const uint64_t nv = std::min(batch_voxels, n - v0), first = v0 * R, count = nv * R;
-    terms.resize(count);
     scores.resize(count * on_device.size());
     rays.resize(rays_back ? count * u.nrays : 0);
-    dev->run(first, count, terms.data(), scores.data(), rays_back ? rays.data() : nullptr);
-    for (uint64_t t = 0; t < count; ++t) r.terms[first + t] = terms_of(terms[t]);
+    dev->run(first, count, r.terms.data() + first, scores.data(), rays_back ? rays.data() : nullptr);
     for (size_t d = 0; d < on_device.size(); ++d)
       std::copy(scores.begin() + d * count, scores.begin() + (d + 1) * count, r.scores[on_device[d]].begin() + first);
     if (!on_host.empty()) {
 #pragma omp parallel num_threads(r.threads)
       {
         std::vector<gm_probes> probes(R);
-        std::vector<double> scratch(u.nscratch);
-        char err[512];
+        std::vector<double> scratch(nscratch);
 #pragma omp for schedule(dynamic, 16)
         for (int64_t v = 0; v < int64_t(nv); ++v) {
           for (uint32_t k = 0; k < R; ++k) {
             const uint64_t t = uint64_t(v) * R + k;
-            probes[k] = probes_of(terms[t], rays_back ? rays.data() + t * u.nrays : nullptr);
+            probes[k] = probes_of(r.terms[first + t], rays_back ? rays.data() + t * u.nrays : nullptr);
           }
           for (size_t m : on_host) {
-            err[0] = 0;
-            int rc = metrics[m].api->score(metrics[m].values.data(), &ctx, probes.data(), R,
-                                           r.scores[m].data() + first + uint64_t(v) * R, scratch.data(), err,
-                                           sizeof err);
-            if (rc != GM_OK) {
+            std::string e = score_voxel(metrics[m], u.ctx, probes.data(), R, r.scores[m].data() + first + uint64_t(v) * R,
+                                        scratch.data());
+            if (!e.empty()) {
 #pragma omp critical(graspmap_cuda_failure)
-              if (failure.empty()) failure = "metric '" + metrics[m].name + "' failed: " + (err[0] ? err : "no message");
+              if (failure.empty()) failure = e;
             }
           }
         }

@@ -31,43 +31,25 @@ SweepUpload grid_upload(const Grid& g) {
   return u;
 }
 
-namespace {
-
-// Calls f(dj, dk, w, word of the mask) for every word of the grid in voxel
-// order (k, j, then w), reading the mask in the grid's own layout.
-template <class F>
-void for_each_mask_word(const SweepUpload& u, const std::vector<uint64_t>& mask, F&& f) {
-  const GridShape& s = u.sparse ? u.sparse_view.shape_ : u.dense.shape_;
-  const int64_t wpr = s.words_per_row();
-  for (int64_t dk = 0; dk < s.nz; ++dk)
-    for (int64_t dj = 0; dj < s.ny; ++dj)
-      for (int64_t w = 0; w < wpr; ++w) {
-        uint64_t m;
-        if (u.sparse) {
-          const SparseGridView& v = u.sparse_view;
-          const uint32_t b = v.top[uint64_t(((dk >> 3) * v.by + (dj >> 3)) * v.bx + w)];
-          if (b == 0) continue;
-          m = mask[uint64_t(b) * 64 + uint64_t((dk & 7) * 8 + (dj & 7))];
-        } else {
-          m = mask[uint64_t((dk * s.ny + dj) * wpr + w)];
-        }
-        if (m) f(dj, dk, w, m);
-      }
-}
-
-}  // namespace
-
 Surface surface_from_mask(const SweepUpload& u, const std::vector<uint64_t>& mask) {
-  const GridShape& s = u.sparse ? u.sparse_view.shape_ : u.dense.shape_;
+  SweepPointers p;
+  p.words = mask.data();
+  p.top = u.sparse ? u.sparse_view.top : nullptr;
   Surface out;
-  for_each_mask_word(u, mask, [&](int64_t dj, int64_t dk, int64_t w, uint64_t m) {
-    while (m) {
-      const int b = lowest_bit(m);
-      m &= m - 1;
-      const int64_t di = w * 64 + b;
-      out.voxels.push_back({int32_t(s.min.i + di), int32_t(s.min.j + dj), int32_t(s.min.k + dk)});
-      out.keys.push_back((uint64_t(dk) * uint64_t(s.ny) + uint64_t(dj)) * uint64_t(s.nx) + uint64_t(di));
-    }
+  // The mask read through the grid's own view type: its rows in voxel order.
+  visit_grid_view(u, p, [&](const auto& m) {
+    const GridShape& s = m.shape();
+    const int64_t wpr = s.words_per_row();
+    for (int64_t dk = 0; dk < s.nz; ++dk)
+      for (int64_t dj = 0; dj < s.ny; ++dj) {
+        const auto row = m.row_in_layer(m.layer_local(dk), dj);
+        for (int64_t w = 0; w < wpr; ++w)
+          for (uint64_t x = row_word(row, w); x; x &= x - 1) {
+            const int64_t di = w * 64 + lowest_bit(x);
+            out.voxels.push_back({int32_t(s.min.i + di), int32_t(s.min.j + dj), int32_t(s.min.k + dk)});
+            out.keys.push_back((uint64_t(dk) * uint64_t(s.ny) + uint64_t(dj)) * uint64_t(s.nx) + uint64_t(di));
+          }
+      }
   });
   return out;
 }
@@ -97,7 +79,7 @@ class EmulatedDevice final : public SweepDevice {
     p_.params = u_.params.data();
     p_.param_offset = u_.param_offset.data();
   }
-  void run(uint64_t first, uint64_t count, TermsRecord* terms, double* scores, gm_ray* rays) override {
+  void run(uint64_t first, uint64_t count, ProbeTerms* terms, double* scores, gm_ray* rays) override {
     visit_grid_view(u_, p_, [&](const auto& v) { launch(candidate_args(u_, p_, v), first, count, terms, scores, rays); });
   }
   void normals(const NormalTables& t, uint64_t first, uint64_t count, Vec3* out) override {
@@ -116,32 +98,21 @@ class EmulatedDevice final : public SweepDevice {
     std::vector<uint64_t> mask(u_.nwords, 0u);
     if (u_.sparse) {
       const SparseGridView v = sparse_view_at(u_, p_);
-      const GridShape& s = v.shape_;
       const int64_t n = int64_t(u_.ntop) * 64;
 #pragma omp parallel for schedule(static)
-      for (int64_t t = 0; t < n; ++t) {  // thread t: word t % 64 of top entry t / 64
-        const int64_t e = t >> 6, r = t & 63;
-        const uint32_t b = v.top[e];
-        if (b == 0) continue;
-        const int64_t bw = e % v.bx, bj = (e / v.bx) % v.by, bk = e / (v.bx * v.by);
-        const int64_t dj = bj * 8 + (r & 7), dk = bk * 8 + (r >> 3);
-        if (dj < s.ny && dk < s.nz) mask[uint64_t(b) * 64 + uint64_t(r)] = surface_body(v, dj, dk, bw);
-      }
+      for (int64_t t = 0; t < n; ++t) sparse_surface_body(v, uint64_t(t), mask.data());
     } else {
       const DenseGridView v = dense_view_at(u_, p_);
-      const int64_t wpr = v.wpr, n = int64_t(u_.nwords);
+      const int64_t n = int64_t(u_.nwords);
 #pragma omp parallel for schedule(static)
-      for (int64_t t = 0; t < n; ++t) {
-        const int64_t row = t / wpr;
-        mask[uint64_t(t)] = surface_body(v, row % v.shape_.ny, row / v.shape_.ny, t % wpr);
-      }
+      for (int64_t t = 0; t < n; ++t) dense_surface_body(v, uint64_t(t), mask.data());
     }
     return mask;
   }
 
  private:
   template <class View>
-  void launch(CandidateArgs<View> a, uint64_t first, uint64_t count, TermsRecord* terms, double* scores,
+  void launch(CandidateArgs<View> a, uint64_t first, uint64_t count, ProbeTerms* terms, double* scores,
               gm_ray* rays) {
     a.first = first;
     a.count = count;

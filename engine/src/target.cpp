@@ -128,15 +128,15 @@ PreparedTarget prepare_target(VoxelSet&& set, LayoutPlan&& layout, const NormalP
   VoxelSet().boxes.swap(set.boxes);  // release the reader's boxes now
   throw_if_cancelled(np.cancel);
   t.occupied = t.grid.count_all();
-  // On the device: the surface and its normals at once (one upload).
-  if (device_surface) {
+  // The run's thread count for the surface and the normals, restored on
+  // every way out.
+  struct Threads {
     int saved = omp_get_max_threads();
-    omp_set_num_threads(threads > 0 ? threads : omp_get_num_procs());
-    t.surface = prepare_surface_cuda(t.grid, np);
-    omp_set_num_threads(saved);
-  } else {
-    t.surface = extract_surface(t.grid);
-  }
+    explicit Threads(int n) { omp_set_num_threads(n > 0 ? n : omp_get_num_procs()); }
+    ~Threads() { omp_set_num_threads(saved); }
+  } use_threads(threads);
+  // On the device: the surface and its normals at once (one upload).
+  t.surface = device_surface ? prepare_surface_cuda(t.grid, np) : extract_surface(t.grid);
   if (!set.labels.empty()) {
     // A voxel labelled twice keeps its first label (the order the reader sent).
     t.label_names = set.label_names;
@@ -148,12 +148,7 @@ PreparedTarget prepare_target(VoxelSet&& set, LayoutPlan&& layout, const NormalP
   }
   std::vector<VoxelLabelEntry>().swap(set.labels);
   throw_if_cancelled(np.cancel);
-  if (!device_surface) {
-    int saved = omp_get_max_threads();
-    omp_set_num_threads(threads > 0 ? threads : omp_get_num_procs());
-    estimate_normals(t.grid, t.surface, np);
-    omp_set_num_threads(saved);
-  }
+  if (!device_surface) estimate_normals(t.grid, t.surface, np);
   throw_if_cancelled(np.cancel);  // the normals may be incomplete
   t.seconds_prepare = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return t;

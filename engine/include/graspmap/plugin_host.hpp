@@ -20,19 +20,20 @@
 
 namespace graspmap {
 
+// A metric table's GM_GPU_* formula: 0 for a CPU-only metric, and for a
+// table from before the field (struct_size ends at `score`).
+inline uint32_t metric_gpu_formula(const gm_metric_api* m) {
+  if (!m || m->struct_size < offsetof(gm_metric_api, gpu_formula) + sizeof(uint32_t)) return 0;
+  return m->gpu_formula;
+}
+
 struct LoadedPlugin {
   std::string path;
   const gm_plugin_info* info = nullptr;
   const gm_metric_api* metric() const {
     return info->kind == GM_KIND_METRIC ? static_cast<const gm_metric_api*>(info->api) : nullptr;
   }
-  // The metric's GM_GPU_* formula: 0 for a CPU-only metric, and for a table
-  // from before the field (struct_size ends at `score`).
-  uint32_t gpu_formula() const {
-    const gm_metric_api* m = metric();
-    if (!m || m->struct_size < offsetof(gm_metric_api, gpu_formula) + sizeof(uint32_t)) return 0;
-    return m->gpu_formula;
-  }
+  uint32_t gpu_formula() const { return metric_gpu_formula(metric()); }
   const gm_reader_api* reader() const {
     return info->kind == GM_KIND_READER ? static_cast<const gm_reader_api*>(info->api) : nullptr;
   }

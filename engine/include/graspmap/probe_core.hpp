@@ -40,6 +40,36 @@ struct ProbeStats {
   uint64_t surface_lookups = 0;  // hit cells looked up among the surface voxels
 };
 
+// Integer terms of a candidate without the ray array (what outputs keep,
+// and what the cuda backend copies back).
+struct ProbeTerms {
+  uint32_t region_total = 0, region_occupied = 0, collisions = 0, rays = 0;
+  uint32_t hits = 0, hits_left = 0, hits_right = 0, hits_with_normal = 0;
+  bool operator==(const ProbeTerms& o) const {
+    return region_total == o.region_total && region_occupied == o.region_occupied &&
+           collisions == o.collisions && rays == o.rays && hits == o.hits && hits_left == o.hits_left &&
+           hits_right == o.hits_right && hits_with_normal == o.hits_with_normal;
+  }
+};
+GM_HD_INLINE ProbeTerms terms_of(const gm_probes& p) {
+  return {p.region_total, p.region_occupied, p.collisions, p.rays,
+          p.hits,         p.hits_left,       p.hits_right, p.hits_with_normal};
+}
+// The inverse, with the candidate's rays (null when it has none).
+inline gm_probes probes_of(const ProbeTerms& t, const gm_ray* rays) {
+  gm_probes p{};
+  p.region_total = t.region_total;
+  p.region_occupied = t.region_occupied;
+  p.collisions = t.collisions;
+  p.rays = t.rays;
+  p.hits = t.hits;
+  p.hits_left = t.hits_left;
+  p.hits_right = t.hits_right;
+  p.hits_with_normal = t.hits_with_normal;
+  p.ray = t.rays ? rays : nullptr;
+  return p;
+}
+
 // The gripper's boxes at one leaf, as plain data.
 struct BoxSet {
   double leaf = 0, eps = 0;

@@ -24,8 +24,6 @@ namespace graspmap {
 struct ProbeSetup {
   double leaf = 0, eps = 0;
   double width = 0, depth = 0, thickness = 0;
-  Box region;
-  std::vector<Box> body;
   uint32_t needs = 0;       // GM_NEEDS_* union of the selected metrics
   uint32_t ny = 1, nz = 1;  // ray grid on the region's y-z face
   std::vector<double> ray_y, ray_z;  // pair p = b*nz + c: (ray_y[p], ray_z[p])
@@ -33,21 +31,13 @@ struct ProbeSetup {
   uint32_t rays() const { return (needs & (GM_NEEDS_RAYS | GM_NEEDS_NORMALS)) ? 2 * ny * nz : 0; }
   gm_metric_context context() const;
   // The same as plain data for probe_core.hpp (the CPU path and the GPU's).
-  BoxSet boxes;  // body boxes only when GM_NEEDS_BODY
+  BoxSet boxes;  // the region, and the body boxes only when GM_NEEDS_BODY
   RaySet ray_set() const {
     return {leaf, width, pairs(), ray_y.data(), ray_z.data(), (needs & GM_NEEDS_NORMALS) != 0};
   }
 };
 
 ProbeSetup make_probe_setup(const Gripper& g, double leaf, uint32_t needs);
-
-// Integer terms of a candidate without the ray array (what outputs keep).
-struct ProbeTerms {
-  uint32_t region_total = 0, region_occupied = 0, collisions = 0, rays = 0;
-  uint32_t hits = 0, hits_left = 0, hits_right = 0, hits_with_normal = 0;
-  bool operator==(const ProbeTerms& o) const;
-};
-ProbeTerms terms_of(const gm_probes& p);
 
 IndexRange box_index_range(const Box& b, const Frame& f, double h, double eps);
 
@@ -138,7 +128,7 @@ void probe_reference(const G& g, const Surface& s, const ProbeSetup& setup,
                      const Frame& f, Occupied&& occupied, gm_probes& out, gm_ray* rays) {
   out = gm_probes{};
   const double h = setup.leaf, eps = setup.eps;
-  const bool body = (setup.needs & GM_NEEDS_BODY) != 0;
+  const BoxSet& bs = setup.boxes;  // nbody is 0 unless GM_NEEDS_BODY
   auto scan = [&](const Box& b, bool is_region) {
     IndexRange r = box_index_range(b, f, h, eps);
     for (int64_t k = r.lo[2]; k <= r.hi[2]; ++k)
@@ -156,11 +146,11 @@ void probe_reference(const G& g, const Surface& s, const ProbeSetup& setup,
             continue;
           }
           // Body: outside the region, and counted by the first box holding it.
-          if (box_contains(setup.region, f, eps, qx, qy, qz)) continue;
+          if (box_contains(bs.region, f, eps, qx, qy, qz)) continue;
           bool earlier = false;
-          for (const Box& e : setup.body) {
-            if (&e == &b) break;
-            if (box_contains(e, f, eps, qx, qy, qz)) {
+          for (uint32_t e = 0; e < bs.nbody; ++e) {
+            if (&bs.body[e] == &b) break;
+            if (box_contains(bs.body[e], f, eps, qx, qy, qz)) {
               earlier = true;
               break;
             }
@@ -168,9 +158,8 @@ void probe_reference(const G& g, const Surface& s, const ProbeSetup& setup,
           if (!earlier && occ) ++out.collisions;
         }
   };
-  scan(setup.region, true);
-  if (body)
-    for (const Box& b : setup.body) scan(b, false);
+  scan(bs.region, true);
+  for (uint32_t b = 0; b < bs.nbody; ++b) scan(bs.body[b], false);
   if (setup.rays()) probe_rays(s, g, setup, f, occupied, out, rays);
 }
 

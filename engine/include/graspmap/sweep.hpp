@@ -50,6 +50,11 @@ struct SweepResult {
   uint64_t candidates() const { return uint64_t(voxels.size()) * rolls; }
 };
 
+// Scores the R candidates of one voxel with metric m through its plugin:
+// "" or the one-line failure (every backend's scoring call).
+std::string score_voxel(const SelectedMetric& m, const gm_metric_context& ctx, const gm_probes* probes, uint32_t R,
+                        double* scores, double* scratch);
+
 // Threads a request for `threads` resolves to (0 = all cores).
 int resolve_threads(int threads);
 

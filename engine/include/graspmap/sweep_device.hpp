@@ -45,8 +45,7 @@ struct SweepUpload {
   // The gripper and the rays.
   BoxSet boxes;
   RaySet rays;  // host ray_y / ray_z
-  bool do_rays = false;
-  uint32_t nrays = 0, nscratch = 2;
+  uint32_t nrays = 0;  // rays per candidate, 0: none walked
   // The metrics evaluated on the device.
   gm_metric_context ctx{};
   std::vector<uint32_t> formula, param_offset;
@@ -109,7 +108,6 @@ CandidateArgs<View> candidate_args(const SweepUpload& u, const SweepPointers& p,
   a.rays = u.rays;
   a.rays.ray_y = p.ray_y;
   a.rays.ray_z = p.ray_z;
-  a.do_rays = u.do_rays;
   a.voxels = p.voxels;
   a.roll_cos = p.roll_cos;
   a.roll_sin = p.roll_sin;
@@ -117,7 +115,7 @@ CandidateArgs<View> candidate_args(const SweepUpload& u, const SweepPointers& p,
   a.standoff = u.standoff;
   a.leaf = u.leaf;
   a.nrays = u.nrays;
-  a.nscratch = u.nscratch;
+  a.nscratch = u.nrays > 2 ? u.nrays : 2;
   a.ctx = u.ctx;
   a.nmetrics = uint32_t(u.formula.size());
   a.formula = p.formula;
@@ -138,7 +136,7 @@ class SweepDevice {
   // Candidates [first, first + count): their terms, the device metrics'
   // scores (metric-major, nmetrics * count) and, when `rays` is not null,
   // their rays (count * nrays), into host arrays.
-  virtual void run(uint64_t first, uint64_t count, TermsRecord* terms, double* scores, gm_ray* rays) = 0;
+  virtual void run(uint64_t first, uint64_t count, ProbeTerms* terms, double* scores, gm_ray* rays) = 0;
   // The uploaded grid's surface mask, word for word in the grid's layout
   // (dense: nwords words; sparse: one brick of words per stored brick).
   virtual std::vector<uint64_t> surface_mask() = 0;

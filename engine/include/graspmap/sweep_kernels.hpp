@@ -19,16 +19,6 @@
 
 namespace graspmap {
 
-// Probe terms of one candidate as stored by the backend (gm_probes less the ray pointer).
-struct TermsRecord {
-  uint32_t v[8];  // region_total, region_occupied, collisions, rays, hits, hits_left, hits_right, hits_with_normal
-};
-
-GM_HD_INLINE TermsRecord record_of(const gm_probes& p) {
-  return {{p.region_total, p.region_occupied, p.collisions, p.rays, p.hits, p.hits_left, p.hits_right,
-           p.hits_with_normal}};
-}
-
 // Everything candidate_body reads and writes: pointers into one memory
 // (device memory for the GPU, host memory for the emulation).
 template <class View>
@@ -39,14 +29,13 @@ struct CandidateArgs {
   const Index3* surface_voxels = nullptr;
   const BoxSet* boxes = nullptr;
   RaySet rays;             // ray_y / ray_z point into the same memory
-  bool do_rays = false;
   const uint32_t* voxels = nullptr;  // surface indices of the swept voxels
   const double* roll_cos = nullptr;  // host std::cos / std::sin of k*pi/R
   const double* roll_sin = nullptr;
   uint32_t rolls = 1;
   double standoff = 0, leaf = 0;
-  uint32_t nrays = 0;      // rays per candidate (0 without rays)
-  uint32_t nscratch = 2;   // scratch doubles per candidate
+  uint32_t nrays = 0;      // rays per candidate (0: no rays walked)
+  uint32_t nscratch = 2;   // scratch doubles per candidate: max(nrays, 2)
   gm_metric_context ctx{};
   uint32_t nmetrics = 0;   // metrics with a device formula
   const uint32_t* formula = nullptr;
@@ -54,7 +43,7 @@ struct CandidateArgs {
   const uint32_t* param_offset = nullptr;
   // Candidates [first, first + count); outputs indexed by c - first.
   uint64_t first = 0, count = 0;
-  TermsRecord* terms = nullptr;
+  ProbeTerms* terms = nullptr;
   gm_ray* ray_out = nullptr;  // count * nrays
   double* scratch = nullptr;  // count * nscratch
   double* scores = nullptr;   // nmetrics * count, metric-major
@@ -70,13 +59,13 @@ GM_HD inline void candidate_body(const CandidateArgs<View>& a, uint64_t t) {
   const Frame f = candidate_frame_cs(centre, a.surface.normals[si], a.standoff, a.roll_cos[k], a.roll_sin[k]);
   gm_probes p = gm_probes{};
   probe_boxes_core(a.grid, *a.boxes, f, p, a.bricks.sat ? &a.bricks : nullptr, nullptr);
-  if (a.do_rays) {
+  if (a.nrays) {
     GridAccessor<View> acc(a.grid);
     probe_rays_core(a.surface, a.grid.shape(), a.rays, f,
                     [&](int32_t i, int32_t j, int32_t kk) { return acc.occupied(i, j, kk); }, p,
                     a.ray_out + t * a.nrays);
   }
-  a.terms[t] = record_of(p);
+  a.terms[t] = terms_of(p);
   double* scratch = a.scratch + t * a.nscratch;
   for (uint32_t m = 0; m < a.nmetrics; ++m)
     a.scores[uint64_t(m) * a.count + t] = gm_thesis_score(a.formula[m], a.params + a.param_offset[m], &a.ctx, &p, scratch);
@@ -106,6 +95,22 @@ GM_HD inline void normal_body(const View& g, const View& surf, const NormalTable
   const uint64_t n = uint64_t(tables.side) * uint64_t(tables.side);
   uint64_t* r = rows + t * 3 * n;
   out[t] = voxel_normal(g, surf, tables, voxels[first + t], r, r + n, r + 2 * n, pts + t * tables.ball);
+}
+
+// Thread t of the surface kernels: word t of a dense grid's mask, or word
+// t % 64 of top-table entry t / 64 of a sparse one (written at the same
+// place in the mask's bricks as in the grid's; nothing for an empty brick).
+GM_HD inline void dense_surface_body(const DenseGridView& v, uint64_t t, uint64_t* mask) {
+  const int64_t row = int64_t(t) / v.wpr;
+  mask[t] = surface_body(v, row % v.shape_.ny, row / v.shape_.ny, int64_t(t) % v.wpr);
+}
+GM_HD inline void sparse_surface_body(const SparseGridView& v, uint64_t t, uint64_t* mask) {
+  const int64_t e = int64_t(t >> 6), r = int64_t(t & 63);
+  const uint32_t b = v.top[e];
+  if (b == 0) return;
+  const int64_t bw = e % v.bx, bj = (e / v.bx) % v.by, bk = e / (v.bx * v.by);
+  const int64_t dj = bj * 8 + (r & 7), dk = bk * 8 + (r >> 3);
+  if (dj < v.shape_.ny && dk < v.shape_.nz) mask[uint64_t(b) * 64 + uint64_t(r)] = surface_body(v, dj, dk, bw);
 }
 
 }  // namespace graspmap
