@@ -202,7 +202,7 @@ namespace {
 // POPCNT instruction, picked at load time (GCC function multiversioning):
 // without it every popcount is a libgcc call. Same integer results.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
-#define GM_HOT_CLONES __attribute__((target_clones("popcnt", "default")))
+#define GM_HOT_CLONES __attribute__((target_clones("arch=x86-64-v3", "popcnt", "default")))
 #else
 #define GM_HOT_CLONES
 #endif

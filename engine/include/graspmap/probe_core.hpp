@@ -168,11 +168,16 @@ GM_HD_INLINE int64_t floor_i(double x) {
 struct FrameRows {
   double h = 0, ox = 0, oy = 0, oz = 0;
   double ax[3], ay[3], az[3];
-  double inv[3];  // 1 / (a_s.x * h), 0 when a_s.x == 0 (no estimate from that slab)
+  // 1 / (a_s.x * h); 0 for a "flat" slab: a_s.x == 0, or so small that its
+  // root estimate would be too coarse to use (tol above 1/4 voxel). A flat
+  // slab's test is made on the row's exact coordinates instead (box_row).
+  double inv[3];
   double tol_max = 0;  // bound on |estimated root - true root| + rounding of the test, in voxels
   double off = 0; // o.x / h - 0.5
-  // Per row (j, k):
+  // Per layer k: dz = qz - o.z; per row (j, k):
+  double dz = 0;
   double Y[3] = {0, 0, 0}, Z[3] = {0, 0, 0}, C[3] = {0, 0, 0};
+  int64_t cj = INT64_MIN;  // the row Y and C hold (set lazily: most rows need neither)
   uint64_t tests = 0;  // exact membership tests made (statistics)
   // `mag` bounds the magnitude of every coordinate the tests combine.
   GM_HD_INLINE void set_frame(const Frame& f, double leaf, double mag) {
@@ -185,17 +190,24 @@ struct FrameRows {
       ax[s] = a[s]->x;
       ay[s] = a[s]->y;
       az[s] = a[s]->z;
-      inv[s] = ax[s] != 0.0 ? 1.0 / (ax[s] * h) : 0.0;
-      const double tol = ax[s] != 0.0 ? 1e-14 * mag / (std::fabs(ax[s]) * h) + 1e-9 : 0.0;
-      tol_max = hd_max(tol_max, tol);
+      const double tol = ax[s] != 0.0 ? 1e-14 * mag / (std::fabs(ax[s]) * h) + 1e-9 : INFINITY;
+      const bool flat = !(tol <= 0.25);
+      inv[s] = flat ? 0.0 : 1.0 / (ax[s] * h);
+      if (!flat) tol_max = hd_max(tol_max, tol);
     }
     off = ox / h - 0.5;
   }
   GM_HD_INLINE void set_k(int64_t k) {
     const double qz = centre_of(k, h);
-    for (int s = 0; s < 3; ++s) Z[s] = az[s] * (qz - oz);
+    dz = qz - oz;
+    for (int s = 0; s < 3; ++s) Z[s] = az[s] * dz;
+    cj = INT64_MIN;
+  }
+  GM_HD_INLINE void need_row(int64_t j) {
+    if (cj != j) set_j(j);
   }
   GM_HD_INLINE void set_j(int64_t j) {
+    cj = j;
     const double qy = centre_of(j, h);
     for (int s = 0; s < 3; ++s) {
       Y[s] = ay[s] * (qy - oy);
@@ -204,19 +216,106 @@ struct FrameRows {
   }
 };
 
+// No default member initialisers: probe_boxes_core keeps kMaxBodyBoxes of
+// them on the stack and set() initialises the ones in use.
 struct PosedBox {
   double L[3], H[3];  // faces widened by eps, as box_contains computes them
   IndexRange r;
-  bool active = true;
-  int64_t cur_kb = INT64_MIN;  // brick layer of the cached skip test
-  bool column_any = true;
+  bool active;
+  int64_t cur_kb;     // brick layer of the cached skip test
+  bool column_any;
+  // The rows of one layer the box can reach (slice_layer): a row's line
+  // {(x, Y, Z)} meets the box iff the three slab intervals of x overlap, and
+  // by Fourier-Motzkin iff for each pair (s, t) of slabs the x-free
+  // combination d_t c_s - d_s c_t (d = the frame axes' x components) lies in
+  // its range over the box: gl <= A Y + B Z <= gh. Per layer that bounds Y;
+  // pairs with a small |A| give a loose bound and are left out. The bound
+  // only narrows the rows visited (padded far above rounding): every row it
+  // keeps is still solved exactly by box_row, so the counts cannot change.
+  double A[3], B[3], gl[3], gh[3], ia[3];
+  bool use[3];
+  int64_t j0, j1;  // rows of the current layer
+  // The slabs' roots as lines in the row indices: the lower root of slab s
+  // on row (j, k) is lo0[s] + k dk[s] + j dj[s] (an index of i), the upper
+  // hi0[s] + ...: box_row's estimates, expanded so that a row costs one
+  // multiply-add per root. A slab with a.x == 0 has no root (-inf / +inf)
+  // and is tested on the row's exact coordinate instead (`flat`).
+  double lo0[3], hi0[3], dj[3], dk[3];
+  double klo[3], khi[3];  // per layer: lo0 + k dk
+  bool flat;
   GM_HD_INLINE void set(const Box& b, double eps) {
+    active = true;
+    j0 = 0;
+    j1 = -1;
+    cur_kb = INT64_MIN;
+    column_any = true;
     L[0] = b.lo.x - eps;
     L[1] = b.lo.y - eps;
     L[2] = b.lo.z - eps;
     H[0] = b.hi.x + eps;
     H[1] = b.hi.y + eps;
     H[2] = b.hi.z + eps;
+  }
+  GM_HD_INLINE void set_slices(const FrameRows& c) {
+    constexpr int ps[3] = {0, 0, 1}, pt[3] = {1, 2, 2};
+    for (int q = 0; q < 3; ++q) {
+      const int s = ps[q], t = pt[q];
+      const double ds = c.ax[s], dt = c.ax[t];
+      A[q] = dt * c.ay[s] - ds * c.ay[t];
+      B[q] = dt * c.az[s] - ds * c.az[t];
+      gl[q] = (dt >= 0 ? dt * L[s] : dt * H[s]) - (ds >= 0 ? ds * H[t] : ds * L[t]);
+      gh[q] = (dt >= 0 ? dt * H[s] : dt * L[s]) - (ds >= 0 ? ds * L[t] : ds * H[t]);
+      use[q] = std::fabs(A[q]) >= 1e-3;
+      ia[q] = use[q] ? 1.0 / A[q] : 0.0;
+    }
+  }
+  GM_HD_INLINE void set_lines(const FrameRows& c) {
+    flat = false;
+    for (int s = 0; s < 3; ++s) {
+      if (c.inv[s] == 0.0) {
+        flat = true;
+        lo0[s] = -INFINITY;
+        hi0[s] = INFINITY;
+        dj[s] = dk[s] = 0;
+        continue;
+      }
+      // (F - C) inv + off with C = a.y (qy - o.y) + a.z (qz - o.z),
+      // qy = (j + 1/2) h: linear in j and k.
+      const double base = c.ay[s] * (c.oy - 0.5 * c.h) + c.az[s] * (c.oz - 0.5 * c.h);
+      const double tl = (L[s] + base) * c.inv[s] + c.off, th = (H[s] + base) * c.inv[s] + c.off;
+      lo0[s] = c.ax[s] > 0 ? tl : th;
+      hi0[s] = c.ax[s] > 0 ? th : tl;
+      dj[s] = -c.ay[s] * c.h * c.inv[s];
+      dk[s] = -c.az[s] * c.h * c.inv[s];
+    }
+  }
+  GM_HD_INLINE void set_layer(int64_t k) {
+    const double fk = double(k);
+    for (int s = 0; s < 3; ++s) {
+      klo[s] = lo0[s] + fk * dk[s];
+      khi[s] = hi0[s] + fk * dk[s];
+    }
+  }
+  // Rows [j0, j1] of layer c.dz: the tight range r.lo[1]..r.hi[1] narrowed
+  // by the pair bounds, padded by `pad` voxels.
+  GM_HD_INLINE void slice_layer(const FrameRows& c, double pad) {
+    double ylo = -INFINITY, yhi = INFINITY;
+    for (int q = 0; q < 3; ++q) {
+      if (!use[q]) continue;
+      const double bz = B[q] * c.dz;
+      double u = (gl[q] - bz) * ia[q], v = (gh[q] - bz) * ia[q];
+      if (ia[q] < 0) {
+        const double w = u;
+        u = v;
+        v = w;
+      }
+      ylo = u > ylo ? u : ylo;
+      yhi = v < yhi ? v : yhi;
+    }
+    j0 = r.lo[1];
+    j1 = r.hi[1];
+    if (ylo > -INFINITY) j0 = hd_max(j0, -floor_i(-((ylo + c.oy) / c.h - 0.5 - pad)));
+    if (yhi < INFINITY) j1 = hd_min(j1, floor_i((yhi + c.oy) / c.h - 0.5 + pad));
   }
 };
 
@@ -262,25 +361,54 @@ GM_HD_INLINE int classify(FrameRows& c, const PosedBox& b, int64_t i) {
 // coordinate is monotone in i), so the walk knows which way to go, and a row
 // is proven empty as soon as two slabs point in opposite directions. No
 // estimate error can change the result; it only costs steps.
-GM_HD_INLINE bool box_row(FrameRows& c, const PosedBox& b, int64_t lo, int64_t hi, int64_t& i0,
-                          int64_t& i1) {
+//
+// Row j of the current layer (fj = double(j)); the estimates come from the
+// box's root lines (set_lines, set_layer). `none(a, z)`, when given, says
+// that no centre of [a, z] matters (for a body box: none is occupied): it is
+// asked once, for a range that holds every centre the box can have on this
+// row (the estimates widened by half a voxel, more than tol), and a "true"
+// ends the row as empty.
+struct NoPrecheck {
+  GM_HD_INLINE bool operator()(int64_t, int64_t) const { return false; }
+};
+template <class None = NoPrecheck>
+GM_HD_INLINE bool box_row(FrameRows& c, const PosedBox& b, double fj, int64_t j, int64_t lo, int64_t hi,
+                          int64_t& i0, int64_t& i1, None none = None{}) {
   if (lo > hi) return false;
-  double rl = -INFINITY, ru = INFINITY;  // largest lower root, smallest upper root
-  for (int s = 0; s < 3; ++s) {
-    if (c.inv[s] == 0.0) {
-      // a_s.x == 0: the coordinate is C_s = Y_s + Z_s at every i, exactly
-      // as the test computes it ((0*dx + Y) + Z).
-      if (c.C[s] < b.L[s] || c.C[s] > b.H[s]) return false;
-      continue;
+  bool crossing = false;  // a flat slab's face falls inside [lo, hi]: only the walk settles it
+  if (b.flat) {
+    c.need_row(j);
+    for (int s = 0; s < 3; ++s) {
+      if (c.inv[s] != 0.0) continue;
+      if (c.ax[s] == 0.0) {
+        // The coordinate is C_s = Y_s + Z_s at every i, exactly as the test
+        // computes it ((0*dx + Y) + Z).
+        if (c.C[s] < b.L[s] || c.C[s] > b.H[s]) return false;
+        continue;
+      }
+      // A tiny slope: the test's value (classify's expression) is monotone
+      // in i, so its two ends bound it on the whole range.
+      const double v0 = (c.ax[s] * (centre_of(lo, c.h) - c.ox) + c.Y[s]) + c.Z[s];
+      const double v1 = (c.ax[s] * (centre_of(hi, c.h) - c.ox) + c.Y[s]) + c.Z[s];
+      const double mn = c.ax[s] > 0 ? v0 : v1, mx = c.ax[s] > 0 ? v1 : v0;
+      if (mx < b.L[s] || mn > b.H[s]) return false;
+      if (mn < b.L[s] || mx > b.H[s]) crossing = true;
     }
-    const double tl = (b.L[s] - c.C[s]) * c.inv[s] + c.off;
-    const double th = (b.H[s] - c.C[s]) * c.inv[s] + c.off;
-    const double a = c.ax[s] > 0 ? tl : th, z = c.ax[s] > 0 ? th : tl;
+  }
+  // Largest lower root, smallest upper root.
+  double rl = b.klo[0] + fj * b.dj[0], ru = b.khi[0] + fj * b.dj[0];
+  for (int s = 1; s < 3; ++s) {
+    const double a = b.klo[s] + fj * b.dj[s], z = b.khi[s] + fj * b.dj[s];
     rl = a > rl ? a : rl;
     ru = z < ru ? z : ru;
   }
   const double flo = double(lo), fhi = double(hi);
-  if (c.tol_max <= 0.25) {
+  if (!crossing) {
+    // Every centre inside lies in [ceil(rl - 1/2), floor(ru + 1/2)].
+    if (rl > ru + 1) return false;  // beyond any rounding: empty
+    const int64_t sa = rl > flo - 0.5 ? -floor_i(0.5 - rl) : lo;
+    const int64_t sz = ru < fhi + 0.5 ? floor_i(ru + 0.5) : hi;
+    if (hd_max(sa, lo) > hd_min(sz, hi) || none(hd_max(sa, lo), hd_min(sz, hi))) return false;
     bool safe = true;
     int64_t a = lo, z = hi;
     if (rl > flo - 1) {
@@ -314,7 +442,10 @@ GM_HD_INLINE bool box_row(FrameRows& c, const PosedBox& b, int64_t lo, int64_t h
       i1 = z;
       return a <= z;
     }
+  } else if (none(lo, hi)) {
+    return false;  // estimates too coarse to narrow the range: ask about all of it
   }
+  c.need_row(j);  // the exact walk tests on the row's coordinates
   double elo = rl > flo ? rl : flo, ehi = ru < fhi ? ru : fhi;
   // Estimates as indices inside [lo, hi] (NaN and infinities clamp; elo
   // never falls below lo nor ehi above hi). Truncation instead of
@@ -444,12 +575,26 @@ GM_HD_INLINE void probe_boxes_core(const G& g, const BoxSet& bs, const Frame& f,
   constexpr int kB = 3;  // brick layers of 8 (BrickIndex::kShift)
   Span iv[kMaxBodyBoxes];
   uint32_t total = 0, occ = 0, coll = 0;
+  // Row bounds of a layer are padded by this many voxels (rounding of the
+  // bounds and of the membership test, far below a voxel).
+  const double pad = 1e-9 * mag / h + 1e-6;
+  reg.set_slices(fr);
+  reg.set_lines(fr);
+  for (uint32_t b = 0; b < nb; ++b)
+    if (bx[b].active) {
+      bx[b].set_slices(fr);
+      bx[b].set_lines(fr);
+    }
   for (int64_t k = all.lo[2]; k <= all.hi[2]; ++k) {
+    fr.set_k(k);
     // The j-range this layer needs: the union over the boxes that hold k.
     int64_t j0 = INT64_MAX, j1 = INT64_MIN;
-    if (k >= reg.r.lo[2] && k <= reg.r.hi[2]) {
-      j0 = reg.r.lo[1];
-      j1 = reg.r.hi[1];
+    const bool reg_k = k >= reg.r.lo[2] && k <= reg.r.hi[2];
+    if (reg_k) {
+      reg.slice_layer(fr, pad);
+      reg.set_layer(k);
+      j0 = reg.j0;
+      j1 = reg.j1;
     }
     // The body boxes that hold layer k and whose brick layer (8 values of
     // k) meets an occupied brick: the others need no row of this layer.
@@ -469,57 +614,52 @@ GM_HD_INLINE void probe_boxes_core(const G& g, const BoxSet& bs, const Frame& f,
         }
         if (!p.column_any) continue;
       }
+      p.slice_layer(fr, pad);
+      if (p.j0 > p.j1) continue;
+      p.set_layer(k);
       // Kept sorted by the first row (insertion; na is small), so that the
       // row walk below takes boxes in as their rows begin.
       uint32_t t = na++;
-      for (; t > 0 && bx[act[t - 1]].r.lo[1] > p.r.lo[1]; --t) act[t] = act[t - 1];
+      for (; t > 0 && bx[act[t - 1]].j0 > p.j0; --t) act[t] = act[t - 1];
       act[t] = uint8_t(b);
-      j0 = hd_min(j0, p.r.lo[1]);
-      j1 = hd_max(j1, p.r.hi[1]);
+      j0 = hd_min(j0, p.j0);
+      j1 = hd_max(j1, p.j1);
     }
     if (j0 > j1) continue;
-    fr.set_k(k);
     const int64_t dk = k - gmin.k;
     const bool dk_ok = dk >= 0 && dk < gnz;
     const typename G::Layer layer = dk_ok ? g.layer_local(dk) : typename G::Layer{};
-    const bool reg_k = k >= reg.r.lo[2] && k <= reg.r.hi[2];
     uint64_t live = 0;  // bit q: act[q]'s rows have begun (and perhaps ended: dropped when met)
     uint32_t next = 0;
     for (int64_t j = j0; j <= j1; ++j) {
       ++rows;
-      while (next < na && bx[act[next]].r.lo[1] <= j) live |= uint64_t(1) << next++;
+      while (next < na && bx[act[next]].j0 <= j) live |= uint64_t(1) << next++;
       const int64_t dj = j - gmin.j;
       const Row row = (dj >= 0 && dj < gny && dk_ok) ? g.row_in_layer(layer, dj) : Row{};
-      const bool in_reg = reg_k && j >= reg.r.lo[1] && j <= reg.r.hi[1];
+      const bool in_reg = reg_k && j >= reg.j0 && j <= reg.j1;
       // Body intervals first: a row none of them needs costs no set-up.
       uint32_t n = 0;
-      bool row_set = false;
+      const double fj = double(j);
       if (live && row) {
         for (uint64_t m = live; m; m &= m - 1) {
           const int q = lowest_bit(m);
           PosedBox& p = bx[act[q]];
-          if (j > p.r.hi[1]) {
+          if (j > p.j1) {
             live &= ~(uint64_t(1) << q);
             continue;
           }
-          if (cnt(row, p.r.lo[0], p.r.hi[0]) == 0) continue;
-          if (!row_set) {
-            fr.set_j(j);
-            row_set = true;
-          }
+          if (cnt(row, p.r.lo[0], p.r.hi[0]) == 0) continue;  // cheapest first
           int64_t a, c;
           ++box_rows;
-          if (box_row(fr, p, p.r.lo[0], p.r.hi[0], a, c)) iv[n++] = {a, c};
+          if (box_row(fr, p, fj, j, p.r.lo[0], p.r.hi[0], a, c,
+                      [&](int64_t x0, int64_t x1) { return cnt(row, x0, x1) == 0; }))
+            iv[n++] = {a, c};
         }
       }
       int64_t r0 = 1, r1 = 0;
       if (in_reg) {
-        if (!row_set) {
-          fr.set_j(j);
-          row_set = true;
-        }
         ++box_rows;
-        if (box_row(fr, reg, reg.r.lo[0], reg.r.hi[0], r0, r1)) {
+        if (box_row(fr, reg, fj, j, reg.r.lo[0], reg.r.hi[0], r0, r1)) {
           total += uint32_t(r1 - r0 + 1);
           occ += uint32_t(cnt(row, r0, r1));
         } else {
