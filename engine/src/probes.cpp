@@ -213,6 +213,27 @@ GM_HOT_CLONES void probe_boxes(const View& g, const BoxSet& bs, const Frame& f, 
   probe_boxes_core(g, bs, f, out, bricks, st);
 }
 
+// The jaw rays through the view's accessor, cloned likewise (floor and the
+// walk's arithmetic inline with SSE4.1 and later).
+template <class View>
+GM_HOT_CLONES void probe_rays_fast(const View& view, const Surface& s, const GridShape& shape,
+                                   const ProbeSetup& setup, const Frame& f, gm_probes& out, gm_ray* rays,
+                                   ProbeStats* stats) {
+  GridAccessor<View> acc(view);
+  if (stats) {
+    probe_rays_core(surface_view(s), shape, setup.ray_set(), f,
+                    [&](int32_t i, int32_t j, int32_t k) {
+                      ++stats->ray_cells;
+                      return acc.occupied(i, j, k);
+                    },
+                    out, rays);
+    stats->surface_lookups += out.hits;
+  } else {
+    probe_rays_core(surface_view(s), shape, setup.ray_set(), f,
+                    [&](int32_t i, int32_t j, int32_t k) { return acc.occupied(i, j, k); }, out, rays);
+  }
+}
+
 }  // namespace
 
 template <class G>
@@ -224,20 +245,7 @@ void probe_fast(const G& g, const Surface& s, const ProbeSetup& setup,
   const BrickView bv = bricks ? bricks->view() : BrickView{};
   probe_boxes(view, setup.boxes, f, out, bricks ? &bv : nullptr, stats);
   if (stats) ++stats->candidates;
-  if (!setup.rays()) return;
-  GridAccessor<decltype(view)> acc(view);
-  if (stats) {
-    probe_rays(s, g, setup, f,
-               [&](int32_t i, int32_t j, int32_t k) {
-                 ++stats->ray_cells;
-                 return acc.occupied(i, j, k);
-               },
-               out, rays);
-    stats->surface_lookups += out.hits;
-  } else {
-    probe_rays(s, g, setup, f, [&](int32_t i, int32_t j, int32_t k) { return acc.occupied(i, j, k); },
-               out, rays);
-  }
+  if (setup.rays()) probe_rays_fast(view, s, g.shape(), setup, f, out, rays, stats);
 }
 
 template void probe_fast<OccupancyGrid>(const OccupancyGrid&, const Surface&, const ProbeSetup&, const Frame&,

@@ -55,20 +55,29 @@ GM_HD inline RayHit walk_segment(const Vec3& A, const Vec3& B, double h, Occupie
   // Every crossing advances one axis by one cell; bound the loop accordingly.
   const int64_t max_events = int64_t(std::fabs(d[0]) / h + std::fabs(d[1]) / h +
                                      std::fabs(d[2]) / h) + 8;
+  // Per axis, for its next face: the face's coordinate, whether the segment
+  // reaches the cell beyond it and the fraction at which it meets the face.
+  // They change only when the axis crosses, so they are kept between events
+  // (the same values the loop would compute afresh).
+  double fc[3] = {0, 0, 0}, traw[3] = {0, 0, 0};
+  bool reachable[3] = {false, false, false};
+  auto next_face = [&](int ax) {
+    if (dir[ax] == 0) return;
+    const double f = double(face[ax]) * h;
+    fc[ax] = f;
+    // Rising: the next cell begins on the face, so an end point on the
+    // face reaches it. Falling: the next cell begins just past the face.
+    reachable[ax] = dir[ax] > 0 ? (b[ax] >= f - tol) : (b[ax] < f - tol);
+    if (reachable[ax]) traw[ax] = (f - a[ax]) / d[ax];
+  };
+  for (int ax = 0; ax < 3; ++ax) next_face(ax);
   double t = 0;
   for (int64_t ev = 0; ev < max_events; ++ev) {
-    bool reachable[3] = {false, false, false};
     double tn[3] = {0, 0, 0};
     double tmin = INFINITY;
     for (int ax = 0; ax < 3; ++ax) {
-      if (dir[ax] == 0) continue;
-      const double f = double(face[ax]) * h;
-      // Rising: the next cell begins on the face, so an end point on the
-      // face reaches it. Falling: the next cell begins just past the face.
-      reachable[ax] = dir[ax] > 0 ? (b[ax] >= f - tol) : (b[ax] < f - tol);
       if (!reachable[ax]) continue;
-      tn[ax] = (f - a[ax]) / d[ax];
-      if (tn[ax] < t) tn[ax] = t;
+      tn[ax] = traw[ax] < t ? t : traw[ax];
       if (tn[ax] < tmin) tmin = tn[ax];
     }
     if (tmin == INFINITY) break;
@@ -78,7 +87,7 @@ GM_HD inline RayHit walk_segment(const Vec3& A, const Vec3& B, double h, Occupie
     for (int ax = 0; ax < 3; ++ax) {
       if (!reachable[ax]) continue;
       const double x = a[ax] + tmin * d[ax];
-      if (tn[ax] == tmin || std::fabs(x - double(face[ax]) * h) <= tol) {
+      if (tn[ax] == tmin || std::fabs(x - fc[ax]) <= tol) {
         cross[ax] = true;
         (dir[ax] > 0 ? rising : falling) = true;
       }
@@ -100,6 +109,7 @@ GM_HD inline RayHit walk_segment(const Vec3& A, const Vec3& B, double h, Occupie
       if (cross[ax]) {
         cell[ax] += dir[ax];
         face[ax] += dir[ax];
+        next_face(ax);
       }
     if (is_occ(cell)) {
       r.hit = true;
