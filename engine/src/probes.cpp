@@ -23,7 +23,13 @@ ProbeSetup make_probe_setup(const Gripper& g, double leaf, uint32_t needs) {
   s.boxes.eps = s.eps;
   s.boxes.region = g.region();
   s.boxes.nbody = (s.needs & GM_NEEDS_BODY) ? uint32_t(std::min(g.body.size(), kMaxBodyBoxes)) : 0u;
-  for (uint32_t b = 0; b < s.boxes.nbody; ++b) s.boxes.body[b] = g.body[b];
+  for (uint32_t b = 0; b < s.boxes.nbody; ++b) {
+    const Box& x = g.body[b];
+    s.boxes.body[b] = x;
+    const Box e = roll_envelope(x, 2 * s.eps + 1e-6 * leaf);
+    auto vol = [](const Box& q) { return (q.hi.x - q.lo.x) * (q.hi.y - q.lo.y) * (q.hi.z - q.lo.z); };
+    if (vol(e) <= 3 * vol(x)) s.envelopes.push_back({b, e});
+  }
   s.ny = uint32_t(std::max<long>(1, std::lround(g.depth / leaf)));
   s.nz = uint32_t(std::max<long>(1, std::lround(g.thickness / leaf)));
   // Cell centres of the region's y-z face: y_b = (b + 1/2) D/ny,
@@ -209,8 +215,17 @@ namespace {
 
 template <class View>
 GM_HOT_CLONES void probe_boxes(const View& g, const BoxSet& bs, const Frame& f, gm_probes& out,
-                               const BrickView* bricks, ProbeStats* st) {
-  probe_boxes_core(g, bs, f, out, bricks, st);
+                               const BrickView* bricks, ProbeStats* st, uint64_t free_body) {
+  probe_boxes_core(g, bs, f, out, bricks, st, free_body);
+}
+
+template <class View>
+GM_HOT_CLONES uint64_t envelopes_free(const View& g, const ProbeSetup& setup, const Frame& f0,
+                                      const BrickView* bricks) {
+  uint64_t m = 0;
+  for (const ProbeSetup::Envelope& e : setup.envelopes)
+    if (!box_has_occupied(g, e.box, setup.leaf, setup.eps, f0, bricks)) m |= uint64_t(1) << e.body;
+  return m;
 }
 
 // The jaw rays through the view's accessor, cloned likewise (floor and the
@@ -239,18 +254,29 @@ GM_HOT_CLONES void probe_rays_fast(const View& view, const Surface& s, const Gri
 template <class G>
 void probe_fast(const G& g, const Surface& s, const ProbeSetup& setup,
                 const Frame& f, gm_probes& out, gm_ray* rays, const BrickIndex* bricks,
-                ProbeStats* stats) {
+                ProbeStats* stats, uint64_t free_body) {
   out = gm_probes{};
   const auto view = g.view();
   const BrickView bv = bricks ? bricks->view() : BrickView{};
-  probe_boxes(view, setup.boxes, f, out, bricks ? &bv : nullptr, stats);
+  probe_boxes(view, setup.boxes, f, out, bricks ? &bv : nullptr, stats, free_body);
   if (stats) ++stats->candidates;
   if (setup.rays()) probe_rays_fast(view, s, g.shape(), setup, f, out, rays, stats);
 }
 
 template void probe_fast<OccupancyGrid>(const OccupancyGrid&, const Surface&, const ProbeSetup&, const Frame&,
-                                        gm_probes&, gm_ray*, const BrickIndex*, ProbeStats*);
+                                        gm_probes&, gm_ray*, const BrickIndex*, ProbeStats*, uint64_t);
 template void probe_fast<SparseGrid>(const SparseGrid&, const Surface&, const ProbeSetup&, const Frame&,
-                                     gm_probes&, gm_ray*, const BrickIndex*, ProbeStats*);
+                                     gm_probes&, gm_ray*, const BrickIndex*, ProbeStats*, uint64_t);
+
+template <class G>
+uint64_t roll_free_body(const G& g, const ProbeSetup& setup, const Frame& f0, const BrickIndex* bricks) {
+  if (setup.envelopes.empty()) return 0;
+  const BrickView bv = bricks ? bricks->view() : BrickView{};
+  return envelopes_free(g.view(), setup, f0, bricks ? &bv : nullptr);
+}
+
+template uint64_t roll_free_body<OccupancyGrid>(const OccupancyGrid&, const ProbeSetup&, const Frame&,
+                                                const BrickIndex*);
+template uint64_t roll_free_body<SparseGrid>(const SparseGrid&, const ProbeSetup&, const Frame&, const BrickIndex*);
 
 }  // namespace graspmap

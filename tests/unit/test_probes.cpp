@@ -229,6 +229,52 @@ TEST(Probes, FastMatchesReferenceOnAxisAlignedRolls) {
   EXPECT_GT(n, 1000);
 }
 
+// The base of robotiq-2f85 is proven free once per voxel for all its rolls
+// (roll_free_body, a box around the base at every roll). On a blob with
+// random and axis-aligned normals, both outcomes occur, a "free" proof holds
+// at every roll for the base alone, and the terms with the proof are the
+// reference path's.
+TEST(Probes, RollEnvelopeProofKeepsEveryTerm) {
+  const double h = 0.0835 / 8;
+  const Gripper gr = gripper_preset("robotiq-2f85", h);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  VoxelSet set = test::voxels_where(h, {-14, -14, -14}, {14, 14, 14}, [&](const Vec3& q) {
+    double r = 8 * h * (1 + 0.4 * std::sin(q.x / h) * std::cos(q.z / (2 * h)));
+    return q.x * q.x + 1.3 * q.y * q.y + q.z * q.z < r * r || std::fabs(q.z + 3 * h) < 0.6 * h;
+  });
+  OccupancyGrid g = build_grid(set, int32_t(std::ceil(gr.reach() / h)) + 2);
+  Surface s = extract_surface(g);
+  auto tree = octree_of(g);
+  const BrickIndex bricks(g);
+  ProbeSetup st = make_probe_setup(gr, h, GM_NEEDS_REGION | GM_NEEDS_BODY);
+  ASSERT_EQ(st.envelopes.size(), 1u);  // the base only: pads and links sit far from the roll axis
+  const uint32_t base = st.envelopes[0].body;
+  EXPECT_EQ(base, 4u);
+  int proven = 0, not_proven = 0;
+  const uint32_t R = 4;
+  for (int t = 0; t < 300; ++t) {
+    const Index3 c = s.voxels[rng() % s.voxels.size()];
+    Vec3 n = normalized(Vec3{u(rng), u(rng), u(rng)});
+    if (t % 4 == 0) n = Vec3{0, 0, (t % 8 == 0) ? 1.0 : -1.0};
+    const double standoff = (t % 5 == 0) ? 0.4 * h : 0.0;
+    const Vec3 centre = voxel_centre(c, h);
+    const uint64_t free_body = roll_free_body(g, st, candidate_frame(centre, n, standoff, 0, R), &bricks);
+    ASSERT_EQ(free_body & ~(uint64_t(1) << base), 0u);
+    (free_body ? proven : not_proven) += 1;
+    for (uint32_t k = 0; k < R; ++k) {
+      const Frame f = candidate_frame(centre, n, standoff, k, R);
+      if (free_body) EXPECT_FALSE(box_has_occupied(g.view(), st.boxes.body[base], h, st.eps, f, nullptr));
+      gm_probes pf, pr;
+      probe_fast(g, s, st, f, pf, nullptr, &bricks, nullptr, free_body);
+      probe_reference(g, s, st, f, OctreeOracle{tree.get()}, pr, nullptr);
+      ASSERT_EQ(terms_of(pf), terms_of(pr)) << "pose " << t << " roll " << k;
+    }
+  }
+  EXPECT_GT(proven, 30);
+  EXPECT_GT(not_proven, 30);
+}
+
 TEST(Probes, BrickIndexIsExactAboutEmptiness) {
   const double h = 0.01;
   OccupancyGrid g = build_grid(test::voxel_block(h, {3, 5, 7}, {3, 5, 7}), 20);

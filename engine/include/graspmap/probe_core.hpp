@@ -524,15 +524,30 @@ GM_HD_INLINE double box_reach(const Box& b) {
          hd_max(std::fabs(b.lo.z), std::fabs(b.hi.z));
 }
 
+// A bound on every coordinate magnitude the tests combine: |o| plus twice
+// the farthest box corner (`corner`, box_reach) plus a few voxels of
+// index-range padding.
+GM_HD_INLINE double coordinate_bound(const Frame& f, double corner, double h) {
+  return std::fabs(f.o.x) + std::fabs(f.o.y) + std::fabs(f.o.z) + 2 * corner + 8 * h;
+}
+
+// Row bounds of a layer (slice_layer) are padded by this many voxels: the
+// rounding of the bounds and of the membership test, far below a voxel.
+GM_HD_INLINE double row_pad(double mag, double h) { return 1e-9 * mag / h + 1e-6; }
+
 }  // namespace probe_detail
 
 // region_total, region_occupied and collisions of one pose over a grid view
 // (DenseGridView, SparseGridView, or the grids themselves on the host).
 // `bricks` (optional, built from the same grid) lets body boxes that hang in
 // free space be skipped; every term is identical with or without it.
+//
+// `free_body` (bit b: body box b holds no occupied centre in this pose, as
+// proven by box_has_occupied on a box around it) lets those boxes be left
+// out; as with the bricks, every term is identical.
 template <class G>
 GM_HD_INLINE void probe_boxes_core(const G& g, const BoxSet& bs, const Frame& f, gm_probes& out,
-                                   const BrickView* bricks, ProbeStats* st) {
+                                   const BrickView* bricks, ProbeStats* st, uint64_t free_body = 0) {
   using namespace probe_detail;
   using Row = typename G::Row;
   const int64_t gmi = g.shape().min.i, gnx = g.shape().nx;
@@ -548,7 +563,7 @@ GM_HD_INLINE void probe_boxes_core(const G& g, const BoxSet& bs, const Frame& f,
   // the farthest box corner plus a few voxels of index-range padding.
   double corner = box_reach(bs.region);
   for (uint32_t b = 0; b < nb; ++b) corner = hd_max(corner, box_reach(bs.body[b]));
-  const double mag = std::fabs(f.o.x) + std::fabs(f.o.y) + std::fabs(f.o.z) + 2 * corner + 8 * h;
+  const double mag = coordinate_bound(f, corner, h);
   FrameRows fr;
   fr.set_frame(f, h, mag);
   PosedBox reg;
@@ -563,7 +578,8 @@ GM_HD_INLINE void probe_boxes_core(const G& g, const BoxSet& bs, const Frame& f,
     PosedBox& p = bx[b];
     p.set(bs.body[b], eps);
     p.r = tight_index_range(bs.body[b], f, h, eps, slack);
-    p.active = !bricks || bricks->any(p.r.lo[0], p.r.hi[0], p.r.lo[1], p.r.hi[1], p.r.lo[2], p.r.hi[2]);
+    p.active = !((free_body >> b) & 1u) &&
+               (!bricks || bricks->any(p.r.lo[0], p.r.hi[0], p.r.lo[1], p.r.hi[1], p.r.lo[2], p.r.hi[2]));
     if (!p.active) continue;
     for (int a = 0; a < 3; ++a) {
       all.lo[a] = hd_min(all.lo[a], p.r.lo[a]);
@@ -575,9 +591,7 @@ GM_HD_INLINE void probe_boxes_core(const G& g, const BoxSet& bs, const Frame& f,
   constexpr int kB = 3;  // brick layers of 8 (BrickIndex::kShift)
   Span iv[kMaxBodyBoxes];
   uint32_t total = 0, occ = 0, coll = 0;
-  // Row bounds of a layer are padded by this many voxels (rounding of the
-  // bounds and of the membership test, far below a voxel).
-  const double pad = 1e-9 * mag / h + 1e-6;
+  const double pad = row_pad(mag, h);
   reg.set_slices(fr);
   reg.set_lines(fr);
   for (uint32_t b = 0; b < nb; ++b)
@@ -707,6 +721,58 @@ GM_HD_INLINE void probe_boxes_core(const G& g, const BoxSet& bs, const Frame& f,
     st->span_words += words;
     st->brick_queries += queries + (bricks ? nb : 0);
   }
+}
+
+// Whether some occupied voxel's centre lies inside box b posed by f (the
+// spec's test, eps on every face): the row walk of probe_boxes_core for one
+// box, stopping at the first occupied centre.
+template <class G>
+GM_HD_INLINE bool box_has_occupied(const G& g, const Box& b, double h, double eps, const Frame& f,
+                                   const BrickView* bricks) {
+  using namespace probe_detail;
+  using Row = typename G::Row;
+  const GridShape& sh = g.shape();
+  const double mag = coordinate_bound(f, box_reach(b), h);
+  FrameRows fr;
+  fr.set_frame(f, h, mag);
+  PosedBox p;
+  p.set(b, eps);
+  p.r = tight_index_range(b, f, h, eps, 1e-12 * mag / h + 1e-6);
+  if (bricks && !bricks->any(p.r.lo[0], p.r.hi[0], p.r.lo[1], p.r.hi[1], p.r.lo[2], p.r.hi[2])) return false;
+  p.set_slices(fr);
+  p.set_lines(fr);
+  const double pad = row_pad(mag, h);
+  const int64_t lo = p.r.lo[0], hi = p.r.hi[0];
+  for (int64_t k = hd_max<int64_t>(p.r.lo[2], sh.min.k); k <= hd_min<int64_t>(p.r.hi[2], sh.min.k + sh.nz - 1); ++k) {
+    fr.set_k(k);
+    p.slice_layer(fr, pad);
+    p.set_layer(k);
+    const typename G::Layer layer = g.layer_local(k - sh.min.k);
+    for (int64_t j = hd_max<int64_t>(p.j0, sh.min.j); j <= hd_min<int64_t>(p.j1, sh.min.j + sh.ny - 1); ++j) {
+      const Row row = g.row_in_layer(layer, j - sh.min.j);
+      if (!row || count_row_span(row, sh.min.i, sh.nx, lo, hi) == 0) continue;
+      int64_t a, c;
+      if (box_row(fr, p, double(j), j, lo, hi, a, c,
+                  [&](int64_t x0, int64_t x1) { return count_row_span(row, sh.min.i, sh.nx, x0, x1) == 0; }) &&
+          count_row_span(row, sh.min.i, sh.nx, a, c) > 0)
+        return true;
+    }
+  }
+  return false;
+}
+
+// A box holding box b at every roll about the frame's y axis (the rolls of
+// one voxel share the origin and y: pose.hpp), for box_has_occupied with the
+// roll-0 frame: |x|, |z| up to b's farthest corner from the y axis, widened
+// by `margin` (far above the frames' rounding, which is the only thing that
+// separates a centre inside b at roll k from one inside this box).
+GM_HD_INLINE Box roll_envelope(const Box& b, double margin) {
+  double r2 = 0;
+  const double xs[2] = {b.lo.x, b.hi.x}, zs[2] = {b.lo.z, b.hi.z};
+  for (double x : xs)
+    for (double z : zs) r2 = hd_max(r2, x * x + z * z);
+  const double r = std::sqrt(r2) + margin;
+  return Box{{-r, b.lo.y - margin, -r}, {r, b.hi.y + margin, r}};
 }
 
 // The jaw rays of one pose, through `occupied` (an accessor of the grid, or

@@ -32,6 +32,14 @@ struct ProbeSetup {
   gm_metric_context context() const;
   // The same as plain data for probe_core.hpp (the CPU path and the GPU's).
   BoxSet boxes;  // the region, and the body boxes only when GM_NEEDS_BODY
+  // Body boxes worth proving free once per voxel for all its rolls: those
+  // whose roll_envelope is at most 3 times their volume (a large box near
+  // the roll axis, like robotiq-2f85's base), with that envelope.
+  struct Envelope {
+    uint32_t body;
+    Box box;
+  };
+  std::vector<Envelope> envelopes;
   RaySet ray_set() const {
     return {leaf, width, pairs(), ray_y.data(), ray_z.data(), (needs & GM_NEEDS_NORMALS) != 0};
   }
@@ -90,10 +98,18 @@ class BrickIndex {
 // `bricks` (optional, built from the same grid) lets body boxes that hang in
 // free space be skipped; every term is identical with or without it. For
 // either layout (OccupancyGrid, SparseGrid): the same terms.
+// `free_body`: the body boxes known to hold no occupied centre in this
+// pose (roll_free_body), left out.
 template <class G>
 void probe_fast(const G& g, const Surface& s, const ProbeSetup& setup,
                 const Frame& f, gm_probes& out, gm_ray* rays, const BrickIndex* bricks = nullptr,
-                ProbeStats* stats = nullptr);
+                ProbeStats* stats = nullptr, uint64_t free_body = 0);
+
+// The body boxes (bits of ProbeSetup::envelopes' boxes) that hold no
+// occupied centre at any roll of the voxel whose roll-0 frame is f0: one
+// box_has_occupied per envelope, shared by the voxel's R rolls.
+template <class G>
+uint64_t roll_free_body(const G& g, const ProbeSetup& setup, const Frame& f0, const BrickIndex* bricks);
 
 // Shared by both paths: evaluates the jaw rays through `occupied` (`g`
 // only for the surface lookup of a hit cell).
