@@ -264,7 +264,9 @@ TEST(Probes, RollEnvelopeProofKeepsEveryTerm) {
     (free_body ? proven : not_proven) += 1;
     for (uint32_t k = 0; k < R; ++k) {
       const Frame f = candidate_frame(centre, n, standoff, k, R);
-      if (free_body) EXPECT_FALSE(box_has_occupied(g.view(), st.boxes.body[base], h, st.eps, f, nullptr));
+      if (free_body) {
+        EXPECT_FALSE(box_has_occupied(g.view(), st.boxes.body[base], h, st.eps, f, nullptr));
+      }
       gm_probes pf, pr;
       probe_fast(g, s, st, f, pf, nullptr, &bricks, nullptr, free_body);
       probe_reference(g, s, st, f, OctreeOracle{tree.get()}, pr, nullptr);

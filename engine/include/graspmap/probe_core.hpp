@@ -247,6 +247,7 @@ struct PosedBox {
     active = true;
     j0 = 0;
     j1 = -1;
+    for (int q = 0; q < 3; ++q) klo[q] = khi[q] = 0;  // set_layer sets them before any use
     cur_kb = INT64_MIN;
     column_any = true;
     L[0] = b.lo.x - eps;
