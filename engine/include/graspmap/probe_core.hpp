@@ -232,8 +232,7 @@ struct PosedBox {
   // pairs with a small |A| give a loose bound and are left out. The bound
   // only narrows the rows visited (padded far above rounding): every row it
   // keeps is still solved exactly by box_row, so the counts cannot change.
-  double A[3], B[3], gl[3], gh[3], ia[3];
-  bool use[3];
+  double jl0[3], jh0[3], jk[3];  // per pair, as row indices: [jl0 + k jk, jh0 + k jk]
   int64_t j0, j1;  // rows of the current layer
   // The slabs' roots as lines in the row indices: the lower root of slab s
   // on row (j, k) is lo0[s] + k dk[s] + j dj[s] (an index of i), the upper
@@ -262,12 +261,23 @@ struct PosedBox {
     for (int q = 0; q < 3; ++q) {
       const int s = ps[q], t = pt[q];
       const double ds = c.ax[s], dt = c.ax[t];
-      A[q] = dt * c.ay[s] - ds * c.ay[t];
-      B[q] = dt * c.az[s] - ds * c.az[t];
-      gl[q] = (dt >= 0 ? dt * L[s] : dt * H[s]) - (ds >= 0 ? ds * H[t] : ds * L[t]);
-      gh[q] = (dt >= 0 ? dt * H[s] : dt * L[s]) - (ds >= 0 ? ds * L[t] : ds * H[t]);
-      use[q] = std::fabs(A[q]) >= 1e-3;
-      ia[q] = use[q] ? 1.0 / A[q] : 0.0;
+      const double A = dt * c.ay[s] - ds * c.ay[t], B = dt * c.az[s] - ds * c.az[t];
+      if (!(std::fabs(A) >= 1e-3)) {
+        jl0[q] = -INFINITY;
+        jh0[q] = INFINITY;
+        jk[q] = 0;
+        continue;
+      }
+      const double gl = (dt >= 0 ? dt * L[s] : dt * H[s]) - (ds >= 0 ? ds * H[t] : ds * L[t]);
+      const double gh = (dt >= 0 ? dt * H[s] : dt * L[s]) - (ds >= 0 ? ds * L[t] : ds * H[t]);
+      // Y = (g - B dz) / A with dz = (k + 1/2) h - o.z, as a row index
+      // (y / h - 1/2, y = Y + o.y): a line in k.
+      const double ia = 1.0 / A, ih = 1.0 / c.h;
+      const double zb = B * ia * (c.oz - 0.5 * c.h) + c.oy;
+      const double u = (gl * ia + zb) * ih - 0.5, v = (gh * ia + zb) * ih - 0.5;
+      jl0[q] = ia > 0 ? u : v;
+      jh0[q] = ia > 0 ? v : u;
+      jk[q] = -B * ia;
     }
   }
   GM_HD_INLINE void set_lines(const FrameRows& c) {
@@ -297,26 +307,18 @@ struct PosedBox {
       khi[s] = hi0[s] + fk * dk[s];
     }
   }
-  // Rows [j0, j1] of layer c.dz: the tight range r.lo[1]..r.hi[1] narrowed
-  // by the pair bounds, padded by `pad` voxels.
-  GM_HD_INLINE void slice_layer(const FrameRows& c, double pad) {
-    double ylo = -INFINITY, yhi = INFINITY;
+  // Rows [j0, j1] of layer k: the tight range r.lo[1]..r.hi[1] narrowed by
+  // the pair bounds, padded by `pad` voxels.
+  GM_HD_INLINE void slice_layer(int64_t k, double pad) {
+    const double fk = double(k);
+    double ylo = double(r.lo[1]) - 1, yhi = double(r.hi[1]) + 1;
     for (int q = 0; q < 3; ++q) {
-      if (!use[q]) continue;
-      const double bz = B[q] * c.dz;
-      double u = (gl[q] - bz) * ia[q], v = (gh[q] - bz) * ia[q];
-      if (ia[q] < 0) {
-        const double w = u;
-        u = v;
-        v = w;
-      }
+      const double u = jl0[q] + fk * jk[q], v = jh0[q] + fk * jk[q];
       ylo = u > ylo ? u : ylo;
       yhi = v < yhi ? v : yhi;
     }
-    j0 = r.lo[1];
-    j1 = r.hi[1];
-    if (ylo > -INFINITY) j0 = hd_max(j0, -floor_i(-((ylo + c.oy) / c.h - 0.5 - pad)));
-    if (yhi < INFINITY) j1 = hd_min(j1, floor_i((yhi + c.oy) / c.h - 0.5 + pad));
+    j0 = hd_max(r.lo[1], -floor_i(pad - ylo));
+    j1 = hd_min(r.hi[1], floor_i(yhi + pad));
   }
 };
 
@@ -606,7 +608,7 @@ GM_HD_INLINE void probe_boxes_core(const G& g, const BoxSet& bs, const Frame& f,
     int64_t j0 = INT64_MAX, j1 = INT64_MIN;
     const bool reg_k = k >= reg.r.lo[2] && k <= reg.r.hi[2];
     if (reg_k) {
-      reg.slice_layer(fr, pad);
+      reg.slice_layer(k, pad);
       reg.set_layer(k);
       j0 = reg.j0;
       j1 = reg.j1;
@@ -629,7 +631,7 @@ GM_HD_INLINE void probe_boxes_core(const G& g, const BoxSet& bs, const Frame& f,
         }
         if (!p.column_any) continue;
       }
-      p.slice_layer(fr, pad);
+      p.slice_layer(k, pad);
       if (p.j0 > p.j1) continue;
       p.set_layer(k);
       // Kept sorted by the first row (insertion; na is small), so that the
@@ -746,7 +748,7 @@ GM_HD_INLINE bool box_has_occupied(const G& g, const Box& b, double h, double ep
   const int64_t lo = p.r.lo[0], hi = p.r.hi[0];
   for (int64_t k = hd_max<int64_t>(p.r.lo[2], sh.min.k); k <= hd_min<int64_t>(p.r.hi[2], sh.min.k + sh.nz - 1); ++k) {
     fr.set_k(k);
-    p.slice_layer(fr, pad);
+    p.slice_layer(k, pad);
     p.set_layer(k);
     const typename G::Layer layer = g.layer_local(k - sh.min.k);
     for (int64_t j = hd_max<int64_t>(p.j0, sh.min.j); j <= hd_min<int64_t>(p.j1, sh.min.j + sh.ny - 1); ++j) {
