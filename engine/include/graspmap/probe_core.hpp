@@ -366,17 +366,9 @@ GM_HD_INLINE int classify(FrameRows& c, const PosedBox& b, int64_t i) {
 // estimate error can change the result; it only costs steps.
 //
 // Row j of the current layer (fj = double(j)); the estimates come from the
-// box's root lines (set_lines, set_layer). `none(a, z)`, when given, says
-// that no centre of [a, z] matters (for a body box: none is occupied): it is
-// asked once, for a range that holds every centre the box can have on this
-// row (the estimates widened by half a voxel, more than tol), and a "true"
-// ends the row as empty.
-struct NoPrecheck {
-  GM_HD_INLINE bool operator()(int64_t, int64_t) const { return false; }
-};
-template <class None = NoPrecheck>
+// box's root lines (set_lines, set_layer).
 GM_HD_INLINE bool box_row(FrameRows& c, const PosedBox& b, double fj, int64_t j, int64_t lo, int64_t hi,
-                          int64_t& i0, int64_t& i1, None none = None{}) {
+                          int64_t& i0, int64_t& i1) {
   if (lo > hi) return false;
   bool crossing = false;  // a flat slab's face falls inside [lo, hi]: only the walk settles it
   if (b.flat) {
@@ -407,11 +399,7 @@ GM_HD_INLINE bool box_row(FrameRows& c, const PosedBox& b, double fj, int64_t j,
   }
   const double flo = double(lo), fhi = double(hi);
   if (!crossing) {
-    // Every centre inside lies in [ceil(rl - 1/2), floor(ru + 1/2)].
-    if (rl > ru + 1) return false;  // beyond any rounding: empty
-    const int64_t sa = rl > flo - 0.5 ? -floor_i(0.5 - rl) : lo;
-    const int64_t sz = ru < fhi + 0.5 ? floor_i(ru + 0.5) : hi;
-    if (hd_max(sa, lo) > hd_min(sz, hi) || none(hd_max(sa, lo), hd_min(sz, hi))) return false;
+    if (rl > ru + 1) return false;  // beyond any rounding (tol_max <= 1/4): empty
     bool safe = true;
     int64_t a = lo, z = hi;
     if (rl > flo - 1) {
@@ -445,8 +433,6 @@ GM_HD_INLINE bool box_row(FrameRows& c, const PosedBox& b, double fj, int64_t j,
       i1 = z;
       return a <= z;
     }
-  } else if (none(lo, hi)) {
-    return false;  // estimates too coarse to narrow the range: ask about all of it
   }
   c.need_row(j);  // the exact walk tests on the row's coordinates
   double elo = rl > flo ? rl : flo, ehi = ru < fhi ? ru : fhi;
@@ -668,9 +654,7 @@ GM_HD_INLINE void probe_boxes_core(const G& g, const BoxSet& bs, const Frame& f,
           if (cnt(row, p.r.lo[0], p.r.hi[0]) == 0) continue;  // cheapest first
           int64_t a, c;
           ++box_rows;
-          if (box_row(fr, p, fj, j, p.r.lo[0], p.r.hi[0], a, c,
-                      [&](int64_t x0, int64_t x1) { return cnt(row, x0, x1) == 0; }))
-            iv[n++] = {a, c};
+          if (box_row(fr, p, fj, j, p.r.lo[0], p.r.hi[0], a, c)) iv[n++] = {a, c};
         }
       }
       int64_t r0 = 1, r1 = 0;
@@ -755,9 +739,7 @@ GM_HD_INLINE bool box_has_occupied(const G& g, const Box& b, double h, double ep
       const Row row = g.row_in_layer(layer, j - sh.min.j);
       if (!row || count_row_span(row, sh.min.i, sh.nx, lo, hi) == 0) continue;
       int64_t a, c;
-      if (box_row(fr, p, double(j), j, lo, hi, a, c,
-                  [&](int64_t x0, int64_t x1) { return count_row_span(row, sh.min.i, sh.nx, x0, x1) == 0; }) &&
-          count_row_span(row, sh.min.i, sh.nx, a, c) > 0)
+      if (box_row(fr, p, double(j), j, lo, hi, a, c) && count_row_span(row, sh.min.i, sh.nx, a, c) > 0)
         return true;
     }
   }
