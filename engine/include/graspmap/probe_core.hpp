@@ -237,8 +237,8 @@ struct PosedBox {
   // The slabs' roots as lines in the row indices: the lower root of slab s
   // on row (j, k) is lo0[s] + k dk[s] + j dj[s] (an index of i), the upper
   // hi0[s] + ...: box_row's estimates, expanded so that a row costs one
-  // multiply-add per root. A slab with a.x == 0 has no root (-inf / +inf)
-  // and is tested on the row's exact coordinate instead (`flat`).
+  // multiply-add per root. A flat slab (FrameRows::inv) has no root (-inf /
+  // +inf) and is tested on the row's exact coordinates instead (`flat`).
   double lo0[3], hi0[3], dj[3], dk[3];
   double klo[3], khi[3];  // per layer: lo0 + k dk
   bool flat;
