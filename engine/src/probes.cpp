@@ -231,21 +231,20 @@ GM_HOT_CLONES uint64_t envelopes_free(const View& g, const ProbeSetup& setup, co
 // The jaw rays through the view's accessor, cloned likewise (floor and the
 // walk's arithmetic inline with SSE4.1 and later).
 template <class View>
-GM_HOT_CLONES void probe_rays_fast(const View& view, const Surface& s, const GridShape& shape,
-                                   const ProbeSetup& setup, const Frame& f, gm_probes& out, gm_ray* rays,
+GM_HOT_CLONES void probe_rays_fast(const View& view, const Surface& s, const ProbeSetup& setup, const Frame& f, gm_probes& out, gm_ray* rays,
                                    ProbeStats* stats) {
   GridAccessor<View> acc(view);
   if (stats) {
-    probe_rays_core(surface_view(s), shape, setup.ray_set(), f,
-                    [&](int32_t i, int32_t j, int32_t k) {
-                      ++stats->ray_cells;
-                      return acc.occupied(i, j, k);
-                    },
-                    out, rays);
+    probe_rays(s, view, setup, f,
+               [&](int32_t i, int32_t j, int32_t k) {
+                 ++stats->ray_cells;
+                 return acc.occupied(i, j, k);
+               },
+               out, rays);
     stats->surface_lookups += out.hits;
   } else {
-    probe_rays_core(surface_view(s), shape, setup.ray_set(), f,
-                    [&](int32_t i, int32_t j, int32_t k) { return acc.occupied(i, j, k); }, out, rays);
+    probe_rays(s, view, setup, f, [&](int32_t i, int32_t j, int32_t k) { return acc.occupied(i, j, k); }, out,
+               rays);
   }
 }
 
@@ -260,7 +259,7 @@ void probe_fast(const G& g, const Surface& s, const ProbeSetup& setup,
   const BrickView bv = bricks ? bricks->view() : BrickView{};
   probe_boxes(view, setup.boxes, f, out, bricks ? &bv : nullptr, stats, free_body);
   if (stats) ++stats->candidates;
-  if (setup.rays()) probe_rays_fast(view, s, g.shape(), setup, f, out, rays, stats);
+  if (setup.rays()) probe_rays_fast(view, s, setup, f, out, rays, stats);
 }
 
 template void probe_fast<OccupancyGrid>(const OccupancyGrid&, const Surface&, const ProbeSetup&, const Frame&,

@@ -80,11 +80,11 @@ SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
         continue;
       const uint32_t si = voxels[size_t(v)];
       const Vec3 c = voxel_centre(s.voxels[si], h);
+      const Frame f0 = candidate_frame(c, s.normals[si], opt.standoff, 0, R);
       // Body boxes free at every roll of this voxel, proven once for all R.
-      const uint64_t free_body =
-          (!tree && R > 1) ? roll_free_body(g, setup, candidate_frame(c, s.normals[si], opt.standoff, 0, R), bi) : 0;
+      const uint64_t free_body = (!tree && R > 1) ? roll_free_body(g, setup, f0, bi) : 0;
       for (uint32_t k = 0; k < R; ++k) {
-        Frame f = candidate_frame(c, s.normals[si], opt.standoff, k, R);
+        const Frame f = k == 0 ? f0 : candidate_frame(c, s.normals[si], opt.standoff, k, R);
         if (tree)
           probe_reference(g, s, setup, f, oracle, probes[k], rays.data() + size_t(k) * nrays);
         else

@@ -172,6 +172,7 @@ struct FrameRows {
   // root estimate would be too coarse to use (tol above 1/4 voxel). A flat
   // slab's test is made on the row's exact coordinates instead (box_row).
   double inv[3];
+  bool any_flat = false;  // some slab is flat (the same for every box of the frame)
   double tol_max = 0;  // bound on |estimated root - true root| + rounding of the test, in voxels
   double off = 0; // o.x / h - 0.5
   // Per layer k: dz = qz - o.z; per row (j, k):
@@ -193,6 +194,7 @@ struct FrameRows {
       const double tol = ax[s] != 0.0 ? 1e-14 * mag / (std::fabs(ax[s]) * h) + 1e-9 : INFINITY;
       const bool flat = !(tol <= 0.25);
       inv[s] = flat ? 0.0 : 1.0 / (ax[s] * h);
+      any_flat = any_flat || flat;
       if (!flat) tol_max = hd_max(tol_max, tol);
     }
     off = ox / h - 0.5;
@@ -238,10 +240,9 @@ struct PosedBox {
   // on row (j, k) is lo0[s] + k dk[s] + j dj[s] (an index of i), the upper
   // hi0[s] + ...: box_row's estimates, expanded so that a row costs one
   // multiply-add per root. A flat slab (FrameRows::inv) has no root (-inf /
-  // +inf) and is tested on the row's exact coordinates instead (`flat`).
+  // +inf) and is tested on the row's exact coordinates instead (box_row).
   double lo0[3], hi0[3], dj[3], dk[3];
   double klo[3], khi[3];  // per layer: lo0 + k dk
-  bool flat;
   GM_HD_INLINE void set(const Box& b, double eps) {
     active = true;
     j0 = 0;
@@ -280,11 +281,15 @@ struct PosedBox {
       jk[q] = -B * ia;
     }
   }
+  // Everything the row walk needs of the box in frame c: set_slices and
+  // set_lines.
+  GM_HD_INLINE void set_rows(const FrameRows& c) {
+    set_slices(c);
+    set_lines(c);
+  }
   GM_HD_INLINE void set_lines(const FrameRows& c) {
-    flat = false;
     for (int s = 0; s < 3; ++s) {
       if (c.inv[s] == 0.0) {
-        flat = true;
         lo0[s] = -INFINITY;
         hi0[s] = INFINITY;
         dj[s] = dk[s] = 0;
@@ -358,7 +363,8 @@ GM_HD_INLINE int classify(FrameRows& c, const PosedBox& b, int64_t i) {
 // and the smallest upper estimate (where they fall inside [lo - 1, hi + 1])
 // both sit farther than the largest tol from an integer, the interval is
 // [ceil(max lower), floor(min upper)] clipped to [lo, hi], exactly.
-// Otherwise (faces on lattice centres, tiny slopes) the exact walk below
+// Otherwise (faces on lattice centres; a flat slab whose face falls inside
+// [lo, hi], the others being tested at the range's two ends) the exact walk below
 // settles it with box_contains' comparisons: a failed test says, per failing
 // slab, on which side of i the slab's passing set lies (each slab's
 // coordinate is monotone in i), so the walk knows which way to go, and a row
@@ -371,7 +377,7 @@ GM_HD_INLINE bool box_row(FrameRows& c, const PosedBox& b, double fj, int64_t j,
                           int64_t& i0, int64_t& i1) {
   if (lo > hi) return false;
   bool crossing = false;  // a flat slab's face falls inside [lo, hi]: only the walk settles it
-  if (b.flat) {
+  if (c.any_flat) {
     c.need_row(j);
     for (int s = 0; s < 3; ++s) {
       if (c.inv[s] != 0.0) continue;
@@ -502,6 +508,13 @@ GM_HD_INLINE IndexRange tight_index_range(const Box& b, const Frame& f, double h
   return r;
 }
 
+// Box b posed by f, its faces widened by eps and its index range tight
+// (tight_index_range, with the slack for coordinates up to `mag`).
+GM_HD_INLINE void place_box(PosedBox& p, const Box& b, const Frame& f, double h, double eps, double mag) {
+  p.set(b, eps);
+  p.r = tight_index_range(b, f, h, eps, 1e-12 * mag / h + 1e-6);
+}
+
 // Words a span count reads (for the statistics).
 GM_HD_INLINE uint64_t span_words(int64_t mini, int64_t nx, int64_t i0, int64_t i1) {
   int64_t a = hd_max<int64_t>(i0 - mini, 0), b = hd_min<int64_t>(i1 - mini, nx - 1);
@@ -556,17 +569,14 @@ GM_HD_INLINE void probe_boxes_core(const G& g, const BoxSet& bs, const Frame& f,
   FrameRows fr;
   fr.set_frame(f, h, mag);
   PosedBox reg;
-  reg.set(bs.region, eps);
-  const double slack = 1e-12 * mag / h + 1e-6;
-  reg.r = tight_index_range(bs.region, f, h, eps, slack);
+  place_box(reg, bs.region, f, h, eps, mag);
   PosedBox bx[kMaxBodyBoxes];
   // Rows to visit: the region's and those of the body boxes that can meet
   // an occupied voxel at all.
   IndexRange all = reg.r;
   for (uint32_t b = 0; b < nb; ++b) {
     PosedBox& p = bx[b];
-    p.set(bs.body[b], eps);
-    p.r = tight_index_range(bs.body[b], f, h, eps, slack);
+    place_box(p, bs.body[b], f, h, eps, mag);
     p.active = !((free_body >> b) & 1u) &&
                (!bricks || bricks->any(p.r.lo[0], p.r.hi[0], p.r.lo[1], p.r.hi[1], p.r.lo[2], p.r.hi[2]));
     if (!p.active) continue;
@@ -581,13 +591,9 @@ GM_HD_INLINE void probe_boxes_core(const G& g, const BoxSet& bs, const Frame& f,
   Span iv[kMaxBodyBoxes];
   uint32_t total = 0, occ = 0, coll = 0;
   const double pad = row_pad(mag, h);
-  reg.set_slices(fr);
-  reg.set_lines(fr);
+  reg.set_rows(fr);
   for (uint32_t b = 0; b < nb; ++b)
-    if (bx[b].active) {
-      bx[b].set_slices(fr);
-      bx[b].set_lines(fr);
-    }
+    if (bx[b].active) bx[b].set_rows(fr);
   for (int64_t k = all.lo[2]; k <= all.hi[2]; ++k) {
     fr.set_k(k);
     // The j-range this layer needs: the union over the boxes that hold k.
@@ -723,11 +729,9 @@ GM_HD_INLINE bool box_has_occupied(const G& g, const Box& b, double h, double ep
   FrameRows fr;
   fr.set_frame(f, h, mag);
   PosedBox p;
-  p.set(b, eps);
-  p.r = tight_index_range(b, f, h, eps, 1e-12 * mag / h + 1e-6);
+  place_box(p, b, f, h, eps, mag);
   if (bricks && !bricks->any(p.r.lo[0], p.r.hi[0], p.r.lo[1], p.r.hi[1], p.r.lo[2], p.r.hi[2])) return false;
-  p.set_slices(fr);
-  p.set_lines(fr);
+  p.set_rows(fr);
   const double pad = row_pad(mag, h);
   const int64_t lo = p.r.lo[0], hi = p.r.hi[0];
   for (int64_t k = hd_max<int64_t>(p.r.lo[2], sh.min.k); k <= hd_min<int64_t>(p.r.hi[2], sh.min.k + sh.nz - 1); ++k) {
