@@ -234,6 +234,7 @@ void gather_blocks(SweepResult& r, const std::vector<uint32_t>& voxels) {
   r.voxels = voxels;
   r.terms = std::move(terms);
   r.scores = std::move(scores);
+  r.settled.clear();  // per block, not gathered: nothing downstream reads it
   r.threads = threads;
   r.cpu_seconds = cpu;
   r.seconds_setup = setup;

@@ -285,6 +285,17 @@ json run_config(PluginRegistry& reg, const std::string& source, const std::strin
         allocs_scoring = std::max(allocs_scoring, fr.allocations);
       }
     }
+    // The fast path with every term counted (no score floor), one thread:
+    // what the floor saves, and every term checked against the reference.
+    malloc_trim(0);
+    so.backend = Backend::Cpu;
+    so.threads = 1;
+    so.exact_terms = true;
+    const SweepResult all_terms = run_sweep(T.grid, S, setup, one, fast_voxels, so);
+    so.exact_terms = false;
+    if (all_terms.scores[0] != keep1.scores[0]) identical = false;
+    uint64_t settled = 0;
+    for (uint8_t x : keep1.settled) settled += x;
     // Reference path on the sample, one thread.
     malloc_trim(0);
     so.backend = Backend::Reference;
@@ -297,11 +308,21 @@ json run_config(PluginRegistry& reg, const std::string& source, const std::strin
       for (uint32_t k = 0; k < g_opt.rolls; ++k) {
         const size_t cf = size_t(pos[q]) * g_opt.rolls + k, cr = q * g_opt.rolls + k;
         maxdiff = std::max(maxdiff, std::fabs(keep1.scores[0][cf] - ref.scores[0][cr]));
-        if (!(keep1.terms[cf] == ref.terms[cr])) ++term_mismatch;
+        maxdiff = std::max(maxdiff, std::fabs(all_terms.scores[0][cf] - ref.scores[0][cr]));
+        if (!(all_terms.terms[cf] == ref.terms[cr])) ++term_mismatch;
+        // A settled candidate: the region's counts exact, the collisions a
+        // lower bound of the reference's; any other candidate: every term.
+        const ProbeTerms &a = keep1.terms[cf], &b = ref.terms[cr];
+        const bool ok = !keep1.settled.empty() && keep1.settled[cf]
+                            ? a.region_total == b.region_total && a.region_occupied == b.region_occupied &&
+                                  a.collisions <= b.collisions
+                            : a == b;
+        if (!ok) ++term_mismatch;
       }
     if (maxdiff != 0 || term_mismatch != 0 || !identical) agree = false;
     const double ref_rate = double(ref.candidates()) / ref_loop;
     const double ref_cpu_rate = double(ref.candidates()) / std::max(ref.cpu_seconds, 1e-9);
+    const double all_terms_cpu_rate = double(cand) / std::max(all_terms.cpu_seconds, 1e-9);
     M["reference"] = {{"candidates", ref.candidates()},
                       {"seconds", ref_loop},
                       {"seconds_octree", ref.seconds_setup},
@@ -358,19 +379,26 @@ json run_config(PluginRegistry& reg, const std::string& source, const std::strin
     M["speedup_best"] = rate1_best > 0 ? rate1_best / ref_rate : 0;
     // On CPU time (one thread each): what a shared machine's preemption cannot inflate.
     M["speedup_cpu"] = rate1_cpu > 0 ? rate1_cpu / ref_cpu_rate : 0;
+    M["settled_share"] = double(settled) / double(std::max<uint64_t>(cand, 1));
+    M["all_terms"] = {{"candidates_per_cpu_s", all_terms_cpu_rate},
+                      {"cpu_seconds", all_terms.cpu_seconds},
+                      {"speedup_cpu", all_terms_cpu_rate / ref_cpu_rate}};
     M["max_score_difference"] = maxdiff;
     M["term_mismatches"] = term_mismatch;
     M["identical_across_threads"] = identical;
-    // What one candidate touches (fast path, one thread, the sample).
+    // What one candidate touches (fast path with its score floor, one
+    // thread, the sample).
     ProbeStats st;
     {
       std::vector<gm_ray> rays(std::max<uint32_t>(setup.rays(), 1));
       gm_probes p;
+      const ScoreFloor floor(one);
       T.grid.visit([&](const auto& g) {
         for (uint32_t v : ref_voxels)
           for (uint32_t k = 0; k < g_opt.rolls; ++k) {
             Frame f = candidate_frame(voxel_centre(S.voxels[v], T.leaf), S.normals[v], 0, k, g_opt.rolls);
-            probe_fast(g, S, setup, f, p, rays.data(), (setup.needs & GM_NEEDS_BODY) ? &bricks : nullptr, &st);
+            probe_fast(g, S, setup, f, p, rays.data(), (setup.needs & GM_NEEDS_BODY) ? &bricks : nullptr, &st, 0,
+                       &floor);
           }
       });
     }
@@ -389,9 +417,9 @@ json run_config(PluginRegistry& reg, const std::string& source, const std::strin
     M["word_limit_candidates_per_s"] = limit;
     M["fraction_of_word_limit"] = rate1_cpu / limit;
     if (!g_opt.quiet)
-      std::fprintf(stderr, "bench:   %-28s ref %8.0f c/s, fast %9.0f c/s/thread, x%.0f, max diff %g%s\n",
-                   m.name.c_str(), ref_rate, rate1_best, rate1_best / ref_rate, maxdiff,
-                   term_mismatch ? " TERMS DIFFER" : "");
+      std::fprintf(stderr, "bench:   %-28s ref %8.0f c/s, fast %9.0f c/s/thread, x%.0f (every term x%.0f), max diff %g%s\n",
+                   m.name.c_str(), ref_rate, rate1_best, rate1_best / ref_rate, all_terms_cpu_rate / ref_cpu_rate,
+                   maxdiff, term_mismatch ? " TERMS DIFFER" : "");
     metrics.push_back(M);
   }
   J["metrics"] = metrics;
@@ -432,14 +460,16 @@ void print_table(const json& doc) {
   std::printf("load average (1, 5, 15 min) at the start %s, at the end %s: other processes share these cores\n",
               mc.value("loadavg_start", std::string("?")).c_str(), mc.value("loadavg_end", std::string("?")).c_str());
   std::printf("candidates per second on one thread, per CPU second (the reference on its sample, the fast path on all\n"
-              "candidates, median of %d); speedup = their ratio; 2t = wall-clock rate per thread with two threads (best),\n"
+              "candidates, median of %d); speedup = their ratio; all terms = the same with the score floor off (every\n"
+              "collision and ray counted, one thread); settled = share of candidates the floor stopped early;\n"
+              "2t = wall-clock rate per thread with two threads (best),\n"
               "scale = two-thread over one-thread wall-clock throughput (median over repetitions of back-to-back pairs);\n"
               "w/cand = 64-bit words read per candidate; "
               "limit = the one-thread rate as a share of popcount rate / words per candidate\n\n",
               doc["repeat"].get<int>());
-  std::printf("%-22s %-13s %-5s %-28s %9s %7s %9s %10s %8s %10s %7s %9s %6s %6s\n", "target", "gripper", "leaf",
-              "metric", "cand", "ref n", "ref c/s", "fast c/s", "speedup", "2t c/s/t", "scale", "max diff", "w/cand",
-              "limit");
+  std::printf("%-22s %-13s %-5s %-28s %9s %7s %9s %10s %8s %9s %8s %10s %7s %9s %6s %6s\n", "target", "gripper",
+              "leaf", "metric", "cand", "ref n", "ref c/s", "fast c/s", "speedup", "all terms", "settled", "2t c/s/t",
+              "scale", "max diff", "w/cand", "limit");
   for (const json& r : doc["runs"]) {
     if (r.contains("skipped")) {
       std::printf("%-22s skipped: %s\n", r["target"].get<std::string>().c_str(), r["skipped"].get<std::string>().c_str());
@@ -454,13 +484,14 @@ void print_table(const json& doc) {
           sc = f.value("scaling_paired_median", f.value("scaling_best", 0.0));
         }
       }
-      std::printf("%-22s %-13s %-5s %-28s %9s %7s %9s %10s %7.0fx %10s %6.2fx %9.2g %6.0f %5.0f%%\n",
+      std::printf("%-22s %-13s %-5s %-28s %9s %7s %9s %10s %7.0fx %8.0fx %7.0f%% %10s %6.2fx %9.2g %6.0f %5.0f%%\n",
                   r["target"].get<std::string>().substr(0, 22).c_str(), r["gripper"].get<std::string>().c_str(),
                   div_name(r["leaf_div"]).c_str(),
                   (std::to_string(m["metric_id"].get<int>()) + " " + m["metric"].get<std::string>()).c_str(),
                   si(r["candidates"]).c_str(), si(m["reference"]["candidates"]).c_str(),
                   si(m["reference"]["candidates_per_cpu_s"]).c_str(), si(f1).c_str(),
-                  m["speedup_cpu"].get<double>(), f2 > 0 ? si(f2).c_str() : "-", sc,
+                  m["speedup_cpu"].get<double>(), m["all_terms"]["speedup_cpu"].get<double>(),
+                  100 * m["settled_share"].get<double>(), f2 > 0 ? si(f2).c_str() : "-", sc,
                   m["max_score_difference"].get<double>(), m["per_candidate"]["words"].get<double>(),
                   100 * m["fraction_of_word_limit"].get<double>());
     }

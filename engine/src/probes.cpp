@@ -219,6 +219,20 @@ GM_HOT_CLONES void probe_boxes(const View& g, const BoxSet& bs, const Frame& f, 
   probe_boxes_core(g, bs, f, out, bricks, st, free_body);
 }
 
+// The collision cap of a ScoreFloor, for probe_boxes_core.
+struct FloorCap {
+  static constexpr bool kActive = true;
+  const ScoreFloor* floor;
+  uint32_t operator()(uint32_t total, uint32_t occ) const { return floor->cap(total, occ); }
+};
+
+template <class View>
+GM_HOT_CLONES uint32_t probe_boxes_floored(const View& g, const BoxSet& bs, const Frame& f, gm_probes& out,
+                                           const BrickView* bricks, ProbeStats* st, uint64_t free_body,
+                                           const ScoreFloor* floor) {
+  return probe_boxes_core(g, bs, f, out, bricks, st, free_body, FloorCap{floor});
+}
+
 template <class View>
 GM_HOT_CLONES uint64_t envelopes_free(const View& g, const ProbeSetup& setup, const Frame& f0,
                                       const BrickView* bricks) {
@@ -251,21 +265,38 @@ GM_HOT_CLONES void probe_rays_fast(const View& view, const Surface& s, const Pro
 }  // namespace
 
 template <class G>
-void probe_fast(const G& g, const Surface& s, const ProbeSetup& setup,
+bool probe_fast(const G& g, const Surface& s, const ProbeSetup& setup,
                 const Frame& f, gm_probes& out, gm_ray* rays, const BrickIndex* bricks,
-                ProbeStats* stats, uint64_t free_body) {
+                ProbeStats* stats, uint64_t free_body, const ScoreFloor* floor) {
   out = gm_probes{};
   const auto view = g.view();
   const BrickView bv = bricks ? bricks->view() : BrickView{};
-  probe_boxes(view, setup.boxes, f, out, bricks ? &bv : nullptr, stats, free_body);
+  const BrickView* bp = bricks ? &bv : nullptr;
   if (stats) ++stats->candidates;
+  if (floor && floor->active()) {
+    const uint32_t cap = probe_boxes_floored(view, setup.boxes, f, out, bp, stats, free_body, floor);
+    if (out.collisions >= cap) {
+      // Settled: every selected score is +0 whatever the rays (ScoreFloor).
+      // The rays are left unwalked, all misses.
+      const uint32_t n = setup.rays();
+      for (uint32_t r = 0; r < n; ++r) rays[r] = gm_ray{};
+      out.rays = n;
+      out.ray = n ? rays : nullptr;
+      return true;
+    }
+  } else {
+    probe_boxes(view, setup.boxes, f, out, bp, stats, free_body);
+  }
   if (setup.rays()) probe_rays_fast(view, s, setup, f, out, rays, stats);
+  return false;
 }
 
-template void probe_fast<OccupancyGrid>(const OccupancyGrid&, const Surface&, const ProbeSetup&, const Frame&,
-                                        gm_probes&, gm_ray*, const BrickIndex*, ProbeStats*, uint64_t);
-template void probe_fast<SparseGrid>(const SparseGrid&, const Surface&, const ProbeSetup&, const Frame&,
-                                     gm_probes&, gm_ray*, const BrickIndex*, ProbeStats*, uint64_t);
+template bool probe_fast<OccupancyGrid>(const OccupancyGrid&, const Surface&, const ProbeSetup&, const Frame&,
+                                        gm_probes&, gm_ray*, const BrickIndex*, ProbeStats*, uint64_t,
+                                        const ScoreFloor*);
+template bool probe_fast<SparseGrid>(const SparseGrid&, const Surface&, const ProbeSetup&, const Frame&,
+                                     gm_probes&, gm_ray*, const BrickIndex*, ProbeStats*, uint64_t,
+                                     const ScoreFloor*);
 
 template <class G>
 uint64_t roll_free_body(const G& g, const ProbeSetup& setup, const Frame& f0, const BrickIndex* bricks) {

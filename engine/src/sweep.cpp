@@ -61,6 +61,8 @@ SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
   else if (setup.needs & GM_NEEDS_BODY)
     bricks = BrickIndex(g);  // lets body boxes in free space be skipped
   const OctreeOracle oracle{tree.get()};
+  const ScoreFloor floor = (tree || opt.exact_terms) ? ScoreFloor() : ScoreFloor(metrics);
+  if (floor.active()) r.settled.assign(r.terms.size(), 0);
   const BrickIndex* bi = bricks.empty() ? nullptr : &bricks;
   r.seconds_setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::atomic<int64_t> cpu_ns{0};
@@ -81,14 +83,17 @@ SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
       const uint32_t si = voxels[size_t(v)];
       const Vec3 c = voxel_centre(s.voxels[si], h);
       const Frame f0 = candidate_frame(c, s.normals[si], opt.standoff, 0, R);
-      // Body boxes free at every roll of this voxel, proven once for all R.
-      const uint64_t free_body = (!tree && R > 1) ? roll_free_body(g, setup, f0, bi) : 0;
+      // Body boxes free at every roll of this voxel, proven once for all R
+      // (not with a score floor: it settles most candidates before their
+      // base, and the proof would cost more than it saves).
+      const uint64_t free_body = (!tree && R > 1 && !floor.active()) ? roll_free_body(g, setup, f0, bi) : 0;
       for (uint32_t k = 0; k < R; ++k) {
         const Frame f = k == 0 ? f0 : candidate_frame(c, s.normals[si], opt.standoff, k, R);
         if (tree)
           probe_reference(g, s, setup, f, oracle, probes[k], rays.data() + size_t(k) * nrays);
-        else
-          probe_fast(g, s, setup, f, probes[k], rays.data() + size_t(k) * nrays, bi, nullptr, free_body);
+        else if (probe_fast(g, s, setup, f, probes[k], rays.data() + size_t(k) * nrays, bi, nullptr, free_body,
+                            &floor))
+          r.settled[size_t(v) * R + k] = 1;
         r.terms[size_t(v) * R + k] = terms_of(probes[k]);
       }
       for (size_t m = 0; m < metrics.size(); ++m) {

@@ -87,6 +87,7 @@ TEST_P(CudaEmulated, SweepMatchesTheCpuForEveryMetricAndBatchSize) {
   o.rolls = 3;
   o.standoff = 0.002;
   o.threads = 2;
+  o.exact_terms = true;  // the device counts every term
   const SweepResult cpu = run_sweep(t.grid, t.surface, st, metrics, voxels, o);
   o.backend = Backend::Cuda;
   for (uint64_t batch : {uint64_t(0), uint64_t(1), uint64_t(37)}) {

@@ -72,6 +72,7 @@ TEST_P(GpuDevice, SameSurfaceNormalsTermsScoresAndGrasps) {
   std::vector<uint32_t> voxels(cpu.surface.voxels.size());
   for (uint32_t i = 0; i < voxels.size(); ++i) voxels[i] = i;
   SweepOptions o;
+  o.exact_terms = true;  // the device counts every term
   const SweepResult a = run_sweep(cpu.grid, cpu.surface, st, metrics, voxels, o);
   o.backend = Backend::Cuda;
   const SweepResult b = run_sweep(cpu.grid, cpu.surface, st, metrics, voxels, o);

@@ -11,15 +11,22 @@
 
 #include <cstdint>
 
+// GM_LAMBDA_INLINE goes between a lambda's parameters and its body: a
+// lambda is a function of its own, and one in a hot path must be inlined
+// into its caller (which may be a target clone with POPCNT, see probes.cpp)
+// rather than compiled once for the baseline target.
 #ifdef __CUDACC__
 #define GM_HD __host__ __device__
 #define GM_HD_INLINE __host__ __device__ __forceinline__
+#define GM_LAMBDA_INLINE
 #else
 #define GM_HD
 #if defined(__GNUC__)
 #define GM_HD_INLINE inline __attribute__((always_inline))
+#define GM_LAMBDA_INLINE __attribute__((always_inline))
 #else
 #define GM_HD_INLINE inline
+#define GM_LAMBDA_INLINE
 #endif
 #endif
 

@@ -539,6 +539,13 @@ GM_HD_INLINE double row_pad(double mag, double h) { return 1e-9 * mag / h + 1e-6
 
 }  // namespace probe_detail
 
+// No cap on the collisions: every term is counted (the GPU's kernels, and
+// every caller that needs the terms themselves).
+struct NoCollisionCap {
+  static constexpr bool kActive = false;
+  GM_HD_INLINE uint32_t operator()(uint32_t, uint32_t) const { return UINT32_MAX; }
+};
+
 // region_total, region_occupied and collisions of one pose over a grid view
 // (DenseGridView, SparseGridView, or the grids themselves on the host).
 // `bricks` (optional, built from the same grid) lets body boxes that hang in
@@ -547,18 +554,21 @@ GM_HD_INLINE double row_pad(double mag, double h) { return 1e-9 * mag / h + 1e-6
 // `free_body` (bit b: body box b holds no occupied centre in this pose, as
 // proven by box_has_occupied on a box around it) lets those boxes be left
 // out; as with the bricks, every term is identical.
-template <class G>
-GM_HD_INLINE void probe_boxes_core(const G& g, const BoxSet& bs, const Frame& f, gm_probes& out,
-                                   const BrickView* bricks, ProbeStats* st, uint64_t free_body = 0) {
+//
+// `cap_of` (Cap::kActive, host only: ScoreFloor): the region is counted
+// first, then the body rows until the collisions reach cap_of(total,
+// occupied), where every selected score is settled; the collisions are then
+// that count or a little more, not all of them. Returns the cap (UINT32_MAX
+// without one): `out.collisions >= cap` says the count stopped there.
+template <class G, class Cap = NoCollisionCap>
+GM_HD_INLINE uint32_t probe_boxes_core(const G& g, const BoxSet& bs, const Frame& f, gm_probes& out,
+                                       const BrickView* bricks, ProbeStats* st, uint64_t free_body = 0,
+                                       Cap cap_of = Cap{}) {
   using namespace probe_detail;
   using Row = typename G::Row;
   const int64_t gmi = g.shape().min.i, gnx = g.shape().nx;
   const double h = bs.leaf, eps = bs.eps;
   uint64_t words = 0, rows = 0, box_rows = 0, queries = 0;
-  auto cnt = [&](const Row& r, int64_t a, int64_t c) {
-    if (st) words += span_words(gmi, gnx, a, c);
-    return count_row_span(r, gmi, gnx, a, c);
-  };
   const uint32_t nb = bs.nbody;
 
   // A bound on every coordinate magnitude the tests combine: |o| plus twice
@@ -570,138 +580,206 @@ GM_HD_INLINE void probe_boxes_core(const G& g, const BoxSet& bs, const Frame& f,
   fr.set_frame(f, h, mag);
   PosedBox reg;
   place_box(reg, bs.region, f, h, eps, mag);
+  reg.set_rows(fr);
   PosedBox bx[kMaxBodyBoxes];
-  // Rows to visit: the region's and those of the body boxes that can meet
-  // an occupied voxel at all.
-  IndexRange all = reg.r;
-  for (uint32_t b = 0; b < nb; ++b) {
-    PosedBox& p = bx[b];
-    place_box(p, bs.body[b], f, h, eps, mag);
-    p.active = !((free_body >> b) & 1u) &&
-               (!bricks || bricks->any(p.r.lo[0], p.r.hi[0], p.r.lo[1], p.r.hi[1], p.r.lo[2], p.r.hi[2]));
-    if (!p.active) continue;
-    for (int a = 0; a < 3; ++a) {
-      all.lo[a] = hd_min(all.lo[a], p.r.lo[a]);
-      all.hi[a] = hd_max(all.hi[a], p.r.hi[a]);
+  // The body boxes of `mask` that can meet an occupied voxel at all, posed;
+  // `all` grows to their rows.
+  auto place_body = [&](IndexRange& all, uint64_t mask) GM_LAMBDA_INLINE {
+    for (uint32_t b = 0; b < nb; ++b) {
+      if (!((mask >> b) & 1u)) continue;
+      PosedBox& p = bx[b];
+      place_box(p, bs.body[b], f, h, eps, mag);
+      p.active = !((free_body >> b) & 1u) &&
+                 (!bricks || bricks->any(p.r.lo[0], p.r.hi[0], p.r.lo[1], p.r.hi[1], p.r.lo[2], p.r.hi[2]));
+      if (!p.active) continue;
+      p.set_rows(fr);
+      for (int a = 0; a < 3; ++a) {
+        all.lo[a] = hd_min(all.lo[a], p.r.lo[a]);
+        all.hi[a] = hd_max(all.hi[a], p.r.hi[a]);
+      }
     }
-  }
+  };
   const Index3 gmin = g.shape().min;
   const int64_t gny = g.shape().ny, gnz = g.shape().nz;
   constexpr int kB = 3;  // brick layers of 8 (BrickIndex::kShift)
-  Span iv[kMaxBodyBoxes];
   uint32_t total = 0, occ = 0, coll = 0;
   const double pad = row_pad(mag, h);
-  reg.set_rows(fr);
-  for (uint32_t b = 0; b < nb; ++b)
-    if (bx[b].active) bx[b].set_rows(fr);
-  for (int64_t k = all.lo[2]; k <= all.hi[2]; ++k) {
-    fr.set_k(k);
-    // The j-range this layer needs: the union over the boxes that hold k.
-    int64_t j0 = INT64_MAX, j1 = INT64_MIN;
-    const bool reg_k = k >= reg.r.lo[2] && k <= reg.r.hi[2];
-    if (reg_k) {
-      reg.slice_layer(k, pad);
-      reg.set_layer(k);
-      j0 = reg.j0;
-      j1 = reg.j1;
-    }
-    // The body boxes that hold layer k and whose brick layer (8 values of
-    // k) meets an occupied brick: the others need no row of this layer.
-    const int64_t kb = (k - gmin.k) >> kB;
-    uint8_t act[kMaxBodyBoxes];
-    uint32_t na = 0;
-    for (uint32_t b = 0; b < nb; ++b) {
-      PosedBox& p = bx[b];
-      if (!p.active || k < p.r.lo[2] || k > p.r.hi[2]) continue;
-      if (bricks) {
-        if (kb != p.cur_kb) {
-          p.cur_kb = kb;
-          const int64_t bk0 = gmin.k + (kb << kB);
-          ++queries;
-          p.column_any = bricks->any(p.r.lo[0], p.r.hi[0], p.r.lo[1], p.r.hi[1], hd_max(p.r.lo[2], bk0),
-                                     hd_min(p.r.hi[2], bk0 + (1 << kB) - 1));
+  // One walk over the layers of `all`: the region's counts when
+  // `count_region`, the collisions of the body boxes of `use`, each voxel
+  // once, less the region's (the region's interval then only where a body
+  // interval needs it), stopping once they reach `cap`. The counts are the
+  // walk's locals (kept in registers; written back once).
+  auto walk = [&](const IndexRange& all, bool count_region, uint64_t use, uint32_t cap) GM_LAMBDA_INLINE {
+    Span iv[kMaxBodyBoxes];
+    uint32_t w_total = 0, w_occ = 0, w_coll = coll;
+    uint64_t w_words = 0, w_rows = 0, w_box_rows = 0, w_queries = 0;
+    auto cnt = [&](const Row& r, int64_t a, int64_t c) GM_LAMBDA_INLINE {
+      if (st) w_words += span_words(gmi, gnx, a, c);
+      return count_row_span(r, gmi, gnx, a, c);
+    };
+    for (int64_t k = all.lo[2]; k <= all.hi[2]; ++k) {
+      fr.set_k(k);
+      // The j-range this layer needs: the union over the boxes that hold k.
+      int64_t j0 = INT64_MAX, j1 = INT64_MIN;
+      const bool reg_k = k >= reg.r.lo[2] && k <= reg.r.hi[2];
+      if (reg_k) {
+        reg.slice_layer(k, pad);
+        reg.set_layer(k);
+        if (count_region) {
+          j0 = reg.j0;
+          j1 = reg.j1;
         }
-        if (!p.column_any) continue;
       }
-      p.slice_layer(k, pad);
-      if (p.j0 > p.j1) continue;
-      p.set_layer(k);
-      // Kept sorted by the first row (insertion; na is small), so that the
-      // row walk below takes boxes in as their rows begin.
-      uint32_t t = na++;
-      for (; t > 0 && bx[act[t - 1]].j0 > p.j0; --t) act[t] = act[t - 1];
-      act[t] = uint8_t(b);
-      j0 = hd_min(j0, p.j0);
-      j1 = hd_max(j1, p.j1);
-    }
-    if (j0 > j1) continue;
-    const int64_t dk = k - gmin.k;
-    const bool dk_ok = dk >= 0 && dk < gnz;
-    const typename G::Layer layer = dk_ok ? g.layer_local(dk) : typename G::Layer{};
-    uint64_t live = 0;  // bit q: act[q]'s rows have begun (and perhaps ended: dropped when met)
-    uint32_t next = 0;
-    for (int64_t j = j0; j <= j1; ++j) {
-      ++rows;
-      while (next < na && bx[act[next]].j0 <= j) live |= uint64_t(1) << next++;
-      const int64_t dj = j - gmin.j;
-      const Row row = (dj >= 0 && dj < gny && dk_ok) ? g.row_in_layer(layer, dj) : Row{};
-      const bool in_reg = reg_k && j >= reg.j0 && j <= reg.j1;
-      // Body intervals first: a row none of them needs costs no set-up.
-      uint32_t n = 0;
-      const double fj = double(j);
-      if (live && row) {
-        for (uint64_t m = live; m; m &= m - 1) {
-          const int q = lowest_bit(m);
-          PosedBox& p = bx[act[q]];
-          if (j > p.j1) {
-            live &= ~(uint64_t(1) << q);
-            continue;
+      // The body boxes that hold layer k and whose brick layer (8 values of
+      // k) meets an occupied brick: the others need no row of this layer.
+      const int64_t kb = (k - gmin.k) >> kB;
+      uint8_t act[kMaxBodyBoxes];
+      uint32_t na = 0;
+      for (uint32_t b = 0; b < nb; ++b) {
+        PosedBox& p = bx[b];
+        if (!((use >> b) & 1u) || !p.active || k < p.r.lo[2] || k > p.r.hi[2]) continue;
+        if (bricks) {
+          if (kb != p.cur_kb) {
+            p.cur_kb = kb;
+            const int64_t bk0 = gmin.k + (kb << kB);
+            ++w_queries;
+            p.column_any = bricks->any(p.r.lo[0], p.r.hi[0], p.r.lo[1], p.r.hi[1], hd_max(p.r.lo[2], bk0),
+                                       hd_min(p.r.hi[2], bk0 + (1 << kB) - 1));
           }
-          if (cnt(row, p.r.lo[0], p.r.hi[0]) == 0) continue;  // cheapest first
-          int64_t a, c;
-          ++box_rows;
-          if (box_row(fr, p, fj, j, p.r.lo[0], p.r.hi[0], a, c)) iv[n++] = {a, c};
+          if (!p.column_any) continue;
         }
+        p.slice_layer(k, pad);
+        if (p.j0 > p.j1) continue;
+        p.set_layer(k);
+        // Kept sorted by the first row (insertion; na is small), so that the
+        // row walk below takes boxes in as their rows begin.
+        uint32_t t = na++;
+        for (; t > 0 && bx[act[t - 1]].j0 > p.j0; --t) act[t] = act[t - 1];
+        act[t] = uint8_t(b);
+        j0 = hd_min(j0, p.j0);
+        j1 = hd_max(j1, p.j1);
       }
-      int64_t r0 = 1, r1 = 0;
-      if (in_reg) {
-        ++box_rows;
-        if (box_row(fr, reg, fj, j, reg.r.lo[0], reg.r.hi[0], r0, r1)) {
-          total += uint32_t(r1 - r0 + 1);
-          occ += uint32_t(cnt(row, r0, r1));
-        } else {
-          r0 = 1;
-          r1 = 0;
+      if (j0 > j1) continue;
+      const int64_t dk = k - gmin.k;
+      const bool dk_ok = dk >= 0 && dk < gnz;
+      const typename G::Layer layer = dk_ok ? g.layer_local(dk) : typename G::Layer{};
+      uint64_t live = 0;  // bit q: act[q]'s rows have begun (and perhaps ended: dropped when met)
+      uint32_t next = 0;
+      for (int64_t j = j0; j <= j1; ++j) {
+        ++w_rows;
+        while (next < na && bx[act[next]].j0 <= j) live |= uint64_t(1) << next++;
+        const int64_t dj = j - gmin.j;
+        const Row row = (dj >= 0 && dj < gny && dk_ok) ? g.row_in_layer(layer, dj) : Row{};
+        const bool in_reg = reg_k && j >= reg.j0 && j <= reg.j1;
+        // Body intervals first: a row none of them needs costs no set-up.
+        uint32_t n = 0;
+        const double fj = double(j);
+        if (live && row) {
+          for (uint64_t m = live; m; m &= m - 1) {
+            const int q = lowest_bit(m);
+            PosedBox& p = bx[act[q]];
+            if (j > p.j1) {
+              live &= ~(uint64_t(1) << q);
+              continue;
+            }
+            if (cnt(row, p.r.lo[0], p.r.hi[0]) == 0) continue;  // cheapest first
+            int64_t a, c;
+            ++w_box_rows;
+            if (box_row(fr, p, fj, j, p.r.lo[0], p.r.hi[0], a, c)) iv[n++] = {a, c};
+          }
         }
+        if (n == 0 && !count_region) continue;
+        int64_t r0 = 1, r1 = 0;
+        if (in_reg) {
+          ++w_box_rows;
+          if (box_row(fr, reg, fj, j, reg.r.lo[0], reg.r.hi[0], r0, r1)) {
+            if (count_region) {
+              w_total += uint32_t(r1 - r0 + 1);
+              w_occ += uint32_t(cnt(row, r0, r1));
+            }
+          } else {
+            r0 = 1;
+            r1 = 0;
+          }
+        }
+        if (n == 0) continue;
+        // Union of the body intervals (each voxel once), minus the region's.
+        for (uint32_t q = 1; q < n; ++q)  // insertion sort by start: n is small
+          for (uint32_t t = q; t > 0 && iv[t].a < iv[t - 1].a; --t) {
+            const Span tmp = iv[t];
+            iv[t] = iv[t - 1];
+            iv[t - 1] = tmp;
+          }
+        auto count = [&](int64_t a, int64_t c) GM_LAMBDA_INLINE {
+          if (r0 <= r1) {  // subtract [r0, r1]
+            uint64_t m = 0;
+            if (a < r0) m += cnt(row, a, hd_min(c, r0 - 1));
+            if (c > r1) m += cnt(row, hd_max(a, r1 + 1), c);
+            return m;
+          }
+          return cnt(row, a, c);
+        };
+        int64_t ca = iv[0].a, cc = iv[0].c;
+        for (uint32_t q = 1; q < n; ++q) {
+          if (iv[q].a <= cc + 1) {
+            cc = hd_max(cc, iv[q].c);
+          } else {
+            w_coll += uint32_t(count(ca, cc));
+            ca = iv[q].a;
+            cc = iv[q].c;
+          }
+        }
+        w_coll += uint32_t(count(ca, cc));
+        if (w_coll >= cap) goto done;
       }
-      if (n == 0) continue;
-      // Union of the body intervals (each voxel once), minus the region's.
-      for (uint32_t q = 1; q < n; ++q)  // insertion sort by start: n is small
-        for (uint32_t t = q; t > 0 && iv[t].a < iv[t - 1].a; --t) {
-          const Span tmp = iv[t];
-          iv[t] = iv[t - 1];
-          iv[t - 1] = tmp;
-        }
-      auto count = [&](int64_t a, int64_t c) {
-        if (r0 <= r1) {  // subtract [r0, r1]
-          uint64_t m = 0;
-          if (a < r0) m += cnt(row, a, hd_min(c, r0 - 1));
-          if (c > r1) m += cnt(row, hd_max(a, r1 + 1), c);
-          return m;
-        }
-        return cnt(row, a, c);
-      };
-      int64_t ca = iv[0].a, cc = iv[0].c;
-      for (uint32_t q = 1; q < n; ++q) {
-        if (iv[q].a <= cc + 1) {
-          cc = hd_max(cc, iv[q].c);
-        } else {
-          coll += uint32_t(count(ca, cc));
-          ca = iv[q].a;
-          cc = iv[q].c;
-        }
+    }
+  done:
+    total += w_total;
+    occ += w_occ;
+    coll = w_coll;
+    words += w_words;
+    rows += w_rows;
+    box_rows += w_box_rows;
+    queries += w_queries;
+  };
+  const uint64_t every = nb >= 64 ? ~uint64_t(0) : (uint64_t(1) << nb) - 1;
+  uint32_t cap = UINT32_MAX;
+  if constexpr (!Cap::kActive) {
+    IndexRange all = reg.r;
+    place_body(all, every);
+    walk(all, true, every, UINT32_MAX);
+  } else {
+    // The region first: its counts give the cap; then the body until it.
+    walk(reg.r, true, 0, UINT32_MAX);
+    cap = cap_of(total, occ);
+    if (nb > 0 && cap > 0) {
+      // The jaws first: the body boxes level with the region (their y range
+      // meets the region's open one) lie in the material whenever the
+      // region does. Their collisions alone, each voxel once, are a lower
+      // bound of the body's and settle most candidates (measured on the
+      // satellite: fewer instructions than all boxes at once, or than the
+      // jaws and the boxes touching the region). If they do not, the whole
+      // body is counted afresh.
+      uint64_t jaws = 0;
+      for (uint32_t b = 0; b < nb; ++b)
+        if (bs.body[b].lo.y < bs.region.hi.y && bs.body[b].hi.y > bs.region.lo.y) jaws |= uint64_t(1) << b;
+      IndexRange all;
+      for (int a = 0; a < 3; ++a) {
+        all.lo[a] = INT64_MAX;
+        all.hi[a] = INT64_MIN;
       }
-      coll += uint32_t(count(ca, cc));
+      bool settled = false;
+      if (jaws != 0 && jaws != every) {
+        IndexRange jr = all;
+        place_body(jr, jaws);
+        walk(jr, false, jaws, cap);
+        settled = coll >= cap;
+        if (!settled) coll = 0;
+      }
+      if (!settled) {
+        place_body(all, every);
+        walk(all, false, every, cap);
+      }
     }
   }
   out.region_total = total;
@@ -714,6 +792,7 @@ GM_HD_INLINE void probe_boxes_core(const G& g, const BoxSet& bs, const Frame& f,
     st->span_words += words;
     st->brick_queries += queries + (bricks ? nb : 0);
   }
+  return cap;
 }
 
 // Whether some occupied voxel's centre lies inside box b posed by f (the

@@ -15,6 +15,7 @@
 #include "graspmap/plugin_abi.h"
 #include "graspmap/probe_core.hpp"
 #include "graspmap/ray_walk.hpp"
+#include "graspmap/score_floor.hpp"
 #include "graspmap/sparse_grid.hpp"
 #include "graspmap/surface.hpp"
 
@@ -100,10 +101,15 @@ class BrickIndex {
 // either layout (OccupancyGrid, SparseGrid): the same terms.
 // `free_body`: the body boxes known to hold no occupied centre in this
 // pose (roll_free_body), left out.
+// `floor` (optional, active): the collisions are counted only up to the
+// floor's cap and, once they reach it, the rays are not walked (all misses
+// in `rays`); every selected metric's score is the same bits as with all
+// terms. Returns true for such a settled candidate, whose collisions are
+// then a lower bound and whose rays are not the pose's.
 template <class G>
-void probe_fast(const G& g, const Surface& s, const ProbeSetup& setup,
+bool probe_fast(const G& g, const Surface& s, const ProbeSetup& setup,
                 const Frame& f, gm_probes& out, gm_ray* rays, const BrickIndex* bricks = nullptr,
-                ProbeStats* stats = nullptr, uint64_t free_body = 0);
+                ProbeStats* stats = nullptr, uint64_t free_body = 0, const ScoreFloor* floor = nullptr);
 
 // The body boxes (bits of ProbeSetup::envelopes' boxes) that hold no
 // occupied centre at any roll of the voxel whose roll-0 frame is f0: one

@@ -31,6 +31,11 @@ struct SweepOptions {
   int threads = 0;                   // 0: all cores
   const std::atomic<bool>* cancel = nullptr;
   uint64_t device_batch_voxels = 0;  // cuda: voxels per device batch (0: sized to the free memory)
+  // cpu: count every term of every candidate. Off, a candidate whose
+  // collisions settle every selected score at +0 (ScoreFloor) stops there:
+  // the same scores and maps, cheaper; its terms are then not all counted
+  // (SweepResult::settled).
+  bool exact_terms = false;
   // Called from one thread now and then with (candidates done, total).
   std::function<void(uint64_t, uint64_t)> progress;
 };
@@ -39,6 +44,11 @@ struct SweepResult {
   std::vector<uint32_t> voxels;      // surface indices scored, ascending
   uint32_t rolls = 0;
   std::vector<ProbeTerms> terms;     // voxels.size() * rolls, candidate c = v*rolls + k
+  // cpu without exact_terms: 1 for a candidate settled by the score floor
+  // (every selected score +0; its collisions only counted up to the cap,
+  // its rays not walked), same indexing; empty when no candidate can be.
+  // No such candidate is a best grasp (those score above 0).
+  std::vector<uint8_t> settled;
   std::vector<std::vector<double>> scores;  // per selected metric, same indexing
   int threads = 1;
   double seconds = 0;                // the whole call, set-up included

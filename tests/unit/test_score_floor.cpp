@@ -1,0 +1,178 @@
+// The score floor (score_floor.hpp): the collision cap at which every
+// selected score is settled, and the sweep that stops there. The maps must
+// be the same bits as with every term counted.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "graspmap/io/builtin_shapes.hpp"
+#include "graspmap/metric_set.hpp"
+#include "graspmap/score_floor.hpp"
+#include "graspmap/scoring.h"
+#include "graspmap/sweep.hpp"
+#include "graspmap/target.hpp"
+#include "test_grids.hpp"
+
+using namespace graspmap;
+
+namespace {
+
+PluginRegistry& registry() {
+  static PluginRegistry reg = [] {
+    PluginRegistry r;
+    r.discover({});
+    return r;
+  }();
+  return reg;
+}
+
+gm_probes terms(uint32_t total, uint32_t occ, uint32_t coll) {
+  gm_probes p{};
+  p.region_total = total;
+  p.region_occupied = occ;
+  p.collisions = coll;
+  return p;
+}
+
+}  // namespace
+
+TEST(ScoreFloor, CapIsTheFirstCountThatSettlesEveryScore) {
+  // M1 with reward 1, penalty 10: settled once 10 c >= occupied; M7 also
+  // needs f = 0, 10 c >= total.
+  const ScoreFloor m1(select_metrics(registry(), "1", {}));
+  const ScoreFloor m7(select_metrics(registry(), "7", {}));
+  const ScoreFloor odd(select_metrics(registry(), "1", {"reward=3", "penalty=0.7"}));
+  ASSERT_TRUE(m1.active());
+  ASSERT_TRUE(m7.active());
+  for (uint32_t total : {0u, 1u, 7u, 36u, 61u, 500u})
+    for (uint32_t occ = 0; occ <= total; occ += total / 7 + 1) {
+      const uint32_t c1 = m1.cap(total, occ), c7 = m7.cap(total, occ), co = odd.cap(total, occ);
+      // Exactly the first count at which the formulas are 0 ...
+      auto m1_at = [&](uint32_t c, double r, double p) {
+        gm_probes t = terms(total, occ, c);
+        return gm_m1(&t, r, p);
+      };
+      auto f_at = [&](uint32_t c) {
+        gm_probes t = terms(total, occ, c);
+        return gm_collision_factor(&t, 10);
+      };
+      for (uint32_t c : {c1, c1 + 1, c1 + 9}) EXPECT_EQ(m1_at(c, 1, 10), 0.0) << total << " " << occ;
+      if (c1 > 0) {
+        EXPECT_GT(m1_at(c1 - 1, 1, 10), 0.0) << total << " " << occ;
+      }
+      for (uint32_t c : {co, co + 1}) EXPECT_EQ(m1_at(c, 3, 0.7), 0.0) << total << " " << occ;
+      if (co > 0) {
+        EXPECT_GT(m1_at(co - 1, 3, 0.7), 0.0) << total << " " << occ;
+      }
+      EXPECT_EQ(f_at(c7), 0.0);
+      EXPECT_EQ(m1_at(c7, 1, 10), 0.0);
+      if (c7 > 0) {
+        EXPECT_TRUE(f_at(c7 - 1) > 0 || m1_at(c7 - 1, 1, 10) > 0) << total << " " << occ;
+      }
+      EXPECT_GE(c7, c1);
+    }
+  // By hand: occupied 25 needs 3 collisions for M1; total 36 needs 4 for f.
+  EXPECT_EQ(m1.cap(36, 25), 3u);
+  EXPECT_EQ(m7.cap(36, 25), 4u);
+  EXPECT_EQ(m1.cap(36, 0), 0u);
+}
+
+TEST(ScoreFloor, OffWhereNoCountSettlesTheScore) {
+  // M4's score with f = 0 is +0 or -0 by its rays' sum: no floor. A
+  // metric without a thesis formula switches it off for the whole run.
+  EXPECT_FALSE(ScoreFloor(select_metrics(registry(), "4", {})).active());
+  EXPECT_FALSE(ScoreFloor(select_metrics(registry(), "1,4,7", {})).active());
+  EXPECT_FALSE(ScoreFloor(std::vector<SelectedMetric>{}).active());
+  std::vector<SelectedMetric> user = select_metrics(registry(), "1", {});
+  user[0].gpu_formula = GM_GPU_NONE;
+  EXPECT_FALSE(ScoreFloor(user).active());
+  EXPECT_EQ(ScoreFloor(user).cap(10, 5), ScoreFloor::kNone);
+  // Penalty 0: collisions never settle anything (but no occupied voxel does).
+  const ScoreFloor free_body(select_metrics(registry(), "1,7", {"penalty=0"}));
+  EXPECT_EQ(free_body.cap(36, 25), ScoreFloor::kNone);
+  EXPECT_TRUE(ScoreFloor(select_metrics(registry(), "1,2,3,5,6,7", {})).active());
+}
+
+// The sweep with the floor against the sweep with every term: the scores
+// are the same bits for every metric that has a floor, settled candidates
+// occur, and their terms are the exact region counts and a lower bound of
+// the collisions.
+TEST(ScoreFloor, SweepScoresAreTheBitsOfEveryTermCounted) {
+  struct Case {
+    const char* name;
+    VoxelSet set;
+    const char* gripper;
+  };
+  const double h8 = 0.0835 / 8, h16 = 0.0835 / 16;
+  std::vector<Case> cases;
+  cases.push_back({"satellite W/8", io::voxelize(io::builtin_shape("builtin:satellite"), h8), "robotiq-2f85"});
+  cases.push_back({"ball and plate W/16",
+                   test::voxels_where(h16, {-24, -24, -24}, {24, 24, 24},
+                                      [](const Vec3& p) {
+                                        return p.x * p.x + p.y * p.y + p.z * p.z < 0.08 * 0.08 ||
+                                               (std::fabs(p.x) < 0.02 && std::fabs(p.y) < 0.12 && std::fabs(p.z) < 0.03);
+                                      }),
+                   "robotiq-2f85"});
+  cases.push_back({"box W/8 simple", io::voxelize(io::builtin_shape("builtin:box:0.3x0.2x0.1"), h8), "simple"});
+  for (Case& c : cases) {
+    const Gripper g = gripper_preset(c.gripper, c.set.leaf);
+    PreparedTarget t = prepare_target(std::move(c.set), g, 0, NormalParams{}, 2);
+    std::vector<uint32_t> voxels;
+    for (uint32_t i = 0; i < t.surface.voxels.size(); i += (c.name[0] == 's' ? 5 : 1)) voxels.push_back(i);
+    const std::vector<std::pair<std::string, std::vector<std::string>>> runs = {
+        {"1", {}}, {"2", {}}, {"3", {}}, {"5", {}}, {"6", {}}, {"7", {}}, {"1,5,7", {}},
+        {"1,7", {"penalty=25", "reward=1.5"}}};
+    for (const auto& [list, params] : runs) {
+      const std::vector<SelectedMetric> metrics = select_metrics(registry(), list, params);
+      SCOPED_TRACE(std::string(c.name) + ", metrics " + list + (params.empty() ? "" : ", " + params[0]));
+      const ProbeSetup st = make_probe_setup(g, t.leaf, metric_needs(metrics));
+      SweepOptions o;
+      o.threads = 2;
+      const SweepResult floored = run_sweep(t.grid, t.surface, st, metrics, voxels, o);
+      o.exact_terms = true;
+      const SweepResult exact = run_sweep(t.grid, t.surface, st, metrics, voxels, o);
+      ASSERT_TRUE(exact.settled.empty());
+      ASSERT_EQ(floored.settled.size(), exact.terms.size());
+      for (size_t m = 0; m < metrics.size(); ++m)
+        ASSERT_EQ(std::memcmp(floored.scores[m].data(), exact.scores[m].data(), exact.scores[m].size() * 8), 0)
+            << metrics[m].name;
+      uint64_t settled = 0;
+      for (size_t q = 0; q < exact.terms.size(); ++q) {
+        const ProbeTerms &a = floored.terms[q], &b = exact.terms[q];
+        if (!floored.settled[q]) {
+          ASSERT_TRUE(a == b) << "candidate " << q;
+          continue;
+        }
+        ++settled;
+        ASSERT_EQ(a.region_total, b.region_total) << q;
+        ASSERT_EQ(a.region_occupied, b.region_occupied) << q;
+        ASSERT_LE(a.collisions, b.collisions) << q;
+        for (size_t m = 0; m < metrics.size(); ++m) ASSERT_EQ(exact.scores[m][q], 0.0) << q;
+      }
+      EXPECT_GT(settled, exact.terms.size() / 10);
+      EXPECT_LT(settled, exact.terms.size());
+    }
+  }
+}
+
+TEST(ScoreFloor, Metric4RunsEveryTerm) {
+  const double h = 0.0835 / 8;
+  const Gripper g = gripper_preset("robotiq-2f85", h);
+  PreparedTarget t =
+      prepare_target(io::voxelize(io::builtin_shape("builtin:box:0.3x0.2x0.1"), h), g, 0, NormalParams{}, 2);
+  std::vector<uint32_t> voxels(t.surface.voxels.size());
+  for (uint32_t i = 0; i < voxels.size(); ++i) voxels[i] = i;
+  const std::vector<SelectedMetric> metrics = select_metrics(registry(), "4", {});
+  const ProbeSetup st = make_probe_setup(g, t.leaf, metric_needs(metrics));
+  SweepOptions o;
+  const SweepResult r = run_sweep(t.grid, t.surface, st, metrics, voxels, o);
+  EXPECT_TRUE(r.settled.empty());
+  o.exact_terms = true;
+  const SweepResult e = run_sweep(t.grid, t.surface, st, metrics, voxels, o);
+  for (size_t q = 0; q < e.terms.size(); ++q) ASSERT_TRUE(r.terms[q] == e.terms[q]);
+  // Some candidate has f = 0 and a score of -0.0: the reason M4 has no floor.
+  bool negative_zero = false;
+  for (double s : r.scores[0]) negative_zero = negative_zero || (s == 0.0 && std::signbit(s));
+  EXPECT_TRUE(negative_zero);
+}
