@@ -1,6 +1,6 @@
 // Micro-benchmarks of the hot operations: a row-span popcount, the region and
 // body counts of one posed box, one jaw-ray walk, one whole candidate per
-// metric family. Run: ./build/bench/graspmap_micro (Google Benchmark flags apply).
+// metric family, with and without the score floor. Run: ./build/bench/graspmap_micro (Google Benchmark flags apply).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -100,18 +100,25 @@ void BM_Candidate(benchmark::State& st) {
   ProbeSetup setup = make_probe_setup(s.gripper, s.h, uint32_t(GM_NEEDS_REGION | GM_NEEDS_BODY) | (rays ? uint32_t(GM_NEEDS_RAYS) : 0u));
   std::vector<gm_ray> buf(setup.rays() + 1);
   std::vector<double> scratch(setup.rays() + 2);
+  // With the score floor (what plan runs) or with every term counted.
+  SelectedMetric m;
+  m.gpu_formula = rays ? GM_GPU_THESIS_M7 : GM_GPU_THESIS_M1;
+  m.values = rays ? std::vector<double>{1, 10, 100, 5, 0.5, 0.5} : std::vector<double>{1, 10};
+  const ScoreFloor floor(std::vector<SelectedMetric>{m});
+  const ScoreFloor* fl = st.range(1) ? &floor : nullptr;
   gm_probes p;
   size_t c = 0;
   for (auto _ : st) {
-    probe_fast(s.grid, s.surface, setup, s.frames[c++ & 4095], p, buf.data(), &s.bricks);
+    probe_fast(s.grid, s.surface, setup, s.frames[c++ & 4095], p, buf.data(), &s.bricks, nullptr, 0, fl);
     double score = rays ? gm_composite(0.5, gm_m1(&p, 1, 10), gm_m5(&p, s.gripper.width, 10, 100, 5, 0.5, scratch.data()))
                         : gm_m1(&p, 1, 10);
     benchmark::DoNotOptimize(score);
   }
   st.SetItemsProcessed(st.iterations());
-  st.SetLabel(rays ? "metric 7 (superimposition+coplanarity)" : "metric 1 (superimposition)");
+  st.SetLabel(std::string(rays ? "metric 7 (superimposition+coplanarity)" : "metric 1 (superimposition)") +
+              (fl ? ", score floor" : ", every term"));
 }
-BENCHMARK(BM_Candidate)->Arg(0)->Arg(1);
+BENCHMARK(BM_Candidate)->Args({0, 0})->Args({0, 1})->Args({1, 0})->Args({1, 1});
 
 }  // namespace
 

@@ -30,6 +30,7 @@ ProbeSetup make_probe_setup(const Gripper& g, double leaf, uint32_t needs) {
     auto vol = [](const Box& q) { return (q.hi.x - q.lo.x) * (q.hi.y - q.lo.y) * (q.hi.z - q.lo.z); };
     if (vol(e) <= 3 * vol(x)) s.envelopes.push_back({b, e});
   }
+  set_jaws(s.boxes);
   s.ny = uint32_t(std::max<long>(1, std::lround(g.depth / leaf)));
   s.nz = uint32_t(std::max<long>(1, std::lround(g.thickness / leaf)));
   // Cell centres of the region's y-z face: y_b = (b + 1/2) D/ny,

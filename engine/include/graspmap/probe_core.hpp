@@ -76,7 +76,32 @@ struct BoxSet {
   Box region;
   Box body[kMaxBodyBoxes];
   uint32_t nbody = 0;  // body boxes used (0 when collisions are not needed)
+  // The jaws (set_jaws; the score floor's first body walk in
+  // probe_boxes_core): bit b for a body box level with the region, and
+  // whether those boxes pairwise share no centre.
+  uint64_t jaws = 0;
+  bool jaws_apart = false;
 };
+
+// Whether the boxes are apart by more than `gap` on some axis.
+inline bool boxes_apart(const Box& a, const Box& b, double gap) {
+  return a.hi.x + gap < b.lo.x || b.hi.x + gap < a.lo.x || a.hi.y + gap < b.lo.y || b.hi.y + gap < a.lo.y ||
+         a.hi.z + gap < b.lo.z || b.hi.z + gap < a.lo.z;
+}
+
+// The jaws of `s`: the body boxes level with the region (their y range meets
+// the region's open one), which lie in the material whenever the region
+// does; apart when each pair is more than 4 eps apart (far above the
+// membership test's rounding), so that no centre is in two of them.
+inline void set_jaws(BoxSet& s) {
+  s.jaws = 0;
+  for (uint32_t b = 0; b < s.nbody; ++b)
+    if (s.body[b].lo.y < s.region.hi.y && s.body[b].hi.y > s.region.lo.y) s.jaws |= uint64_t(1) << b;
+  s.jaws_apart = true;
+  for (uint32_t a = 0; a < s.nbody; ++a)
+    for (uint32_t b = a + 1; b < s.nbody; ++b)
+      if (((s.jaws >> a) & (s.jaws >> b) & 1u) && !boxes_apart(s.body[a], s.body[b], 4 * s.eps)) s.jaws_apart = false;
+}
 
 // The jaw-ray set-up: pair p starts at (-W/2, ray_y[p], ray_z[p]).
 struct RaySet {
@@ -584,13 +609,13 @@ GM_HD_INLINE uint32_t probe_boxes_core(const G& g, const BoxSet& bs, const Frame
   PosedBox bx[kMaxBodyBoxes];
   // The body boxes of `mask` that can meet an occupied voxel at all, posed;
   // `all` grows to their rows.
-  auto place_body = [&](IndexRange& all, uint64_t mask) GM_LAMBDA_INLINE {
+  auto place_body = [&](IndexRange& all, uint64_t mask, bool use_bricks = true) GM_LAMBDA_INLINE {
     for (uint32_t b = 0; b < nb; ++b) {
       if (!((mask >> b) & 1u)) continue;
       PosedBox& p = bx[b];
       place_box(p, bs.body[b], f, h, eps, mag);
       p.active = !((free_body >> b) & 1u) &&
-                 (!bricks || bricks->any(p.r.lo[0], p.r.hi[0], p.r.lo[1], p.r.hi[1], p.r.lo[2], p.r.hi[2]));
+                 (!bricks || !use_bricks || bricks->any(p.r.lo[0], p.r.hi[0], p.r.lo[1], p.r.hi[1], p.r.lo[2], p.r.hi[2]));
       if (!p.active) continue;
       p.set_rows(fr);
       for (int a = 0; a < 3; ++a) {
@@ -609,7 +634,7 @@ GM_HD_INLINE uint32_t probe_boxes_core(const G& g, const BoxSet& bs, const Frame
   // once, less the region's (the region's interval then only where a body
   // interval needs it), stopping once they reach `cap`. The counts are the
   // walk's locals (kept in registers; written back once).
-  auto walk = [&](const IndexRange& all, bool count_region, uint64_t use, uint32_t cap) GM_LAMBDA_INLINE {
+  auto walk = [&](const IndexRange& all, bool count_region, uint64_t use, uint32_t cap, bool use_bricks = true) GM_LAMBDA_INLINE {
     Span iv[kMaxBodyBoxes];
     uint32_t w_total = 0, w_occ = 0, w_coll = coll;
     uint64_t w_words = 0, w_rows = 0, w_box_rows = 0, w_queries = 0;
@@ -638,7 +663,7 @@ GM_HD_INLINE uint32_t probe_boxes_core(const G& g, const BoxSet& bs, const Frame
       for (uint32_t b = 0; b < nb; ++b) {
         PosedBox& p = bx[b];
         if (!((use >> b) & 1u) || !p.active || k < p.r.lo[2] || k > p.r.hi[2]) continue;
-        if (bricks) {
+        if (bricks && use_bricks) {
           if (kb != p.cur_kb) {
             p.cur_kb = kb;
             const int64_t bk0 = gmin.k + (kb << kB);
@@ -753,16 +778,12 @@ GM_HD_INLINE uint32_t probe_boxes_core(const G& g, const BoxSet& bs, const Frame
     walk(reg.r, true, 0, UINT32_MAX);
     cap = cap_of(total, occ);
     if (nb > 0 && cap > 0) {
-      // The jaws first: the body boxes level with the region (their y range
-      // meets the region's open one) lie in the material whenever the
-      // region does. Their collisions alone, each voxel once, are a lower
-      // bound of the body's and settle most candidates (measured on the
-      // satellite: fewer instructions than all boxes at once, or than the
-      // jaws and the boxes touching the region). If they do not, the whole
-      // body is counted afresh.
-      uint64_t jaws = 0;
-      for (uint32_t b = 0; b < nb; ++b)
-        if (bs.body[b].lo.y < bs.region.hi.y && bs.body[b].hi.y > bs.region.lo.y) jaws |= uint64_t(1) << b;
+      // The jaws first (BoxSet::jaws): their collisions alone, each voxel
+      // once, are a lower bound of the body's and settle most candidates
+      // (measured on the satellite: fewer instructions than all boxes at
+      // once, or than the jaws and the boxes touching the region). If they
+      // do not, the whole body is counted afresh.
+      const uint64_t jaws = bs.jaws & every;
       IndexRange all;
       for (int a = 0; a < 3; ++a) {
         all.lo[a] = INT64_MAX;
@@ -770,9 +791,19 @@ GM_HD_INLINE uint32_t probe_boxes_core(const G& g, const BoxSet& bs, const Frame
       }
       bool settled = false;
       if (jaws != 0 && jaws != every) {
-        IndexRange jr = all;
-        place_body(jr, jaws);
-        walk(jr, false, jaws, cap);
+        // Jaws apart are walked one by one, so that the first one alone
+        // can settle; overlapping ones together, each voxel once. Their
+        // brick tests are left out: they lie in the material as often as
+        // the region does.
+        const bool apart = bs.jaws_apart;
+        for (uint32_t b = 0; b < nb && coll < cap; ++b) {
+          const uint64_t one = apart ? uint64_t(1) << b : jaws;
+          if (!(one & jaws & (uint64_t(1) << b))) continue;
+          IndexRange jr = all;
+          place_body(jr, one, false);
+          walk(jr, false, one, cap, false);
+          if (!apart) break;
+        }
         settled = coll >= cap;
         if (!settled) coll = 0;
       }
