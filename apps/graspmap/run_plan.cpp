@@ -133,10 +133,13 @@ std::vector<uint32_t> candidate_voxels(const Job& job, const RunOptions& o) {
   return v;
 }
 
+// `exact_terms`: every candidate's terms are written (local), not only the
+// best grasps' (which score above 0 and so are never settled by the floor).
 SweepResult sweep(const Job& job, const RunOptions& o, const std::vector<uint32_t>& voxels,
-                  const ProbeSetup& setup) {
+                  const ProbeSetup& setup, bool exact_terms = false) {
   ProgressBar bar(!o.quiet && isatty(2));
   SweepOptions so;
+  so.exact_terms = exact_terms;
   so.rolls = o.rolls;
   so.standoff = o.standoff;
   so.threads = o.threads;
@@ -259,7 +262,7 @@ int run_local(const RunOptions& o) {
                              exact(c.x) + ", " + exact(c.y) + ", " + exact(c.z) + ")");
   }
   ProbeSetup setup = make_probe_setup(job->gripper, h, metric_needs(job->metrics));
-  SweepResult r = sweep(*job, o, {uint32_t(idx)}, setup);
+  SweepResult r = sweep(*job, o, {uint32_t(idx)}, setup, true);
   if (r.cancelled || interrupted()) {
     std::fprintf(stderr, "graspmap: interrupted; no output was written\n");
     return 3;

@@ -194,6 +194,19 @@ TEST(Cli, LocalAnalysisGivesEveryRoll) {
   }
   std::sort(ranks.begin(), ranks.end());
   EXPECT_EQ(ranks, (std::vector<int>{1, 2, 3, 4, 5, 6}));
+  // Every roll's terms are whole, also where the score is settled at 0 (the
+  // score floor stops counting there in plan): the reference path's.
+  std::string dr = test::temp_dir();
+  auto ref = test::run_cli({"local", "--target", "builtin:box:0.2x0.1x0.06", "--leaf", "0.01", "--rolls", "6", "--at",
+                            "0.005", "0.005", "0.025", "--out", dr, "--quiet", "--backend", "reference"});
+  ASSERT_EQ(ref.status, 0) << ref.err;
+  json jr = json::parse(test::slurp(dr + "/grasps.json"));
+  size_t zero = 0;
+  for (size_t k = 0; k < 6; ++k) {
+    EXPECT_EQ(j["grasps"][k]["terms"], jr["grasps"][k]["terms"]) << "roll " << k;
+    zero += j["grasps"][k]["score"].get<double>() == 0.0;
+  }
+  EXPECT_GT(zero, 0u);  // a settled roll is among them
   // Inside the material: refused, naming the nearest surface voxel.
   auto bad = test::run_cli({"local", "--target", "builtin:box:0.2x0.1x0.06", "--leaf", "0.01", "--at", "0.005",
                             "0.005", "0.005", "--out", d, "--quiet"});
