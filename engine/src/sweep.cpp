@@ -87,13 +87,22 @@ SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
       // (not with a score floor: it settles most candidates before their
       // base, and the proof would cost more than it saves).
       const uint64_t free_body = (!tree && R > 1 && !floor.active()) ? roll_free_body(g, setup, f0, bi) : 0;
+      // The floor pays only where candidates settle (a candidate it does not
+      // settle costs more than one pass over every term): roll 0 tries it,
+      // and each later roll while the rolls before it settled; after the
+      // first that does not, the voxel's other rolls count every term in one
+      // pass (neighbouring rolls mostly agree). The choice depends on the
+      // voxel alone, so no thread or rank count changes it.
+      bool try_floor = floor.active();
       for (uint32_t k = 0; k < R; ++k) {
         const Frame f = k == 0 ? f0 : candidate_frame(c, s.normals[si], opt.standoff, k, R);
-        if (tree)
+        if (tree) {
           probe_reference(g, s, setup, f, oracle, probes[k], rays.data() + size_t(k) * nrays);
-        else if (probe_fast(g, s, setup, f, probes[k], rays.data() + size_t(k) * nrays, bi, nullptr, free_body,
-                            &floor))
-          r.settled[size_t(v) * R + k] = 1;
+        } else {
+          try_floor = probe_fast(g, s, setup, f, probes[k], rays.data() + size_t(k) * nrays, bi, nullptr, free_body,
+                                 try_floor ? &floor : nullptr);
+          if (try_floor) r.settled[size_t(v) * R + k] = 1;
+        }
         r.terms[size_t(v) * R + k] = terms_of(probes[k]);
       }
       for (size_t m = 0; m < metrics.size(); ++m) {
