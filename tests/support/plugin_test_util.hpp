@@ -1,6 +1,7 @@
 // Small helpers of the plugin host tests: the note the registry made for a
-// path, and a scoped change of the current directory (the host must never
-// search it implicitly).
+// path, a scoped change of the current directory (the host must never
+// search it implicitly), and one registry of the built-in plugins per test
+// binary.
 #pragma once
 
 #include <filesystem>
@@ -15,6 +16,17 @@ inline const PluginNote* note_for(const PluginRegistry& reg, const std::string& 
   for (const PluginNote& n : reg.notes())
     if (n.path == path) return &n;
   return nullptr;
+}
+
+// The registry of the plugins found in the default folders (the built-in
+// ones), discovered once per test binary.
+inline PluginRegistry& builtin_registry() {
+  static PluginRegistry reg = [] {
+    PluginRegistry r;
+    r.discover({});
+    return r;
+  }();
+  return reg;
 }
 
 struct CwdGuard {

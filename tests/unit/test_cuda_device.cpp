@@ -15,6 +15,7 @@
 #include "graspmap/sweep.hpp"
 #include "graspmap/sweep_device.hpp"
 #include "graspmap/target.hpp"
+#include "plugin_test_util.hpp"
 
 using namespace graspmap;
 
@@ -42,14 +43,7 @@ class GpuDevice : public ::testing::TestWithParam<Case> {
   std::string device_;
 };
 
-PluginRegistry& registry() {
-  static PluginRegistry reg = [] {
-    PluginRegistry r;
-    r.discover({});
-    return r;
-  }();
-  return reg;
-}
+PluginRegistry& registry() { return test::builtin_registry(); }
 
 PreparedTarget prepare(const Case& c, bool on_device) {
   TargetRequest req;

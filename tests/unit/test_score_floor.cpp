@@ -12,20 +12,14 @@
 #include "graspmap/scoring.h"
 #include "graspmap/sweep.hpp"
 #include "graspmap/target.hpp"
+#include "plugin_test_util.hpp"
 #include "test_grids.hpp"
 
 using namespace graspmap;
 
 namespace {
 
-PluginRegistry& registry() {
-  static PluginRegistry reg = [] {
-    PluginRegistry r;
-    r.discover({});
-    return r;
-  }();
-  return reg;
-}
+PluginRegistry& registry() { return test::builtin_registry(); }
 
 gm_probes terms(uint32_t total, uint32_t occ, uint32_t coll) {
   gm_probes p{};
