@@ -614,8 +614,11 @@ GM_HD_INLINE uint32_t probe_boxes_core(const G& g, const BoxSet& bs, const Frame
       if (!((mask >> b) & 1u)) continue;
       PosedBox& p = bx[b];
       place_box(p, bs.body[b], f, h, eps, mag);
-      p.active = !((free_body >> b) & 1u) &&
-                 (!bricks || !use_bricks || bricks->any(p.r.lo[0], p.r.hi[0], p.r.lo[1], p.r.hi[1], p.r.lo[2], p.r.hi[2]));
+      p.active = !((free_body >> b) & 1u);
+      if (p.active && bricks && use_bricks) {
+        ++queries;
+        p.active = bricks->any(p.r.lo[0], p.r.hi[0], p.r.lo[1], p.r.hi[1], p.r.lo[2], p.r.hi[2]);
+      }
       if (!p.active) continue;
       p.set_rows(fr);
       for (int a = 0; a < 3; ++a) {
@@ -795,14 +798,15 @@ GM_HD_INLINE uint32_t probe_boxes_core(const G& g, const BoxSet& bs, const Frame
         // can settle; overlapping ones together, each voxel once. Their
         // brick tests are left out: they lie in the material as often as
         // the region does.
-        const bool apart = bs.jaws_apart;
-        for (uint32_t b = 0; b < nb && coll < cap; ++b) {
-          const uint64_t one = apart ? uint64_t(1) << b : jaws;
-          if (!(one & jaws & (uint64_t(1) << b))) continue;
+        auto walk_jaws = [&](uint64_t mask) GM_LAMBDA_INLINE {
           IndexRange jr = all;
-          place_body(jr, one, false);
-          walk(jr, false, one, cap, false);
-          if (!apart) break;
+          place_body(jr, mask, false);
+          walk(jr, false, mask, cap, false);
+        };
+        if (bs.jaws_apart) {
+          for (uint64_t m = jaws; m && coll < cap; m &= m - 1) walk_jaws(uint64_t(1) << lowest_bit(m));
+        } else {
+          walk_jaws(jaws);
         }
         settled = coll >= cap;
         if (!settled) coll = 0;
@@ -821,7 +825,7 @@ GM_HD_INLINE uint32_t probe_boxes_core(const G& g, const BoxSet& bs, const Frame
     st->box_rows += box_rows;
     st->tests += fr.tests;
     st->span_words += words;
-    st->brick_queries += queries + (bricks ? nb : 0);
+    st->brick_queries += queries;
   }
   return cap;
 }
