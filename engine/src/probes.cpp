@@ -234,6 +234,18 @@ GM_HOT_CLONES uint32_t probe_boxes_floored(const View& g, const BoxSet& bs, cons
   return probe_boxes_core(g, bs, f, out, bricks, st, free_body, FloorCap{floor});
 }
 
+// The same counts through a span template, cloned likewise.
+template <class View>
+GM_HOT_CLONES void probe_boxes_spans(const View& g, const SpanTemplate& t, const Index3& at, gm_probes& out,
+                                     const BrickView* bricks, ProbeStats* st) {
+  probe_boxes_template(g, t, at, out, bricks, st);
+}
+template <class View>
+GM_HOT_CLONES uint32_t probe_boxes_spans_floored(const View& g, const SpanTemplate& t, const Index3& at,
+                                                 gm_probes& out, const BrickView* bricks, ProbeStats* st,
+                                                 const ScoreFloor* floor) {
+  return probe_boxes_template(g, t, at, out, bricks, st, FloorCap{floor});
+}
 template <class View>
 GM_HOT_CLONES uint64_t envelopes_free(const View& g, const ProbeSetup& setup, const Frame& f0,
                                       const BrickView* bricks) {
@@ -268,14 +280,16 @@ GM_HOT_CLONES void probe_rays_fast(const View& view, const Surface& s, const Pro
 template <class G>
 bool probe_fast(const G& g, const Surface& s, const ProbeSetup& setup,
                 const Frame& f, gm_probes& out, gm_ray* rays, const BrickIndex* bricks,
-                ProbeStats* stats, uint64_t free_body, const ScoreFloor* floor) {
+                ProbeStats* stats, uint64_t free_body, const ScoreFloor* floor, const SpanTemplate* tpl,
+                Index3 at) {
   out = gm_probes{};
   const auto view = g.view();
   const BrickView bv = bricks ? bricks->view() : BrickView{};
   const BrickView* bp = bricks ? &bv : nullptr;
   if (stats) ++stats->candidates;
   if (floor && floor->active()) {
-    const uint32_t cap = probe_boxes_floored(view, setup.boxes, f, out, bp, stats, free_body, floor);
+    const uint32_t cap = tpl ? probe_boxes_spans_floored(view, *tpl, at, out, bp, stats, floor)
+                             : probe_boxes_floored(view, setup.boxes, f, out, bp, stats, free_body, floor);
     if (out.collisions >= cap) {
       // Settled: every selected score is +0 whatever the rays (ScoreFloor).
       // The rays are left unwalked, all misses.
@@ -285,6 +299,8 @@ bool probe_fast(const G& g, const Surface& s, const ProbeSetup& setup,
       out.ray = n ? rays : nullptr;
       return true;
     }
+  } else if (tpl) {
+    probe_boxes_spans(view, *tpl, at, out, bp, stats);
   } else {
     probe_boxes(view, setup.boxes, f, out, bp, stats, free_body);
   }
@@ -294,10 +310,10 @@ bool probe_fast(const G& g, const Surface& s, const ProbeSetup& setup,
 
 template bool probe_fast<OccupancyGrid>(const OccupancyGrid&, const Surface&, const ProbeSetup&, const Frame&,
                                         gm_probes&, gm_ray*, const BrickIndex*, ProbeStats*, uint64_t,
-                                        const ScoreFloor*);
+                                        const ScoreFloor*, const SpanTemplate*, Index3);
 template bool probe_fast<SparseGrid>(const SparseGrid&, const Surface&, const ProbeSetup&, const Frame&,
                                      gm_probes&, gm_ray*, const BrickIndex*, ProbeStats*, uint64_t,
-                                     const ScoreFloor*);
+                                     const ScoreFloor*, const SpanTemplate*, Index3);
 
 template <class G>
 uint64_t roll_free_body(const G& g, const ProbeSetup& setup, const Frame& f0, const BrickIndex* bricks) {

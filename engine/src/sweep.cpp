@@ -14,6 +14,15 @@
 
 namespace graspmap {
 
+namespace {
+// A normal gets span templates when this many swept voxels share it: one
+// template costs about what a few hundred of its rows' solved candidates
+// save (measured on the satellite, W/8 to W/32).
+constexpr uint32_t kTemplateMinVoxels = 24;
+// At most this many estimated rows of templates per sweep (8 bytes each).
+constexpr uint64_t kTemplateMaxRows = uint64_t(1) << 21;
+}  // namespace
+
 const char* backend_name(Backend b) {
   return b == Backend::Cpu ? "cpu" : (b == Backend::Reference ? "reference" : "cuda");
 }
@@ -64,8 +73,17 @@ SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
   const ScoreFloor floor = (tree || opt.exact_terms) ? ScoreFloor() : ScoreFloor(metrics);
   if (floor.active()) r.settled.assign(r.terms.size(), 0);
   const BrickIndex* bi = bricks.empty() ? nullptr : &bricks;
+  // Span templates for the normals many voxels share: planned here (timed
+  // as CPU time of the scoring), built by the threads before the sweep.
+  timespec p0{}, p1{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &p0);
+  SpanTemplates templates;
+  if (!tree && opt.span_templates)
+    templates.plan(s, voxels, setup, g.shape(), R, opt.standoff, kTemplateMinVoxels, kTemplateMaxRows);
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &p1);
+  std::atomic<int64_t> cpu_ns{int64_t(p1.tv_sec - p0.tv_sec) * 1000000000 + (p1.tv_nsec - p0.tv_nsec)};
+  std::atomic<uint64_t> templated{0};
   r.seconds_setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::atomic<int64_t> cpu_ns{0};
 
 #pragma omp parallel num_threads(r.threads)
   {
@@ -75,6 +93,9 @@ SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
     std::vector<double> scratch(size_t(std::max<uint32_t>(nrays, 2)));
     timespec c0{}, c1{};
     clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
+    uint64_t my_templated = 0;
+#pragma omp for schedule(dynamic, 1)
+    for (int64_t j = 0; j < int64_t(templates.jobs()); ++j) templates.build(size_t(j), s, setup);
 #pragma omp for schedule(dynamic, 16) nowait
     for (int64_t v = 0; v < int64_t(n); ++v) {
       if (failed.load(std::memory_order_relaxed) ||
@@ -99,8 +120,10 @@ SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
         if (tree) {
           probe_reference(g, s, setup, f, oracle, probes[k], rays.data() + size_t(k) * nrays);
         } else {
+          const SpanTemplate* tp = templates.at(size_t(v), k);
+          my_templated += tp != nullptr;
           try_floor = probe_fast(g, s, setup, f, probes[k], rays.data() + size_t(k) * nrays, bi, nullptr, free_body,
-                                 try_floor ? &floor : nullptr);
+                                 try_floor ? &floor : nullptr, tp, s.voxels[si]);
           if (try_floor) r.settled[size_t(v) * R + k] = 1;
         }
         r.terms[size_t(v) * R + k] = terms_of(probes[k]);
@@ -122,10 +145,13 @@ SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
         }
       }
     }
+    templated.fetch_add(my_templated);
     clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
     cpu_ns.fetch_add(int64_t(c1.tv_sec - c0.tv_sec) * 1000000000 + (c1.tv_nsec - c0.tv_nsec));
   }
   r.cpu_seconds = double(cpu_ns.load()) * 1e-9;
+  r.templated = templated.load();
+  r.templates = templates.built();
   if (failed) throw std::runtime_error(failure);
   r.cancelled = opt.cancel && opt.cancel->load();
   if (opt.progress && !r.cancelled) opt.progress(n * R, n * R);

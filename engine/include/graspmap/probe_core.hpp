@@ -38,6 +38,7 @@ struct ProbeStats {
   uint64_t brick_queries = 0;
   uint64_t ray_cells = 0;    // lattice cells visited by jaw rays (one word read each)
   uint64_t surface_lookups = 0;  // hit cells looked up among the surface voxels
+  uint64_t templated = 0;    // candidates whose boxes were counted through a SpanTemplate
 };
 
 // Integer terms of a candidate without the ray array (what outputs keep,

@@ -36,6 +36,9 @@ struct SweepOptions {
   // the same scores and maps, cheaper; its terms are then not all counted
   // (SweepResult::settled).
   bool exact_terms = false;
+  // cpu: count the boxes of a candidate whose normal many swept voxels
+  // share through that orientation's SpanTemplate (the same terms).
+  bool span_templates = true;
   // Called from one thread now and then with (candidates done, total).
   std::function<void(uint64_t, uint64_t)> progress;
 };
@@ -53,7 +56,9 @@ struct SweepResult {
   int threads = 1;
   double seconds = 0;                // the whole call, set-up included
   double seconds_setup = 0;          // of which: the reference octree or the fast path's brick index
-  double cpu_seconds = 0;            // CPU time of the scoring threads inside the loop, summed
+  double cpu_seconds = 0;            // CPU time of the scoring threads (templates built included), summed
+  uint64_t templated = 0;            // candidates whose boxes were counted through a SpanTemplate
+  uint64_t templates = 0;            // span templates built (usable)
   bool cancelled = false;
   std::string device;                // cuda: the device that scored
   std::vector<std::string> notes;    // one line each, for stderr (e.g. a CPU-only metric on cuda)

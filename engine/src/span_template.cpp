@@ -1,0 +1,233 @@
+#include "graspmap/span_template.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <unordered_map>
+
+#include "graspmap/pose.hpp"
+#include "graspmap/probes.hpp"
+
+namespace graspmap {
+
+namespace {
+
+struct Interval {
+  int64_t a, c;
+};
+
+// The relative rows of box b posed by frame fv (whose origin puts voxel 0
+// where the candidate's voxel is): per row of the index range of the box
+// grown by `margin`, its centres, as an interval; false when one of them
+// lies within `margin` of a face (the exact test may go either way at some
+// voxel). The grown box's interval holds the shrunk box's, and both are
+// intervals: they are the same set when its two ends pass the shrunk test.
+bool box_rows(const Box& b, const Frame& fv, double h, double eps, double margin, IndexRange& r,
+              std::vector<Interval>& rows) {
+  r = box_index_range(b, fv, h, eps + margin);
+  r.lo[0] -= 1;
+  r.hi[0] += 1;
+  for (int a = 0; a < 3; ++a)
+    if (r.lo[a] < -32000 || r.hi[a] > 32000) return false;
+  rows.clear();
+  for (int64_t k = r.lo[2]; k <= r.hi[2]; ++k)
+    for (int64_t j = r.lo[1]; j <= r.hi[1]; ++j) {
+      int64_t a, c;
+      row_interval(b, fv, h, eps + margin, int32_t(j), int32_t(k), r.lo[0], r.hi[0], a, c);
+      if (a <= c) {
+        if (a == r.lo[0] || c == r.hi[0]) return false;  // beyond the range (never expected)
+        const double qy = voxel_centre(int32_t(j), h), qz = voxel_centre(int32_t(k), h);
+        if (!box_contains(b, fv, eps - margin, voxel_centre(int32_t(a), h), qy, qz) ||
+            !box_contains(b, fv, eps - margin, voxel_centre(int32_t(c), h), qy, qz))
+          return false;
+      }
+      rows.push_back({a, c});
+    }
+  return true;
+}
+
+}  // namespace
+
+bool build_span_template(const ProbeSetup& setup, const Vec3& x, const Vec3& y, const Vec3& z, const Vec3& offset,
+                         double margin, SpanTemplate& out) {
+  const BoxSet& bs = setup.boxes;
+  const double h = bs.leaf, eps = bs.eps;
+  for (const Vec3* a : {&x, &y, &z, &offset})
+    if (!std::isfinite(a->x) || !std::isfinite(a->y) || !std::isfinite(a->z)) return false;
+  // Voxel 0's centre is (h/2, h/2, h/2): with this origin, centre d minus
+  // the origin is d h - offset, as centre (v + d) minus the candidate's.
+  const Frame fv{{0.5 * h + offset.x, 0.5 * h + offset.y, 0.5 * h + offset.z}, x, y, z};
+  const uint32_t nb = bs.nbody;
+  // Counting order: the jaws first, then the others.
+  uint32_t order[kMaxBodyBoxes];
+  uint32_t n = 0;
+  for (uint32_t b = 0; b < nb; ++b)
+    if ((bs.jaws >> b) & 1u) order[n++] = b;
+  for (uint32_t b = 0; b < nb; ++b)
+    if (!((bs.jaws >> b) & 1u)) order[n++] = b;
+  IndexRange rr, br[kMaxBodyBoxes];
+  // Scratch kept per thread: a sweep's templates allocate one row array each.
+  thread_local std::vector<Interval> reg, body[kMaxBodyBoxes], taken, pieces;
+  thread_local std::vector<SpanRow> rows;
+  if (!box_rows(bs.region, fv, h, eps, margin, rr, reg)) return false;
+  for (uint32_t b = 0; b < nb; ++b)
+    if (!box_rows(bs.body[b], fv, h, eps, margin, br[b], body[b])) return false;
+  auto interval_at = [](const IndexRange& r, const std::vector<Interval>& rows, int64_t j, int64_t k) {
+    if (j < r.lo[1] || j > r.hi[1] || k < r.lo[2] || k > r.hi[2]) return Interval{1, 0};
+    return rows[size_t((k - r.lo[2]) * (r.hi[1] - r.lo[1] + 1) + (j - r.lo[1]))];
+  };
+  out = SpanTemplate{};
+  rows.clear();
+  for (int64_t k = rr.lo[2]; k <= rr.hi[2]; ++k)
+    for (int64_t j = rr.lo[1]; j <= rr.hi[1]; ++j) {
+      const Interval q = interval_at(rr, reg, j, k);
+      if (q.a > q.c) continue;
+      out.region_total += uint32_t(q.c - q.a + 1);
+      rows.push_back({int16_t(j), int16_t(k), int16_t(q.a), int16_t(q.c)});
+    }
+  out.region_end = uint32_t(rows.size());
+  out.nparts = nb;
+  // Part p: box order[p] less the region and the parts before it (each row
+  // a few sorted, disjoint intervals).
+  for (uint32_t p = 0; p < nb; ++p) {
+    const uint32_t b = order[p];
+    const IndexRange& r = br[b];
+    int64_t lo[3] = {INT64_MAX, INT64_MAX, INT64_MAX}, hi[3] = {INT64_MIN, INT64_MIN, INT64_MIN};
+    for (int64_t k = r.lo[2]; k <= r.hi[2]; ++k)
+      for (int64_t j = r.lo[1]; j <= r.hi[1]; ++j) {
+        const Interval q = interval_at(r, body[b], j, k);
+        if (q.a > q.c) continue;
+        taken.clear();
+        const Interval g = interval_at(rr, reg, j, k);
+        if (g.a <= g.c) taken.push_back(g);
+        for (uint32_t e = 0; e < p; ++e) {
+          const Interval t = interval_at(br[order[e]], body[order[e]], j, k);
+          if (t.a <= t.c) taken.push_back(t);
+        }
+        std::sort(taken.begin(), taken.end(), [](const Interval& u, const Interval& w) { return u.a < w.a; });
+        pieces.clear();
+        int64_t from = q.a;
+        for (const Interval& t : taken) {
+          if (t.c < from) continue;
+          if (t.a > q.c) break;
+          if (t.a > from) pieces.push_back({from, t.a - 1});
+          from = std::max(from, t.c + 1);
+        }
+        if (from <= q.c) pieces.push_back({from, q.c});
+        for (const Interval& s : pieces) {
+          rows.push_back({int16_t(j), int16_t(k), int16_t(s.a), int16_t(s.c)});
+          lo[0] = std::min(lo[0], s.a);
+          hi[0] = std::max(hi[0], s.c);
+          lo[1] = std::min(lo[1], j);
+          hi[1] = std::max(hi[1], j);
+          lo[2] = std::min(lo[2], k);
+          hi[2] = std::max(hi[2], k);
+        }
+      }
+    out.part_end[p] = uint32_t(rows.size());
+    // The jaws lie in the material as often as the region does: no brick test.
+    out.part_bricks[p] = !((bs.jaws >> b) & 1u);
+    for (int a = 0; a < 3; ++a) {
+      out.part_lo[p][a] = lo[a] <= hi[a] ? int16_t(lo[a]) : int16_t(0);
+      out.part_hi[p][a] = lo[a] <= hi[a] ? int16_t(hi[a]) : int16_t(-1);
+    }
+  }
+  out.rows.assign(rows.begin(), rows.end());
+  return true;
+}
+
+namespace {
+
+struct NormalKey {
+  uint64_t b[3];
+  bool operator==(const NormalKey& o) const { return b[0] == o.b[0] && b[1] == o.b[1] && b[2] == o.b[2]; }
+};
+struct NormalHash {
+  size_t operator()(const NormalKey& k) const {
+    uint64_t x = k.b[0] * 0x9E3779B97F4A7C15ull ^ (k.b[1] + 0x632BE59BD9B4E019ull) * 0xC2B2AE3D27D4EB4Full ^
+                 k.b[2] * 0x165667B19E3779F9ull;
+    return size_t(x ^ (x >> 29));
+  }
+};
+NormalKey key_of(const Vec3& n) {
+  NormalKey k;
+  std::memcpy(&k.b[0], &n.x, 8);
+  std::memcpy(&k.b[1], &n.y, 8);
+  std::memcpy(&k.b[2], &n.z, 8);
+  return k;
+}
+
+}  // namespace
+
+void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, const ProbeSetup& setup,
+                         const GridShape& shape, uint32_t rolls, double standoff, uint32_t min_voxels,
+                         uint64_t max_rows) {
+  *this = SpanTemplates{};
+  rolls_ = std::max<uint32_t>(rolls, 1);
+  standoff_ = standoff;
+  const double h = setup.leaf;
+  // The margin: 1e-12 of a bound on every coordinate the exact test
+  // combines (a voxel centre or a frame origin anywhere in or near the grid,
+  // plus the gripper's reach), against the test's rounding, below 1e-14 of it.
+  double reach = probe_detail::box_reach(setup.boxes.region);
+  for (uint32_t b = 0; b < setup.boxes.nbody; ++b) reach = std::max(reach, probe_detail::box_reach(setup.boxes.body[b]));
+  const double ext = std::max({std::fabs(double(shape.min.i)), std::fabs(double(shape.min.j)),
+                               std::fabs(double(shape.min.k)), std::fabs(double(shape.min.i + shape.nx)),
+                               std::fabs(double(shape.min.j + shape.ny)), std::fabs(double(shape.min.k + shape.nz))}) +
+                     1;
+  margin_ = 1e-12 * 3 * (ext * h + 2 * reach + std::fabs(standoff) + h);
+  // Normals by the number of swept voxels that share them.
+  std::unordered_map<NormalKey, uint32_t, NormalHash> id;
+  std::vector<uint32_t> count, first;
+  std::vector<uint32_t> nid(voxels.size());
+  id.reserve(voxels.size() / 4 + 16);
+  for (size_t v = 0; v < voxels.size(); ++v) {
+    auto it = id.emplace(key_of(s.normals[voxels[v]]), uint32_t(count.size())).first;
+    if (it->second == count.size()) {
+      count.push_back(0);
+      first.push_back(voxels[v]);
+    }
+    ++count[it->second];
+    nid[v] = it->second;
+  }
+  std::vector<uint32_t> order;
+  for (uint32_t q = 0; q < count.size(); ++q)
+    if (count[q] >= min_voxels) order.push_back(q);
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return count[a] > count[b] || (count[a] == count[b] && a < b); });
+  // Estimated rows of one template: each box's bounding rows.
+  auto rows_of = [&](const Box& b) {
+    const double d = std::sqrt((b.hi.x - b.lo.x) * (b.hi.x - b.lo.x) + (b.hi.y - b.lo.y) * (b.hi.y - b.lo.y) +
+                               (b.hi.z - b.lo.z) * (b.hi.z - b.lo.z)) / h + 3;
+    return uint64_t(d * d);
+  };
+  uint64_t per = rows_of(setup.boxes.region);
+  for (uint32_t b = 0; b < setup.boxes.nbody; ++b) per += rows_of(setup.boxes.body[b]);
+  const uint64_t most = per ? max_rows / (per * rolls_) : 0;
+  if (order.size() > most) order.resize(size_t(most));
+  std::vector<uint32_t> number(count.size(), kNone);
+  for (uint32_t q = 0; q < order.size(); ++q) {
+    number[order[q]] = q;
+    normal_voxel_.push_back(first[order[q]]);
+  }
+  if (order.empty()) return;
+  of_voxel_.resize(voxels.size());
+  for (size_t v = 0; v < voxels.size(); ++v) of_voxel_[v] = number[nid[v]];
+  tpl_.resize(order.size() * rolls_);
+  ok_.assign(tpl_.size(), 0);
+}
+
+void SpanTemplates::build(size_t job, const Surface& s, const ProbeSetup& setup) {
+  const Vec3& n = s.normals[normal_voxel_[job / rolls_]];
+  const Frame f = candidate_frame(Vec3{0, 0, 0}, n, 0, uint32_t(job % rolls_), rolls_);
+  const Vec3 offset{-(standoff_ * n.x), -(standoff_ * n.y), -(standoff_ * n.z)};
+  ok_[job] = build_span_template(setup, f.x, f.y, f.z, offset, margin_, tpl_[job]) ? 1 : 0;
+  if (!ok_[job]) tpl_[job] = SpanTemplate{};
+}
+
+size_t SpanTemplates::built() const {
+  size_t n = 0;
+  for (uint8_t x : ok_) n += x;
+  return n;
+}
+
+}  // namespace graspmap
