@@ -294,6 +294,14 @@ json run_config(PluginRegistry& reg, const std::string& source, const std::strin
     const SweepResult all_terms = run_sweep(T.grid, S, setup, one, fast_voxels, so);
     so.exact_terms = false;
     if (all_terms.scores[0] != keep1.scores[0]) identical = false;
+    // Without span templates (every box solved row by row), one thread:
+    // what the templates save on this target, whose normals may repeat
+    // less or more than another's.
+    malloc_trim(0);
+    so.span_templates = false;
+    const SweepResult solved = run_sweep(T.grid, S, setup, one, fast_voxels, so);
+    so.span_templates = true;
+    if (solved.scores[0] != keep1.scores[0]) identical = false;
     uint64_t settled = 0;
     for (uint8_t x : keep1.settled) settled += x;
     // Reference path on the sample, one thread.
@@ -323,6 +331,7 @@ json run_config(PluginRegistry& reg, const std::string& source, const std::strin
     const double ref_rate = double(ref.candidates()) / ref_loop;
     const double ref_cpu_rate = double(ref.candidates()) / std::max(ref.cpu_seconds, 1e-9);
     const double all_terms_cpu_rate = double(cand) / std::max(all_terms.cpu_seconds, 1e-9);
+    const double solved_cpu_rate = double(cand) / std::max(solved.cpu_seconds, 1e-9);
     M["reference"] = {{"candidates", ref.candidates()},
                       {"seconds", ref_loop},
                       {"seconds_octree", ref.seconds_setup},
@@ -383,6 +392,11 @@ json run_config(PluginRegistry& reg, const std::string& source, const std::strin
     M["all_terms"] = {{"candidates_per_cpu_s", all_terms_cpu_rate},
                       {"cpu_seconds", all_terms.cpu_seconds},
                       {"speedup_cpu", all_terms_cpu_rate / ref_cpu_rate}};
+    M["no_templates"] = {{"candidates_per_cpu_s", solved_cpu_rate},
+                         {"cpu_seconds", solved.cpu_seconds},
+                         {"speedup_cpu", solved_cpu_rate / ref_cpu_rate}};
+    M["templated_share"] = double(keep1.templated) / double(std::max<uint64_t>(cand, 1));
+    M["span_templates"] = keep1.templates;
     M["max_score_difference"] = maxdiff;
     M["term_mismatches"] = term_mismatch;
     M["identical_across_threads"] = identical;
@@ -393,12 +407,17 @@ json run_config(PluginRegistry& reg, const std::string& source, const std::strin
       std::vector<gm_ray> rays(std::max<uint32_t>(setup.rays(), 1));
       gm_probes p;
       const ScoreFloor floor(one);
+      // The templates the sweep of every candidate plans (the sample's
+      // candidates take them where that sweep would).
+      SpanTemplates tpl;
+      tpl.plan(S, fast_voxels, setup, T.grid.shape(), g_opt.rolls, 0, kTemplateMinVoxels, kTemplateMaxRows);
+      for (size_t j = 0; j < tpl.jobs(); ++j) tpl.build(j, S, setup);
       T.grid.visit([&](const auto& g) {
         for (uint32_t v : ref_voxels)
           for (uint32_t k = 0; k < g_opt.rolls; ++k) {
             Frame f = candidate_frame(voxel_centre(S.voxels[v], T.leaf), S.normals[v], 0, k, g_opt.rolls);
             probe_fast(g, S, setup, f, p, rays.data(), (setup.needs & GM_NEEDS_BODY) ? &bricks : nullptr, &st, 0,
-                       &floor);
+                       &floor, tpl.find(S.normals[v], k), S.voxels[v]);
           }
       });
     }
@@ -411,6 +430,7 @@ json run_config(PluginRegistry& reg, const std::string& source, const std::strin
                           {"brick_queries", double(st.brick_queries) / n},
                           {"ray_cells", double(st.ray_cells) / n},
                           {"surface_lookups", double(st.surface_lookups) / n},
+                          {"templated", double(st.templated) / n},
                           {"words", words}};
     // If a candidate cost only its words at the machine's popcount rate:
     const double limit = mach.popcount_words_per_s / std::max(words, 1.0);
@@ -462,14 +482,16 @@ void print_table(const json& doc) {
   std::printf("candidates per second on one thread, per CPU second (the reference on its sample, the fast path on all\n"
               "candidates, median of %d); speedup = their ratio; all terms = the same with the score floor off (every\n"
               "collision and ray counted, one thread); settled = share of candidates the floor stopped early;\n"
+              "solved = the speedup without span templates (every box solved row by row, one thread);\n"
+              "templ = share of candidates counted through a span template (their normal shared by many voxels);\n"
               "2t = wall-clock rate per thread with two threads (best),\n"
               "scale = two-thread over one-thread wall-clock throughput (median over repetitions of back-to-back pairs);\n"
               "w/cand = 64-bit words read per candidate; "
               "limit = the one-thread rate as a share of popcount rate / words per candidate\n\n",
               doc["repeat"].get<int>());
-  std::printf("%-22s %-13s %-5s %-28s %9s %7s %9s %10s %8s %9s %8s %10s %7s %9s %6s %6s\n", "target", "gripper",
-              "leaf", "metric", "cand", "ref n", "ref c/s", "fast c/s", "speedup", "all terms", "settled", "2t c/s/t",
-              "scale", "max diff", "w/cand", "limit");
+  std::printf("%-22s %-13s %-5s %-28s %9s %7s %9s %10s %8s %9s %8s %7s %6s %10s %7s %9s %6s %6s\n", "target",
+              "gripper", "leaf", "metric", "cand", "ref n", "ref c/s", "fast c/s", "speedup", "all terms", "settled",
+              "solved", "templ", "2t c/s/t", "scale", "max diff", "w/cand", "limit");
   for (const json& r : doc["runs"]) {
     if (r.contains("skipped")) {
       std::printf("%-22s skipped: %s\n", r["target"].get<std::string>().c_str(), r["skipped"].get<std::string>().c_str());
@@ -484,14 +506,15 @@ void print_table(const json& doc) {
           sc = f.value("scaling_paired_median", f.value("scaling_best", 0.0));
         }
       }
-      std::printf("%-22s %-13s %-5s %-28s %9s %7s %9s %10s %7.0fx %8.0fx %7.0f%% %10s %6.2fx %9.2g %6.0f %5.0f%%\n",
+      std::printf("%-22s %-13s %-5s %-28s %9s %7s %9s %10s %7.0fx %8.0fx %7.0f%% %6.0fx %5.0f%% %10s %6.2fx %9.2g %6.0f %5.0f%%\n",
                   r["target"].get<std::string>().substr(0, 22).c_str(), r["gripper"].get<std::string>().c_str(),
                   div_name(r["leaf_div"]).c_str(),
                   (std::to_string(m["metric_id"].get<int>()) + " " + m["metric"].get<std::string>()).c_str(),
                   si(r["candidates"]).c_str(), si(m["reference"]["candidates"]).c_str(),
                   si(m["reference"]["candidates_per_cpu_s"]).c_str(), si(f1).c_str(),
                   m["speedup_cpu"].get<double>(), m["all_terms"]["speedup_cpu"].get<double>(),
-                  100 * m["settled_share"].get<double>(), f2 > 0 ? si(f2).c_str() : "-", sc,
+                  100 * m["settled_share"].get<double>(), m["no_templates"]["speedup_cpu"].get<double>(),
+                  100 * m["templated_share"].get<double>(), f2 > 0 ? si(f2).c_str() : "-", sc,
                   m["max_score_difference"].get<double>(), m["per_candidate"]["words"].get<double>(),
                   100 * m["fraction_of_word_limit"].get<double>());
     }

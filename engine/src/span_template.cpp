@@ -208,6 +208,7 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
   for (uint32_t q = 0; q < order.size(); ++q) {
     number[order[q]] = q;
     normal_voxel_.push_back(first[order[q]]);
+    normal_.push_back(s.normals[first[order[q]]]);
   }
   if (order.empty()) return;
   of_voxel_.resize(voxels.size());
@@ -222,6 +223,13 @@ void SpanTemplates::build(size_t job, const Surface& s, const ProbeSetup& setup)
   const Vec3 offset{-(standoff_ * n.x), -(standoff_ * n.y), -(standoff_ * n.z)};
   ok_[job] = build_span_template(setup, f.x, f.y, f.z, offset, margin_, tpl_[job]) ? 1 : 0;
   if (!ok_[job]) tpl_[job] = SpanTemplate{};
+}
+
+const SpanTemplate* SpanTemplates::find(const Vec3& n, uint32_t k) const {
+  const NormalKey key = key_of(n);
+  for (size_t q = 0; q < normal_.size(); ++q)
+    if (key_of(normal_[q]) == key) return ok_[q * rolls_ + k] ? &tpl_[q * rolls_ + k] : nullptr;
+  return nullptr;
 }
 
 size_t SpanTemplates::built() const {

@@ -14,15 +14,6 @@
 
 namespace graspmap {
 
-namespace {
-// A normal gets span templates when this many swept voxels share it: one
-// template costs about what a few hundred of its rows' solved candidates
-// save (measured on the satellite, W/8 to W/32).
-constexpr uint32_t kTemplateMinVoxels = 24;
-// At most this many estimated rows of templates per sweep (8 bytes each).
-constexpr uint64_t kTemplateMaxRows = uint64_t(1) << 21;
-}  // namespace
-
 const char* backend_name(Backend b) {
   return b == Backend::Cpu ? "cpu" : (b == Backend::Reference ? "reference" : "cuda");
 }

@@ -57,6 +57,14 @@ struct SpanTemplate {
 bool build_span_template(const ProbeSetup& setup, const Vec3& x, const Vec3& y, const Vec3& z, const Vec3& offset,
                          double margin, SpanTemplate& out);
 
+// What a sweep plans with (SpanTemplates::plan): a normal gets templates
+// when this many swept voxels share it (a template costs about what a few
+// dozen of its candidates save on the solved path: measured on the
+// satellite, W/8 to W/32), and a sweep's templates hold at most about this
+// many rows (8 bytes each: 16 MiB).
+constexpr uint32_t kTemplateMinVoxels = 24;
+constexpr uint64_t kTemplateMaxRows = uint64_t(1) << 21;
+
 // The templates of one sweep: for the normals that at least `min_voxels` of
 // its voxels share (most shared first, while their estimated rows fit
 // `max_rows`), one per roll. plan() is serial and cheap; build(job) may run
@@ -75,6 +83,8 @@ class SpanTemplates {
     const size_t j = size_t(n) * rolls_ + k;
     return ok_[j] ? &tpl_[j] : nullptr;
   }
+  // The template of normal n (bits) at roll k, or null (a linear search: for statistics).
+  const SpanTemplate* find(const Vec3& n, uint32_t k) const;
   size_t normals() const { return normal_voxel_.size(); }
   size_t built() const;  // templates usable (not refused for a near-face centre)
 
@@ -84,6 +94,7 @@ class SpanTemplates {
   double standoff_ = 0, margin_ = 0;
   std::vector<uint32_t> of_voxel_;      // per swept voxel: its normal's number, or kNone
   std::vector<uint32_t> normal_voxel_;  // per normal: a surface voxel that has it
+  std::vector<Vec3> normal_;            // per normal: its value
   std::vector<SpanTemplate> tpl_;       // normal * rolls + roll
   std::vector<uint8_t> ok_;
 };

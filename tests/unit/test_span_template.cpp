@@ -1,0 +1,212 @@
+// Span templates (span_template.hpp): a candidate counted through its
+// orientation's template has the solved path's terms, bit for bit, and an
+// orientation with a centre on a face gets no template.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <set>
+
+#include "graspmap/io/builtin_shapes.hpp"
+#include "graspmap/metric_set.hpp"
+#include "graspmap/pose.hpp"
+#include "graspmap/span_template.hpp"
+#include "graspmap/sweep.hpp"
+#include "graspmap/target.hpp"
+#include "plugin_test_util.hpp"
+#include "test_grids.hpp"
+
+using namespace graspmap;
+
+namespace {
+
+PluginRegistry& registry() { return test::builtin_registry(); }
+
+std::vector<uint32_t> every_voxel(const Surface& s, uint32_t step = 1) {
+  std::vector<uint32_t> v;
+  for (uint32_t i = 0; i < s.voxels.size(); i += step) v.push_back(i);
+  return v;
+}
+
+}  // namespace
+
+// Every candidate that has a template, counted both ways: every term equal
+// without a floor; with M7's floor, the same settled candidates, the exact
+// region counts, and every term equal where the floor does not settle.
+TEST(SpanTemplate, TemplatedTermsAreTheSolvedPath) {
+  struct Case {
+    const char* name;
+    VoxelSet set;
+    const char* gripper;
+    double standoff;
+    double share;  // of the candidates, at least, that templates carry
+  };
+  const double h8 = 0.0835 / 8, h16 = 0.0835 / 16;
+  std::vector<Case> cases;
+  cases.push_back({"satellite W/8", io::voxelize(io::builtin_shape("builtin:satellite"), h8), "robotiq-2f85", 0, 0.6});
+  cases.push_back({"ball and plate W/16, standoff",
+                   test::voxels_where(h16, {-24, -24, -24}, {24, 24, 24},
+                                      [](const Vec3& p) {
+                                        return p.x * p.x + p.y * p.y + p.z * p.z < 0.08 * 0.08 ||
+                                               (std::fabs(p.x) < 0.02 && std::fabs(p.y) < 0.12 && std::fabs(p.z) < 0.03);
+                                      }),
+                   "robotiq-2f85", 0.004, 0.01});
+  // Far from the origin: coordinates of about 40 m, where the exact test's
+  // rounding is largest.
+  cases.push_back({"cylinder far away, simple",
+                   test::voxels_where(h8, {3800, -20, -20}, {3840, 20, 20},
+                                      [](const Vec3& p) { return p.y * p.y + p.z * p.z < 0.12 * 0.12; }),
+                   "simple", 0, 0.5});
+  const std::vector<SelectedMetric> m7 = select_metrics(registry(), "7", {});
+  const ScoreFloor floor(m7);
+  uint64_t templated_all = 0, settled_all = 0;
+  for (Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const Gripper g = gripper_preset(c.gripper, c.set.leaf);
+    PreparedTarget t = prepare_target(std::move(c.set), g, 0, NormalParams{}, 2);
+    const ProbeSetup setup = make_probe_setup(g, t.leaf, metric_needs(m7));
+    const std::vector<uint32_t> voxels = every_voxel(t.surface);
+    const uint32_t R = 4;
+    SpanTemplates tpl;
+    tpl.plan(t.surface, voxels, setup, t.grid.shape(), R, c.standoff, 2, kTemplateMaxRows);
+    for (size_t j = 0; j < tpl.jobs(); ++j) tpl.build(j, t.surface, setup);
+    ASSERT_GT(tpl.built(), 0u);
+    uint64_t templated = 0, settled = 0;
+    t.grid.visit([&](const auto& grid) {
+      const BrickIndex bricks(grid);
+      std::vector<gm_ray> rays(setup.rays());
+      for (size_t v = 0; v < voxels.size(); ++v) {
+        const uint32_t si = voxels[v];
+        for (uint32_t k = 0; k < R; ++k) {
+          const SpanTemplate* tp = tpl.at(v, k);
+          if (!tp) continue;
+          ++templated;
+          const Frame f = candidate_frame(voxel_centre(t.surface.voxels[si], t.leaf), t.surface.normals[si],
+                                          c.standoff, k, R);
+          gm_probes a, b;
+          probe_fast(grid, t.surface, setup, f, a, rays.data(), &bricks, nullptr, 0, nullptr, tp,
+                     t.surface.voxels[si]);
+          probe_fast(grid, t.surface, setup, f, b, rays.data(), &bricks, nullptr, 0, nullptr);
+          ASSERT_TRUE(terms_of(a) == terms_of(b)) << "voxel " << si << " roll " << k;
+          const bool sa = probe_fast(grid, t.surface, setup, f, a, rays.data(), &bricks, nullptr, 0, &floor, tp,
+                                     t.surface.voxels[si]);
+          const bool sb = probe_fast(grid, t.surface, setup, f, b, rays.data(), &bricks, nullptr, 0, &floor);
+          ASSERT_EQ(sa, sb) << "voxel " << si << " roll " << k;
+          ASSERT_EQ(a.region_total, b.region_total);
+          ASSERT_EQ(a.region_occupied, b.region_occupied);
+          if (!sa) {
+            ASSERT_TRUE(terms_of(a) == terms_of(b)) << "voxel " << si << " roll " << k;
+          }
+          settled += sa;
+        }
+      }
+    });
+    EXPECT_GT(double(templated), c.share * double(voxels.size() * R));
+    templated_all += templated;
+    settled_all += settled;
+  }
+  // Both floor outcomes occur among the templated candidates.
+  EXPECT_GT(settled_all, 0u);
+  EXPECT_LT(settled_all, templated_all);
+}
+
+// The sweep with and without templates: the same bits of every score and
+// every term, for any thread count; templates do carry candidates.
+TEST(SpanTemplate, SweepIsTheSameWithAndWithoutTemplates) {
+  const double h = 0.0835 / 8;
+  const Gripper g = gripper_preset("robotiq-2f85", h);
+  PreparedTarget t =
+      prepare_target(io::voxelize(io::builtin_shape("builtin:box:0.3x0.2x0.1"), h), g, 0, NormalParams{}, 2);
+  const std::vector<uint32_t> voxels = every_voxel(t.surface);
+  for (const char* list : {"1", "7", "1,5,7"}) {
+    SCOPED_TRACE(list);
+    const std::vector<SelectedMetric> metrics = select_metrics(registry(), list, {});
+    const ProbeSetup setup = make_probe_setup(g, t.leaf, metric_needs(metrics));
+    SweepOptions o;
+    for (bool exact : {false, true}) {
+      o.exact_terms = exact;
+      o.span_templates = false;
+      o.threads = 1;
+      const SweepResult solved = run_sweep(t.grid, t.surface, setup, metrics, voxels, o);
+      o.span_templates = true;
+      o.threads = 2;
+      const SweepResult with = run_sweep(t.grid, t.surface, setup, metrics, voxels, o);
+      EXPECT_EQ(solved.templated, 0u);
+      EXPECT_GT(with.templated, with.candidates() / 8);
+      EXPECT_GT(with.templates, 0u);
+      for (size_t m = 0; m < metrics.size(); ++m)
+        ASSERT_EQ(std::memcmp(with.scores[m].data(), solved.scores[m].data(), solved.scores[m].size() * 8), 0);
+      ASSERT_EQ(with.settled, solved.settled);
+      for (size_t q = 0; q < solved.terms.size(); ++q) {
+        if (!solved.settled.empty() && solved.settled[q]) {
+          ASSERT_EQ(with.terms[q].region_total, solved.terms[q].region_total);
+          ASSERT_EQ(with.terms[q].region_occupied, solved.terms[q].region_occupied);
+        } else {
+          ASSERT_TRUE(with.terms[q] == solved.terms[q]) << q;
+        }
+      }
+    }
+  }
+}
+
+// A region whose widened face passes through lattice centres: whether such
+// a centre is inside depends on the rounding at each voxel (the exact
+// path's region total changes along a row of voxels), so no template may
+// stand for them: the orientation is refused, and every candidate is solved.
+TEST(SpanTemplate, CentreOnAFaceRefusesTheTemplate) {
+  const double h = 0.01;
+  // W/2 + eps == 4 h in double: the centres 4 voxels away in x lie on the face.
+  const double eps = 1e-6 * h, four = 4 * h;
+  double half = four - eps;
+  while (half + eps < four) half = std::nextafter(half, 1.0);
+  while (half + eps > four) half = std::nextafter(half, 0.0);
+  ASSERT_EQ(half + eps, four);
+  Gripper on_face{"on-face", "test", 2 * half, 0.035, 0.019, {}};
+  // The same gripper with its face away from the lattice.
+  Gripper clear{"clear", "test", 2 * (half - 0.3 * h), 0.035, 0.019, {}};
+  // A slab far from the origin, its top face's normal exactly (0, -1, 0)
+  // (set by hand: the test is about the frame, not the estimator).
+  PreparedTarget t = prepare_target(test::voxel_block(h, {1000, 1000, 1000}, {1300, 1010, 1012}), clear, 0,
+                                    NormalParams{}, 2);
+  Surface s;
+  for (size_t i = 0; i < t.surface.voxels.size(); ++i)
+    if (t.surface.voxels[i].j == 1010) {
+      s.voxels.push_back(t.surface.voxels[i]);
+      s.keys.push_back(t.surface.keys[i]);
+      s.normals.push_back({0.0, -1.0, 0.0});
+    }
+  ASSERT_GT(s.voxels.size(), 1000u);
+  const std::vector<SelectedMetric> m1 = select_metrics(registry(), "1", {});
+  for (const Gripper* g : {&on_face, &clear}) {
+    SCOPED_TRACE(g->name);
+    const ProbeSetup setup = make_probe_setup(*g, h, metric_needs(m1));
+    const std::vector<uint32_t> voxels = every_voxel(s);
+    SpanTemplates tpl;
+    tpl.plan(s, voxels, setup, t.grid.shape(), 1, 0, 2, kTemplateMaxRows);
+    ASSERT_EQ(tpl.jobs(), 1u);
+    tpl.build(0, s, setup);
+    std::set<uint32_t> totals;
+    t.grid.visit([&](const auto& grid) {
+      std::vector<gm_ray> rays(1);
+      for (size_t v = 0; v < voxels.size(); ++v) {
+        const Frame f = candidate_frame(voxel_centre(s.voxels[v], h), s.normals[v], 0, 0, 1);
+        gm_probes p;
+        probe_fast(grid, s, setup, f, p, rays.data());
+        totals.insert(p.region_total);
+        if (const SpanTemplate* tp = tpl.at(v, 0)) {
+          gm_probes q;
+          probe_fast(grid, s, setup, f, q, rays.data(), nullptr, nullptr, 0, nullptr, tp, s.voxels[v]);
+          ASSERT_TRUE(terms_of(p) == terms_of(q)) << v;
+        }
+      }
+    });
+    if (g == &on_face) {
+      EXPECT_GT(totals.size(), 1u) << "the rounding decides some centres";
+      EXPECT_EQ(tpl.built(), 0u);
+      EXPECT_EQ(tpl.at(0, 0), nullptr);
+    } else {
+      EXPECT_EQ(totals.size(), 1u);
+      EXPECT_EQ(tpl.built(), 1u);
+    }
+  }
+}
