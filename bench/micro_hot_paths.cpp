@@ -1,6 +1,7 @@
 // Micro-benchmarks of the hot operations: a row-span popcount, the region and
 // body counts of one posed box, one jaw-ray walk, one whole candidate per
-// metric family, with and without the score floor. Run: ./build/bench/graspmap_micro (Google Benchmark flags apply).
+// metric family, with and without the score floor and span templates, and
+// the build of one span template. Run: ./build/bench/graspmap_micro (Google Benchmark flags apply).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -26,6 +27,7 @@ struct Scene {
   Surface surface;
   BrickIndex bricks;
   std::vector<Frame> frames;
+  std::vector<uint32_t> voxel;  // the surface voxel of each frame
   Scene() {
     VoxelSet set;
     set.leaf = h;
@@ -44,6 +46,7 @@ struct Scene {
     for (int c = 0; c < 4096; ++c) {
       uint32_t v = uint32_t(rng() % surface.voxels.size());
       frames.push_back(candidate_frame(voxel_centre(surface.voxels[v], h), surface.normals[v], 0, uint32_t(c % 4), 4));
+      voxel.push_back(v);
     }
   }
 };
@@ -106,19 +109,50 @@ void BM_Candidate(benchmark::State& st) {
   m.values = rays ? std::vector<double>{1, 10, 100, 5, 0.5, 0.5} : std::vector<double>{1, 10};
   const ScoreFloor floor(std::vector<SelectedMetric>{m});
   const ScoreFloor* fl = st.range(1) ? &floor : nullptr;
+  // Through span templates: each of 256 frames' own (built before the
+  // timing), as a candidate whose normal many voxels share is counted.
+  const bool templ = st.range(2) != 0;
+  std::vector<SpanTemplate> tpl(templ ? 256 : 0);
+  std::vector<uint8_t> ok(tpl.size());
+  for (size_t q = 0; q < tpl.size(); ++q)
+    ok[q] = build_span_template(setup, s.frames[q].x, s.frames[q].y, s.frames[q].z, Vec3{0, 0, 0}, 1e-11, tpl[q]);
+  const size_t mask = templ ? 255 : 4095;
   gm_probes p;
   size_t c = 0;
   for (auto _ : st) {
-    probe_fast(s.grid, s.surface, setup, s.frames[c++ & 4095], p, buf.data(), &s.bricks, nullptr, 0, fl);
+    const size_t q = c++ & mask;
+    probe_fast(s.grid, s.surface, setup, s.frames[q], p, buf.data(), &s.bricks, nullptr, 0, fl,
+               templ && ok[q] ? &tpl[q] : nullptr, s.surface.voxels[s.voxel[q]]);
     double score = rays ? gm_composite(0.5, gm_m1(&p, 1, 10), gm_m5(&p, s.gripper.width, 10, 100, 5, 0.5, scratch.data()))
                         : gm_m1(&p, 1, 10);
     benchmark::DoNotOptimize(score);
   }
   st.SetItemsProcessed(st.iterations());
   st.SetLabel(std::string(rays ? "metric 7 (superimposition+coplanarity)" : "metric 1 (superimposition)") +
-              (fl ? ", score floor" : ", every term"));
+              (fl ? ", score floor" : ", every term") + (templ ? ", span template" : ""));
 }
-BENCHMARK(BM_Candidate)->Args({0, 0})->Args({0, 1})->Args({1, 0})->Args({1, 1});
+BENCHMARK(BM_Candidate)
+    ->Args({0, 0, 0})
+    ->Args({0, 1, 0})
+    ->Args({1, 0, 0})
+    ->Args({1, 1, 0})
+    ->Args({0, 1, 1})
+    ->Args({1, 1, 1});
+
+// One span template (region and every body box of robotiq-2f85 at W/8):
+// what a normal shared by few voxels would cost to template.
+void BM_SpanTemplateBuild(benchmark::State& st) {
+  Scene& s = scene();
+  const ProbeSetup setup = make_probe_setup(s.gripper, s.h, uint32_t(GM_NEEDS_REGION | GM_NEEDS_BODY));
+  SpanTemplate t;
+  size_t c = 0;
+  for (auto _ : st) {
+    const Frame& f = s.frames[c++ & 4095];
+    benchmark::DoNotOptimize(build_span_template(setup, f.x, f.y, f.z, Vec3{0, 0, 0}, 1e-11, t));
+  }
+  st.SetItemsProcessed(st.iterations());
+}
+BENCHMARK(BM_SpanTemplateBuild);
 
 }  // namespace
 

@@ -235,6 +235,7 @@ void gather_blocks(SweepResult& r, const std::vector<uint32_t>& voxels) {
   r.terms = std::move(terms);
   r.scores = std::move(scores);
   r.settled.clear();  // per block, not gathered: nothing downstream reads it
+  r.templated = r.templates = 0;  // likewise (each rank plans its own templates)
   r.threads = threads;
   r.cpu_seconds = cpu;
   r.seconds_setup = setup;

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <unordered_map>
 
 #include "graspmap/pose.hpp"
 #include "graspmap/probes.hpp"
@@ -176,19 +175,25 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
                                std::fabs(double(shape.min.j + shape.ny)), std::fabs(double(shape.min.k + shape.nz))}) +
                      1;
   margin_ = 1e-12 * 3 * (ext * h + 2 * reach + std::fabs(standoff) + h);
-  // Normals by the number of swept voxels that share them.
-  std::unordered_map<NormalKey, uint32_t, NormalHash> id;
+  // Normals by the number of swept voxels that share them: an open-addressing
+  // table of normal numbers (a few allocations per sweep, not one per normal).
   std::vector<uint32_t> count, first;
   std::vector<uint32_t> nid(voxels.size());
-  id.reserve(voxels.size() / 4 + 16);
+  size_t cap = 16;
+  while (cap < 2 * voxels.size()) cap *= 2;
+  std::vector<uint32_t> slot(cap, kNone);
+  const NormalHash hash;
   for (size_t v = 0; v < voxels.size(); ++v) {
-    auto it = id.emplace(key_of(s.normals[voxels[v]]), uint32_t(count.size())).first;
-    if (it->second == count.size()) {
+    const NormalKey key = key_of(s.normals[voxels[v]]);
+    size_t i = hash(key) & (cap - 1);
+    while (slot[i] != kNone && !(key_of(s.normals[first[slot[i]]]) == key)) i = (i + 1) & (cap - 1);
+    if (slot[i] == kNone) {
+      slot[i] = uint32_t(count.size());
       count.push_back(0);
       first.push_back(voxels[v]);
     }
-    ++count[it->second];
-    nid[v] = it->second;
+    ++count[slot[i]];
+    nid[v] = slot[i];
   }
   std::vector<uint32_t> order;
   for (uint32_t q = 0; q < count.size(); ++q)
