@@ -15,12 +15,85 @@ struct Interval {
   int64_t a, c;
 };
 
+// Row (j, k) of box b posed by fv, solved with the exact comparisons: its
+// centres inside the box grown by `margin`, as [a, c] (empty: a > c);
+// false when one of them lies within `margin` of a face. The grown box's
+// interval holds the shrunk box's, and both are intervals: they are the
+// same set when its two ends pass the shrunk test.
+bool solved_row(const Box& b, const Frame& fv, double h, double eps, double margin, int64_t j, int64_t k,
+                int64_t lo, int64_t hi, Interval& out) {
+  int64_t a, c;
+  row_interval(b, fv, h, eps + margin, int32_t(j), int32_t(k), lo, hi, a, c);
+  if (a <= c) {
+    const double qy = voxel_centre(int32_t(j), h), qz = voxel_centre(int32_t(k), h);
+    if (!box_contains(b, fv, eps - margin, voxel_centre(int32_t(a), h), qy, qz) ||
+        !box_contains(b, fv, eps - margin, voxel_centre(int32_t(c), h), qy, qz))
+      return false;
+  }
+  out = {a, c};
+  return true;
+}
+
+// The same row from the slabs' roots in real arithmetic, the shortcut for
+// building: coordinate s along the row is t_s(i) = a_s.x h i + beta_s, and
+// the grown and the shrunk box's intervals are the ceilings and floors of
+// the extreme roots. `size[s]` bounds the magnitudes beta_s was summed from;
+// a root's rounding is then below 2e-15 (size + |faces|) / |a_s.x h| voxels
+// (a few units in the last place of each step, with a factor of 4 to
+// spare), so unless an extreme root lies that close to an integer the
+// integers are exact; otherwise (and for a slope below 1e-3 whose slab
+// neither clears nor misses the whole row at its two ends) `certain` is
+// false and the row is solved instead.
+bool root_row(const double (&ax)[3], const double (&beta)[3], const double (&size)[3], const double (&L)[2][3],
+              const double (&H)[2][3], double h, int64_t lo, int64_t hi, Interval& out, bool& certain) {
+  certain = true;
+  double tol = 0;
+  double rl[2] = {double(lo) - 1, double(lo) - 1}, ru[2] = {double(hi) + 1, double(hi) + 1};
+  for (int s = 0; s < 3; ++s) {
+    const double sigma = ax[s] * h;
+    if (std::fabs(ax[s]) < 1e-3) {
+      // Nearly constant along the row: its two ends bound it.
+      const double t0 = sigma * double(lo) + beta[s], t1 = sigma * double(hi) + beta[s];
+      const double mn = std::min(t0, t1), mx = std::max(t0, t1);
+      if (mx < L[1][s] || mn > H[1][s]) {  // outside the grown box: the row is empty
+        out = {1, 0};
+        return true;
+      }
+      if (!(mn >= L[0][s] && mx <= H[0][s])) {
+        certain = false;
+        return true;
+      }
+      continue;
+    }
+    const double span = std::fabs(sigma) * std::max(std::fabs(double(lo)), std::fabs(double(hi)));
+    tol = std::max(tol, 2e-15 * (size[s] + span + std::fabs(L[1][s]) + std::fabs(H[1][s])) / std::fabs(sigma));
+    for (int g = 0; g < 2; ++g) {  // 0: shrunk, 1: grown
+      const double u = (L[g][s] - beta[s]) / sigma, v = (H[g][s] - beta[s]) / sigma;
+      rl[g] = std::max(rl[g], sigma > 0 ? u : v);
+      ru[g] = std::min(ru[g], sigma > 0 ? v : u);
+    }
+  }
+  auto near = [&](double x) { return !(std::fabs(x - std::round(x)) > tol); };
+  if (!(rl[1] == rl[1] && ru[1] == ru[1]) || near(rl[1]) || near(ru[1])) {
+    certain = false;
+    return true;
+  }
+  const int64_t a = int64_t(std::ceil(rl[1])), c = int64_t(std::floor(ru[1]));
+  if (a > c) {
+    out = {1, 0};
+    return true;
+  }
+  if (near(rl[0]) || near(ru[0]) || int64_t(std::ceil(rl[0])) != a || int64_t(std::floor(ru[0])) != c)
+    return false;  // a centre within the margin of a face
+  out = {a, c};
+  return true;
+}
+
 // The relative rows of box b posed by frame fv (whose origin puts voxel 0
 // where the candidate's voxel is): per row of the index range of the box
 // grown by `margin`, its centres, as an interval; false when one of them
 // lies within `margin` of a face (the exact test may go either way at some
-// voxel). The grown box's interval holds the shrunk box's, and both are
-// intervals: they are the same set when its two ends pass the shrunk test.
+// voxel).
 bool box_rows(const Box& b, const Frame& fv, double h, double eps, double margin, IndexRange& r,
               std::vector<Interval>& rows) {
   r = box_index_range(b, fv, h, eps + margin);
@@ -28,19 +101,32 @@ bool box_rows(const Box& b, const Frame& fv, double h, double eps, double margin
   r.hi[0] += 1;
   for (int a = 0; a < 3; ++a)
     if (r.lo[a] < -32000 || r.hi[a] > 32000) return false;
+  const Vec3* axis[3] = {&fv.x, &fv.y, &fv.z};
+  double ax[3], L[2][3], H[2][3];
+  const double lo3[3] = {b.lo.x, b.lo.y, b.lo.z}, hi3[3] = {b.hi.x, b.hi.y, b.hi.z};
+  for (int s = 0; s < 3; ++s) {
+    ax[s] = axis[s]->x;
+    L[0][s] = lo3[s] - (eps - margin);
+    H[0][s] = hi3[s] + (eps - margin);
+    L[1][s] = lo3[s] - (eps + margin);
+    H[1][s] = hi3[s] + (eps + margin);
+  }
   rows.clear();
   for (int64_t k = r.lo[2]; k <= r.hi[2]; ++k)
     for (int64_t j = r.lo[1]; j <= r.hi[1]; ++j) {
-      int64_t a, c;
-      row_interval(b, fv, h, eps + margin, int32_t(j), int32_t(k), r.lo[0], r.hi[0], a, c);
-      if (a <= c) {
-        if (a == r.lo[0] || c == r.hi[0]) return false;  // beyond the range (never expected)
-        const double qy = voxel_centre(int32_t(j), h), qz = voxel_centre(int32_t(k), h);
-        if (!box_contains(b, fv, eps - margin, voxel_centre(int32_t(a), h), qy, qz) ||
-            !box_contains(b, fv, eps - margin, voxel_centre(int32_t(c), h), qy, qz))
-          return false;
+      const double qy = voxel_centre(int32_t(j), h), qz = voxel_centre(int32_t(k), h);
+      double beta[3], size[3];
+      for (int s = 0; s < 3; ++s) {
+        const double u = axis[s]->x * (0.5 * h - fv.o.x), v = axis[s]->y * (qy - fv.o.y), w = axis[s]->z * (qz - fv.o.z);
+        beta[s] = u + v + w;
+        size[s] = std::fabs(u) + std::fabs(v) + std::fabs(w);
       }
-      rows.push_back({a, c});
+      Interval q;
+      bool certain;
+      if (!root_row(ax, beta, size, L, H, h, r.lo[0], r.hi[0], q, certain)) return false;
+      if (!certain && !solved_row(b, fv, h, eps, margin, j, k, r.lo[0], r.hi[0], q)) return false;
+      if (q.a <= q.c && (q.a <= r.lo[0] || q.c >= r.hi[0])) return false;  // beyond the range (never expected)
+      rows.push_back(q);
     }
   return true;
 }
