@@ -115,7 +115,7 @@ void BM_Candidate(benchmark::State& st) {
   std::vector<SpanTemplate> tpl(templ ? 256 : 0);
   std::vector<uint8_t> ok(tpl.size());
   for (size_t q = 0; q < tpl.size(); ++q)
-    ok[q] = build_span_template(setup, s.frames[q].x, s.frames[q].y, s.frames[q].z, Vec3{0, 0, 0}, 1e-11, tpl[q]);
+    ok[q] = build_span_template(setup.boxes, s.frames[q].x, s.frames[q].y, s.frames[q].z, Vec3{0, 0, 0}, 1e-11, tpl[q]);
   const size_t mask = templ ? 255 : 4095;
   gm_probes p;
   size_t c = 0;
@@ -148,7 +148,7 @@ void BM_SpanTemplateBuild(benchmark::State& st) {
   size_t c = 0;
   for (auto _ : st) {
     const Frame& f = s.frames[c++ & 4095];
-    benchmark::DoNotOptimize(build_span_template(setup, f.x, f.y, f.z, Vec3{0, 0, 0}, 1e-11, t));
+    benchmark::DoNotOptimize(build_span_template(setup.boxes, f.x, f.y, f.z, Vec3{0, 0, 0}, 1e-11, t));
   }
   st.SetItemsProcessed(st.iterations());
 }

@@ -133,9 +133,8 @@ bool box_rows(const Box& b, const Frame& fv, double h, double eps, double margin
 
 }  // namespace
 
-bool build_span_template(const ProbeSetup& setup, const Vec3& x, const Vec3& y, const Vec3& z, const Vec3& offset,
+bool build_span_template(const BoxSet& bs, const Vec3& x, const Vec3& y, const Vec3& z, const Vec3& offset,
                          double margin, SpanTemplate& out) {
-  const BoxSet& bs = setup.boxes;
   const double h = bs.leaf, eps = bs.eps;
   for (const Vec3* a : {&x, &y, &z, &offset})
     if (!std::isfinite(a->x) || !std::isfinite(a->y) || !std::isfinite(a->z)) return false;
@@ -244,18 +243,18 @@ NormalKey key_of(const Vec3& n) {
 
 }  // namespace
 
-void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, const ProbeSetup& setup,
+void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, const BoxSet& bs,
                          const GridShape& shape, uint32_t rolls, double standoff, uint32_t min_voxels,
                          uint64_t max_rows) {
   *this = SpanTemplates{};
   rolls_ = std::max<uint32_t>(rolls, 1);
   standoff_ = standoff;
-  const double h = setup.leaf;
+  const double h = bs.leaf;
   // The margin: 1e-12 of a bound on every coordinate the exact test
   // combines (a voxel centre or a frame origin anywhere in or near the grid,
   // plus the gripper's reach), against the test's rounding, below 1e-14 of it.
-  double reach = probe_detail::box_reach(setup.boxes.region);
-  for (uint32_t b = 0; b < setup.boxes.nbody; ++b) reach = std::max(reach, probe_detail::box_reach(setup.boxes.body[b]));
+  double reach = probe_detail::box_reach(bs.region);
+  for (uint32_t b = 0; b < bs.nbody; ++b) reach = std::max(reach, probe_detail::box_reach(bs.body[b]));
   const double ext = std::max({std::fabs(double(shape.min.i)), std::fabs(double(shape.min.j)),
                                std::fabs(double(shape.min.k)), std::fabs(double(shape.min.i + shape.nx)),
                                std::fabs(double(shape.min.j + shape.ny)), std::fabs(double(shape.min.k + shape.nz))}) +
@@ -291,14 +290,13 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
                                (b.hi.z - b.lo.z) * (b.hi.z - b.lo.z)) / h + 3;
     return uint64_t(d * d);
   };
-  uint64_t per = rows_of(setup.boxes.region);
-  for (uint32_t b = 0; b < setup.boxes.nbody; ++b) per += rows_of(setup.boxes.body[b]);
+  uint64_t per = rows_of(bs.region);
+  for (uint32_t b = 0; b < bs.nbody; ++b) per += rows_of(bs.body[b]);
   const uint64_t most = per ? max_rows / (per * rolls_) : 0;
   if (order.size() > most) order.resize(size_t(most));
   std::vector<uint32_t> number(count.size(), kNone);
   for (uint32_t q = 0; q < order.size(); ++q) {
     number[order[q]] = q;
-    normal_voxel_.push_back(first[order[q]]);
     normal_.push_back(s.normals[first[order[q]]]);
   }
   if (order.empty()) return;
@@ -308,11 +306,11 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
   ok_.assign(tpl_.size(), 0);
 }
 
-void SpanTemplates::build(size_t job, const Surface& s, const ProbeSetup& setup) {
-  const Vec3& n = s.normals[normal_voxel_[job / rolls_]];
+void SpanTemplates::build(size_t job, const BoxSet& bs) {
+  const Vec3& n = normal_[job / rolls_];
   const Frame f = candidate_frame(Vec3{0, 0, 0}, n, 0, uint32_t(job % rolls_), rolls_);
   const Vec3 offset{-(standoff_ * n.x), -(standoff_ * n.y), -(standoff_ * n.z)};
-  ok_[job] = build_span_template(setup, f.x, f.y, f.z, offset, margin_, tpl_[job]) ? 1 : 0;
+  ok_[job] = build_span_template(bs, f.x, f.y, f.z, offset, margin_, tpl_[job]) ? 1 : 0;
   if (!ok_[job]) tpl_[job] = SpanTemplate{};
 }
 

@@ -18,6 +18,15 @@ const char* backend_name(Backend b) {
   return b == Backend::Cpu ? "cpu" : (b == Backend::Reference ? "reference" : "cuda");
 }
 
+namespace {
+// CPU time of the calling thread, in nanoseconds.
+int64_t thread_cpu_ns() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return int64_t(t.tv_sec) * 1000000000 + t.tv_nsec;
+}
+}  // namespace
+
 int resolve_threads(int threads) { return threads > 0 ? threads : omp_get_num_procs(); }
 
 SweepResult sized_sweep_result(const std::vector<uint32_t>& voxels, size_t metrics, const SweepOptions& opt) {
@@ -66,13 +75,11 @@ SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
   const BrickIndex* bi = bricks.empty() ? nullptr : &bricks;
   // Span templates for the normals many voxels share: planned here (timed
   // as CPU time of the scoring), built by the threads before the sweep.
-  timespec p0{}, p1{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &p0);
+  const int64_t plan0 = thread_cpu_ns();
   SpanTemplates templates;
   if (!tree && opt.span_templates)
-    templates.plan(s, voxels, setup, g.shape(), R, opt.standoff, kTemplateMinVoxels, kTemplateMaxRows);
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &p1);
-  std::atomic<int64_t> cpu_ns{int64_t(p1.tv_sec - p0.tv_sec) * 1000000000 + (p1.tv_nsec - p0.tv_nsec)};
+    templates.plan(s, voxels, setup.boxes, g.shape(), R, opt.standoff, kTemplateMinVoxels, kTemplateMaxRows);
+  std::atomic<int64_t> cpu_ns{thread_cpu_ns() - plan0};
   std::atomic<uint64_t> templated{0};
   r.seconds_setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -82,11 +89,10 @@ SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
     std::vector<gm_ray> rays(size_t(R) * std::max<uint32_t>(nrays, 1));
     std::vector<gm_probes> probes(R);
     std::vector<double> scratch(size_t(std::max<uint32_t>(nrays, 2)));
-    timespec c0{}, c1{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
+    const int64_t c0 = thread_cpu_ns();
     uint64_t my_templated = 0;
 #pragma omp for schedule(dynamic, 1)
-    for (int64_t j = 0; j < int64_t(templates.jobs()); ++j) templates.build(size_t(j), s, setup);
+    for (int64_t j = 0; j < int64_t(templates.jobs()); ++j) templates.build(size_t(j), setup.boxes);
 #pragma omp for schedule(dynamic, 16) nowait
     for (int64_t v = 0; v < int64_t(n); ++v) {
       if (failed.load(std::memory_order_relaxed) ||
@@ -97,8 +103,12 @@ SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
       const Frame f0 = candidate_frame(c, s.normals[si], opt.standoff, 0, R);
       // Body boxes free at every roll of this voxel, proven once for all R
       // (not with a score floor: it settles most candidates before their
-      // base, and the proof would cost more than it saves).
-      const uint64_t free_body = (!tree && R > 1 && !floor.active()) ? roll_free_body(g, setup, f0, bi) : 0;
+      // base, and the proof would cost more than it saves; nor when every
+      // roll has a span template, which does not use it).
+      bool solved_roll = false;
+      for (uint32_t k = 0; k < R && !solved_roll; ++k) solved_roll = templates.at(size_t(v), k) == nullptr;
+      const uint64_t free_body =
+          (!tree && R > 1 && !floor.active() && solved_roll) ? roll_free_body(g, setup, f0, bi) : 0;
       // The floor pays only where candidates settle (a candidate it does not
       // settle costs more than one pass over every term): roll 0 tries it,
       // and each later roll while the rolls before it settled; after the
@@ -137,8 +147,7 @@ SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
       }
     }
     templated.fetch_add(my_templated);
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
-    cpu_ns.fetch_add(int64_t(c1.tv_sec - c0.tv_sec) * 1000000000 + (c1.tv_nsec - c0.tv_nsec));
+    cpu_ns.fetch_add(thread_cpu_ns() - c0);
   }
   r.cpu_seconds = double(cpu_ns.load()) * 1e-9;
   r.templated = templated.load();

@@ -68,8 +68,8 @@ TEST(SpanTemplate, TemplatedTermsAreTheSolvedPath) {
     const std::vector<uint32_t> voxels = every_voxel(t.surface);
     const uint32_t R = 4;
     SpanTemplates tpl;
-    tpl.plan(t.surface, voxels, setup, t.grid.shape(), R, c.standoff, 2, kTemplateMaxRows);
-    for (size_t j = 0; j < tpl.jobs(); ++j) tpl.build(j, t.surface, setup);
+    tpl.plan(t.surface, voxels, setup.boxes, t.grid.shape(), R, c.standoff, 2, kTemplateMaxRows);
+    for (size_t j = 0; j < tpl.jobs(); ++j) tpl.build(j, setup.boxes);
     ASSERT_GT(tpl.built(), 0u);
     uint64_t templated = 0, settled = 0;
     t.grid.visit([&](const auto& grid) {
@@ -182,9 +182,9 @@ TEST(SpanTemplate, CentreOnAFaceRefusesTheTemplate) {
     const ProbeSetup setup = make_probe_setup(*g, h, metric_needs(m1));
     const std::vector<uint32_t> voxels = every_voxel(s);
     SpanTemplates tpl;
-    tpl.plan(s, voxels, setup, t.grid.shape(), 1, 0, 2, kTemplateMaxRows);
+    tpl.plan(s, voxels, setup.boxes, t.grid.shape(), 1, 0, 2, kTemplateMaxRows);
     ASSERT_EQ(tpl.jobs(), 1u);
-    tpl.build(0, s, setup);
+    tpl.build(0, setup.boxes);
     std::set<uint32_t> totals;
     t.grid.visit([&](const auto& grid) {
       std::vector<gm_ray> rays(1);

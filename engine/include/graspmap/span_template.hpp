@@ -28,8 +28,6 @@
 
 namespace graspmap {
 
-struct ProbeSetup;
-
 // Centres v.i + a .. v.i + c of row (v.j + dj, v.k + dk), for the voxel v
 // a candidate stands on.
 struct SpanRow {
@@ -51,10 +49,10 @@ struct SpanTemplate {
   int16_t part_lo[kMaxBodyBoxes][3], part_hi[kMaxBodyBoxes][3];  // the part's index range
 };
 
-// Builds the spans of `setup`'s boxes posed with axes (x, y, z) and origin
+// Builds the spans of the boxes of `bs` posed with axes (x, y, z) and origin
 // voxel centre + `offset`; false when some centre lies within `margin` of a
 // face (or an index falls outside int16): no template.
-bool build_span_template(const ProbeSetup& setup, const Vec3& x, const Vec3& y, const Vec3& z, const Vec3& offset,
+bool build_span_template(const BoxSet& bs, const Vec3& x, const Vec3& y, const Vec3& z, const Vec3& offset,
                          double margin, SpanTemplate& out);
 
 // What a sweep plans with (SpanTemplates::plan): a normal gets templates
@@ -72,10 +70,10 @@ constexpr uint64_t kTemplateMaxRows = uint64_t(1) << 21;
 class SpanTemplates {
  public:
   SpanTemplates() = default;
-  void plan(const Surface& s, const std::vector<uint32_t>& voxels, const ProbeSetup& setup, const GridShape& shape,
+  void plan(const Surface& s, const std::vector<uint32_t>& voxels, const BoxSet& bs, const GridShape& shape,
             uint32_t rolls, double standoff, uint32_t min_voxels, uint64_t max_rows);
   size_t jobs() const { return tpl_.size(); }
-  void build(size_t job, const Surface& s, const ProbeSetup& setup);
+  void build(size_t job, const BoxSet& bs);
   // The template of candidate (voxels[v], roll k), or null.
   const SpanTemplate* at(size_t v, uint32_t k) const {
     const uint32_t n = of_voxel_.empty() ? kNone : of_voxel_[v];
@@ -85,7 +83,7 @@ class SpanTemplates {
   }
   // The template of normal n (bits) at roll k, or null (a linear search: for statistics).
   const SpanTemplate* find(const Vec3& n, uint32_t k) const;
-  size_t normals() const { return normal_voxel_.size(); }
+  size_t normals() const { return normal_.size(); }
   size_t built() const;  // templates usable (not refused for a near-face centre)
 
  private:
@@ -93,8 +91,7 @@ class SpanTemplates {
   uint32_t rolls_ = 1;
   double standoff_ = 0, margin_ = 0;
   std::vector<uint32_t> of_voxel_;      // per swept voxel: its normal's number, or kNone
-  std::vector<uint32_t> normal_voxel_;  // per normal: a surface voxel that has it
-  std::vector<Vec3> normal_;            // per normal: its value
+  std::vector<Vec3> normal_;            // the normals planned, most shared first
   std::vector<SpanTemplate> tpl_;       // normal * rolls + roll
   std::vector<uint8_t> ok_;
 };
