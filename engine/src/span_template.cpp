@@ -34,60 +34,104 @@ bool solved_row(const Box& b, const Frame& fv, double h, double eps, double marg
   return true;
 }
 
-// The same row from the slabs' roots in real arithmetic, the shortcut for
-// building: coordinate s along the row is t_s(i) = a_s.x h i + beta_s, and
-// the grown and the shrunk box's intervals are the ceilings and floors of
-// the extreme roots. `size[s]` bounds the magnitudes beta_s was summed from;
-// a root's rounding is then below 2e-15 (size + |faces|) / |a_s.x h| voxels
-// (a few units in the last place of each step, with a factor of 4 to
-// spare), so unless an extreme root lies that close to an integer the
-// integers are exact; otherwise (and for a slope below 1e-3 whose slab
-// neither clears nor misses the whole row at its two ends) `certain` is
-// false and the row is solved instead.
-bool root_row(const double (&ax)[3], const double (&beta)[3], const double (&size)[3], const double (&L)[2][3],
-              const double (&H)[2][3], double h, int64_t lo, int64_t hi, Interval& out, bool& certain) {
-  certain = true;
-  double tol = 0;
-  double rl[2] = {double(lo) - 1, double(lo) - 1}, ru[2] = {double(hi) + 1, double(hi) + 1};
-  for (int s = 0; s < 3; ++s) {
-    const double sigma = ax[s] * h;
-    if (std::fabs(ax[s]) < 1e-3) {
-      // Nearly constant along the row: its two ends bound it.
-      const double t0 = sigma * double(lo) + beta[s], t1 = sigma * double(hi) + beta[s];
-      const double mn = std::min(t0, t1), mx = std::max(t0, t1);
-      if (mx < L[1][s] || mn > H[1][s]) {  // outside the grown box: the row is empty
-        out = {1, 0};
-        return true;
-      }
-      if (!(mn >= L[0][s] && mx <= H[0][s])) {
-        certain = false;
-        return true;
-      }
-      continue;
+// The rows of one box from the slabs' roots, the shortcut for building.
+// Along row (j, k), coordinate s at centre i is sigma_s i + beta_s(j, k)
+// (sigma_s = a_s.x h), so the real root of face F is the line
+// (F - beta_s(0, 0)) / sigma_s + j cj_s + k ck_s, evaluated in doubles with
+// an error below `tol` (a few units in the last place of each of its
+// magnitudes, with a factor of 4 to spare). The box grown by the margin and
+// the box shrunk by it have the same centres on the row, and those are the
+// row's template, unless an integer lies within margin / |sigma_s| + tol of
+// an extreme root; then, and for a slope below 1e-3 whose slab neither
+// clears nor misses the whole row at its two ends, the row is uncertain
+// and solved instead (solved_row).
+struct RootLines {
+  struct Slab {
+    bool flat;
+    double lo0, hi0, cj, ck, w;   // root lines and window (not flat)
+    double sigma, L[2], H[2];     // a flat slab's faces, shrunk [0] and grown [1]
+  } slab[3];
+  const Frame* fv;
+  double h;
+  int64_t lo, hi;
+  RootLines(const Box& b, const Frame& f, double leaf, double eps, double margin, const IndexRange& r)
+      : fv(&f), h(leaf), lo(r.lo[0]), hi(r.hi[0]) {
+    const Vec3* axis[3] = {&f.x, &f.y, &f.z};
+    const double lo3[3] = {b.lo.x, b.lo.y, b.lo.z}, hi3[3] = {b.hi.x, b.hi.y, b.hi.z};
+    const double J = double(std::max(std::abs(r.lo[1]), std::abs(r.hi[1])));
+    const double K = double(std::max(std::abs(r.lo[2]), std::abs(r.hi[2])));
+    for (int s = 0; s < 3; ++s) {
+      Slab& q = slab[s];
+      const Vec3& a = *axis[s];
+      q.sigma = a.x * h;
+      q.flat = std::fabs(a.x) < 1e-3;
+      q.L[0] = lo3[s] - (eps - margin);
+      q.H[0] = hi3[s] + (eps - margin);
+      q.L[1] = lo3[s] - (eps + margin);
+      q.H[1] = hi3[s] + (eps + margin);
+      if (q.flat) continue;
+      const double u = a.x * (0.5 * h - f.o.x), v = a.y * (0.5 * h - f.o.y), t = a.z * (0.5 * h - f.o.z);
+      const double b0 = u + v + t, size = std::fabs(u) + std::fabs(v) + std::fabs(t);
+      const double inv = 1.0 / q.sigma, F0 = lo3[s] - eps, F1 = hi3[s] + eps;
+      const double r0 = (F0 - b0) * inv, r1 = (F1 - b0) * inv;
+      q.lo0 = q.sigma > 0 ? r0 : r1;
+      q.hi0 = q.sigma > 0 ? r1 : r0;
+      q.cj = -(a.y * h) * inv;
+      q.ck = -(a.z * h) * inv;
+      const double R = std::max(std::fabs(r0), std::fabs(r1)) + J * std::fabs(q.cj) + K * std::fabs(q.ck);
+      const double tol = 4e-15 * ((std::max(std::fabs(F0), std::fabs(F1)) + size) / std::fabs(q.sigma) + R + 1);
+      q.w = margin / std::fabs(q.sigma) + tol;
     }
-    const double span = std::fabs(sigma) * std::max(std::fabs(double(lo)), std::fabs(double(hi)));
-    tol = std::max(tol, 2e-15 * (size[s] + span + std::fabs(L[1][s]) + std::fabs(H[1][s])) / std::fabs(sigma));
-    for (int g = 0; g < 2; ++g) {  // 0: shrunk, 1: grown
-      const double u = (L[g][s] - beta[s]) / sigma, v = (H[g][s] - beta[s]) / sigma;
-      rl[g] = std::max(rl[g], sigma > 0 ? u : v);
-      ru[g] = std::min(ru[g], sigma > 0 ? v : u);
+  }
+  // Row (j, k): its centres as [a, c] (empty: a > c), `certain` false when
+  // the row must be solved instead.
+  void row(int64_t j, int64_t k, Interval& out, bool& certain) const {
+    using probe_detail::floor_i;
+    certain = true;
+    const double fj = double(j), fk = double(k);
+    // Grown [lg, ug] and shrunk [ls, us] extreme roots, clipped half a voxel
+    // outside the range (no integer there).
+    double lg = double(lo) - 0.5, ls = lg, ug = double(hi) + 0.5, us = ug;
+    for (int s = 0; s < 3; ++s) {
+      const Slab& q = slab[s];
+      if (q.flat) {
+        // Nearly constant along the row: its two ends bound it.
+        const Vec3* axis[3] = {&fv->x, &fv->y, &fv->z};
+        const double qy = voxel_centre(int32_t(j), h), qz = voxel_centre(int32_t(k), h);
+        const Vec3& a = *axis[s];
+        const double beta = a.x * (0.5 * h - fv->o.x) + a.y * (qy - fv->o.y) + a.z * (qz - fv->o.z);
+        const double t0 = q.sigma * double(lo) + beta, t1 = q.sigma * double(hi) + beta;
+        const double mn = std::min(t0, t1), mx = std::max(t0, t1);
+        if (mx < q.L[1] || mn > q.H[1]) {  // outside the grown box: the row is empty
+          out = {1, 0};
+          return;
+        }
+        if (!(mn >= q.L[0] && mx <= q.H[0])) certain = false;
+        continue;
+      }
+      const double x = q.lo0 + fj * q.cj + fk * q.ck, y = q.hi0 + fj * q.cj + fk * q.ck;
+      lg = std::max(lg, x - q.w);
+      ls = std::max(ls, x + q.w);
+      ug = std::min(ug, y + q.w);
+      us = std::min(us, y - q.w);
     }
+    // The grown box's centres lie in [ceil(lg), floor(ug)]: none there,
+    // none within the margin of the box (whatever a flat slab says).
+    const int64_t a = -floor_i(-lg), c = floor_i(ug);
+    if (a > c) {
+      out = {1, 0};
+      certain = true;
+      return;
+    }
+    // The shrunk box holds every centre of [ls, us]: the same set when no
+    // integer lies in [lg, ls) nor in (us, ug].
+    if (!certain || double(a) < ls || double(c) > us) {
+      certain = false;
+      return;
+    }
+    out = {a, c};
   }
-  auto near = [&](double x) { return !(std::fabs(x - std::round(x)) > tol); };
-  if (!(rl[1] == rl[1] && ru[1] == ru[1]) || near(rl[1]) || near(ru[1])) {
-    certain = false;
-    return true;
-  }
-  const int64_t a = int64_t(std::ceil(rl[1])), c = int64_t(std::floor(ru[1]));
-  if (a > c) {
-    out = {1, 0};
-    return true;
-  }
-  if (near(rl[0]) || near(ru[0]) || int64_t(std::ceil(rl[0])) != a || int64_t(std::floor(ru[0])) != c)
-    return false;  // a centre within the margin of a face
-  out = {a, c};
-  return true;
-}
+};
 
 // The relative rows of box b posed by frame fv (whose origin puts voxel 0
 // where the candidate's voxel is): per row of the index range of the box
@@ -101,29 +145,13 @@ bool box_rows(const Box& b, const Frame& fv, double h, double eps, double margin
   r.hi[0] += 1;
   for (int a = 0; a < 3; ++a)
     if (r.lo[a] < -32000 || r.hi[a] > 32000) return false;
-  const Vec3* axis[3] = {&fv.x, &fv.y, &fv.z};
-  double ax[3], L[2][3], H[2][3];
-  const double lo3[3] = {b.lo.x, b.lo.y, b.lo.z}, hi3[3] = {b.hi.x, b.hi.y, b.hi.z};
-  for (int s = 0; s < 3; ++s) {
-    ax[s] = axis[s]->x;
-    L[0][s] = lo3[s] - (eps - margin);
-    H[0][s] = hi3[s] + (eps - margin);
-    L[1][s] = lo3[s] - (eps + margin);
-    H[1][s] = hi3[s] + (eps + margin);
-  }
+  const RootLines lines(b, fv, h, eps, margin, r);
   rows.clear();
   for (int64_t k = r.lo[2]; k <= r.hi[2]; ++k)
     for (int64_t j = r.lo[1]; j <= r.hi[1]; ++j) {
-      const double qy = voxel_centre(int32_t(j), h), qz = voxel_centre(int32_t(k), h);
-      double beta[3], size[3];
-      for (int s = 0; s < 3; ++s) {
-        const double u = axis[s]->x * (0.5 * h - fv.o.x), v = axis[s]->y * (qy - fv.o.y), w = axis[s]->z * (qz - fv.o.z);
-        beta[s] = u + v + w;
-        size[s] = std::fabs(u) + std::fabs(v) + std::fabs(w);
-      }
       Interval q;
       bool certain;
-      if (!root_row(ax, beta, size, L, H, h, r.lo[0], r.hi[0], q, certain)) return false;
+      lines.row(j, k, q, certain);
       if (!certain && !solved_row(b, fv, h, eps, margin, j, k, r.lo[0], r.hi[0], q)) return false;
       if (q.a <= q.c && (q.a <= r.lo[0] || q.c >= r.hi[0])) return false;  // beyond the range (never expected)
       rows.push_back(q);
@@ -151,7 +179,7 @@ bool build_span_template(const BoxSet& bs, const Vec3& x, const Vec3& y, const V
     if (!((bs.jaws >> b) & 1u)) order[n++] = b;
   IndexRange rr, br[kMaxBodyBoxes];
   // Scratch kept per thread: a sweep's templates allocate one row array each.
-  thread_local std::vector<Interval> reg, body[kMaxBodyBoxes], taken, pieces;
+  thread_local std::vector<Interval> reg, body[kMaxBodyBoxes];
   thread_local std::vector<SpanRow> rows;
   if (!box_rows(bs.region, fv, h, eps, margin, rr, reg)) return false;
   for (uint32_t b = 0; b < nb; ++b)
@@ -181,24 +209,31 @@ bool build_span_template(const BoxSet& bs, const Vec3& x, const Vec3& y, const V
       for (int64_t j = r.lo[1]; j <= r.hi[1]; ++j) {
         const Interval q = interval_at(r, body[b], j, k);
         if (q.a > q.c) continue;
-        taken.clear();
-        const Interval g = interval_at(rr, reg, j, k);
-        if (g.a <= g.c) taken.push_back(g);
-        for (uint32_t e = 0; e < p; ++e) {
-          const Interval t = interval_at(br[order[e]], body[order[e]], j, k);
-          if (t.a <= t.c) taken.push_back(t);
-        }
-        std::sort(taken.begin(), taken.end(), [](const Interval& u, const Interval& w) { return u.a < w.a; });
-        pieces.clear();
-        int64_t from = q.a;
-        for (const Interval& t : taken) {
-          if (t.c < from) continue;
-          if (t.a > q.c) break;
-          if (t.a > from) pieces.push_back({from, t.a - 1});
-          from = std::max(from, t.c + 1);
-        }
-        if (from <= q.c) pieces.push_back({from, q.c});
-        for (const Interval& s : pieces) {
+        // The pieces of q outside the region and the earlier parts: at most
+        // one more per cut, kept sorted and maximal.
+        Interval pc[kMaxBodyBoxes + 2];
+        uint32_t np = 1;
+        pc[0] = q;
+        auto cut = [&](const Interval& t) {
+          if (t.a > t.c) return;
+          Interval kept[kMaxBodyBoxes + 2];
+          uint32_t nk = 0;
+          for (uint32_t x = 0; x < np; ++x) {
+            const Interval& u = pc[x];
+            if (t.c < u.a || t.a > u.c) {
+              kept[nk++] = u;
+              continue;
+            }
+            if (u.a < t.a) kept[nk++] = {u.a, t.a - 1};
+            if (t.c < u.c) kept[nk++] = {t.c + 1, u.c};
+          }
+          np = nk;
+          for (uint32_t x = 0; x < nk; ++x) pc[x] = kept[x];
+        };
+        cut(interval_at(rr, reg, j, k));
+        for (uint32_t e = 0; e < p && np; ++e) cut(interval_at(br[order[e]], body[order[e]], j, k));
+        for (uint32_t x = 0; x < np; ++x) {
+          const Interval& s = pc[x];
           rows.push_back({int16_t(j), int16_t(k), int16_t(s.a), int16_t(s.c)});
           lo[0] = std::min(lo[0], s.a);
           hi[0] = std::max(hi[0], s.c);

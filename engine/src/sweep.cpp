@@ -123,9 +123,13 @@ SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
         } else {
           const SpanTemplate* tp = templates.at(size_t(v), k);
           my_templated += tp != nullptr;
-          try_floor = probe_fast(g, s, setup, f, probes[k], rays.data() + size_t(k) * nrays, bi, nullptr, free_body,
-                                 try_floor ? &floor : nullptr, tp, s.voxels[si]);
-          if (try_floor) r.settled[size_t(v) * R + k] = 1;
+          // A template's floored count never costs more than its full one
+          // (its parts are counted in order either way): it always tries.
+          const bool use_floor = floor.active() && (try_floor || tp);
+          const bool settled = probe_fast(g, s, setup, f, probes[k], rays.data() + size_t(k) * nrays, bi, nullptr,
+                                          free_body, use_floor ? &floor : nullptr, tp, s.voxels[si]);
+          if (settled) r.settled[size_t(v) * R + k] = 1;
+          try_floor = try_floor && settled;
         }
         r.terms[size_t(v) * R + k] = terms_of(probes[k]);
       }
