@@ -142,17 +142,19 @@ BENCHMARK(BM_Candidate)
 // One span template (region and every body box of robotiq-2f85 at W/8):
 // what a normal shared by few voxels would cost to template.
 void BM_SpanTemplateBuild(benchmark::State& st) {
+  const bool early = st.range(0) != 0;
   Scene& s = scene();
   const ProbeSetup setup = make_probe_setup(s.gripper, s.h, uint32_t(GM_NEEDS_REGION | GM_NEEDS_BODY));
   SpanTemplate t;
   size_t c = 0;
   for (auto _ : st) {
     const Frame& f = s.frames[c++ & 4095];
-    benchmark::DoNotOptimize(build_span_template(setup.boxes, f.x, f.y, f.z, Vec3{0, 0, 0}, 1e-11, t));
+    benchmark::DoNotOptimize(build_span_template(setup.boxes, f.x, f.y, f.z, Vec3{0, 0, 0}, 1e-11, t, early));
   }
   st.SetItemsProcessed(st.iterations());
+  st.SetLabel(early ? "the region and the jaws (a sweep's first build)" : "every part");
 }
-BENCHMARK(BM_SpanTemplateBuild);
+BENCHMARK(BM_SpanTemplateBuild)->Arg(0)->Arg(1);
 
 }  // namespace
 

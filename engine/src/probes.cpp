@@ -236,15 +236,17 @@ GM_HOT_CLONES uint32_t probe_boxes_floored(const View& g, const BoxSet& bs, cons
 
 // The same counts through a span template, cloned likewise.
 template <class View>
-GM_HOT_CLONES void probe_boxes_spans(const View& g, const SpanTemplate& t, const Index3& at, gm_probes& out,
+GM_HOT_CLONES bool probe_boxes_spans(const View& g, const SpanTemplate& t, const Index3& at, gm_probes& out,
                                      const BrickView* bricks, ProbeStats* st) {
-  probe_boxes_template(g, t, at, out, bricks, st);
+  bool refused;
+  probe_boxes_template(g, t, at, out, bricks, st, refused);
+  return !refused;
 }
 template <class View>
 GM_HOT_CLONES uint32_t probe_boxes_spans_floored(const View& g, const SpanTemplate& t, const Index3& at,
                                                  gm_probes& out, const BrickView* bricks, ProbeStats* st,
-                                                 const ScoreFloor* floor) {
-  return probe_boxes_template(g, t, at, out, bricks, st, FloorCap{floor});
+                                                 const ScoreFloor* floor, bool& refused) {
+  return probe_boxes_template(g, t, at, out, bricks, st, refused, FloorCap{floor});
 }
 template <class View>
 GM_HOT_CLONES uint64_t envelopes_free(const View& g, const ProbeSetup& setup, const Frame& f0,
@@ -288,8 +290,12 @@ bool probe_fast(const G& g, const Surface& s, const ProbeSetup& setup,
   const BrickView* bp = bricks ? &bv : nullptr;
   if (stats) ++stats->candidates;
   if (floor && floor->active()) {
-    const uint32_t cap = tpl ? probe_boxes_spans_floored(view, *tpl, at, out, bp, stats, floor)
-                             : probe_boxes_floored(view, setup.boxes, f, out, bp, stats, free_body, floor);
+    // A template whose late parts are refused leaves the candidate to the
+    // solved path.
+    bool refused = false;
+    uint32_t cap = 0;
+    if (tpl) cap = probe_boxes_spans_floored(view, *tpl, at, out, bp, stats, floor, refused);
+    if (!tpl || refused) cap = probe_boxes_floored(view, setup.boxes, f, out, bp, stats, free_body, floor);
     if (out.collisions >= cap) {
       // Settled: every selected score is +0 whatever the rays (ScoreFloor).
       // The rays are left unwalked, all misses.
@@ -299,9 +305,7 @@ bool probe_fast(const G& g, const Surface& s, const ProbeSetup& setup,
       out.ray = n ? rays : nullptr;
       return true;
     }
-  } else if (tpl) {
-    probe_boxes_spans(view, *tpl, at, out, bp, stats);
-  } else {
+  } else if (!(tpl && probe_boxes_spans(view, *tpl, at, out, bp, stats))) {
     probe_boxes(view, setup.boxes, f, out, bp, stats, free_body);
   }
   if (setup.rays()) probe_rays_fast(view, s, setup, f, out, rays, stats);

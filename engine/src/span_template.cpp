@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <thread>
 
 #include "graspmap/pose.hpp"
 #include "graspmap/probes.hpp"
@@ -162,7 +163,7 @@ bool box_rows(const Box& b, const Frame& fv, double h, double eps, double margin
 }  // namespace
 
 bool build_span_template(const BoxSet& bs, const Vec3& x, const Vec3& y, const Vec3& z, const Vec3& offset,
-                         double margin, SpanTemplate& out) {
+                         double margin, SpanTemplate& out, bool early_only) {
   const double h = bs.leaf, eps = bs.eps;
   for (const Vec3* a : {&x, &y, &z, &offset})
     if (!std::isfinite(a->x) || !std::isfinite(a->y) || !std::isfinite(a->z)) return false;
@@ -175,15 +176,17 @@ bool build_span_template(const BoxSet& bs, const Vec3& x, const Vec3& y, const V
   uint32_t n = 0;
   for (uint32_t b = 0; b < nb; ++b)
     if ((bs.jaws >> b) & 1u) order[n++] = b;
+  const uint32_t njaws = n;
   for (uint32_t b = 0; b < nb; ++b)
     if (!((bs.jaws >> b) & 1u)) order[n++] = b;
+  const uint32_t built = early_only ? njaws : nb;  // parts built now
   IndexRange rr, br[kMaxBodyBoxes];
   // Scratch kept per thread: a sweep's templates allocate one row array each.
   thread_local std::vector<Interval> reg, body[kMaxBodyBoxes];
   thread_local std::vector<SpanRow> rows;
   if (!box_rows(bs.region, fv, h, eps, margin, rr, reg)) return false;
-  for (uint32_t b = 0; b < nb; ++b)
-    if (!box_rows(bs.body[b], fv, h, eps, margin, br[b], body[b])) return false;
+  for (uint32_t p = 0; p < built; ++p)
+    if (!box_rows(bs.body[order[p]], fv, h, eps, margin, br[order[p]], body[order[p]])) return false;
   auto interval_at = [](const IndexRange& r, const std::vector<Interval>& rows, int64_t j, int64_t k) {
     if (j < r.lo[1] || j > r.hi[1] || k < r.lo[2] || k > r.hi[2]) return Interval{1, 0};
     return rows[size_t((k - r.lo[2]) * (r.hi[1] - r.lo[1] + 1) + (j - r.lo[1]))];
@@ -199,9 +202,10 @@ bool build_span_template(const BoxSet& bs, const Vec3& x, const Vec3& y, const V
     }
   out.region_end = uint32_t(rows.size());
   out.nparts = nb;
+  out.early = built;
   // Part p: box order[p] less the region and the parts before it (each row
   // a few sorted, disjoint intervals).
-  for (uint32_t p = 0; p < nb; ++p) {
+  for (uint32_t p = 0; p < built; ++p) {
     const uint32_t b = order[p];
     const IndexRange& r = br[b];
     int64_t lo[3] = {INT64_MAX, INT64_MAX, INT64_MAX}, hi[3] = {INT64_MIN, INT64_MIN, INT64_MIN};
@@ -252,7 +256,61 @@ bool build_span_template(const BoxSet& bs, const Vec3& x, const Vec3& y, const V
     }
   }
   out.rows.assign(rows.begin(), rows.end());
+  if (built < nb) {
+    // What the late parts need: their boxes' index range, and the pose.
+    int64_t lo[3] = {INT64_MAX, INT64_MAX, INT64_MAX}, hi[3] = {INT64_MIN, INT64_MIN, INT64_MIN};
+    for (uint32_t p = built; p < nb; ++p) {
+      const IndexRange r = box_index_range(bs.body[order[p]], fv, h, eps + margin);
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = std::min(lo[a], r.lo[a]);
+        hi[a] = std::max(hi[a], r.hi[a]);
+      }
+    }
+    for (int a = 0; a < 3; ++a) {
+      if (lo[a] < -32000 || hi[a] > 32000) return false;
+      out.late_lo[a] = int16_t(lo[a]);
+      out.late_hi[a] = int16_t(hi[a]);
+    }
+    out.boxes = &bs;
+    out.x = x;
+    out.y = y;
+    out.z = z;
+    out.offset = offset;
+    out.margin = margin;
+    out.late.v.store(0);
+  }
   return true;
+}
+
+bool complete_span_template(const SpanTemplate& tc) {
+  // The template is never a const object (SpanTemplates owns it): only its
+  // late fields are written, by the one thread that wins the state.
+  SpanTemplate& t = const_cast<SpanTemplate&>(tc);
+  uint8_t s = t.late.v.load(std::memory_order_acquire);
+  if (s == 2 || s == 3) return s == 2;
+  uint8_t idle = 0;
+  if (t.late.v.compare_exchange_strong(idle, 1, std::memory_order_acquire)) {
+    // The whole template afresh (the same code, so the same early parts),
+    // of which the late parts are kept.
+    thread_local SpanTemplate whole;
+    const bool ok = build_span_template(*t.boxes, t.x, t.y, t.z, t.offset, t.margin, whole);
+    if (ok) {
+      const uint32_t base = t.early ? whole.part_end[t.early - 1] : whole.region_end;
+      t.late_rows.assign(whole.rows.begin() + base, whole.rows.end());
+      for (uint32_t p = t.early; p < t.nparts; ++p) {
+        t.part_end[p] = whole.part_end[p] - base;
+        t.part_bricks[p] = whole.part_bricks[p];
+        for (int a = 0; a < 3; ++a) {
+          t.part_lo[p][a] = whole.part_lo[p][a];
+          t.part_hi[p][a] = whole.part_hi[p][a];
+        }
+      }
+    }
+    t.late.v.store(ok ? 2 : 3, std::memory_order_release);
+    return ok;
+  }
+  while ((s = t.late.v.load(std::memory_order_acquire)) == 1) std::this_thread::yield();
+  return s == 2;
 }
 
 namespace {
@@ -345,7 +403,7 @@ void SpanTemplates::build(size_t job, const BoxSet& bs) {
   const Vec3& n = normal_[job / rolls_];
   const Frame f = candidate_frame(Vec3{0, 0, 0}, n, 0, uint32_t(job % rolls_), rolls_);
   const Vec3 offset{-(standoff_ * n.x), -(standoff_ * n.y), -(standoff_ * n.z)};
-  ok_[job] = build_span_template(bs, f.x, f.y, f.z, offset, margin_, tpl_[job]) ? 1 : 0;
+  ok_[job] = build_span_template(bs, f.x, f.y, f.z, offset, margin_, tpl_[job], true) ? 1 : 0;
   if (!ok_[job]) tpl_[job] = SpanTemplate{};
 }
 

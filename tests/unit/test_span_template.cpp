@@ -3,6 +3,7 @@
 // orientation with a centre on a face gets no template.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <set>
@@ -136,9 +137,12 @@ TEST(SpanTemplate, SweepIsTheSameWithAndWithoutTemplates) {
       EXPECT_GT(with.templates, 0u);
       for (size_t m = 0; m < metrics.size(); ++m)
         ASSERT_EQ(std::memcmp(with.scores[m].data(), solved.scores[m].data(), solved.scores[m].size() * 8), 0);
-      ASSERT_EQ(with.settled, solved.settled);
+      // A templated candidate always tries the floor (the solved path not
+      // after a roll it did not settle): it may settle more, never fewer.
+      ASSERT_EQ(with.settled.size(), solved.settled.size());
+      for (size_t q = 0; q < solved.settled.size(); ++q) ASSERT_GE(with.settled[q], solved.settled[q]) << q;
       for (size_t q = 0; q < solved.terms.size(); ++q) {
-        if (!solved.settled.empty() && solved.settled[q]) {
+        if (!with.settled.empty() && with.settled[q]) {
           ASSERT_EQ(with.terms[q].region_total, solved.terms[q].region_total);
           ASSERT_EQ(with.terms[q].region_occupied, solved.terms[q].region_occupied);
         } else {
@@ -209,4 +213,107 @@ TEST(SpanTemplate, CentreOnAFaceRefusesTheTemplate) {
       EXPECT_EQ(tpl.built(), 1u);
     }
   }
+}
+
+// A sweep's templates hold the region and the jaws; the late parts, added on
+// first need, are exactly the rows the whole template has after them.
+TEST(SpanTemplate, LatePartsAreTheWholeTemplatesRows) {
+  const double h = 0.0835 / 8;
+  const Gripper g = gripper_preset("robotiq-2f85", h);
+  PreparedTarget t = prepare_target(io::voxelize(io::builtin_shape("builtin:satellite"), h), g, 0, NormalParams{}, 2);
+  const ProbeSetup setup = make_probe_setup(g, h, uint32_t(GM_NEEDS_REGION | GM_NEEDS_BODY));
+  size_t compared = 0;
+  for (size_t v = 0; v < t.surface.voxels.size(); v += 997)
+    for (uint32_t k = 0; k < 4; ++k) {
+      const Frame f = candidate_frame(Vec3{0, 0, 0}, t.surface.normals[v], 0, k, 4);
+      SpanTemplate whole, part;
+      const bool ok = build_span_template(setup.boxes, f.x, f.y, f.z, Vec3{0, 0, 0}, 1e-11, whole);
+      if (!build_span_template(setup.boxes, f.x, f.y, f.z, Vec3{0, 0, 0}, 1e-11, part, true)) {
+        EXPECT_FALSE(ok);
+        continue;
+      }
+      ASSERT_EQ(whole.early, whole.nparts);
+      ASSERT_LT(part.early, part.nparts) << "robotiq-2f85 has boxes behind its jaws";
+      ASSERT_EQ(part.late.v.load(), 0);
+      ASSERT_EQ(complete_span_template(part), ok);
+      if (!ok) continue;
+      ++compared;
+      ASSERT_EQ(part.region_total, whole.region_total);
+      ASSERT_EQ(part.region_end, whole.region_end);
+      const uint32_t base = whole.part_end[part.early - 1];
+      ASSERT_EQ(part.rows.size(), base);
+      ASSERT_TRUE(std::equal(part.rows.begin(), part.rows.end(), whole.rows.begin(),
+                             [](const SpanRow& a, const SpanRow& b) { return std::memcmp(&a, &b, sizeof a) == 0; }));
+      ASSERT_EQ(part.late_rows.size(), whole.rows.size() - base);
+      ASSERT_TRUE(std::equal(part.late_rows.begin(), part.late_rows.end(), whole.rows.begin() + base,
+                             [](const SpanRow& a, const SpanRow& b) { return std::memcmp(&a, &b, sizeof a) == 0; }));
+      for (uint32_t p = 0; p < whole.nparts; ++p) {
+        ASSERT_EQ(part.part_end[p] + (p < part.early ? 0 : base), whole.part_end[p]) << p;
+        ASSERT_EQ(part.part_bricks[p], whole.part_bricks[p]);
+        for (int a = 0; a < 3; ++a) {
+          ASSERT_EQ(part.part_lo[p][a], whole.part_lo[p][a]);
+          ASSERT_EQ(part.part_hi[p][a], whole.part_hi[p][a]);
+          // The late boxes' pre-test range holds every late part.
+          if (p >= part.early && whole.part_lo[p][a] <= whole.part_hi[p][a]) {
+            ASSERT_LE(part.late_lo[a], whole.part_lo[p][a]);
+            ASSERT_GE(part.late_hi[a], whole.part_hi[p][a]);
+          }
+        }
+      }
+    }
+  EXPECT_GT(compared, 100u);
+}
+
+// A box behind the jaws (not level with the region) whose faces pass
+// through lattice centres, deep in the material: the first build (region
+// and jaws) stands, the late parts are refused, and every candidate that
+// needs them gets the solved path's terms, although the rounding at each
+// voxel changes its collisions.
+TEST(SpanTemplate, RefusedLatePartsLeaveTheSolvedPath) {
+  const double h = 0.01;
+  const double eps = 1e-6 * h, four = 4 * h;
+  double half = four - eps;
+  while (half + eps < four) half = std::nextafter(half, 1.0);
+  while (half + eps > four) half = std::nextafter(half, 0.0);
+  ASSERT_EQ(half + eps, four);
+  const double W = 2 * (half - 0.3 * h), D = 0.035, T = 0.019;
+  Gripper g{"late-on-face", "test", W, D, T, {}};
+  g.body.push_back({{W / 2, 0, -T / 2}, {W / 2 + h, D, T / 2}});    // jaws, level with the region
+  g.body.push_back({{-W / 2 - h, 0, -T / 2}, {-W / 2, D, T / 2}});
+  g.body.push_back({{-half, D + h, -T / 2}, {half, D + 3 * h, T / 2}});  // beyond them, faces on the lattice
+  PreparedTarget t = prepare_target(test::voxel_block(h, {1000, 1000, 1000}, {1300, 1010, 1012}), g, 0,
+                                    NormalParams{}, 2);
+  Surface s;
+  for (size_t i = 0; i < t.surface.voxels.size(); ++i)
+    if (t.surface.voxels[i].j == 1010) {
+      s.voxels.push_back(t.surface.voxels[i]);
+      s.keys.push_back(t.surface.keys[i]);
+      s.normals.push_back({0.0, -1.0, 0.0});
+    }
+  ASSERT_GT(s.voxels.size(), 1000u);
+  const std::vector<SelectedMetric> m1 = select_metrics(registry(), "1", {});
+  const ProbeSetup setup = make_probe_setup(g, h, metric_needs(m1));
+  ASSERT_EQ(setup.boxes.jaws, 3u);
+  const std::vector<uint32_t> voxels = every_voxel(s);
+  SpanTemplates tpl;
+  tpl.plan(s, voxels, setup.boxes, t.grid.shape(), 1, 0, 2, kTemplateMaxRows);
+  ASSERT_EQ(tpl.jobs(), 1u);
+  tpl.build(0, setup.boxes);
+  ASSERT_EQ(tpl.built(), 1u) << "the region and the jaws are clear of the lattice";
+  const SpanTemplate* tp = tpl.at(0, 0);
+  ASSERT_NE(tp, nullptr);
+  std::set<uint32_t> collisions;
+  t.grid.visit([&](const auto& grid) {
+    std::vector<gm_ray> rays(1);
+    for (size_t v = 0; v < voxels.size(); ++v) {
+      const Frame f = candidate_frame(voxel_centre(s.voxels[v], h), s.normals[v], 0, 0, 1);
+      gm_probes p, q;
+      probe_fast(grid, s, setup, f, p, rays.data());
+      probe_fast(grid, s, setup, f, q, rays.data(), nullptr, nullptr, 0, nullptr, tp, s.voxels[v]);
+      ASSERT_TRUE(terms_of(p) == terms_of(q)) << v;
+      collisions.insert(p.collisions);
+    }
+  });
+  EXPECT_EQ(tp->late.v.load(), 3) << "the late part was refused";
+  EXPECT_GT(collisions.size(), 1u) << "the rounding decides some centres of the late box";
 }

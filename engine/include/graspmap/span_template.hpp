@@ -18,6 +18,7 @@
 // boxes cost one popcount per row: no root, no layer set-up.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <vector>
 
@@ -39,28 +40,62 @@ struct SpanRow {
 // first: part p is rows [part_end[p-1], part_end[p]), the centres of body
 // box part_box[p] that lie in no earlier part and not in the region, so
 // that every collision is counted once, in whichever order the parts stop.
+//
+// Late parts: most candidates settle on the region and the jaws, so a
+// sweep's templates are built with those alone (`early` parts), and the
+// other parts, the large boxes behind the jaws, are added by the first
+// candidate that needs them (complete_span_template, once, from any
+// thread); their part_end then index late_rows.
 struct SpanTemplate {
+  // A copyable atomic: 0 late parts to build, 1 being built, 2 built (or
+  // none), 3 refused (a centre within the margin of a late box's face).
+  struct LateState {
+    std::atomic<uint8_t> v{2};
+    LateState() = default;
+    LateState(const LateState& o) : v(o.v.load()) {}
+    LateState& operator=(const LateState& o) {
+      v.store(o.v.load());
+      return *this;
+    }
+  };
   std::vector<SpanRow> rows;
   uint32_t region_total = 0;  // centres in the region, inside the grid or not
   uint32_t region_end = 0;
   uint32_t nparts = 0;
+  uint32_t early = 0;  // parts in `rows`; parts [early, nparts) are late
   uint32_t part_end[kMaxBodyBoxes];
   bool part_bricks[kMaxBodyBoxes];  // test the brick index before counting (not the jaws)
   int16_t part_lo[kMaxBodyBoxes][3], part_hi[kMaxBodyBoxes][3];  // the part's index range
+  // The late parts: an index range holding all of them (their brick
+  // pre-test), what builds them, and their rows once built.
+  int16_t late_lo[3] = {0, 0, 0}, late_hi[3] = {-1, -1, -1};
+  const BoxSet* boxes = nullptr;
+  Vec3 x, y, z, offset;
+  double margin = 0;
+  LateState late;
+  std::vector<SpanRow> late_rows;
 };
 
 // Builds the spans of the boxes of `bs` posed with axes (x, y, z) and origin
 // voxel centre + `offset`; false when some centre lies within `margin` of a
-// face (or an index falls outside int16): no template.
+// face (or an index falls outside int16): no template. With `early_only`,
+// the region and the jaws only (the template keeps &bs for the late parts:
+// bs must outlive it); else every part.
 bool build_span_template(const BoxSet& bs, const Vec3& x, const Vec3& y, const Vec3& z, const Vec3& offset,
-                         double margin, SpanTemplate& out);
+                         double margin, SpanTemplate& out, bool early_only = false);
+
+// Builds t's late parts unless they are (thread-safe: one thread builds,
+// the others wait); false when they are refused: its candidates that need
+// them are solved instead.
+bool complete_span_template(const SpanTemplate& t);
 
 // What a sweep plans with (SpanTemplates::plan): a normal gets templates
-// when this many swept voxels share it (a template costs about what a few
-// dozen of its candidates save on the solved path: measured on the
-// satellite, W/8 to W/32), and a sweep's templates hold at most about this
-// many rows (8 bytes each: 16 MiB).
-constexpr uint32_t kTemplateMinVoxels = 24;
+// when this many swept voxels share it (its first build, the region and the
+// jaws, costs about two solved candidates, the late parts about eight:
+// measured on the satellite, the solids and Cassini at W/8, where lower
+// thresholds gained nothing more), and a sweep's templates hold at most
+// about this many rows (8 bytes each: 16 MiB).
+constexpr uint32_t kTemplateMinVoxels = 8;
 constexpr uint64_t kTemplateMaxRows = uint64_t(1) << 21;
 
 // The templates of one sweep: for the normals that at least `min_voxels` of
@@ -100,9 +135,11 @@ class SpanTemplates {
 // through its template: probe_boxes_core's terms (with the same cap rule:
 // the region first, then the parts until the collisions reach
 // cap_of(total, occupied)). Returns the cap (UINT32_MAX without one).
+// `refused`: the count needed late parts that were refused; the caller
+// solves the candidate instead.
 template <class G, class Cap = NoCollisionCap>
 GM_HD_INLINE uint32_t probe_boxes_template(const G& g, const SpanTemplate& t, const Index3& v, gm_probes& out,
-                                           const BrickView* bricks, ProbeStats* st, Cap cap_of = Cap{}) {
+                                           const BrickView* bricks, ProbeStats* st, bool& refused, Cap cap_of = Cap{}) {
   using Row = typename G::Row;
   using Layer = typename G::Layer;
   const GridShape& sh = g.shape();
@@ -110,13 +147,13 @@ GM_HD_INLINE uint32_t probe_boxes_template(const G& g, const SpanTemplate& t, co
   const int64_t bj = int64_t(v.j) - sh.min.j, bk = int64_t(v.k) - sh.min.k, vi = v.i;
   uint64_t words = 0, rows = 0;
   // Occupied centres of rows [r0, r1), stopping once n + `have` reaches `cap`.
-  auto count = [&](uint32_t r0, uint32_t r1, uint32_t have, uint32_t cap) GM_LAMBDA_INLINE {
+  auto count = [&](const SpanRow* rs, uint32_t r0, uint32_t r1, uint32_t have, uint32_t cap) GM_LAMBDA_INLINE {
     uint32_t n = have;
     int64_t cur = INT64_MIN;
     bool kok = false;
     Layer layer{};
     for (uint32_t r = r0; r < r1; ++r) {
-      const SpanRow& s = t.rows[r];
+      const SpanRow& s = rs[r];
       const int64_t dk = bk + s.dk;
       if (dk != cur) {
         cur = dk;
@@ -136,18 +173,38 @@ GM_HD_INLINE uint32_t probe_boxes_template(const G& g, const SpanTemplate& t, co
     return n;
   };
   const uint32_t total = t.region_total;
-  const uint32_t occ = count(0, t.region_end, 0, UINT32_MAX);
+  const uint32_t occ = count(t.rows.data(), 0, t.region_end, 0, UINT32_MAX);
   const uint32_t cap = Cap::kActive ? cap_of(total, occ) : UINT32_MAX;
   uint32_t coll = 0;
-  uint32_t r0 = t.region_end;
-  for (uint32_t p = 0; p < t.nparts && coll < cap; r0 = t.part_end[p++]) {
-    if (t.part_bricks[p] && bricks) {
-      const int16_t* lo = t.part_lo[p];
-      const int16_t* hi = t.part_hi[p];
-      if (st) ++st->brick_queries;
-      if (!bricks->any(vi + lo[0], vi + hi[0], v.j + lo[1], v.j + hi[1], v.k + lo[2], v.k + hi[2])) continue;
+  refused = false;
+  // Parts [p0, p1) of rows rs, from row r0, until the collisions reach cap.
+  auto parts = [&](const SpanRow* rs, uint32_t p0, uint32_t p1, uint32_t r0) GM_LAMBDA_INLINE {
+    for (uint32_t p = p0; p < p1 && coll < cap; r0 = t.part_end[p++]) {
+      if (t.part_bricks[p] && bricks) {
+        const int16_t* lo = t.part_lo[p];
+        const int16_t* hi = t.part_hi[p];
+        if (st) ++st->brick_queries;
+        if (!bricks->any(vi + lo[0], vi + hi[0], v.j + lo[1], v.j + hi[1], v.k + lo[2], v.k + hi[2])) continue;
+      }
+      coll = count(rs, r0, t.part_end[p], coll, cap);
     }
-    coll = count(r0, t.part_end[p], coll, cap);
+  };
+  parts(t.rows.data(), 0, t.early, t.region_end);
+  if (coll < cap && t.early < t.nparts) {
+    // The late parts, unless the bricks show them all empty.
+    bool need = true;
+    if (bricks) {
+      if (st) ++st->brick_queries;
+      need = bricks->any(vi + t.late_lo[0], vi + t.late_hi[0], v.j + t.late_lo[1], v.j + t.late_hi[1],
+                         v.k + t.late_lo[2], v.k + t.late_hi[2]);
+    }
+    if (need) {
+      if (!complete_span_template(t)) {
+        refused = true;
+        return cap;
+      }
+      parts(t.late_rows.data(), t.early, t.nparts, 0);
+    }
   }
   out.region_total = total;
   out.region_occupied = occ;
