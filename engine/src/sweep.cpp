@@ -1,6 +1,7 @@
 #include "graspmap/sweep.hpp"
 
 #include <omp.h>
+#include <sys/mman.h>
 #include <time.h>
 
 #include <algorithm>
@@ -25,6 +26,28 @@ int64_t thread_cpu_ns() {
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
   return int64_t(t.tv_sec) * 1000000000 + t.tv_nsec;
 }
+
+// Asks for transparent huge pages on [p, p + n) before its first touch.
+void advise_huge(void* p, size_t n) {
+  const uintptr_t a = (uintptr_t(p) + (uintptr_t(1) << 21) - 1) & ~((uintptr_t(1) << 21) - 1);
+  const uintptr_t e = (uintptr_t(p) + n) & ~((uintptr_t(1) << 21) - 1);
+  if (e > a) madvise(reinterpret_cast<void*>(a), e - a, MADV_HUGEPAGE);
+}
+
+// Capacity for n elements of a fresh vector, its pages first touched by
+// `threads` threads: on a virtual machine a page fault costs about 10 us
+// (here), and a map's arrays take thousands of them, which one thread
+// would take in turn. Huge pages are asked for first (fewer faults where
+// the kernel grants them).
+template <class T>
+void reserve_touched(std::vector<T>& v, size_t n, int threads) {
+  v.reserve(n);
+  advise_huge(v.data(), n * sizeof(T));
+  char* p = reinterpret_cast<char*>(v.data());
+  const int64_t pages = int64_t((n * sizeof(T) + 4095) / 4096);
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (int64_t q = 0; q < pages; ++q) p[q * 4096] = 0;
+}
 }  // namespace
 
 int resolve_threads(int threads) { return threads > 0 ? threads : omp_get_num_procs(); }
@@ -35,8 +58,13 @@ SweepResult sized_sweep_result(const std::vector<uint32_t>& voxels, size_t metri
   r.rolls = opt.rolls;
   r.threads = resolve_threads(opt.threads);
   const uint64_t c = uint64_t(voxels.size()) * opt.rolls;
+  reserve_touched(r.terms, c, r.threads);
   r.terms.assign(c, ProbeTerms{});
-  r.scores.assign(metrics, std::vector<double>(c, 0.0));
+  r.scores.resize(metrics);
+  for (auto& v : r.scores) {
+    reserve_touched(v, c, r.threads);
+    v.assign(c, 0.0);
+  }
   return r;
 }
 

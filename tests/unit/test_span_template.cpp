@@ -29,6 +29,36 @@ std::vector<uint32_t> every_voxel(const Surface& s, uint32_t step = 1) {
   return v;
 }
 
+// The half-width `half` with half + eps == 4 h in double, eps = 1e-6 h: a
+// face there passes through the centres 4 voxels away.
+double half_on_lattice(double h) {
+  const double eps = 1e-6 * h, four = 4 * h;
+  double half = four - eps;
+  while (half + eps < four) half = std::nextafter(half, 1.0);
+  while (half + eps > four) half = std::nextafter(half, 0.0);
+  return half;
+}
+
+// A slab far from the origin, voxels [1000, 1300] x [1000, 1010] x [1000,
+// 1012] of leaf h, and its top face's voxels with the normal exactly
+// (0, -1, 0) (set by hand: the tests are about the frame, not the estimator).
+struct TopFace {
+  PreparedTarget target;
+  Surface face;
+};
+TopFace top_face(double h, const Gripper& g) {
+  TopFace t{prepare_target(test::voxel_block(h, {1000, 1000, 1000}, {1300, 1010, 1012}), g, 0, NormalParams{}, 2),
+            {}};
+  const Surface& all = t.target.surface;
+  for (size_t i = 0; i < all.voxels.size(); ++i)
+    if (all.voxels[i].j == 1010) {
+      t.face.voxels.push_back(all.voxels[i]);
+      t.face.keys.push_back(all.keys[i]);
+      t.face.normals.push_back({0.0, -1.0, 0.0});
+    }
+  return t;
+}
+
 }  // namespace
 
 // Every candidate that has a template, counted both ways: every term equal
@@ -160,25 +190,14 @@ TEST(SpanTemplate, SweepIsTheSameWithAndWithoutTemplates) {
 TEST(SpanTemplate, CentreOnAFaceRefusesTheTemplate) {
   const double h = 0.01;
   // W/2 + eps == 4 h in double: the centres 4 voxels away in x lie on the face.
-  const double eps = 1e-6 * h, four = 4 * h;
-  double half = four - eps;
-  while (half + eps < four) half = std::nextafter(half, 1.0);
-  while (half + eps > four) half = std::nextafter(half, 0.0);
-  ASSERT_EQ(half + eps, four);
+  const double half = half_on_lattice(h);
+  ASSERT_EQ(half + 1e-6 * h, 4 * h);
   Gripper on_face{"on-face", "test", 2 * half, 0.035, 0.019, {}};
   // The same gripper with its face away from the lattice.
   Gripper clear{"clear", "test", 2 * (half - 0.3 * h), 0.035, 0.019, {}};
-  // A slab far from the origin, its top face's normal exactly (0, -1, 0)
-  // (set by hand: the test is about the frame, not the estimator).
-  PreparedTarget t = prepare_target(test::voxel_block(h, {1000, 1000, 1000}, {1300, 1010, 1012}), clear, 0,
-                                    NormalParams{}, 2);
-  Surface s;
-  for (size_t i = 0; i < t.surface.voxels.size(); ++i)
-    if (t.surface.voxels[i].j == 1010) {
-      s.voxels.push_back(t.surface.voxels[i]);
-      s.keys.push_back(t.surface.keys[i]);
-      s.normals.push_back({0.0, -1.0, 0.0});
-    }
+  TopFace top = top_face(h, clear);
+  const PreparedTarget& t = top.target;
+  const Surface& s = top.face;
   ASSERT_GT(s.voxels.size(), 1000u);
   const std::vector<SelectedMetric> m1 = select_metrics(registry(), "1", {});
   for (const Gripper* g : {&on_face, &clear}) {
@@ -271,25 +290,16 @@ TEST(SpanTemplate, LatePartsAreTheWholeTemplatesRows) {
 // voxel changes its collisions.
 TEST(SpanTemplate, RefusedLatePartsLeaveTheSolvedPath) {
   const double h = 0.01;
-  const double eps = 1e-6 * h, four = 4 * h;
-  double half = four - eps;
-  while (half + eps < four) half = std::nextafter(half, 1.0);
-  while (half + eps > four) half = std::nextafter(half, 0.0);
-  ASSERT_EQ(half + eps, four);
+  const double half = half_on_lattice(h);
+  ASSERT_EQ(half + 1e-6 * h, 4 * h);
   const double W = 2 * (half - 0.3 * h), D = 0.035, T = 0.019;
   Gripper g{"late-on-face", "test", W, D, T, {}};
   g.body.push_back({{W / 2, 0, -T / 2}, {W / 2 + h, D, T / 2}});    // jaws, level with the region
   g.body.push_back({{-W / 2 - h, 0, -T / 2}, {-W / 2, D, T / 2}});
   g.body.push_back({{-half, D + h, -T / 2}, {half, D + 3 * h, T / 2}});  // beyond them, faces on the lattice
-  PreparedTarget t = prepare_target(test::voxel_block(h, {1000, 1000, 1000}, {1300, 1010, 1012}), g, 0,
-                                    NormalParams{}, 2);
-  Surface s;
-  for (size_t i = 0; i < t.surface.voxels.size(); ++i)
-    if (t.surface.voxels[i].j == 1010) {
-      s.voxels.push_back(t.surface.voxels[i]);
-      s.keys.push_back(t.surface.keys[i]);
-      s.normals.push_back({0.0, -1.0, 0.0});
-    }
+  TopFace top = top_face(h, g);
+  const PreparedTarget& t = top.target;
+  const Surface& s = top.face;
   ASSERT_GT(s.voxels.size(), 1000u);
   const std::vector<SelectedMetric> m1 = select_metrics(registry(), "1", {});
   const ProbeSetup setup = make_probe_setup(g, h, metric_needs(m1));
