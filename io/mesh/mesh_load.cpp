@@ -118,6 +118,26 @@ TriMesh load_mesh(const std::string& path, const GeometryOptions& geo) {
   if (nonfinite > 0)
     throw std::runtime_error("mesh '" + path + "' has " + std::to_string(nonfinite) +
                              (nonfinite == 1 ? " vertex that is" : " vertices that are") + " NaN or infinite; fix the file");
+  // A hostile file's faces can disagree with what its importer declares
+  // (mPrimitiveTypes) or name vertices it does not have, and assimp's
+  // triangulation then aborts the process (an ai_assert, not an error):
+  // refuse a face past the vertices, and set the types from the faces.
+  for (unsigned mi = 0; mi < sc->mNumMeshes; ++mi) {
+    aiMesh* mesh = sc->mMeshes[mi];
+    unsigned types = 0;
+    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+      const aiFace& face = mesh->mFaces[f];
+      for (unsigned q = 0; q < face.mNumIndices; ++q)
+        if (face.mIndices[q] >= mesh->mNumVertices)
+          throw std::runtime_error("mesh '" + path + "' has a face with vertex index " +
+                                   std::to_string(face.mIndices[q]) + " but only " +
+                                   std::to_string(mesh->mNumVertices) + " vertices; fix the file");
+      const unsigned n = face.mNumIndices;
+      types |= n == 1 ? aiPrimitiveType_POINT : n == 2 ? aiPrimitiveType_LINE : n == 3 ? aiPrimitiveType_TRIANGLE
+               : n > 3 ? aiPrimitiveType_POLYGON : 0u;
+    }
+    mesh->mPrimitiveTypes = types;
+  }
   sc = imp.ApplyPostProcessing(flags);
   if (!sc) refuse();
   TriMesh m;
