@@ -365,8 +365,9 @@ TEST(MeshVoxelize, BadInputsAreOneLineAndNonZero) {
     EXPECT_NE(r.err.find("NaN or infinite"), std::string::npos) << r.err;
   }
   {
-    // Found by fuzz_mesh_ply: faces past the 2 vertices, whose primitive
-    // types assimp's PLY importer got wrong; its triangulation aborted.
+    // Found by fuzz_mesh_ply (kept here, not as a seed: seeds are valid
+    // input): faces past the 2 vertices, whose primitive types assimp's PLY
+    // importer got wrong; its triangulation aborted the process.
     std::ofstream(d + "/past.ply") << "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
                                       "property float z\nelement face 4\nproperty list uchar int vertex_indices\n"
                                       "end_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
