@@ -134,6 +134,14 @@ struct RootLines {
   }
 };
 
+// Whether a relative index range fits SpanRow's int16 offsets, with a
+// margin to spare.
+bool fits_span_row(const IndexRange& r) {
+  for (int a = 0; a < 3; ++a)
+    if (r.lo[a] < -32000 || r.hi[a] > 32000) return false;
+  return true;
+}
+
 // The relative rows of box b posed by frame fv (whose origin puts voxel 0
 // where the candidate's voxel is): per row of the index range of the box
 // grown by `margin`, its centres, as an interval; false when one of them
@@ -144,8 +152,7 @@ bool box_rows(const Box& b, const Frame& fv, double h, double eps, double margin
   r = box_index_range(b, fv, h, eps + margin);
   r.lo[0] -= 1;
   r.hi[0] += 1;
-  for (int a = 0; a < 3; ++a)
-    if (r.lo[a] < -32000 || r.hi[a] > 32000) return false;
+  if (!fits_span_row(r)) return false;
   const RootLines lines(b, fv, h, eps, margin, r);
   rows.clear();
   for (int64_t k = r.lo[2]; k <= r.hi[2]; ++k)
@@ -258,18 +265,18 @@ bool build_span_template(const BoxSet& bs, const Vec3& x, const Vec3& y, const V
   out.rows.assign(rows.begin(), rows.end());
   if (built < nb) {
     // What the late parts need: their boxes' index range, and the pose.
-    int64_t lo[3] = {INT64_MAX, INT64_MAX, INT64_MAX}, hi[3] = {INT64_MIN, INT64_MIN, INT64_MIN};
-    for (uint32_t p = built; p < nb; ++p) {
+    IndexRange all = box_index_range(bs.body[order[built]], fv, h, eps + margin);
+    for (uint32_t p = built + 1; p < nb; ++p) {
       const IndexRange r = box_index_range(bs.body[order[p]], fv, h, eps + margin);
       for (int a = 0; a < 3; ++a) {
-        lo[a] = std::min(lo[a], r.lo[a]);
-        hi[a] = std::max(hi[a], r.hi[a]);
+        all.lo[a] = std::min(all.lo[a], r.lo[a]);
+        all.hi[a] = std::max(all.hi[a], r.hi[a]);
       }
     }
+    if (!fits_span_row(all)) return false;
     for (int a = 0; a < 3; ++a) {
-      if (lo[a] < -32000 || hi[a] > 32000) return false;
-      out.late_lo[a] = int16_t(lo[a]);
-      out.late_hi[a] = int16_t(hi[a]);
+      out.late_lo[a] = int16_t(all.lo[a]);
+      out.late_hi[a] = int16_t(all.hi[a]);
     }
     out.boxes = &bs;
     out.x = x;
