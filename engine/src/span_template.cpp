@@ -263,6 +263,13 @@ bool build_span_template(const BoxSet& bs, const Vec3& x, const Vec3& y, const V
     }
   }
   out.rows.assign(rows.begin(), rows.end());
+  for (const SpanRow& q : rows) {
+    const int16_t lo[3] = {q.a, q.dj, q.dk}, hi[3] = {q.c, q.dj, q.dk};
+    for (int a = 0; a < 3; ++a) {
+      out.rows_lo[a] = &q == rows.data() ? lo[a] : std::min(out.rows_lo[a], lo[a]);
+      out.rows_hi[a] = &q == rows.data() ? hi[a] : std::max(out.rows_hi[a], hi[a]);
+    }
+  }
   if (built < nb) {
     // What the late parts need: their boxes' index range, and the pose.
     IndexRange all = box_index_range(bs.body[order[built]], fv, h, eps + margin);

@@ -27,17 +27,11 @@ namespace graspmap {
 #define GM_ROW_INLINE GM_HD_INLINE
 GM_ROW_INLINE uint64_t row_word(const uint64_t* r, int64_t w) { return r[w]; }
 
-// Occupied voxels among i0..i1 (inclusive, world indices) of a bit row whose
-// bit 0 is voxel `mini` and which is `nx` voxels long (a null row: outside
-// the grid): the masked popcount behind count_span, for either layout.
-// Always inlined, so that the probes' hot loop compiles it for its own
-// target clones.
+// Bits a..b (local, 0 <= a <= b < the row's length) of row r: the masked
+// popcount. Always inlined, so that the probes' hot loops compile it for
+// their own target clones.
 template <class Row>
-GM_ROW_INLINE uint64_t count_row_span(const Row& r, int64_t mini, int64_t nx, int64_t i0, int64_t i1) {
-  if (!r) return 0;
-  int64_t a = i0 - mini > 0 ? i0 - mini : 0;
-  int64_t b = i1 - mini < nx - 1 ? i1 - mini : nx - 1;
-  if (a > b) return 0;
+GM_ROW_INLINE uint64_t count_row_bits(const Row& r, int64_t a, int64_t b) {
   int64_t wa = a >> 6, wb = b >> 6;
   uint64_t ma = ~uint64_t(0) << (a & 63);
   uint64_t mb = ~uint64_t(0) >> (63 - (b & 63));
@@ -45,6 +39,18 @@ GM_ROW_INLINE uint64_t count_row_span(const Row& r, int64_t mini, int64_t nx, in
   uint64_t n = uint64_t(popcount64(row_word(r, wa) & ma));
   for (int64_t w = wa + 1; w < wb; ++w) n += uint64_t(popcount64(row_word(r, w)));
   return n + uint64_t(popcount64(row_word(r, wb) & mb));
+}
+
+// Occupied voxels among i0..i1 (inclusive, world indices) of a bit row whose
+// bit 0 is voxel `mini` and which is `nx` voxels long (a null row: outside
+// the grid): count_row_bits on the part inside, for either layout.
+template <class Row>
+GM_ROW_INLINE uint64_t count_row_span(const Row& r, int64_t mini, int64_t nx, int64_t i0, int64_t i1) {
+  if (!r) return 0;
+  int64_t a = i0 - mini > 0 ? i0 - mini : 0;
+  int64_t b = i1 - mini < nx - 1 ? i1 - mini : nx - 1;
+  if (a > b) return 0;
+  return count_row_bits(r, a, b);
 }
 
 // Voxel i (world) of a row of either layout: false outside the row.

@@ -20,6 +20,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include "graspmap/geometry.hpp"
@@ -66,6 +67,9 @@ struct SpanTemplate {
   uint32_t part_end[kMaxBodyBoxes];
   bool part_bricks[kMaxBodyBoxes];  // test the brick index before counting (not the jaws)
   int16_t part_lo[kMaxBodyBoxes][3], part_hi[kMaxBodyBoxes][3];  // the part's index range
+  // The index range of `rows` (the region and the early parts): a candidate
+  // whose voxel puts it inside the grid counts them without bounds checks.
+  int16_t rows_lo[3] = {0, 0, 0}, rows_hi[3] = {-1, -1, -1};
   // The late parts: an index range holding all of them (their brick
   // pre-test), what builds them, and their rows once built.
   int16_t late_lo[3] = {0, 0, 0}, late_hi[3] = {-1, -1, -1};
@@ -146,9 +150,34 @@ GM_HD_INLINE uint32_t probe_boxes_template(const G& g, const SpanTemplate& t, co
   const int64_t gmi = sh.min.i, gnx = sh.nx;
   const int64_t bj = int64_t(v.j) - sh.min.j, bk = int64_t(v.k) - sh.min.k, vi = v.i;
   uint64_t words = 0, rows = 0;
-  // Occupied centres of rows [r0, r1), stopping once n + `have` reaches `cap`.
-  auto count = [&](const SpanRow* rs, uint32_t r0, uint32_t r1, uint32_t have, uint32_t cap) GM_LAMBDA_INLINE {
+  // Whether every centre of the index range [lo, hi] (relative to v) lies in the grid.
+  auto in_grid = [&](const int16_t* lo, const int16_t* hi) GM_LAMBDA_INLINE {
+    return vi + lo[0] >= gmi && vi + hi[0] < gmi + gnx && bj + lo[1] >= 0 && bj + hi[1] < sh.ny &&
+           bk + lo[2] >= 0 && bk + hi[2] < sh.nz;
+  };
+  // Occupied centres of rows [r0, r1), stopping once n + `have` reaches `cap`;
+  // `inside`: the rows lie in the grid (in_grid of a range holding them).
+  auto count = [&](const SpanRow* rs, uint32_t r0, uint32_t r1, uint32_t have, uint32_t cap,
+                   bool inside) GM_LAMBDA_INLINE {
     uint32_t n = have;
+    if constexpr (std::is_same_v<G, DenseGridView>) {
+      if (inside) {
+        // Rows straight from the word array: no clamping, no layer lookups.
+        const int64_t wpr = g.wpr, layer_words = sh.ny * wpr, x0 = vi - gmi;
+        const uint64_t* at_v = g.words + bk * layer_words + bj * wpr;
+        for (uint32_t r = r0; r < r1; ++r) {
+          const SpanRow& s = rs[r];
+          const uint64_t* row = at_v + s.dk * layer_words + s.dj * wpr;
+          if (st) {
+            ++rows;
+            words += probe_detail::span_words(gmi, gnx, vi + s.a, vi + s.c);
+          }
+          n += uint32_t(count_row_bits(row, x0 + s.a, x0 + s.c));
+          if (n >= cap) break;
+        }
+        return n;
+      }
+    }
     int64_t cur = INT64_MIN;
     bool kok = false;
     Layer layer{};
@@ -173,12 +202,13 @@ GM_HD_INLINE uint32_t probe_boxes_template(const G& g, const SpanTemplate& t, co
     return n;
   };
   const uint32_t total = t.region_total;
-  const uint32_t occ = count(t.rows.data(), 0, t.region_end, 0, UINT32_MAX);
+  const bool early_inside = in_grid(t.rows_lo, t.rows_hi);
+  const uint32_t occ = count(t.rows.data(), 0, t.region_end, 0, UINT32_MAX, early_inside);
   const uint32_t cap = Cap::kActive ? cap_of(total, occ) : UINT32_MAX;
   uint32_t coll = 0;
   refused = false;
   // Parts [p0, p1) of rows rs, from row r0, until the collisions reach cap.
-  auto parts = [&](const SpanRow* rs, uint32_t p0, uint32_t p1, uint32_t r0) GM_LAMBDA_INLINE {
+  auto parts = [&](const SpanRow* rs, uint32_t p0, uint32_t p1, uint32_t r0, bool inside) GM_LAMBDA_INLINE {
     for (uint32_t p = p0; p < p1 && coll < cap; r0 = t.part_end[p++]) {
       if (t.part_bricks[p] && bricks) {
         const int16_t* lo = t.part_lo[p];
@@ -186,10 +216,10 @@ GM_HD_INLINE uint32_t probe_boxes_template(const G& g, const SpanTemplate& t, co
         if (st) ++st->brick_queries;
         if (!bricks->any(vi + lo[0], vi + hi[0], v.j + lo[1], v.j + hi[1], v.k + lo[2], v.k + hi[2])) continue;
       }
-      coll = count(rs, r0, t.part_end[p], coll, cap);
+      coll = count(rs, r0, t.part_end[p], coll, cap, inside);
     }
   };
-  parts(t.rows.data(), 0, t.early, t.region_end);
+  parts(t.rows.data(), 0, t.early, t.region_end, early_inside);
   if (coll < cap && t.early < t.nparts) {
     // The late parts, unless the bricks show them all empty.
     bool need = true;
@@ -203,7 +233,7 @@ GM_HD_INLINE uint32_t probe_boxes_template(const G& g, const SpanTemplate& t, co
         refused = true;
         return cap;
       }
-      parts(t.late_rows.data(), t.early, t.nparts, 0);
+      parts(t.late_rows.data(), t.early, t.nparts, 0, in_grid(t.late_lo, t.late_hi));
     }
   }
   out.region_total = total;
