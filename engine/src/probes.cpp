@@ -236,14 +236,14 @@ GM_HOT_CLONES uint32_t probe_boxes_floored(const View& g, const BoxSet& bs, cons
 
 // The same counts through a span template, cloned likewise.
 template <class View>
-GM_HOT_CLONES bool probe_boxes_spans(const View& g, const SpanTemplate& t, const Index3& at, gm_probes& out,
+GM_HOT_CLONES bool probe_boxes_spans(const View& g, const TemplateRef& t, const Index3& at, gm_probes& out,
                                      const BrickView* bricks, ProbeStats* st) {
   bool refused;
   probe_boxes_template(g, t, at, out, bricks, st, refused);
   return !refused;
 }
 template <class View>
-GM_HOT_CLONES uint32_t probe_boxes_spans_floored(const View& g, const SpanTemplate& t, const Index3& at,
+GM_HOT_CLONES uint32_t probe_boxes_spans_floored(const View& g, const TemplateRef& t, const Index3& at,
                                                  gm_probes& out, const BrickView* bricks, ProbeStats* st,
                                                  const ScoreFloor* floor, bool& refused) {
   return probe_boxes_template(g, t, at, out, bricks, st, refused, FloorCap{floor});
@@ -282,7 +282,7 @@ GM_HOT_CLONES void probe_rays_fast(const View& view, const Surface& s, const Pro
 template <class G>
 bool probe_fast(const G& g, const Surface& s, const ProbeSetup& setup,
                 const Frame& f, gm_probes& out, gm_ray* rays, const BrickIndex* bricks,
-                ProbeStats* stats, uint64_t free_body, const ScoreFloor* floor, const SpanTemplate* tpl,
+                ProbeStats* stats, uint64_t free_body, const ScoreFloor* floor, TemplateRef tpl,
                 Index3 at) {
   out = gm_probes{};
   const auto view = g.view();
@@ -294,7 +294,7 @@ bool probe_fast(const G& g, const Surface& s, const ProbeSetup& setup,
     // solved path.
     bool refused = false;
     uint32_t cap = 0;
-    if (tpl) cap = probe_boxes_spans_floored(view, *tpl, at, out, bp, stats, floor, refused);
+    if (tpl) cap = probe_boxes_spans_floored(view, tpl, at, out, bp, stats, floor, refused);
     if (!tpl || refused) cap = probe_boxes_floored(view, setup.boxes, f, out, bp, stats, free_body, floor);
     if (out.collisions >= cap) {
       // Settled: every selected score is +0 whatever the rays (ScoreFloor).
@@ -305,7 +305,7 @@ bool probe_fast(const G& g, const Surface& s, const ProbeSetup& setup,
       out.ray = n ? rays : nullptr;
       return true;
     }
-  } else if (!(tpl && probe_boxes_spans(view, *tpl, at, out, bp, stats))) {
+  } else if (!(tpl && probe_boxes_spans(view, tpl, at, out, bp, stats))) {
     probe_boxes(view, setup.boxes, f, out, bp, stats, free_body);
   }
   if (setup.rays()) probe_rays_fast(view, s, setup, f, out, rays, stats);
@@ -314,10 +314,10 @@ bool probe_fast(const G& g, const Surface& s, const ProbeSetup& setup,
 
 template bool probe_fast<OccupancyGrid>(const OccupancyGrid&, const Surface&, const ProbeSetup&, const Frame&,
                                         gm_probes&, gm_ray*, const BrickIndex*, ProbeStats*, uint64_t,
-                                        const ScoreFloor*, const SpanTemplate*, Index3);
+                                        const ScoreFloor*, TemplateRef, Index3);
 template bool probe_fast<SparseGrid>(const SparseGrid&, const Surface&, const ProbeSetup&, const Frame&,
                                      gm_probes&, gm_ray*, const BrickIndex*, ProbeStats*, uint64_t,
-                                     const ScoreFloor*, const SpanTemplate*, Index3);
+                                     const ScoreFloor*, TemplateRef, Index3);
 
 template <class G>
 uint64_t roll_free_body(const G& g, const ProbeSetup& setup, const Frame& f0, const BrickIndex* bricks) {

@@ -1,6 +1,7 @@
 #include "graspmap/span_template.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <thread>
@@ -340,6 +341,50 @@ struct NormalHash {
     return size_t(x ^ (x >> 29));
   }
 };
+// Two unit vectors equal within the tolerance of a mapped template: a frame
+// within it of a template's (mapped) moves every local coordinate the exact
+// test combines by under 2e-14 of the gripper's reach plus the standoff
+// plus two voxels, while the template's margin is 3e-12 of a larger bound
+// (plan), itself far above the test's rounding.
+bool near(const Vec3& a, const Vec3& b) {
+  constexpr double tol = 1e-14;
+  return std::fabs(a.x - b.x) <= tol && std::fabs(a.y - b.y) <= tol && std::fabs(a.z - b.z) <= tol;
+}
+
+// The 16 row symmetries, the identity first.
+std::array<RowSymmetry, 16> row_symmetries() {
+  std::array<RowSymmetry, 16> out;
+  for (int q = 0; q < 16; ++q)
+    out[size_t(q)] = {int8_t(q & 1 ? -1 : 1), int8_t(q & 2 ? -1 : 1), int8_t(q & 4 ? -1 : 1), bool(q & 8)};
+  return out;
+}
+
+// Whether the gripper's flip x -> fx x, z -> fz z (in its own frame) maps
+// its region onto itself and its body boxes onto one another: then a frame
+// flipped so holds the same centres in its boxes, all together.
+bool boxes_symmetric(const BoxSet& bs, int fx, int fz) {
+  auto flip = [&](const Box& b) {
+    Box r = b;
+    if (fx < 0) r.lo.x = -b.hi.x, r.hi.x = -b.lo.x;
+    if (fz < 0) r.lo.z = -b.hi.z, r.hi.z = -b.lo.z;
+    return r;
+  };
+  auto same = [](const Box& a, const Box& b) {
+    return a.lo.x == b.lo.x && a.lo.y == b.lo.y && a.lo.z == b.lo.z && a.hi.x == b.hi.x && a.hi.y == b.hi.y &&
+           a.hi.z == b.hi.z;
+  };
+  if (!same(flip(bs.region), bs.region)) return false;
+  uint64_t used = 0;
+  for (uint32_t b = 0; b < bs.nbody; ++b) {
+    const Box f = flip(bs.body[b]);
+    uint32_t m = 0;
+    while (m < bs.nbody && (((used >> m) & 1u) || !same(f, bs.body[m]))) ++m;
+    if (m == bs.nbody) return false;
+    used |= uint64_t(1) << m;
+  }
+  return true;
+}
+
 NormalKey key_of(const Vec3& n) {
   NormalKey k;
   std::memcpy(&k.b[0], &n.x, 8);
@@ -387,11 +432,68 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
     ++count[slot[i]];
     nid[v] = slot[i];
   }
-  std::vector<uint32_t> order;
-  for (uint32_t q = 0; q < count.size(); ++q)
-    if (count[q] >= min_voxels) order.push_back(q);
-  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return count[a] > count[b] || (count[a] == count[b] && a < b); });
-  // Estimated rows of one template: each box's bounding rows.
+  // Classes of normals equal up to a row symmetry: keyed by the magnitudes
+  // of the components (x, then y and z sorted: what a row symmetry keeps),
+  // quantised far above the tolerance (two members straddle a cell's edge
+  // about once in 10^4: they only lose the sharing), then checked exactly.
+  const uint32_t nq = uint32_t(count.size());
+  const std::array<RowSymmetry, 16> syms = row_symmetries();
+  std::vector<std::array<int64_t, 3>> cell(nq);
+  for (uint32_t q = 0; q < nq; ++q) {
+    const Vec3& n = s.normals[first[q]];
+    const double a = std::fabs(n.x), b = std::fabs(n.y), c = std::fabs(n.z);
+    cell[q] = {int64_t(a * 1e10), int64_t(std::min(b, c) * 1e10), int64_t(std::max(b, c) * 1e10)};
+  }
+  std::vector<uint32_t> byc(nq);
+  for (uint32_t q = 0; q < nq; ++q) byc[q] = q;
+  std::sort(byc.begin(), byc.end(), [&](uint32_t a, uint32_t b) {
+    return cell[a] != cell[b] ? cell[a] < cell[b] : (count[a] != count[b] ? count[a] > count[b] : a < b);
+  });
+  // rep[q]: the normal representing q's class (the most shared of it, the
+  // first met in byc's order); sym_of[q] maps rep[q] to q.
+  std::vector<uint32_t> rep(nq, kNone), class_count(nq, 0);
+  std::vector<RowSymmetry> sym_of(nq);
+  std::vector<uint32_t> group_reps;
+  for (size_t g0 = 0; g0 < byc.size();) {
+    size_t g1 = g0 + 1;
+    while (g1 < byc.size() && cell[byc[g1]] == cell[byc[g0]]) ++g1;
+    group_reps.clear();
+    for (size_t x = g0; x < g1; ++x) {
+      const uint32_t q = byc[x];
+      const Vec3& n = s.normals[first[q]];
+      for (size_t gr = 0; gr < group_reps.size() && rep[q] == kNone; ++gr) {
+        const Vec3& nr = s.normals[first[group_reps[gr]]];
+        for (const RowSymmetry& y : syms)
+          if (near(y.apply(nr), n)) {
+            rep[q] = group_reps[gr];
+            sym_of[q] = y;
+            break;
+          }
+      }
+      if (rep[q] == kNone) {
+        rep[q] = q;
+        group_reps.push_back(q);
+      }
+      class_count[rep[q]] += count[q];
+    }
+    g0 = g1;
+  }
+  std::vector<uint32_t> classes;
+  for (uint32_t q = 0; q < nq; ++q)
+    if (rep[q] == q && class_count[q] >= min_voxels) classes.push_back(q);
+  std::sort(classes.begin(), classes.end(), [&](uint32_t a, uint32_t b) {
+    return class_count[a] > class_count[b] || (class_count[a] == class_count[b] && a < b);
+  });
+  // The members of each class in byc's order (the representative first).
+  std::vector<uint32_t> members(nq), member_start(nq + 1, 0);
+  for (uint32_t q = 0; q < nq; ++q) ++member_start[rep[q] + 1];
+  for (uint32_t q = 0; q < nq; ++q) member_start[q + 1] += member_start[q];
+  {
+    std::vector<uint32_t> fill(member_start.begin(), member_start.end() - 1);
+    for (uint32_t q : byc) members[fill[rep[q]]++] = q;
+  }
+  // Estimated rows of one template: each box's bounding rows. Only the
+  // representatives' templates are built, so only they count.
   auto rows_of = [&](const Box& b) {
     const double d = std::sqrt((b.hi.x - b.lo.x) * (b.hi.x - b.lo.x) + (b.hi.y - b.lo.y) * (b.hi.y - b.lo.y) +
                                (b.hi.z - b.lo.z) * (b.hi.z - b.lo.z)) / h + 3;
@@ -400,32 +502,75 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
   uint64_t per = rows_of(bs.region);
   for (uint32_t b = 0; b < bs.nbody; ++b) per += rows_of(bs.body[b]);
   const uint64_t most = per ? max_rows / (per * rolls_) : 0;
-  if (order.size() > most) order.resize(size_t(most));
-  std::vector<uint32_t> number(count.size(), kNone);
-  for (uint32_t q = 0; q < order.size(); ++q) {
-    number[order[q]] = q;
-    normal_.push_back(s.normals[first[order[q]]]);
-  }
-  if (order.empty()) return;
+  if (classes.size() > most) classes.resize(size_t(most));
+  std::vector<uint32_t> number(nq, kNone);
+  for (uint32_t r : classes)
+    for (uint32_t x = member_start[r]; x < member_start[r + 1]; ++x) {
+      number[members[x]] = uint32_t(normal_.size());
+      normal_.push_back(s.normals[first[members[x]]]);
+    }
+  if (normal_.empty()) return;
   of_voxel_.resize(voxels.size());
   for (size_t v = 0; v < voxels.size(); ++v) of_voxel_[v] = number[nid[v]];
-  tpl_.resize(order.size() * rolls_);
+  use_.assign(normal_.size() * rolls_, Use{});
+  // Built: every roll of each representative.
+  for (uint32_t r : classes)
+    for (uint32_t k = 0; k < rolls_; ++k) {
+      const uint32_t slot = number[r] * rolls_ + k;
+      use_[slot].tpl = uint32_t(built_slot_.size());
+      built_slot_.push_back(slot);
+    }
+  tpl_.resize(built_slot_.size());
   ok_.assign(tpl_.size(), 0);
+  // Mapped: a member's roll k uses the representative's roll whose frame its
+  // own is, mirrored by a row symmetry (k itself, or R - k where the
+  // symmetry turns the roll round), up to a flip of the gripper's x or z
+  // under which its boxes are the same set; a roll without such a match
+  // gets no template.
+  const bool flip_ok[4] = {true, boxes_symmetric(bs, -1, 1), boxes_symmetric(bs, 1, -1), boxes_symmetric(bs, -1, -1)};
+  const double flips[4][2] = {{1, 1}, {-1, 1}, {1, -1}, {-1, -1}};
+  for (uint32_t r : classes)
+    for (uint32_t x = member_start[r] + 1; x < member_start[r + 1]; ++x) {
+      const uint32_t m = members[x];
+      const Vec3& nm = s.normals[first[m]];
+      const Vec3& nr = s.normals[first[r]];
+      for (uint32_t k = 0; k < rolls_; ++k) {
+        const Frame fm = candidate_frame(Vec3{0, 0, 0}, nm, 0, k, rolls_);
+        bool found = false;
+        for (size_t q = 0; q < syms.size() && !found; ++q) {
+          const RowSymmetry& y = syms[q];
+          if (!near(y.apply(nr), nm)) continue;
+          for (uint32_t kr : {k, (rolls_ - k) % rolls_}) {
+            const Frame fr = candidate_frame(Vec3{0, 0, 0}, nr, 0, kr, rolls_);
+            const Vec3 ax = y.apply(fr.x), az = y.apply(fr.z);
+            for (int f = 0; f < 4 && !found; ++f)
+              found = flip_ok[f] && near(y.apply(fr.y), fm.y) &&
+                      near(Vec3{flips[f][0] * ax.x, flips[f][0] * ax.y, flips[f][0] * ax.z}, fm.x) &&
+                      near(Vec3{flips[f][1] * az.x, flips[f][1] * az.y, flips[f][1] * az.z}, fm.z);
+            if (found) {
+              use_[number[m] * rolls_ + k] = {use_[number[r] * rolls_ + kr].tpl, y};
+              break;
+            }
+          }
+        }
+      }
+    }
 }
 
 void SpanTemplates::build(size_t job, const BoxSet& bs) {
-  const Vec3& n = normal_[job / rolls_];
-  const Frame f = candidate_frame(Vec3{0, 0, 0}, n, 0, uint32_t(job % rolls_), rolls_);
+  const uint32_t slot = built_slot_[job];
+  const Vec3& n = normal_[slot / rolls_];
+  const Frame f = candidate_frame(Vec3{0, 0, 0}, n, 0, slot % rolls_, rolls_);
   const Vec3 offset{-(standoff_ * n.x), -(standoff_ * n.y), -(standoff_ * n.z)};
   ok_[job] = build_span_template(bs, f.x, f.y, f.z, offset, margin_, tpl_[job], true) ? 1 : 0;
   if (!ok_[job]) tpl_[job] = SpanTemplate{};
 }
 
-const SpanTemplate* SpanTemplates::find(const Vec3& n, uint32_t k) const {
+TemplateRef SpanTemplates::find(const Vec3& n, uint32_t k) const {
   const NormalKey key = key_of(n);
   for (size_t q = 0; q < normal_.size(); ++q)
-    if (key_of(normal_[q]) == key) return ok_[q * rolls_ + k] ? &tpl_[q * rolls_ + k] : nullptr;
-  return nullptr;
+    if (key_of(normal_[q]) == key) return use(q * rolls_ + k);
+  return TemplateRef{};
 }
 
 size_t SpanTemplates::built() const {

@@ -134,7 +134,7 @@ SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
       // base, and the proof would cost more than it saves; nor when every
       // roll has a span template, which does not use it).
       bool solved_roll = false;
-      for (uint32_t k = 0; k < R && !solved_roll; ++k) solved_roll = templates.at(size_t(v), k) == nullptr;
+      for (uint32_t k = 0; k < R && !solved_roll; ++k) solved_roll = !templates.at(size_t(v), k);
       const uint64_t free_body =
           (!tree && R > 1 && !floor.active() && solved_roll) ? roll_free_body(g, setup, f0, bi) : 0;
       // The floor pays only where candidates settle (a candidate it does not
@@ -149,11 +149,11 @@ SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
         if (tree) {
           probe_reference(g, s, setup, f, oracle, probes[k], rays.data() + size_t(k) * nrays);
         } else {
-          const SpanTemplate* tp = templates.at(size_t(v), k);
-          my_templated += tp != nullptr;
+          const TemplateRef tp = templates.at(size_t(v), k);
+          my_templated += bool(tp);
           // A template's floored count never costs more than its full one
           // (its parts are counted in order either way): it always tries.
-          const bool use_floor = floor.active() && (try_floor || tp);
+          const bool use_floor = floor.active() && (try_floor || bool(tp));
           const bool settled = probe_fast(g, s, setup, f, probes[k], rays.data() + size_t(k) * nrays, bi, nullptr,
                                           free_body, use_floor ? &floor : nullptr, tp, s.voxels[si]);
           if (settled) r.settled[size_t(v) * R + k] = 1;

@@ -64,13 +64,18 @@ TopFace top_face(double h, const Gripper& g) {
 // Every candidate that has a template, counted both ways: every term equal
 // without a floor; with M7's floor, the same settled candidates, the exact
 // region counts, and every term equal where the floor does not settle.
+// Templates used through a row symmetry (the box's corners, the cylinder's
+// rim) are among them, and a gripper that is not mirror-symmetric gets
+// only the mappings its boxes allow.
 TEST(SpanTemplate, TemplatedTermsAreTheSolvedPath) {
   struct Case {
     const char* name;
     VoxelSet set;
     const char* gripper;
     double standoff;
-    double share;  // of the candidates, at least, that templates carry
+    double share;         // of the candidates, at least, that templates carry
+    double mapped = 0;    // of the candidates, at least, carried by a mapped template
+    double thicker = 0;   // one jaw pad this much thicker (no mirror symmetry in x)
   };
   const double h8 = 0.0835 / 8, h16 = 0.0835 / 16;
   std::vector<Case> cases;
@@ -88,12 +93,19 @@ TEST(SpanTemplate, TemplatedTermsAreTheSolvedPath) {
                    test::voxels_where(h8, {3800, -20, -20}, {3840, 20, 20},
                                       [](const Vec3& p) { return p.y * p.y + p.z * p.z < 0.12 * 0.12; }),
                    "simple", 0, 0.5});
+  cases.push_back({"box W/8", io::voxelize(io::builtin_shape("builtin:box:0.3x0.2x0.1"), h8), "robotiq-2f85", 0,
+                   0.9, 0.1});
+  cases.push_back({"cylinder W/8", io::voxelize(io::builtin_shape("builtin:cylinder:0.1:0.3"), h8),
+                   "robotiq-2f85", 0, 0.7, 0.1});
+  cases.push_back({"box W/8, one jaw pad thicker", io::voxelize(io::builtin_shape("builtin:box:0.3x0.2x0.1"), h8),
+                   "robotiq-2f85", 0, 0.6, 0.05, 0.006});
   const std::vector<SelectedMetric> m7 = select_metrics(registry(), "7", {});
   const ScoreFloor floor(m7);
   uint64_t templated_all = 0, settled_all = 0;
   for (Case& c : cases) {
     SCOPED_TRACE(c.name);
-    const Gripper g = gripper_preset(c.gripper, c.set.leaf);
+    Gripper g = gripper_preset(c.gripper, c.set.leaf);
+    g.body.front().hi.x += c.thicker;
     PreparedTarget t = prepare_target(std::move(c.set), g, 0, NormalParams{}, 2);
     const ProbeSetup setup = make_probe_setup(g, t.leaf, metric_needs(m7));
     const std::vector<uint32_t> voxels = every_voxel(t.surface);
@@ -102,16 +114,18 @@ TEST(SpanTemplate, TemplatedTermsAreTheSolvedPath) {
     tpl.plan(t.surface, voxels, setup.boxes, t.grid.shape(), R, c.standoff, 2, kTemplateMaxRows);
     for (size_t j = 0; j < tpl.jobs(); ++j) tpl.build(j, setup.boxes);
     ASSERT_GT(tpl.built(), 0u);
-    uint64_t templated = 0, settled = 0;
+    uint64_t templated = 0, settled = 0, mapped = 0;
     t.grid.visit([&](const auto& grid) {
       const BrickIndex bricks(grid);
       std::vector<gm_ray> rays(setup.rays());
       for (size_t v = 0; v < voxels.size(); ++v) {
         const uint32_t si = voxels[v];
         for (uint32_t k = 0; k < R; ++k) {
-          const SpanTemplate* tp = tpl.at(v, k);
+          const TemplateRef tp = tpl.at(v, k);
           if (!tp) continue;
           ++templated;
+          const RowSymmetry& y = tp.sym;
+          mapped += y.sx < 0 || y.sy < 0 || y.sz < 0 || y.swap;
           const Frame f = candidate_frame(voxel_centre(t.surface.voxels[si], t.leaf), t.surface.normals[si],
                                           c.standoff, k, R);
           gm_probes a, b;
@@ -133,6 +147,7 @@ TEST(SpanTemplate, TemplatedTermsAreTheSolvedPath) {
       }
     });
     EXPECT_GT(double(templated), c.share * double(voxels.size() * R));
+    EXPECT_GE(double(mapped), c.mapped * double(voxels.size() * R));
     templated_all += templated;
     settled_all += settled;
   }
@@ -216,7 +231,7 @@ TEST(SpanTemplate, CentreOnAFaceRefusesTheTemplate) {
         gm_probes p;
         probe_fast(grid, s, setup, f, p, rays.data());
         totals.insert(p.region_total);
-        if (const SpanTemplate* tp = tpl.at(v, 0)) {
+        if (const TemplateRef tp = tpl.at(v, 0)) {
           gm_probes q;
           probe_fast(grid, s, setup, f, q, rays.data(), nullptr, nullptr, 0, nullptr, tp, s.voxels[v]);
           ASSERT_TRUE(terms_of(p) == terms_of(q)) << v;
@@ -226,7 +241,7 @@ TEST(SpanTemplate, CentreOnAFaceRefusesTheTemplate) {
     if (g == &on_face) {
       EXPECT_GT(totals.size(), 1u) << "the rounding decides some centres";
       EXPECT_EQ(tpl.built(), 0u);
-      EXPECT_EQ(tpl.at(0, 0), nullptr);
+      EXPECT_FALSE(tpl.at(0, 0));
     } else {
       EXPECT_EQ(totals.size(), 1u);
       EXPECT_EQ(tpl.built(), 1u);
@@ -310,8 +325,8 @@ TEST(SpanTemplate, RefusedLatePartsLeaveTheSolvedPath) {
   ASSERT_EQ(tpl.jobs(), 1u);
   tpl.build(0, setup.boxes);
   ASSERT_EQ(tpl.built(), 1u) << "the region and the jaws are clear of the lattice";
-  const SpanTemplate* tp = tpl.at(0, 0);
-  ASSERT_NE(tp, nullptr);
+  const TemplateRef tp = tpl.at(0, 0);
+  ASSERT_TRUE(tp);
   std::set<uint32_t> collisions;
   t.grid.visit([&](const auto& grid) {
     std::vector<gm_ray> rays(1);
@@ -324,6 +339,6 @@ TEST(SpanTemplate, RefusedLatePartsLeaveTheSolvedPath) {
       collisions.insert(p.collisions);
     }
   });
-  EXPECT_EQ(tp->late.v.load(), 3) << "the late part was refused";
+  EXPECT_EQ(tp.t->late.v.load(), 3) << "the late part was refused";
   EXPECT_GT(collisions.size(), 1u) << "the rounding decides some centres of the late box";
 }

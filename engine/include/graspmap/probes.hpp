@@ -107,13 +107,14 @@ class BrickIndex {
 // in `rays`); every selected metric's score is the same bits as with all
 // terms. Returns true for such a settled candidate, whose collisions are
 // then a lower bound and whose rays are not the pose's.
-// `tpl` (optional): the pose's SpanTemplate, the candidate standing on voxel
-// `at`: the boxes are counted through it (the same terms; free_body unused).
+// `tpl` (optional): the pose's SpanTemplate (mapped by its row symmetry),
+// the candidate standing on voxel `at`: the boxes are counted through it
+// (the same terms; free_body unused).
 template <class G>
 bool probe_fast(const G& g, const Surface& s, const ProbeSetup& setup,
                 const Frame& f, gm_probes& out, gm_ray* rays, const BrickIndex* bricks = nullptr,
                 ProbeStats* stats = nullptr, uint64_t free_body = 0, const ScoreFloor* floor = nullptr,
-                const SpanTemplate* tpl = nullptr, Index3 at = Index3{});
+                TemplateRef tpl = {}, Index3 at = Index3{});
 
 // The body boxes (bits of ProbeSetup::envelopes' boxes) that hold no
 // occupied centre at any roll of the voxel whose roll-0 frame is f0: one

@@ -36,6 +36,33 @@ struct SpanRow {
   int16_t dj, dk, a, c;
 };
 
+// A symmetry of the lattice about a voxel that keeps its rows along x: the
+// offset (di, dj, dk) goes to (sx di, sy dj', sz dk') with (dj', dk') =
+// (dj, dk), or (dk, dj) when `swap`. The 16 of them map a row span to a row
+// span, so one template's rows serve the orientations its symmetries make
+// of it (TemplateRef).
+struct RowSymmetry {
+  int8_t sx = 1, sy = 1, sz = 1;
+  bool swap = false;
+  Vec3 apply(const Vec3& d) const {
+    return {sx * d.x, sy * (swap ? d.z : d.y), sz * (swap ? d.y : d.z)};
+  }
+  SpanRow apply(const SpanRow& r) const {
+    const int16_t j = swap ? r.dk : r.dj, k = swap ? r.dj : r.dk;
+    return {int16_t(sy * j), int16_t(sz * k), int16_t(sx > 0 ? r.a : -r.c), int16_t(sx > 0 ? r.c : -r.a)};
+  }
+  // An index range [lo, hi] (i, j, k offsets) mapped: the range of the images.
+  void apply(const int16_t lo[3], const int16_t hi[3], int16_t out_lo[3], int16_t out_hi[3]) const {
+    const int src[3] = {0, swap ? 2 : 1, swap ? 1 : 2};
+    const int8_t sg[3] = {sx, sy, sz};
+    for (int a = 0; a < 3; ++a) {
+      const int16_t l = lo[src[a]], h = hi[src[a]];
+      out_lo[a] = sg[a] > 0 ? l : int16_t(-h);
+      out_hi[a] = sg[a] > 0 ? h : int16_t(-l);
+    }
+  }
+};
+
 // The spans of one orientation (normal, roll). rows[0, region_end) are the
 // region's; then the body's parts in counting order, the jaws (BoxSet::jaws)
 // first: part p is rows [part_end[p-1], part_end[p]), the centres of body
@@ -93,8 +120,23 @@ bool build_span_template(const BoxSet& bs, const Vec3& x, const Vec3& y, const V
 // them are solved instead.
 bool complete_span_template(const SpanTemplate& t);
 
+// A template as a candidate uses it: its rows mapped by `sym` (the identity
+// for the orientation it was built for). Exact for a candidate whose frame
+// is sym applied to the template's, up to a flip of the gripper's own x or
+// z under which its boxes are the same set, within a tolerance far below
+// the template's margin: SpanTemplates::plan checks both.
+struct TemplateRef {
+  const SpanTemplate* t = nullptr;
+  RowSymmetry sym;
+  TemplateRef() = default;
+  TemplateRef(const SpanTemplate* tp) : t(tp) {}  // NOLINT: a template as built
+  TemplateRef(const SpanTemplate* tp, const RowSymmetry& s) : t(tp), sym(s) {}
+  explicit operator bool() const { return t != nullptr; }
+};
+
 // What a sweep plans with (SpanTemplates::plan): a normal gets templates
-// when this many swept voxels share it (its first build, the region and the
+// when this many swept voxels share it or a normal a row symmetry maps it
+// to (its first build, the region and the
 // jaws, costs about two solved candidates, the late parts about eight:
 // measured on the satellite, the solids and Cassini at W/8, where lower
 // thresholds gained nothing more), and a sweep's templates hold at most
@@ -103,8 +145,11 @@ constexpr uint32_t kTemplateMinVoxels = 8;
 constexpr uint64_t kTemplateMaxRows = uint64_t(1) << 21;
 
 // The templates of one sweep: for the normals that at least `min_voxels` of
-// its voxels share (most shared first, while their estimated rows fit
-// `max_rows`), one per roll. plan() is serial and cheap; build(job) may run
+// its voxels share, counting the voxels of the normals equal to it up to a
+// row symmetry (the most shared classes first, while their estimated rows
+// fit `max_rows`), one per roll, built for one normal of each class and
+// used mapped by the others (the corners of a box, the rim of a cylinder:
+// the lattice repeats them mirrored). plan() is serial and cheap; build(job) may run
 // in parallel over jobs; at() is read-only.
 class SpanTemplates {
  public:
@@ -113,15 +158,13 @@ class SpanTemplates {
             uint32_t rolls, double standoff, uint32_t min_voxels, uint64_t max_rows);
   size_t jobs() const { return tpl_.size(); }
   void build(size_t job, const BoxSet& bs);
-  // The template of candidate (voxels[v], roll k), or null.
-  const SpanTemplate* at(size_t v, uint32_t k) const {
+  // The template of candidate (voxels[v], roll k), or none.
+  TemplateRef at(size_t v, uint32_t k) const {
     const uint32_t n = of_voxel_.empty() ? kNone : of_voxel_[v];
-    if (n == kNone) return nullptr;
-    const size_t j = size_t(n) * rolls_ + k;
-    return ok_[j] ? &tpl_[j] : nullptr;
+    return n == kNone ? TemplateRef{} : use(size_t(n) * rolls_ + k);
   }
-  // The template of normal n (bits) at roll k, or null (a linear search: for statistics).
-  const SpanTemplate* find(const Vec3& n, uint32_t k) const;
+  // The template of normal n (bits) at roll k, or none (a linear search: for statistics).
+  TemplateRef find(const Vec3& n, uint32_t k) const;
   size_t normals() const { return normal_.size(); }
   size_t built() const;  // templates usable (not refused for a near-face centre)
 
@@ -130,9 +173,20 @@ class SpanTemplates {
   uint32_t rolls_ = 1;
   double standoff_ = 0, margin_ = 0;
   std::vector<uint32_t> of_voxel_;      // per swept voxel: its normal's number, or kNone
-  std::vector<Vec3> normal_;            // the normals planned, most shared first
-  std::vector<SpanTemplate> tpl_;       // normal * rolls + roll
+  std::vector<Vec3> normal_;            // the normals planned, most shared class first
+  // Per normal * rolls + roll: which built template it uses, mapped how.
+  struct Use {
+    uint32_t tpl = kNone;
+    RowSymmetry sym;
+  };
+  std::vector<Use> use_;
+  std::vector<uint32_t> built_slot_;    // per built template: its normal * rolls + roll
+  std::vector<SpanTemplate> tpl_;       // the built ones (the classes' representatives)
   std::vector<uint8_t> ok_;
+  TemplateRef use(size_t slot) const {
+    const Use& u = use_[slot];
+    return u.tpl != kNone && ok_[u.tpl] ? TemplateRef{&tpl_[u.tpl], u.sym} : TemplateRef{};
+  }
 };
 
 // region_total, region_occupied and collisions of a candidate at voxel v
@@ -142,37 +196,55 @@ class SpanTemplates {
 // `refused`: the count needed late parts that were refused; the caller
 // solves the candidate instead.
 template <class G, class Cap = NoCollisionCap>
-GM_HD_INLINE uint32_t probe_boxes_template(const G& g, const SpanTemplate& t, const Index3& v, gm_probes& out,
+GM_HD_INLINE uint32_t probe_boxes_template(const G& g, const TemplateRef& ref, const Index3& v, gm_probes& out,
                                            const BrickView* bricks, ProbeStats* st, bool& refused, Cap cap_of = Cap{}) {
   using Row = typename G::Row;
   using Layer = typename G::Layer;
+  const SpanTemplate& t = *ref.t;
+  const RowSymmetry& sym = ref.sym;
   const GridShape& sh = g.shape();
   const int64_t gmi = sh.min.i, gnx = sh.nx;
   const int64_t bj = int64_t(v.j) - sh.min.j, bk = int64_t(v.k) - sh.min.k, vi = v.i;
   uint64_t words = 0, rows = 0;
-  // Whether every centre of the index range [lo, hi] (relative to v) lies in the grid.
-  auto in_grid = [&](const int16_t* lo, const int16_t* hi) GM_LAMBDA_INLINE {
+  // The index range [lo, hi] of t (relative to v) mapped by sym: whether it
+  // lies in the grid, whether the bricks hold an occupied voxel in it.
+  auto in_grid = [&](const int16_t* tlo, const int16_t* thi) GM_LAMBDA_INLINE {
+    int16_t lo[3], hi[3];
+    sym.apply(tlo, thi, lo, hi);
     return vi + lo[0] >= gmi && vi + hi[0] < gmi + gnx && bj + lo[1] >= 0 && bj + hi[1] < sh.ny &&
            bk + lo[2] >= 0 && bk + hi[2] < sh.nz;
   };
-  // Occupied centres of rows [r0, r1), stopping once n + `have` reaches `cap`;
-  // `inside`: the rows lie in the grid (in_grid of a range holding them).
+  auto bricks_any = [&](const int16_t* tlo, const int16_t* thi) GM_LAMBDA_INLINE {
+    int16_t lo[3], hi[3];
+    sym.apply(tlo, thi, lo, hi);
+    if (st) ++st->brick_queries;
+    return bricks->any(vi + lo[0], vi + hi[0], v.j + lo[1], v.j + hi[1], v.k + lo[2], v.k + hi[2]);
+  };
+  // Occupied centres of rows [r0, r1) (mapped by sym), stopping once n +
+  // `have` reaches `cap`; `inside`: the rows lie in the grid (in_grid of a
+  // range holding them).
   auto count = [&](const SpanRow* rs, uint32_t r0, uint32_t r1, uint32_t have, uint32_t cap,
                    bool inside) GM_LAMBDA_INLINE {
     uint32_t n = have;
     if constexpr (std::is_same_v<G, DenseGridView>) {
       if (inside) {
         // Rows straight from the word array: no clamping, no layer lookups.
+        // The template's row (dj, dk) is the word offset dj sj + dk sk; its
+        // span [a, c] is [x0 + a, x0 + c], or [x0 - c, x0 - a] mirrored.
         const int64_t wpr = g.wpr, layer_words = sh.ny * wpr, x0 = vi - gmi;
+        const int64_t wj = sym.sy * wpr, wk = sym.sz * layer_words;
+        const int64_t sj = sym.swap ? wk : wj, sk = sym.swap ? wj : wk;
+        const bool flip = sym.sx < 0;
         const uint64_t* at_v = g.words + bk * layer_words + bj * wpr;
         for (uint32_t r = r0; r < r1; ++r) {
           const SpanRow& s = rs[r];
-          const uint64_t* row = at_v + s.dk * layer_words + s.dj * wpr;
+          const uint64_t* row = at_v + s.dj * sj + s.dk * sk;
+          const int64_t a = x0 + (flip ? -s.c : s.a), c = x0 + (flip ? -s.a : s.c);
           if (st) {
             ++rows;
-            words += probe_detail::span_words(gmi, gnx, vi + s.a, vi + s.c);
+            words += probe_detail::span_words(0, gnx, a, c);
           }
-          n += uint32_t(count_row_bits(row, x0 + s.a, x0 + s.c));
+          n += uint32_t(count_row_bits(row, a, c));
           if (n >= cap) break;
         }
         return n;
@@ -182,7 +254,7 @@ GM_HD_INLINE uint32_t probe_boxes_template(const G& g, const SpanTemplate& t, co
     bool kok = false;
     Layer layer{};
     for (uint32_t r = r0; r < r1; ++r) {
-      const SpanRow& s = rs[r];
+      const SpanRow s = sym.apply(rs[r]);
       const int64_t dk = bk + s.dk;
       if (dk != cur) {
         cur = dk;
@@ -210,25 +282,14 @@ GM_HD_INLINE uint32_t probe_boxes_template(const G& g, const SpanTemplate& t, co
   // Parts [p0, p1) of rows rs, from row r0, until the collisions reach cap.
   auto parts = [&](const SpanRow* rs, uint32_t p0, uint32_t p1, uint32_t r0, bool inside) GM_LAMBDA_INLINE {
     for (uint32_t p = p0; p < p1 && coll < cap; r0 = t.part_end[p++]) {
-      if (t.part_bricks[p] && bricks) {
-        const int16_t* lo = t.part_lo[p];
-        const int16_t* hi = t.part_hi[p];
-        if (st) ++st->brick_queries;
-        if (!bricks->any(vi + lo[0], vi + hi[0], v.j + lo[1], v.j + hi[1], v.k + lo[2], v.k + hi[2])) continue;
-      }
+      if (t.part_bricks[p] && bricks && !bricks_any(t.part_lo[p], t.part_hi[p])) continue;
       coll = count(rs, r0, t.part_end[p], coll, cap, inside);
     }
   };
   parts(t.rows.data(), 0, t.early, t.region_end, early_inside);
   if (coll < cap && t.early < t.nparts) {
     // The late parts, unless the bricks show them all empty.
-    bool need = true;
-    if (bricks) {
-      if (st) ++st->brick_queries;
-      need = bricks->any(vi + t.late_lo[0], vi + t.late_hi[0], v.j + t.late_lo[1], v.j + t.late_hi[1],
-                         v.k + t.late_lo[2], v.k + t.late_hi[2]);
-    }
-    if (need) {
+    if (!bricks || bricks_any(t.late_lo, t.late_hi)) {
       if (!complete_span_template(t)) {
         refused = true;
         return cap;
