@@ -109,6 +109,10 @@ SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
     templates.plan(s, voxels, setup.boxes, g.shape(), R, opt.standoff, kTemplateMinVoxels, kTemplateMaxRows);
   std::atomic<int64_t> cpu_ns{thread_cpu_ns() - plan0};
   std::atomic<uint64_t> templated{0};
+  // The rolls' cosines and sines, once (candidate_frame's own values):
+  // every candidate's frame is then candidate_frame_cs, without a libm call.
+  std::vector<double> roll_cos(R), roll_sin(R);
+  for (uint32_t k = 0; k < R; ++k) roll_cos_sin(k, R, roll_cos[k], roll_sin[k]);
   r.seconds_setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
 #pragma omp parallel num_threads(r.threads)
@@ -128,7 +132,7 @@ SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
         continue;
       const uint32_t si = voxels[size_t(v)];
       const Vec3 c = voxel_centre(s.voxels[si], h);
-      const Frame f0 = candidate_frame(c, s.normals[si], opt.standoff, 0, R);
+      const Frame f0 = candidate_frame_cs(c, s.normals[si], opt.standoff, roll_cos[0], roll_sin[0]);
       // Body boxes free at every roll of this voxel, proven once for all R
       // (not with a score floor: it settles most candidates before their
       // base, and the proof would cost more than it saves; nor when every
@@ -145,7 +149,7 @@ SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
       // voxel alone, so no thread or rank count changes it.
       bool try_floor = floor.active();
       for (uint32_t k = 0; k < R; ++k) {
-        const Frame f = k == 0 ? f0 : candidate_frame(c, s.normals[si], opt.standoff, k, R);
+        const Frame f = k == 0 ? f0 : candidate_frame_cs(c, s.normals[si], opt.standoff, roll_cos[k], roll_sin[k]);
         if (tree) {
           probe_reference(g, s, setup, f, oracle, probes[k], rays.data() + size_t(k) * nrays);
         } else {

@@ -234,18 +234,30 @@ GM_HD_INLINE uint32_t probe_boxes_template(const G& g, const TemplateRef& ref, c
         const int64_t wpr = g.wpr, layer_words = sh.ny * wpr, x0 = vi - gmi;
         const int64_t wj = sym.sy * wpr, wk = sym.sz * layer_words;
         const int64_t sj = sym.swap ? wk : wj, sk = sym.swap ? wj : wk;
-        const bool flip = sym.sx < 0;
         const uint64_t* at_v = g.words + bk * layer_words + bj * wpr;
-        for (uint32_t r = r0; r < r1; ++r) {
-          const SpanRow& s = rs[r];
-          const uint64_t* row = at_v + s.dj * sj + s.dk * sk;
-          const int64_t a = x0 + (flip ? -s.c : s.a), c = x0 + (flip ? -s.a : s.c);
-          if (st) {
-            ++rows;
-            words += probe_detail::span_words(0, gnx, a, c);
+        // One loop per (mirrored, statistics) pair: neither test in the loop.
+        auto loop = [&](auto flip_c, auto stats_c) GM_LAMBDA_INLINE {
+          constexpr bool kFlip = decltype(flip_c)::value, kStats = decltype(stats_c)::value;
+          for (uint32_t r = r0; r < r1; ++r) {
+            const SpanRow& s = rs[r];
+            const uint64_t* row = at_v + s.dj * sj + s.dk * sk;
+            const int64_t a = x0 + (kFlip ? -s.c : s.a), c = x0 + (kFlip ? -s.a : s.c);
+            if constexpr (kStats) {
+              ++rows;
+              words += probe_detail::span_words(0, gnx, a, c);
+            }
+            n += uint32_t(count_row_bits(row, a, c));
+            if (n >= cap) break;
           }
-          n += uint32_t(count_row_bits(row, a, c));
-          if (n >= cap) break;
+        };
+        using T = std::true_type;
+        using F = std::false_type;
+        if (sym.sx < 0) {
+          if (st) loop(T{}, T{});
+          else loop(T{}, F{});
+        } else {
+          if (st) loop(F{}, T{});
+          else loop(F{}, F{});
         }
         return n;
       }
