@@ -66,7 +66,13 @@ NormalTableData::NormalTableData(int r) {
           ++ball;
         }
         for (int t = 0; t < 3; ++t) {
-          auto at = [&](int c) { return int(std::floor(0.25 * (t + 1) * c + 0.5)) + r; };
+          // Nearest, halves away from the centre on both sides: a mirrored
+          // neighbourhood hides the mirrored voxels, so that a mirror image
+          // of a shape gets the mirror image of its normals.
+          auto at = [&](int c) {
+            const double u = 0.25 * (t + 1) * c;
+            return int(u < 0 ? -std::floor(-u + 0.5) : std::floor(u + 0.5)) + r;
+          };
           hide[size_t(3 * (row * side + x + r) + t)] = {uint16_t(at(y) + at(z) * side), uint16_t(at(x))};
         }
       }

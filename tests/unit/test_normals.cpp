@@ -4,10 +4,12 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <functional>
 #include <iostream>
+#include <map>
 #include <random>
 #include <vector>
 
@@ -292,6 +294,53 @@ TEST(Normals, DeterministicAcrossThreadCounts) {
                                s1.normals.size() * sizeof(Vec3)))
           << threads << " threads";
     }
+  }
+}
+
+// A mirror image of a shape (a lattice mirror: x -> -x maps centre i to
+// -1 - i; likewise y and z; or y and z swapped) gets the mirror image of
+// its normals, to the last few bits of the eigen solve: the hidden-voxel
+// test rounds its samples symmetrically. Span templates share their rows
+// between such voxels (span_template.hpp), so the tolerance is theirs.
+TEST(Normals, MirrorImagesGetMirroredNormals) {
+  const Orientation f = orientations(1, 77)[0];
+  const Vec3 c{3.3 * kH, -2.1 * kH, 1.7 * kH};
+  // A ball with a tilted 6h plate through it, off the mirror planes.
+  auto shape = [&](Vec3 p) {
+    const Vec3 d = p - c;
+    const bool ball = dot(d, d) <= (9 * kH) * (9 * kH);
+    const bool plate = std::fabs(dot(d, f.u)) <= 16 * kH && std::fabs(dot(d, f.v)) <= 11 * kH &&
+                       std::fabs(dot(d, f.n)) <= 3 * kH;
+    return ball || plate;
+  };
+  struct Mirror {
+    const char* name;
+    std::function<Vec3(Vec3)> apply;
+    std::function<Index3(Index3)> index;
+  };
+  const std::vector<Mirror> mirrors = {
+      {"x", [](Vec3 p) { return Vec3{-p.x, p.y, p.z}; }, [](Index3 v) { return Index3{-1 - v.i, v.j, v.k}; }},
+      {"y", [](Vec3 p) { return Vec3{p.x, -p.y, p.z}; }, [](Index3 v) { return Index3{v.i, -1 - v.j, v.k}; }},
+      {"z", [](Vec3 p) { return Vec3{p.x, p.y, -p.z}; }, [](Index3 v) { return Index3{v.i, v.j, -1 - v.k}; }},
+      {"y <-> z", [](Vec3 p) { return Vec3{p.x, p.z, p.y}; }, [](Index3 v) { return Index3{v.i, v.k, v.j}; }},
+  };
+  const Surface a = surface_with_normals(voxelise(Vec3{0, 0, 0}, 30 * kH, shape));
+  for (const Mirror& m : mirrors) {
+    SCOPED_TRACE(m.name);
+    const Surface b = surface_with_normals(voxelise(Vec3{0, 0, 0}, 30 * kH, [&](Vec3 p) { return shape(m.apply(p)); }));
+    ASSERT_EQ(a.voxels.size(), b.voxels.size());
+    std::map<std::array<int32_t, 3>, Vec3> normal_of;
+    for (size_t q = 0; q < b.voxels.size(); ++q) normal_of[{b.voxels[q].i, b.voxels[q].j, b.voxels[q].k}] = b.normals[q];
+    double worst = 0;
+    for (size_t q = 0; q < a.voxels.size(); ++q) {
+      const Index3 w = m.index(a.voxels[q]);
+      auto it = normal_of.find({w.i, w.j, w.k});
+      ASSERT_NE(it, normal_of.end()) << "voxel " << q << " has no mirror image on the surface";
+      const Vec3 want = m.apply(a.normals[q]);
+      worst = std::max({worst, std::fabs(it->second.x - want.x), std::fabs(it->second.y - want.y),
+                        std::fabs(it->second.z - want.z)});
+    }
+    EXPECT_LE(worst, 1e-14);
   }
 }
 
