@@ -133,33 +133,6 @@ struct RootLines {
     }
     out = {a, c};
   }
-  // Rows [j0, j1] of layer k hold every row that row() does not find
-  // empty: elsewhere the grown lower root of some slab s lies more than a
-  // voxel above the grown upper root of another slab t, a linear condition
-  // in j (flat slabs are left out: they only empty rows further).
-  void layer_rows(int64_t k, int64_t jlo, int64_t jhi, int64_t& j0, int64_t& j1) const {
-    double ylo = double(jlo), yhi = double(jhi);
-    const double fk = double(k);
-    for (int s = 0; s < 3; ++s)
-      for (int t = 0; t < 3; ++t) {
-        const Slab &p = slab[s], &q = slab[t];
-        if (s == t || p.flat || q.flat) continue;
-        // (p.lo0 - p.w) - (q.hi0 + q.w) + k (p.ck - q.ck) + j (p.cj - q.cj) <= 1
-        const double e = (p.lo0 - p.w) - (q.hi0 + q.w) + fk * (p.ck - q.ck), d = p.cj - q.cj;
-        if (d > 1e-9) {
-          yhi = std::min(yhi, (1 - e) / d);
-        } else if (d < -1e-9) {
-          ylo = std::max(ylo, (1 - e) / d);
-        } else if (e > 1 + 1e-6 * (std::fabs(d) * (std::fabs(double(jlo)) + std::fabs(double(jhi))) + 1)) {
-          j0 = jhi + 1;  // no row of this layer
-          j1 = jhi;
-          return;
-        }
-      }
-    // One row more on each side: far above the rounding of these bounds.
-    j0 = ylo > double(jlo) + 1 ? int64_t(std::floor(ylo)) - 1 : jlo;
-    j1 = yhi < double(jhi) - 1 ? int64_t(std::ceil(yhi)) + 1 : jhi;
-  }
 };
 
 // Whether a relative index range fits SpanRow's int16 offsets, with a
@@ -183,18 +156,15 @@ bool box_rows(const Box& b, const Frame& fv, double h, double eps, double margin
   if (!fits_span_row(r)) return false;
   const RootLines lines(b, fv, h, eps, margin, r);
   rows.clear();
-  for (int64_t k = r.lo[2]; k <= r.hi[2]; ++k) {
-    int64_t j0, j1;
-    lines.layer_rows(k, r.lo[1], r.hi[1], j0, j1);
+  for (int64_t k = r.lo[2]; k <= r.hi[2]; ++k)
     for (int64_t j = r.lo[1]; j <= r.hi[1]; ++j) {
-      Interval q{1, 0};
-      bool certain = true;
-      if (j >= j0 && j <= j1) lines.row(j, k, q, certain);
+      Interval q;
+      bool certain;
+      lines.row(j, k, q, certain);
       if (!certain && !solved_row(b, fv, h, eps, margin, j, k, r.lo[0], r.hi[0], q)) return false;
       if (q.a <= q.c && (q.a <= r.lo[0] || q.c >= r.hi[0])) return false;  // beyond the range (never expected)
       rows.push_back(q);
     }
-  }
   return true;
 }
 
