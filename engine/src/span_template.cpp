@@ -170,50 +170,37 @@ bool box_rows(const Box& b, const Frame& fv, double h, double eps, double margin
 
 }  // namespace
 
-bool build_span_template(const BoxSet& bs, const Vec3& x, const Vec3& y, const Vec3& z, const Vec3& offset,
-                         double margin, SpanTemplate& out, bool early_only) {
-  const double h = bs.leaf, eps = bs.eps;
-  for (const Vec3* a : {&x, &y, &z, &offset})
-    if (!std::isfinite(a->x) || !std::isfinite(a->y) || !std::isfinite(a->z)) return false;
-  // Voxel 0's centre is (h/2, h/2, h/2): with this origin, centre d minus
-  // the origin is d h - offset, as centre (v + d) minus the candidate's.
-  const Frame fv{{0.5 * h + offset.x, 0.5 * h + offset.y, 0.5 * h + offset.z}, x, y, z};
-  const uint32_t nb = bs.nbody;
-  // Counting order: the jaws first, then the others.
-  uint32_t order[kMaxBodyBoxes];
+namespace {
+
+// The body's counting order: the jaws first, then the others; returns the
+// number of jaws.
+uint32_t counting_order(const BoxSet& bs, uint32_t order[kMaxBodyBoxes]) {
   uint32_t n = 0;
-  for (uint32_t b = 0; b < nb; ++b)
+  for (uint32_t b = 0; b < bs.nbody; ++b)
     if ((bs.jaws >> b) & 1u) order[n++] = b;
   const uint32_t njaws = n;
-  for (uint32_t b = 0; b < nb; ++b)
+  for (uint32_t b = 0; b < bs.nbody; ++b)
     if (!((bs.jaws >> b) & 1u)) order[n++] = b;
-  const uint32_t built = early_only ? njaws : nb;  // parts built now
-  IndexRange rr, br[kMaxBodyBoxes];
-  // Scratch kept per thread: a sweep's templates allocate one row array each.
-  thread_local std::vector<Interval> reg, body[kMaxBodyBoxes];
-  thread_local std::vector<SpanRow> rows;
-  if (!box_rows(bs.region, fv, h, eps, margin, rr, reg)) return false;
-  for (uint32_t p = 0; p < built; ++p)
-    if (!box_rows(bs.body[order[p]], fv, h, eps, margin, br[order[p]], body[order[p]])) return false;
-  auto interval_at = [](const IndexRange& r, const std::vector<Interval>& rows, int64_t j, int64_t k) {
-    if (j < r.lo[1] || j > r.hi[1] || k < r.lo[2] || k > r.hi[2]) return Interval{1, 0};
-    return rows[size_t((k - r.lo[2]) * (r.hi[1] - r.lo[1] + 1) + (j - r.lo[1]))];
-  };
-  out = SpanTemplate{};
-  rows.clear();
-  for (int64_t k = rr.lo[2]; k <= rr.hi[2]; ++k)
-    for (int64_t j = rr.lo[1]; j <= rr.hi[1]; ++j) {
-      const Interval q = interval_at(rr, reg, j, k);
-      if (q.a > q.c) continue;
-      out.region_total += uint32_t(q.c - q.a + 1);
-      rows.push_back({int16_t(j), int16_t(k), int16_t(q.a), int16_t(q.c)});
-    }
-  out.region_end = uint32_t(rows.size());
-  out.nparts = nb;
-  out.early = built;
-  // Part p: box order[p] less the region and the parts before it (each row
-  // a few sorted, disjoint intervals).
-  for (uint32_t p = 0; p < built; ++p) {
+  return njaws;
+}
+
+// Row (j, k) of a box's rows (box_rows over index range r).
+Interval interval_at(const IndexRange& r, const std::vector<Interval>& rows, int64_t j, int64_t k) {
+  if (j < r.lo[1] || j > r.hi[1] || k < r.lo[2] || k > r.hi[2]) return Interval{1, 0};
+  return rows[size_t((k - r.lo[2]) * (r.hi[1] - r.lo[1] + 1) + (j - r.lo[1]))];
+}
+
+// Parts [p0, p1) of the body in `order`, appended to `rows`: part p is box
+// order[p]'s rows (br, body: box_rows of each box) less what
+// `earlier(j, k, cut)` cuts from row (j, k) (the region and the parts before
+// p0) and less the parts [p0, p); each row a few sorted, disjoint, maximal
+// intervals, the same whatever order the cuts come in. Fills out's
+// part_end (as indices of `rows`), part_bricks and part ranges.
+template <class Earlier>
+void append_parts(const BoxSet& bs, const uint32_t* order, uint32_t p0, uint32_t p1, const IndexRange* br,
+                  const std::vector<Interval>* body, Earlier&& earlier, std::vector<SpanRow>& rows,
+                  SpanTemplate& out) {
+  for (uint32_t p = p0; p < p1; ++p) {
     const uint32_t b = order[p];
     const IndexRange& r = br[b];
     int64_t lo[3] = {INT64_MAX, INT64_MAX, INT64_MAX}, hi[3] = {INT64_MIN, INT64_MIN, INT64_MIN};
@@ -227,7 +214,7 @@ bool build_span_template(const BoxSet& bs, const Vec3& x, const Vec3& y, const V
         uint32_t np = 1;
         pc[0] = q;
         auto cut = [&](const Interval& t) {
-          if (t.a > t.c) return;
+          if (t.a > t.c || np == 0) return;
           Interval kept[kMaxBodyBoxes + 2];
           uint32_t nk = 0;
           for (uint32_t x = 0; x < np; ++x) {
@@ -242,8 +229,8 @@ bool build_span_template(const BoxSet& bs, const Vec3& x, const Vec3& y, const V
           np = nk;
           for (uint32_t x = 0; x < nk; ++x) pc[x] = kept[x];
         };
-        cut(interval_at(rr, reg, j, k));
-        for (uint32_t e = 0; e < p && np; ++e) cut(interval_at(br[order[e]], body[order[e]], j, k));
+        earlier(j, k, cut);
+        for (uint32_t e = p0; e < p && np; ++e) cut(interval_at(br[order[e]], body[order[e]], j, k));
         for (uint32_t x = 0; x < np; ++x) {
           const Interval& s = pc[x];
           rows.push_back({int16_t(j), int16_t(k), int16_t(s.a), int16_t(s.c)});
@@ -263,6 +250,103 @@ bool build_span_template(const BoxSet& bs, const Vec3& x, const Vec3& y, const V
       out.part_hi[p][a] = lo[a] <= hi[a] ? int16_t(hi[a]) : int16_t(-1);
     }
   }
+}
+
+// Voxel 0's centre is (h/2, h/2, h/2): with this origin, centre d minus the
+// origin is d h - offset, as centre (v + d) minus the candidate's.
+Frame template_frame(double h, const Vec3& x, const Vec3& y, const Vec3& z, const Vec3& offset) {
+  return Frame{{0.5 * h + offset.x, 0.5 * h + offset.y, 0.5 * h + offset.z}, x, y, z};
+}
+
+// t's late parts, from its pose: the late boxes' rows less t's own rows
+// (the region and the early parts, which hold the same centres as their
+// boxes) and less the late parts before them; false when a late box has
+// a centre within the margin of a face.
+bool build_late_parts(SpanTemplate& t) {
+  const BoxSet& bs = *t.boxes;
+  const double h = bs.leaf, eps = bs.eps;
+  const Frame fv = template_frame(h, t.x, t.y, t.z, t.offset);
+  uint32_t order[kMaxBodyBoxes];
+  counting_order(bs, order);
+  IndexRange br[kMaxBodyBoxes];
+  thread_local std::vector<Interval> body[kMaxBodyBoxes];
+  for (uint32_t p = t.early; p < t.nparts; ++p)
+    if (!box_rows(bs.body[order[p]], fv, h, eps, t.margin, br[order[p]], body[order[p]])) return false;
+  // t's rows by row (j, k): a counting sort over their index range.
+  thread_local std::vector<uint32_t> first, piece;
+  const int64_t j0 = t.rows_lo[1], k0 = t.rows_lo[2], nj = t.rows_hi[1] - j0 + 1, nk = t.rows_hi[2] - k0 + 1;
+  const size_t cells = t.rows.empty() ? 0 : size_t(nj * nk);
+  first.assign(cells + 1, 0);
+  for (const SpanRow& q : t.rows) ++first[size_t((q.dk - k0) * nj + (q.dj - j0)) + 1];
+  for (size_t c = 0; c < cells; ++c) first[c + 1] += first[c];
+  piece.resize(t.rows.size());
+  {
+    thread_local std::vector<uint32_t> fill;
+    fill.assign(first.begin(), first.end());
+    for (uint32_t r = 0; r < t.rows.size(); ++r) {
+      const SpanRow& q = t.rows[r];
+      piece[fill[size_t((q.dk - k0) * nj + (q.dj - j0))]++] = r;
+    }
+  }
+  // Row (j, k)'s pieces, merged where they touch: the region and the early
+  // boxes' union there, at most one interval per box (so the cuts of a late
+  // row stay within append_parts' bound).
+  thread_local std::vector<Interval> merged;
+  auto earlier = [&](int64_t j, int64_t k, auto& cut) {
+    if (cells == 0 || j < j0 || j >= j0 + nj || k < k0 || k >= k0 + nk) return;
+    const size_t c = size_t((k - k0) * nj + (j - j0));
+    merged.clear();
+    for (uint32_t x = first[c]; x < first[c + 1]; ++x) merged.push_back({t.rows[piece[x]].a, t.rows[piece[x]].c});
+    std::sort(merged.begin(), merged.end(), [](const Interval& u, const Interval& v) { return u.a < v.a; });
+    size_t m = 0;
+    for (size_t x = 1; x < merged.size(); ++x) {
+      if (merged[x].a <= merged[m].c + 1) merged[m].c = std::max(merged[m].c, merged[x].c);
+      else merged[++m] = merged[x];
+    }
+    if (!merged.empty()) merged.resize(m + 1);
+    for (const Interval& u : merged) cut(u);
+  };
+  thread_local std::vector<SpanRow> rows;
+  rows.clear();
+  append_parts(bs, order, t.early, t.nparts, br, body, earlier, rows, t);
+  t.late_rows.assign(rows.begin(), rows.end());
+  return true;
+}
+
+}  // namespace
+
+bool build_span_template(const BoxSet& bs, const Vec3& x, const Vec3& y, const Vec3& z, const Vec3& offset,
+                         double margin, SpanTemplate& out, bool early_only) {
+  const double h = bs.leaf, eps = bs.eps;
+  for (const Vec3* a : {&x, &y, &z, &offset})
+    if (!std::isfinite(a->x) || !std::isfinite(a->y) || !std::isfinite(a->z)) return false;
+  const Frame fv = template_frame(h, x, y, z, offset);
+  const uint32_t nb = bs.nbody;
+  uint32_t order[kMaxBodyBoxes];
+  const uint32_t njaws = counting_order(bs, order);
+  const uint32_t built = early_only ? njaws : nb;  // parts built now
+  IndexRange rr, br[kMaxBodyBoxes];
+  // Scratch kept per thread: a sweep's templates allocate one row array each.
+  thread_local std::vector<Interval> reg, body[kMaxBodyBoxes];
+  thread_local std::vector<SpanRow> rows;
+  if (!box_rows(bs.region, fv, h, eps, margin, rr, reg)) return false;
+  for (uint32_t p = 0; p < built; ++p)
+    if (!box_rows(bs.body[order[p]], fv, h, eps, margin, br[order[p]], body[order[p]])) return false;
+  out = SpanTemplate{};
+  rows.clear();
+  for (int64_t k = rr.lo[2]; k <= rr.hi[2]; ++k)
+    for (int64_t j = rr.lo[1]; j <= rr.hi[1]; ++j) {
+      const Interval q = interval_at(rr, reg, j, k);
+      if (q.a > q.c) continue;
+      out.region_total += uint32_t(q.c - q.a + 1);
+      rows.push_back({int16_t(j), int16_t(k), int16_t(q.a), int16_t(q.c)});
+    }
+  out.region_end = uint32_t(rows.size());
+  out.nparts = nb;
+  out.early = built;
+  // Part p: box order[p] less the region and the parts before it.
+  append_parts(bs, order, 0, built, br, body, [&](int64_t j, int64_t k, auto& cut) { cut(interval_at(rr, reg, j, k)); },
+               rows, out);
   out.rows.assign(rows.begin(), rows.end());
   for (const SpanRow& q : rows) {
     const int16_t lo[3] = {q.a, q.dj, q.dk}, hi[3] = {q.c, q.dj, q.dk};
@@ -305,22 +389,7 @@ bool complete_span_template(const SpanTemplate& tc) {
   if (s == 2 || s == 3) return s == 2;
   uint8_t idle = 0;
   if (t.late.v.compare_exchange_strong(idle, 1, std::memory_order_acquire)) {
-    // The whole template afresh (the same code, so the same early parts),
-    // of which the late parts are kept.
-    thread_local SpanTemplate whole;
-    const bool ok = build_span_template(*t.boxes, t.x, t.y, t.z, t.offset, t.margin, whole);
-    if (ok) {
-      const uint32_t base = t.early ? whole.part_end[t.early - 1] : whole.region_end;
-      t.late_rows.assign(whole.rows.begin() + base, whole.rows.end());
-      for (uint32_t p = t.early; p < t.nparts; ++p) {
-        t.part_end[p] = whole.part_end[p] - base;
-        t.part_bricks[p] = whole.part_bricks[p];
-        for (int a = 0; a < 3; ++a) {
-          t.part_lo[p][a] = whole.part_lo[p][a];
-          t.part_hi[p][a] = whole.part_hi[p][a];
-        }
-      }
-    }
+    const bool ok = build_late_parts(t);
     t.late.v.store(ok ? 2 : 3, std::memory_order_release);
     return ok;
   }
