@@ -482,8 +482,11 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
                      1;
   margin_ = 1e-12 * 3 * (ext * h + 2 * reach + std::fabs(standoff) + h);
   // Normals by the number of swept voxels that share them: an open-addressing
-  // table of normal numbers (a few allocations per sweep, not one per normal).
-  std::vector<uint32_t> count, first;
+  // table of normal numbers (a few allocations per sweep, not one per normal),
+  // the distinct normals kept in order (nrm: what the steps below read,
+  // instead of the surface's far larger array).
+  std::vector<uint32_t> count;
+  std::vector<Vec3> nrm;
   std::vector<uint32_t> nid(voxels.size());
   size_t cap = 16;
   while (cap < 2 * voxels.size()) cap *= 2;
@@ -492,11 +495,11 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
   for (size_t v = 0; v < voxels.size(); ++v) {
     const NormalKey key = key_of(s.normals[voxels[v]]);
     size_t i = hash(key) & (cap - 1);
-    while (slot[i] != kNone && !(key_of(s.normals[first[slot[i]]]) == key)) i = (i + 1) & (cap - 1);
+    while (slot[i] != kNone && !(key_of(nrm[slot[i]]) == key)) i = (i + 1) & (cap - 1);
     if (slot[i] == kNone) {
       slot[i] = uint32_t(count.size());
       count.push_back(0);
-      first.push_back(voxels[v]);
+      nrm.push_back(s.normals[voxels[v]]);
     }
     ++count[slot[i]];
     nid[v] = slot[i];
@@ -507,17 +510,20 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
   // about once in 10^4: they only lose the sharing), then checked exactly.
   const uint32_t nq = uint32_t(count.size());
   const std::array<RowSymmetry, 16> syms = row_symmetries();
-  std::vector<std::array<int64_t, 3>> cell(nq);
+  // Sorted by (the cell's hash, most shared first, q): a group of equal
+  // hashes holds every normal of its cells (a collision only adds normals
+  // the exact check turns away).
+  std::vector<std::pair<uint64_t, uint64_t>> keyed(nq);
   for (uint32_t q = 0; q < nq; ++q) {
-    const Vec3& n = s.normals[first[q]];
+    const Vec3& n = nrm[q];
     const double a = std::fabs(n.x), b = std::fabs(n.y), c = std::fabs(n.z);
-    cell[q] = {int64_t(a * 1e10), int64_t(std::min(b, c) * 1e10), int64_t(std::max(b, c) * 1e10)};
+    const uint64_t c0 = uint64_t(a * 1e10), c1 = uint64_t(std::min(b, c) * 1e10), c2 = uint64_t(std::max(b, c) * 1e10);
+    uint64_t x = c0 * 0x9E3779B97F4A7C15ull ^ (c1 + 0x632BE59BD9B4E019ull) * 0xC2B2AE3D27D4EB4Full ^ c2 * 0x165667B19E3779F9ull;
+    keyed[q] = {x ^ (x >> 29), (uint64_t(UINT32_MAX - count[q]) << 32) | q};
   }
+  std::sort(keyed.begin(), keyed.end());
   std::vector<uint32_t> byc(nq);
-  for (uint32_t q = 0; q < nq; ++q) byc[q] = q;
-  std::sort(byc.begin(), byc.end(), [&](uint32_t a, uint32_t b) {
-    return cell[a] != cell[b] ? cell[a] < cell[b] : (count[a] != count[b] ? count[a] > count[b] : a < b);
-  });
+  for (uint32_t q = 0; q < nq; ++q) byc[q] = uint32_t(keyed[q].second);
   // rep[q]: the normal representing q's class (the most shared of it, the
   // first met in byc's order); sym_of[q] maps rep[q] to q.
   std::vector<uint32_t> rep(nq, kNone), class_count(nq, 0);
@@ -525,13 +531,13 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
   std::vector<uint32_t> group_reps;
   for (size_t g0 = 0; g0 < byc.size();) {
     size_t g1 = g0 + 1;
-    while (g1 < byc.size() && cell[byc[g1]] == cell[byc[g0]]) ++g1;
+    while (g1 < byc.size() && keyed[g1].first == keyed[g0].first) ++g1;
     group_reps.clear();
     for (size_t x = g0; x < g1; ++x) {
       const uint32_t q = byc[x];
-      const Vec3& n = s.normals[first[q]];
+      const Vec3& n = nrm[q];
       for (size_t gr = 0; gr < group_reps.size() && rep[q] == kNone; ++gr) {
-        const Vec3& nr = s.normals[first[group_reps[gr]]];
+        const Vec3& nr = nrm[group_reps[gr]];
         for (const RowSymmetry& y : syms)
           if (near(y.apply(nr), n)) {
             rep[q] = group_reps[gr];
@@ -576,7 +582,7 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
   for (uint32_t r : classes)
     for (uint32_t x = member_start[r]; x < member_start[r + 1]; ++x) {
       number[members[x]] = uint32_t(normal_.size());
-      normal_.push_back(s.normals[first[members[x]]]);
+      normal_.push_back(nrm[members[x]]);
     }
   if (normal_.empty()) return;
   of_voxel_.resize(voxels.size());
@@ -601,8 +607,8 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
   for (uint32_t r : classes)
     for (uint32_t x = member_start[r] + 1; x < member_start[r + 1]; ++x) {
       const uint32_t m = members[x];
-      const Vec3& nm = s.normals[first[m]];
-      const Vec3& nr = s.normals[first[r]];
+      const Vec3& nm = nrm[m];
+      const Vec3& nr = nrm[r];
       for (uint32_t k = 0; k < rolls_; ++k) {
         const Frame fm = candidate_frame(Vec3{0, 0, 0}, nm, 0, k, rolls_);
         bool found = false;
