@@ -488,21 +488,32 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
   std::vector<uint32_t> count;
   std::vector<Vec3> nrm;
   std::vector<uint32_t> nid(voxels.size());
+  // A slot holds a normal's number and 32 bits of its hash (most probes
+  // end there); the slot of the voxel 16 ahead is prefetched, since a table
+  // of millions of normals misses the cache on nearly every probe.
   size_t cap = 16;
   while (cap < 2 * voxels.size()) cap *= 2;
-  std::vector<uint32_t> slot(cap, kNone);
+  struct Slot {
+    uint32_t id, tag;
+  };
+  std::vector<Slot> slot(cap, Slot{kNone, 0});
   const NormalHash hash;
+  constexpr size_t kAhead = 16;
   for (size_t v = 0; v < voxels.size(); ++v) {
+    if (v + kAhead < voxels.size())
+      __builtin_prefetch(&slot[hash(key_of(s.normals[voxels[v + kAhead]])) & (cap - 1)]);
     const NormalKey key = key_of(s.normals[voxels[v]]);
-    size_t i = hash(key) & (cap - 1);
-    while (slot[i] != kNone && !(key_of(nrm[slot[i]]) == key)) i = (i + 1) & (cap - 1);
-    if (slot[i] == kNone) {
-      slot[i] = uint32_t(count.size());
+    const size_t hv = hash(key);
+    const uint32_t tag = uint32_t(uint64_t(hv) >> 32);
+    size_t i = hv & (cap - 1);
+    while (slot[i].id != kNone && !(slot[i].tag == tag && key_of(nrm[slot[i].id]) == key)) i = (i + 1) & (cap - 1);
+    if (slot[i].id == kNone) {
+      slot[i] = {uint32_t(count.size()), tag};
       count.push_back(0);
       nrm.push_back(s.normals[voxels[v]]);
     }
-    ++count[slot[i]];
-    nid[v] = slot[i];
+    ++count[slot[i].id];
+    nid[v] = slot[i].id;
   }
   // Classes of normals equal up to a row symmetry: keyed by the magnitudes
   // of the components (x, then y and z sorted: what a row symmetry keeps),
@@ -524,49 +535,52 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
   std::sort(keyed.begin(), keyed.end());
   std::vector<uint32_t> byc(nq);
   for (uint32_t q = 0; q < nq; ++q) byc[q] = uint32_t(keyed[q].second);
-  // rep[q]: the normal representing q's class (the most shared of it, the
-  // first met in byc's order); sym_of[q] maps rep[q] to q.
-  std::vector<uint32_t> rep(nq, kNone), class_count(nq, 0);
-  std::vector<RowSymmetry> sym_of(nq);
+  // Worked in byc's order (x: a position there; a normal's count is in its
+  // key): rep_at[x], the position of x's class representative (the most
+  // shared of it, the first met); class_count and group_end at the
+  // representatives. A group of one normal, the most common, reads nothing
+  // else.
+  std::vector<uint32_t> rep_at(nq), class_count(nq, 0), group_end(nq, 0);
+  auto count_at = [&](size_t x) { return uint32_t(UINT32_MAX - uint32_t(keyed[x].second >> 32)); };
   std::vector<uint32_t> group_reps;
-  for (size_t g0 = 0; g0 < byc.size();) {
+  for (size_t g0 = 0; g0 < nq;) {
     size_t g1 = g0 + 1;
-    while (g1 < byc.size() && keyed[g1].first == keyed[g0].first) ++g1;
+    while (g1 < nq && keyed[g1].first == keyed[g0].first) ++g1;
     group_reps.clear();
     for (size_t x = g0; x < g1; ++x) {
-      const uint32_t q = byc[x];
-      const Vec3& n = nrm[q];
-      for (size_t gr = 0; gr < group_reps.size() && rep[q] == kNone; ++gr) {
-        const Vec3& nr = nrm[group_reps[gr]];
-        for (const RowSymmetry& y : syms)
-          if (near(y.apply(nr), n)) {
-            rep[q] = group_reps[gr];
-            sym_of[q] = y;
-            break;
-          }
+      uint32_t rx = uint32_t(x);
+      if (g1 > g0 + 1) {
+        const Vec3& n = nrm[byc[x]];
+        for (size_t gr = 0; gr < group_reps.size() && rx == x; ++gr) {
+          const Vec3& nr = nrm[byc[group_reps[gr]]];
+          for (const RowSymmetry& y : syms)
+            if (near(y.apply(nr), n)) {
+              rx = group_reps[gr];
+              break;
+            }
+        }
       }
-      if (rep[q] == kNone) {
-        rep[q] = q;
-        group_reps.push_back(q);
+      if (rx == x) {
+        group_reps.push_back(rx);
+        group_end[rx] = uint32_t(g1);
       }
-      class_count[rep[q]] += count[q];
+      rep_at[x] = rx;
+      class_count[rx] += count_at(x);
     }
     g0 = g1;
   }
-  std::vector<uint32_t> classes;
-  for (uint32_t q = 0; q < nq; ++q)
-    if (rep[q] == q && class_count[q] >= min_voxels) classes.push_back(q);
+  std::vector<uint32_t> classes;  // representatives' positions
+  for (uint32_t x = 0; x < nq; ++x)
+    if (rep_at[x] == x && class_count[x] >= min_voxels) classes.push_back(x);
   std::sort(classes.begin(), classes.end(), [&](uint32_t a, uint32_t b) {
-    return class_count[a] > class_count[b] || (class_count[a] == class_count[b] && a < b);
+    return class_count[a] > class_count[b] || (class_count[a] == class_count[b] && byc[a] < byc[b]);
   });
-  // The members of each class in byc's order (the representative first).
-  std::vector<uint32_t> members(nq), member_start(nq + 1, 0);
-  for (uint32_t q = 0; q < nq; ++q) ++member_start[rep[q] + 1];
-  for (uint32_t q = 0; q < nq; ++q) member_start[q + 1] += member_start[q];
-  {
-    std::vector<uint32_t> fill(member_start.begin(), member_start.end() - 1);
-    for (uint32_t q : byc) members[fill[rep[q]]++] = q;
-  }
+  // The members of the class represented at rx, in byc's order (rx first):
+  // all in rx's group.
+  auto for_members = [&](uint32_t rx, auto&& f) {
+    for (uint32_t x = rx; x < group_end[rx]; ++x)
+      if (rep_at[x] == rx) f(byc[x]);
+  };
   // Estimated rows of one template: each box's bounding rows. Only the
   // representatives' templates are built, so only they count.
   auto rows_of = [&](const Box& b) {
@@ -579,19 +593,19 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
   const uint64_t most = per ? max_rows / (per * rolls_) : 0;
   if (classes.size() > most) classes.resize(size_t(most));
   std::vector<uint32_t> number(nq, kNone);
-  for (uint32_t r : classes)
-    for (uint32_t x = member_start[r]; x < member_start[r + 1]; ++x) {
-      number[members[x]] = uint32_t(normal_.size());
-      normal_.push_back(nrm[members[x]]);
-    }
+  for (uint32_t rx : classes)
+    for_members(rx, [&](uint32_t q) {
+      number[q] = uint32_t(normal_.size());
+      normal_.push_back(nrm[q]);
+    });
   if (normal_.empty()) return;
   of_voxel_.resize(voxels.size());
   for (size_t v = 0; v < voxels.size(); ++v) of_voxel_[v] = number[nid[v]];
   use_.assign(normal_.size() * rolls_, Use{});
   // Built: every roll of each representative.
-  for (uint32_t r : classes)
+  for (uint32_t rx : classes)
     for (uint32_t k = 0; k < rolls_; ++k) {
-      const uint32_t slot = number[r] * rolls_ + k;
+      const uint32_t slot = number[byc[rx]] * rolls_ + k;
       use_[slot].tpl = uint32_t(built_slot_.size());
       built_slot_.push_back(slot);
     }
@@ -604,9 +618,10 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
   // gets no template.
   const bool flip_ok[4] = {true, boxes_symmetric(bs, -1, 1), boxes_symmetric(bs, 1, -1), boxes_symmetric(bs, -1, -1)};
   const double flips[4][2] = {{1, 1}, {-1, 1}, {1, -1}, {-1, -1}};
-  for (uint32_t r : classes)
-    for (uint32_t x = member_start[r] + 1; x < member_start[r + 1]; ++x) {
-      const uint32_t m = members[x];
+  for (uint32_t rx : classes)
+    for_members(rx, [&](uint32_t m) {
+      const uint32_t r = byc[rx];
+      if (m == r) return;
       const Vec3& nm = nrm[m];
       const Vec3& nr = nrm[r];
       for (uint32_t k = 0; k < rolls_; ++k) {
@@ -629,7 +644,7 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
           }
         }
       }
-    }
+    });
 }
 
 void SpanTemplates::build(size_t job, const BoxSet& bs) {
