@@ -195,16 +195,30 @@ Interval interval_at(const IndexRange& r, const std::vector<Interval>& rows, int
 // `earlier(j, k, cut)` cuts from row (j, k) (the region and the parts before
 // p0) and less the parts [p0, p); each row a few sorted, disjoint, maximal
 // intervals, the same whatever order the cuts come in. Fills out's
-// part_end (as indices of `rows`), part_bricks and part ranges.
+// part_end (as indices of `rows`), part_bricks and part ranges, and with
+// `chunks` each part's runs of at most kChunkLayers layers (chunk_end).
 template <class Earlier>
 void append_parts(const BoxSet& bs, const uint32_t* order, uint32_t p0, uint32_t p1, const IndexRange* br,
                   const std::vector<Interval>* body, Earlier&& earlier, std::vector<SpanRow>& rows,
-                  SpanTemplate& out) {
+                  SpanTemplate& out, std::vector<SpanTemplate::Chunk>* chunks = nullptr) {
   for (uint32_t p = p0; p < p1; ++p) {
     const uint32_t b = order[p];
     const IndexRange& r = br[b];
     int64_t lo[3] = {INT64_MAX, INT64_MAX, INT64_MAX}, hi[3] = {INT64_MIN, INT64_MIN, INT64_MIN};
-    for (int64_t k = r.lo[2]; k <= r.hi[2]; ++k)
+    int64_t clo[3] = {INT64_MAX, INT64_MAX, INT64_MAX}, chi[3] = {INT64_MIN, INT64_MIN, INT64_MIN};
+    auto close_chunk = [&] {
+      if (!chunks || clo[2] > chi[2]) return;
+      SpanTemplate::Chunk c{uint32_t(rows.size()), {}, {}};
+      for (int a = 0; a < 3; ++a) {
+        c.lo[a] = int16_t(clo[a]);
+        c.hi[a] = int16_t(chi[a]);
+        clo[a] = INT64_MAX;
+        chi[a] = INT64_MIN;
+      }
+      chunks->push_back(c);
+    };
+    for (int64_t k = r.lo[2]; k <= r.hi[2]; ++k) {
+      if (clo[2] <= chi[2] && k - clo[2] >= SpanTemplate::kChunkLayers) close_chunk();
       for (int64_t j = r.lo[1]; j <= r.hi[1]; ++j) {
         const Interval q = interval_at(r, body[b], j, k);
         if (q.a > q.c) continue;
@@ -240,8 +254,16 @@ void append_parts(const BoxSet& bs, const uint32_t* order, uint32_t p0, uint32_t
           hi[1] = std::max(hi[1], j);
           lo[2] = std::min(lo[2], k);
           hi[2] = std::max(hi[2], k);
+          const int64_t at[3] = {s.a, j, k}, to[3] = {s.c, j, k};
+          for (int a = 0; a < 3; ++a) {
+            clo[a] = std::min(clo[a], at[a]);
+            chi[a] = std::max(chi[a], to[a]);
+          }
         }
       }
+    }
+    close_chunk();
+    if (chunks) out.chunk_end[p] = uint32_t(chunks->size());
     out.part_end[p] = uint32_t(rows.size());
     // The jaws lie in the material as often as the region does: no brick test.
     out.part_bricks[p] = !((bs.jaws >> b) & 1u);
@@ -308,7 +330,8 @@ bool build_late_parts(SpanTemplate& t) {
   };
   thread_local std::vector<SpanRow> rows;
   rows.clear();
-  append_parts(bs, order, t.early, t.nparts, br, body, earlier, rows, t);
+  t.chunks.clear();
+  append_parts(bs, order, t.early, t.nparts, br, body, earlier, rows, t, &t.chunks);
   t.late_rows.assign(rows.begin(), rows.end());
   return true;
 }

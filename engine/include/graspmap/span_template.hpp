@@ -105,6 +105,18 @@ struct SpanTemplate {
   double margin = 0;
   LateState late;
   std::vector<SpanRow> late_rows;
+  // A late part's rows in runs of at most kChunkLayers layers, each with its
+  // index range: a run whose range the bricks show empty is skipped (the
+  // solved path's per-layer brick test, for the large boxes behind the jaws).
+  // Part p >= early holds chunks [chunk_end[p - 1], chunk_end[p]) (from 0 for
+  // the first late part); a chunk's `end` indexes late_rows.
+  struct Chunk {
+    uint32_t end;
+    int16_t lo[3], hi[3];
+  };
+  static constexpr int kChunkLayers = 8;
+  std::vector<Chunk> chunks;
+  uint32_t chunk_end[kMaxBodyBoxes];
 };
 
 // Builds the spans of the boxes of `bs` posed with axes (x, y, z) and origin
@@ -294,7 +306,16 @@ GM_HD_INLINE uint32_t probe_boxes_template(const G& g, const TemplateRef& ref, c
   // Parts [p0, p1) of rows rs, from row r0, until the collisions reach cap.
   auto parts = [&](const SpanRow* rs, uint32_t p0, uint32_t p1, uint32_t r0, bool inside) GM_LAMBDA_INLINE {
     for (uint32_t p = p0; p < p1 && coll < cap; r0 = t.part_end[p++]) {
-      if (t.part_bricks[p] && bricks && !bricks_any(t.part_lo[p], t.part_hi[p])) continue;
+      if (t.part_bricks[p] && bricks) {
+        if (p >= t.early) {
+          // A late part: its chunks, each after its own brick test.
+          uint32_t c = p > t.early ? t.chunk_end[p - 1] : 0, row = r0;
+          for (; c < t.chunk_end[p] && coll < cap; row = t.chunks[c++].end)
+            if (bricks_any(t.chunks[c].lo, t.chunks[c].hi)) coll = count(rs, row, t.chunks[c].end, coll, cap, inside);
+          continue;
+        }
+        if (!bricks_any(t.part_lo[p], t.part_hi[p])) continue;
+      }
       coll = count(rs, r0, t.part_end[p], coll, cap, inside);
     }
   };
