@@ -1,6 +1,7 @@
 #include "graspmap/score_floor.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 
 #include "graspmap/scoring.h"
@@ -26,6 +27,8 @@ ScoreFloor::ScoreFloor(const std::vector<SelectedMetric>& metrics) {
     }
   }
   active_ = true;
+  static std::atomic<uint64_t> next_id{1};
+  id_ = next_id.fetch_add(1);
 }
 
 namespace {
@@ -44,6 +47,21 @@ bool settled(bool m1, double reward, double penalty, uint32_t total, uint32_t oc
 
 uint32_t ScoreFloor::cap(uint32_t total, uint32_t occ) const {
   if (!active_) return kNone;
+  // The candidates of one template share region_total and most of their
+  // occupied counts: a small per-thread memo of (floor, total, occupied).
+  struct Memo {
+    uint64_t id = 0;
+    uint32_t total = 0, occ = 0, cap = 0;
+  };
+  thread_local Memo memo[256];
+  Memo& m = memo[(total * 0x9E3779B1u ^ occ * 0x85EBCA77u) >> 24];
+  if (m.id == id_ && m.total == total && m.occ == occ) return m.cap;
+  const uint32_t c = compute_cap(total, occ);
+  m = Memo{id_, total, occ, c};
+  return c;
+}
+
+uint32_t ScoreFloor::compute_cap(uint32_t total, uint32_t occ) const {
   uint32_t cap = 0;
   for (const Need& n : needs_) {
     // Both parts only fall as c grows (every rounding step is monotone), so

@@ -317,9 +317,18 @@ bool build_late_parts(SpanTemplate& t) {
   auto earlier = [&](int64_t j, int64_t k, auto& cut) {
     if (cells == 0 || j < j0 || j >= j0 + nj || k < k0 || k >= k0 + nk) return;
     const size_t c = size_t((k - k0) * nj + (j - j0));
+    if (first[c + 1] - first[c] == 1) {  // the common case: one piece, nothing to merge
+      const SpanRow& q = t.rows[piece[first[c]]];
+      cut(Interval{q.a, q.c});
+      return;
+    }
     merged.clear();
-    for (uint32_t x = first[c]; x < first[c + 1]; ++x) merged.push_back({t.rows[piece[x]].a, t.rows[piece[x]].c});
-    std::sort(merged.begin(), merged.end(), [](const Interval& u, const Interval& v) { return u.a < v.a; });
+    for (uint32_t x = first[c]; x < first[c + 1]; ++x) {
+      // Insertion by start: a row holds a few pieces.
+      const Interval u{t.rows[piece[x]].a, t.rows[piece[x]].c};
+      merged.push_back(u);
+      for (size_t y = merged.size() - 1; y > 0 && merged[y - 1].a > u.a; --y) std::swap(merged[y - 1], merged[y]);
+    }
     size_t m = 0;
     for (size_t x = 1; x < merged.size(); ++x) {
       if (merged[x].a <= merged[m].c + 1) merged[m].c = std::max(merged[m].c, merged[x].c);

@@ -43,7 +43,9 @@ class ScoreFloor {
     bool m1;  // gm_m1 must be 0 (else: the factor f must be 0)
     double reward, penalty;
   };
+  uint32_t compute_cap(uint32_t region_total, uint32_t region_occupied) const;  // cap() without its memo
   bool active_ = false;
+  uint64_t id_ = 0;  // this floor's needs, for the per-thread memo of cap()
   std::vector<Need> needs_;
 };
 
