@@ -66,13 +66,10 @@ NormalTableData::NormalTableData(int r) {
           ++ball;
         }
         for (int t = 0; t < 3; ++t) {
-          // Nearest, halves away from the centre on both sides: a mirrored
+          // Nearest, halves away from the centre on both sides (std::round): a mirrored
           // neighbourhood hides the mirrored voxels, so that a mirror image
           // of a shape gets the mirror image of its normals.
-          auto at = [&](int c) {
-            const double u = 0.25 * (t + 1) * c;
-            return int(u < 0 ? -std::floor(-u + 0.5) : std::floor(u + 0.5)) + r;
-          };
+          auto at = [&](int c) { return int(std::round(0.25 * (t + 1) * c)) + r; };
           hide[size_t(3 * (row * side + x + r) + t)] = {uint16_t(at(y) + at(z) * side), uint16_t(at(x))};
         }
       }

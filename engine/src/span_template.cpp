@@ -561,8 +561,7 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
     const Vec3& n = nrm[q];
     const double a = std::fabs(n.x), b = std::fabs(n.y), c = std::fabs(n.z);
     const uint64_t c0 = uint64_t(a * 1e10), c1 = uint64_t(std::min(b, c) * 1e10), c2 = uint64_t(std::max(b, c) * 1e10);
-    uint64_t x = c0 * 0x9E3779B97F4A7C15ull ^ (c1 + 0x632BE59BD9B4E019ull) * 0xC2B2AE3D27D4EB4Full ^ c2 * 0x165667B19E3779F9ull;
-    keyed[q] = {x ^ (x >> 29), (uint64_t(UINT32_MAX - count[q]) << 32) | q};
+    keyed[q] = {uint64_t(hash(NormalKey{{c0, c1, c2}})), (uint64_t(UINT32_MAX - count[q]) << 32) | q};
   }
   std::sort(keyed.begin(), keyed.end());
   std::vector<uint32_t> byc(nq);

@@ -161,7 +161,8 @@ constexpr uint64_t kTemplateMaxRows = uint64_t(1) << 21;
 // row symmetry (the most shared classes first, while their estimated rows
 // fit `max_rows`), one per roll, built for one normal of each class and
 // used mapped by the others (the corners of a box, the rim of a cylinder:
-// the lattice repeats them mirrored). plan() is serial and cheap; build(job) may run
+// the lattice repeats them mirrored). plan() is serial (about 20 ms for 50,000
+// voxels, 0.75 s for Cassini's 2.4 million); build(job) may run
 // in parallel over jobs; at() is read-only.
 class SpanTemplates {
  public:
