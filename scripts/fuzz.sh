@@ -8,7 +8,7 @@
 #   bash scripts/fuzz.sh 10 fuzz_params   # only the named targets
 # Exits non-zero when any target crashes, leaks, hangs or breaks an invariant.
 # GRASPMAP_FUZZ_SEED=N fixes libFuzzer's random seed and starts from the committed
-# seeds only (CI: the same inputs on every machine); GRASPMAP_FUZZ_RUNS=N stops a
+# seeds only (CI: nearly the same inputs on every machine); GRASPMAP_FUZZ_RUNS=N stops a
 # target after N inputs (CI: at most that many, whatever the machine's speed);
 # GRASPMAP_FUZZ_SKIP="a b" leaves targets out (see tests/fuzz/README.md for
 # the known third-party findings).
@@ -36,8 +36,11 @@ for t in "${targets[@]}"; do
   [ -x "$bin" ] || { echo "fuzz: no target $t in $BUILD_DIR/fuzz" >&2; exit 1; }
   work="$BUILD_DIR/corpus-work/$t"
   # With a fixed seed the run starts from the committed seeds alone, so the
-  # inputs it tries are the same sequence on every machine (a slower machine
-  # runs a prefix of it): CI's smoke run cannot fail by chance.
+  # inputs it tries are nearly the same on every machine. Not exactly: the
+  # mutations follow coverage, and a slower machine or a libFuzzer reload can
+  # take another branch (CI found the empty-faces PLY abort at input 933 where
+  # this machine's 3000 inputs with seed 1 passed). A finding is a real bug:
+  # reproduce it from the artifact, not by rerunning the seed.
   [ -n "${GRASPMAP_FUZZ_SEED:-}" ] && rm -rf "$work"
   mkdir -p "$work"
   seeds=()

@@ -3,7 +3,8 @@
 #   1. the Release build and its whole ctest suite (unit, integration, CLI);
 #   2. the engine, io and plugin tests again under ASan + UBSan (scripts/sanitize.sh);
 #   3. every libFuzzer target on its seed corpus (scripts/fuzz.sh): seed 1, at most
-#      3000 inputs and 6 s a target, so CI tries the same inputs on every machine.
+#      3000 inputs and 6 s a target (nearly the same inputs on every machine; see
+#      tests/fuzz/README.md for why not exactly).
 # GRASPMAP_FUZZ_SECONDS sets the seconds per fuzz target (default 6: 11 targets, about a minute in all);
 # GRASPMAP_TEST_QUICK=1 runs step 1 only. The last line is the ctest summary
 # of step 1, repeated once steps 2 and 3 have passed.

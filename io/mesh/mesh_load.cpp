@@ -14,6 +14,7 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "graspmap/io/mesh.hpp"
 
@@ -89,6 +90,24 @@ void explain_refusal(const std::string& path) {
                              " vertices: nothing to voxelise");
 }
 
+// A face of no indices (a PLY list of length 0, or faces a short body does
+// not hold) names nothing, and assimp's pre-transform step types it as a
+// polygon; the triangulation then finds no polygon and asserts (it aborts the
+// process, found by tests/fuzz/fuzz_mesh.cpp). Such faces are dropped: the
+// faces swap index arrays, so delete[] of the array still frees each one.
+void drop_empty_faces(aiMesh& mesh) {
+  unsigned kept = 0;
+  for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
+    if (mesh.mFaces[f].mNumIndices == 0) continue;
+    if (kept != f) {
+      std::swap(mesh.mFaces[kept].mNumIndices, mesh.mFaces[f].mNumIndices);
+      std::swap(mesh.mFaces[kept].mIndices, mesh.mFaces[f].mIndices);
+    }
+    ++kept;
+  }
+  mesh.mNumFaces = kept;
+}
+
 }  // namespace
 
 TriMesh load_mesh(const std::string& path, const GeometryOptions& geo) {
@@ -133,10 +152,11 @@ TriMesh load_mesh(const std::string& path, const GeometryOptions& geo) {
                                    std::to_string(face.mIndices[q]) + " but only " +
                                    std::to_string(mesh->mNumVertices) + " vertices; fix the file");
       const unsigned n = face.mNumIndices;
-      types |= n == 1 ? aiPrimitiveType_POINT : n == 2 ? aiPrimitiveType_LINE : n == 3 ? aiPrimitiveType_TRIANGLE
-               : n > 3 ? aiPrimitiveType_POLYGON : 0u;
+      if (n > 0) types |= n == 1 ? aiPrimitiveType_POINT : n == 2 ? aiPrimitiveType_LINE
+                          : n == 3 ? aiPrimitiveType_TRIANGLE : aiPrimitiveType_POLYGON;
     }
     mesh->mPrimitiveTypes = types;
+    drop_empty_faces(*mesh);
   }
   sc = imp.ApplyPostProcessing(flags);
   if (!sc) refuse();
@@ -190,8 +210,10 @@ TriMesh load_mesh(const std::string& path, const GeometryOptions& geo) {
   if (m.triangles.empty()) {
     if (points > 0 || (!m.vertices.empty()))
       throw std::runtime_error("mesh '" + path + "' has no faces, only " + std::to_string(m.vertices.size()) +
-                               (lower_extension(path) == "ply" ? " points: it is a point cloud; read it with --reader cloud"
-                                                               : " vertices: nothing to voxelise"));
+                               (lower_extension(path) == "ply"
+                                    ? (m.vertices.size() == 1 ? " point" : " points") +
+                                          std::string(": it is a point cloud; read it with --reader cloud")
+                                    : (m.vertices.size() == 1 ? " vertex" : " vertices") + std::string(": nothing to voxelise")));
     throw std::runtime_error("mesh '" + path + "' is empty: no triangles");
   }
   return m;

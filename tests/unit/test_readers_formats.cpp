@@ -717,9 +717,22 @@ TEST(FuzzFindings, MalformedFilesAreRefusedBeforeTheLibrariesSeeThem) {
       {"abort.ply",
        "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
        "element face 4\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
-       "3 0 2 1\n3 0 1 3\n3 0 3 2\n\xcb\xdf\xce\xdf2 3\n",
+       "3 0 2 1\n3 0 1 3\n3 0 3 2\n\xcb\xdf\xce\xdf" "2 3\n",
        {},
        "its ascii PLY body holds a byte that is no number"},
+      // assimp's triangulation asserted (aborting the process) on faces of
+      // no indices: a body shorter than its header, and lists of length 0.
+      {"emptyfaces.ply",
+       "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+       "element face 4\nproperty list uchar int vertex_indices\nend_header\n0 2 3\n",
+       {},
+       "has no faces, only 4 vertices"},
+      {"zerolists.ply",
+       "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+       "element face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
+       "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n",
+       {},
+       "has no faces, only 1 point:"},
       // PCL's PCDReader crashed on a vertical tab inside COUNT.
       {"vtab.pcd",
        std::string("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1\v 1\nWIDTH 3\nHEIGHT 1\n"
