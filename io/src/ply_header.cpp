@@ -1,6 +1,7 @@
 // check_ply_header: see graspmap/io/ply_header.hpp.
 #include "graspmap/io/ply_header.hpp"
 
+#include <cctype>
 #include <cstdint>
 #include <fstream>
 #include <sstream>
@@ -52,6 +53,10 @@ void check_ply_header(const std::string& path, const std::string& what) {
       if (!(in >> name >> num) || (in >> extra) || num.empty() || num.size() > 10 ||
           num.find_first_not_of("0123456789") != std::string::npos)
         bad(where + " (expected: element NAME COUNT)");
+      // assimp asked for 32 GiB on an element named by a long run of digits
+      // (found by tests/fuzz/fuzz_mesh.cpp): an element's name is a word.
+      if (!std::isalpha((unsigned char)name[0]) && name[0] != '_')
+        bad(where + " (an element's name starts with a letter)");
       min_body += count * per_element;
       count = std::stold(num), per_element = 0;
     } else if (word == "property") {

@@ -687,7 +687,7 @@ TEST(FuzzFindings, MalformedFilesAreRefusedBeforeTheLibrariesSeeThem) {
       // assimp's PLY reader spun for more than 10 s on a broken header line.
       {"hang.ply",
        "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
-       "element 3a(e 4\np 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n",
+       "element e3a(e 4\np 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n",
        {},
        "malformed PLY header: line 8 'p 2 1' (not a PLY header keyword)"},
       // ... and allocated for a count the file cannot hold.
@@ -733,6 +733,13 @@ TEST(FuzzFindings, MalformedFilesAreRefusedBeforeTheLibrariesSeeThem) {
        "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n",
        {},
        "has no faces, only 1 point:"},
+      // ... and asked for 32 GiB on an element named by a long run of digits.
+      {"digits.ply",
+       "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+       "element 33333333333333333333333333 4\nproperty list uchar int vertex_indices\nend_header\n"
+       "0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n",
+       {},
+       "(an element's name starts with a letter)"},
       // PCL's PCDReader crashed on a vertical tab inside COUNT.
       {"vtab.pcd",
        std::string("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1\v 1\nWIDTH 3\nHEIGHT 1\n"
