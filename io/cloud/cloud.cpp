@@ -14,7 +14,7 @@
 
 #include "graspmap/io/cloud.hpp"
 #include "graspmap/io/pcd_header.hpp"
-#include "graspmap/io/ply_header.hpp"
+#include "graspmap/io/ply_check.hpp"
 
 namespace graspmap::io {
 
@@ -100,7 +100,7 @@ std::vector<Vec3> read_xyz(const std::string& path, CloudViewStats& vs) {
     pcl::PCDReader r;
     rc = r.read(path, blob);
   } else if (ext == "ply") {
-    check_ply_header(path, "cloud");
+    check_ply_file(path, "cloud");
     pcl::PLYReader r;
     rc = r.read(path, blob);
   } else {

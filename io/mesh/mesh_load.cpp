@@ -6,7 +6,7 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
-#include "graspmap/io/ply_header.hpp"
+#include "graspmap/io/ply_check.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -122,7 +122,7 @@ TriMesh load_mesh(const std::string& path, const GeometryOptions& geo) {
       if (c == '\n' || c == '\r') c = ' ';
     throw std::runtime_error("cannot load mesh '" + path + "': " + (why.empty() ? "unreadable or unsupported" : why));
   };
-  if (lower_extension(path) == "ply") check_ply_header(path, "mesh");
+  if (lower_extension(path) == "ply") check_ply_file(path, "mesh");
   // Read first, check the vertices as the file has them, then post-process:
   // joining identical vertices compares NaN coordinates and would silently
   // merge a NaN vertex into a finite one.

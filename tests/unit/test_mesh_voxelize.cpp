@@ -370,7 +370,7 @@ TEST(MeshVoxelize, BadInputsAreOneLineAndNonZero) {
     // importer got wrong; its triangulation aborted the process.
     std::ofstream(d + "/past.ply") << "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
                                       "property float z\nelement face 4\nproperty list uchar int vertex_indices\n"
-                                      "end_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+                                      "end_header\n0 0 0\n1 0 0\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
     auto r = test::run_cli({"voxelize", d + "/past.ply", "--leaf", "0.01", "-o", d + "/o.bt"});
     one_line(r);
     EXPECT_NE(r.err.find("has a face with vertex index"), std::string::npos) << r.err;

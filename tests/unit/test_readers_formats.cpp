@@ -695,7 +695,7 @@ TEST(FuzzFindings, MalformedFilesAreRefusedBeforeTheLibrariesSeeThem) {
        "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\nproperty float y\n"
        "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n",
        {},
-       "its elements need at least 12000000001 bytes but the file has"},
+       "its elements need at least 48000000001 bytes but the file has"},
       // PCL's conversion indexed an empty cloud (a PCD without WIDTH, a PLY of 0 vertices with data).
       {"nowidth.pcd",
        std::string("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTO 3\nHEIGHT 1\n"
@@ -721,18 +721,38 @@ TEST(FuzzFindings, MalformedFilesAreRefusedBeforeTheLibrariesSeeThem) {
        {},
        "its ascii PLY body holds a byte that is no number"},
       // assimp's triangulation asserted (aborting the process) on faces of
-      // no indices: a body shorter than its header, and lists of length 0.
+      // no indices, lists of length 0; the check lets them by, the reader
+      // drops them.
       {"emptyfaces.ply",
+       "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+       "element face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n0\n0\n",
+       {},
+       "has no faces, only 4 vertices"},
+      // ... and on a body shorter than its header.
+      {"shortbody.ply",
        "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
        "element face 4\nproperty list uchar int vertex_indices\nend_header\n0 2 3\n",
        {},
-       "has no faces, only 4 vertices"},
-      {"zerolists.ply",
-       "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
-       "element face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
-       "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n",
+       "its ascii PLY body ends before element 'vertex' instance 2 of 4"},
+      // assimp asked for gigabytes for a list's length past its count type ...
+      {"longlist.ply",
+       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+       "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n544444444 0 1 2\n",
        {},
-       "has no faces, only 1 point:"},
+       "body line 4 (element 'face' instance 1 of 1) gives a list the length '544444444'"},
+      // ... or past the numbers on its line,
+      {"longlist32.ply",
+       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+       "element face 1\nproperty list int int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n544444444 0 1 2\n",
+       {},
+       "gives a list the length 544444444 but holds 3 numbers after it"},
+      // ... or, in a binary body, past its end.
+      {"longlist.bin.ply",
+       std::string("ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                   "property float z\nelement face 1\nproperty list int int vertex_indices\nend_header\n") +
+           std::string(36, '\0') + std::string("\x1c\x6a\x73\x20", 4) + std::string(12, '\0'),
+       {},
+       "its binary PLY body gives element 'face' instance 1 of 1 a list of 544434716 items, past its end"},
       // ... and asked for 32 GiB on an element named by a long run of digits.
       {"digits.ply",
        "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
