@@ -195,8 +195,8 @@ Interval interval_at(const IndexRange& r, const std::vector<Interval>& rows, int
 // `earlier(j, k, cut)` cuts from row (j, k) (the region and the parts before
 // p0) and less the parts [p0, p); each row a few sorted, disjoint, maximal
 // intervals, the same whatever order the cuts come in. Fills out's
-// part_end (as indices of `rows`), part_bricks and part ranges, and with
-// `chunks` each part's runs of at most kChunkLayers layers (chunk_end).
+// parts' `end` (as indices of `rows`), `bricks` and ranges, and with
+// `chunks` each part's runs of at most kChunkLayers layers (`chunk_end`).
 template <class Earlier>
 void append_parts(const BoxSet& bs, const uint32_t* order, uint32_t p0, uint32_t p1, const IndexRange* br,
                   const std::vector<Interval>* body, Earlier&& earlier, std::vector<SpanRow>& rows,
@@ -263,13 +263,13 @@ void append_parts(const BoxSet& bs, const uint32_t* order, uint32_t p0, uint32_t
       }
     }
     close_chunk();
-    if (chunks) out.chunk_end[p] = uint32_t(chunks->size());
-    out.part_end[p] = uint32_t(rows.size());
+    if (chunks) out.part[p].chunk_end = uint32_t(chunks->size());
+    out.part[p].end = uint32_t(rows.size());
     // The jaws lie in the material as often as the region does: no brick test.
-    out.part_bricks[p] = !((bs.jaws >> b) & 1u);
+    out.part[p].bricks = !((bs.jaws >> b) & 1u);
     for (int a = 0; a < 3; ++a) {
-      out.part_lo[p][a] = lo[a] <= hi[a] ? int16_t(lo[a]) : int16_t(0);
-      out.part_hi[p][a] = lo[a] <= hi[a] ? int16_t(hi[a]) : int16_t(-1);
+      out.part[p].lo[a] = lo[a] <= hi[a] ? int16_t(lo[a]) : int16_t(0);
+      out.part[p].hi[a] = lo[a] <= hi[a] ? int16_t(hi[a]) : int16_t(-1);
     }
   }
 }
@@ -376,6 +376,7 @@ bool build_span_template(const BoxSet& bs, const Vec3& x, const Vec3& y, const V
   out.region_end = uint32_t(rows.size());
   out.nparts = nb;
   out.early = built;
+  out.part.assign(nb, SpanTemplate::Part{});
   // Part p: box order[p] less the region and the parts before it.
   append_parts(bs, order, 0, built, br, body, [&](int64_t j, int64_t k, auto& cut) { cut(interval_at(rr, reg, j, k)); },
                rows, out);
@@ -519,6 +520,8 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
   // instead of the surface's far larger array).
   std::vector<uint32_t> count;
   std::vector<Vec3> nrm;
+  count.reserve(voxels.size());  // address space only: pages are touched as used, once
+  nrm.reserve(voxels.size());
   std::vector<uint32_t> nid(voxels.size());
   // A slot holds a normal's number and 32 bits of its hash (most probes
   // end there); the slot of the voxel 16 ahead is prefetched, since a table

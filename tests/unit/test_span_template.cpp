@@ -274,7 +274,7 @@ TEST(SpanTemplate, LatePartsAreTheWholeTemplatesRows) {
       ++compared;
       ASSERT_EQ(part.region_total, whole.region_total);
       ASSERT_EQ(part.region_end, whole.region_end);
-      const uint32_t base = whole.part_end[part.early - 1];
+      const uint32_t base = whole.part[part.early - 1].end;
       ASSERT_EQ(part.rows.size(), base);
       ASSERT_TRUE(std::equal(part.rows.begin(), part.rows.end(), whole.rows.begin(),
                              [](const SpanRow& a, const SpanRow& b) { return std::memcmp(&a, &b, sizeof a) == 0; }));
@@ -282,15 +282,15 @@ TEST(SpanTemplate, LatePartsAreTheWholeTemplatesRows) {
       ASSERT_TRUE(std::equal(part.late_rows.begin(), part.late_rows.end(), whole.rows.begin() + base,
                              [](const SpanRow& a, const SpanRow& b) { return std::memcmp(&a, &b, sizeof a) == 0; }));
       for (uint32_t p = 0; p < whole.nparts; ++p) {
-        ASSERT_EQ(part.part_end[p] + (p < part.early ? 0 : base), whole.part_end[p]) << p;
-        ASSERT_EQ(part.part_bricks[p], whole.part_bricks[p]);
+        ASSERT_EQ(part.part[p].end + (p < part.early ? 0 : base), whole.part[p].end) << p;
+        ASSERT_EQ(part.part[p].bricks, whole.part[p].bricks);
         for (int a = 0; a < 3; ++a) {
-          ASSERT_EQ(part.part_lo[p][a], whole.part_lo[p][a]);
-          ASSERT_EQ(part.part_hi[p][a], whole.part_hi[p][a]);
+          ASSERT_EQ(part.part[p].lo[a], whole.part[p].lo[a]);
+          ASSERT_EQ(part.part[p].hi[a], whole.part[p].hi[a]);
           // The late boxes' pre-test range holds every late part.
-          if (p >= part.early && whole.part_lo[p][a] <= whole.part_hi[p][a]) {
-            ASSERT_LE(part.late_lo[a], whole.part_lo[p][a]);
-            ASSERT_GE(part.late_hi[a], whole.part_hi[p][a]);
+          if (p >= part.early && whole.part[p].lo[a] <= whole.part[p].hi[a]) {
+            ASSERT_LE(part.late_lo[a], whole.part[p].lo[a]);
+            ASSERT_GE(part.late_hi[a], whole.part[p].hi[a]);
           }
         }
       }

@@ -65,7 +65,7 @@ struct RowSymmetry {
 
 // The spans of one orientation (normal, roll). rows[0, region_end) are the
 // region's; then the body's parts in counting order, the jaws (BoxSet::jaws)
-// first: part p is rows [part_end[p-1], part_end[p]), the centres of body
+// first: part p is rows [part[p-1].end, part[p].end), the centres of body
 // box part_box[p] that lie in no earlier part and not in the region, so
 // that every collision is counted once, in whichever order the parts stop.
 //
@@ -73,7 +73,7 @@ struct RowSymmetry {
 // sweep's templates are built with those alone (`early` parts), and the
 // other parts, the large boxes behind the jaws, are added by the first
 // candidate that needs them (complete_span_template, once, from any
-// thread); their part_end then index late_rows.
+// thread); their parts' `end` then index late_rows.
 struct SpanTemplate {
   // A copyable atomic: 0 late parts to build, 1 being built, 2 built (or
   // none), 3 refused (a centre within the margin of a late box's face).
@@ -91,9 +91,16 @@ struct SpanTemplate {
   uint32_t region_end = 0;
   uint32_t nparts = 0;
   uint32_t early = 0;  // parts in `rows`; parts [early, nparts) are late
-  uint32_t part_end[kMaxBodyBoxes];
-  bool part_bricks[kMaxBodyBoxes];  // test the brick index before counting (not the jaws)
-  int16_t part_lo[kMaxBodyBoxes][3], part_hi[kMaxBodyBoxes][3];  // the part's index range
+  // Part p: its rows end at `end`, its chunks (late parts) at `chunk_end`,
+  // `bricks`: test the brick index before counting (not the jaws), and its
+  // index range. Sized to the gripper's parts (a few), not kMaxBodyBoxes: a
+  // sweep allocates hundreds of templates, and fresh pages are dear.
+  struct Part {
+    uint32_t end = 0, chunk_end = 0;
+    int16_t lo[3] = {0, 0, 0}, hi[3] = {-1, -1, -1};
+    bool bricks = false;
+  };
+  std::vector<Part> part;
   // The index range of `rows` (the region and the early parts): a candidate
   // whose voxel puts it inside the grid counts them without bounds checks.
   int16_t rows_lo[3] = {0, 0, 0}, rows_hi[3] = {-1, -1, -1};
@@ -108,7 +115,7 @@ struct SpanTemplate {
   // A late part's rows in runs of at most kChunkLayers layers, each with its
   // index range: a run whose range the bricks show empty is skipped (the
   // solved path's per-layer brick test, for the large boxes behind the jaws).
-  // Part p >= early holds chunks [chunk_end[p - 1], chunk_end[p]) (from 0 for
+  // Part p >= early holds chunks [part[p - 1].chunk_end, part[p].chunk_end) (from 0 for
   // the first late part); a chunk's `end` indexes late_rows.
   struct Chunk {
     uint32_t end;
@@ -116,7 +123,6 @@ struct SpanTemplate {
   };
   static constexpr int kChunkLayers = 8;
   std::vector<Chunk> chunks;
-  uint32_t chunk_end[kMaxBodyBoxes];
 };
 
 // Builds the spans of the boxes of `bs` posed with axes (x, y, z) and origin
@@ -306,18 +312,18 @@ GM_HD_INLINE uint32_t probe_boxes_template(const G& g, const TemplateRef& ref, c
   refused = false;
   // Parts [p0, p1) of rows rs, from row r0, until the collisions reach cap.
   auto parts = [&](const SpanRow* rs, uint32_t p0, uint32_t p1, uint32_t r0, bool inside) GM_LAMBDA_INLINE {
-    for (uint32_t p = p0; p < p1 && coll < cap; r0 = t.part_end[p++]) {
-      if (t.part_bricks[p] && bricks) {
+    for (uint32_t p = p0; p < p1 && coll < cap; r0 = t.part[p++].end) {
+      if (t.part[p].bricks && bricks) {
         if (p >= t.early) {
           // A late part: its chunks, each after its own brick test.
-          uint32_t c = p > t.early ? t.chunk_end[p - 1] : 0, row = r0;
-          for (; c < t.chunk_end[p] && coll < cap; row = t.chunks[c++].end)
+          uint32_t c = p > t.early ? t.part[p - 1].chunk_end : 0, row = r0;
+          for (; c < t.part[p].chunk_end && coll < cap; row = t.chunks[c++].end)
             if (bricks_any(t.chunks[c].lo, t.chunks[c].hi)) coll = count(rs, row, t.chunks[c].end, coll, cap, inside);
           continue;
         }
-        if (!bricks_any(t.part_lo[p], t.part_hi[p])) continue;
+        if (!bricks_any(t.part[p].lo, t.part[p].hi)) continue;
       }
-      coll = count(rs, r0, t.part_end[p], coll, cap, inside);
+      coll = count(rs, r0, t.part[p].end, coll, cap, inside);
     }
   };
   parts(t.rows.data(), 0, t.early, t.region_end, early_inside);
