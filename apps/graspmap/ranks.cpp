@@ -211,7 +211,7 @@ void gather_blocks(SweepResult& r, const std::vector<uint32_t>& voxels) {
   MPI_Type_commit(&terms_t);
   MPI_Type_commit(&scores_t);
   const int mine = counts[size_t(g_ranks.rank)];
-  std::vector<ProbeTerms> terms(root ? voxels.size() * R : 0);
+  TermsVector terms(root ? voxels.size() * R : 0);
   MPI_Gatherv(r.terms.data(), mine, terms_t, terms.data(), counts.data(), displs.data(), terms_t, 0,
               MPI_COMM_WORLD);
   std::vector<std::vector<double>> scores(r.scores.size());

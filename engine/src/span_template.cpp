@@ -627,6 +627,7 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
   const uint64_t most = per ? max_rows / (per * rolls_) : 0;
   if (classes.size() > most) classes.resize(size_t(most));
   std::vector<uint32_t> number(nq, kNone);
+  normal_.reserve(nq);
   for (uint32_t rx : classes)
     for_members(rx, [&](uint32_t q) {
       number[q] = uint32_t(normal_.size());

@@ -39,8 +39,8 @@ void advise_huge(void* p, size_t n) {
 // (here), and a map's arrays take thousands of them, which one thread
 // would take in turn. Huge pages are asked for first (fewer faults where
 // the kernel grants them).
-template <class T>
-void reserve_touched(std::vector<T>& v, size_t n, int threads) {
+template <class T, class A>
+void reserve_touched(std::vector<T, A>& v, size_t n, int threads) {
   v.reserve(n);
   advise_huge(v.data(), n * sizeof(T));
   char* p = reinterpret_cast<char*>(v.data());

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "graspmap/grid_layout.hpp"
+#include "graspmap/huge_page_allocator.hpp"
 #include "graspmap/metric_set.hpp"
 #include "graspmap/normals.hpp"
 #include "graspmap/probes.hpp"
@@ -43,10 +44,14 @@ struct SweepOptions {
   std::function<void(uint64_t, uint64_t)> progress;
 };
 
+// A sweep's terms: large, written once, in huge pages where the kernel
+// grants them (huge_page_allocator.hpp).
+using TermsVector = std::vector<ProbeTerms, HugePageAllocator<ProbeTerms>>;
+
 struct SweepResult {
   std::vector<uint32_t> voxels;      // surface indices scored, ascending
   uint32_t rolls = 0;
-  std::vector<ProbeTerms> terms;     // voxels.size() * rolls, candidate c = v*rolls + k
+  TermsVector terms;                 // voxels.size() * rolls, candidate c = v*rolls + k
   // cpu without exact_terms: 1 for a candidate settled by the score floor
   // (every selected score +0; its collisions only counted up to the cap,
   // its rays not walked), same indexing; empty when no candidate can be.
