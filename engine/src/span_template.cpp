@@ -653,6 +653,8 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
   // gets no template.
   const bool flip_ok[4] = {true, boxes_symmetric(bs, -1, 1), boxes_symmetric(bs, 1, -1), boxes_symmetric(bs, -1, -1)};
   const double flips[4][2] = {{1, 1}, {-1, 1}, {1, -1}, {-1, -1}};
+  std::vector<double> rc(rolls_), rsn(rolls_);  // the rolls' cosines and sines, once (no libm call a frame)
+  for (uint32_t k = 0; k < rolls_; ++k) roll_cos_sin(k, rolls_, rc[k], rsn[k]);
   for (uint32_t rx : classes)
     for_members(rx, [&](uint32_t m) {
       const uint32_t r = byc[rx];
@@ -660,13 +662,13 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
       const Vec3& nm = nrm[m];
       const Vec3& nr = nrm[r];
       for (uint32_t k = 0; k < rolls_; ++k) {
-        const Frame fm = candidate_frame(Vec3{0, 0, 0}, nm, 0, k, rolls_);
+        const Frame fm = candidate_frame_cs(Vec3{0, 0, 0}, nm, 0, rc[k], rsn[k]);
         bool found = false;
         for (size_t q = 0; q < syms.size() && !found; ++q) {
           const RowSymmetry& y = syms[q];
           if (!near(y.apply(nr), nm)) continue;
           for (uint32_t kr : {k, (rolls_ - k) % rolls_}) {
-            const Frame fr = candidate_frame(Vec3{0, 0, 0}, nr, 0, kr, rolls_);
+            const Frame fr = candidate_frame_cs(Vec3{0, 0, 0}, nr, 0, rc[kr], rsn[kr]);
             const Vec3 ax = y.apply(fr.x), az = y.apply(fr.z);
             for (int f = 0; f < 4 && !found; ++f)
               found = flip_ok[f] && near(y.apply(fr.y), fm.y) &&
