@@ -409,8 +409,8 @@ json run_config(PluginRegistry& reg, const std::string& source, const std::strin
       const ScoreFloor floor(one);
       // The templates the sweep of every candidate plans (the sample's
       // candidates take them where that sweep would).
-      SpanTemplates tpl;
-      tpl.plan(S, fast_voxels, setup.boxes, T.grid.shape(), g_opt.rolls, 0, kTemplateMinVoxels, kTemplateMaxRows);
+      SpanTemplates tpl(S, fast_voxels, setup.boxes, T.grid.shape(), g_opt.rolls, 0, kTemplateMinVoxels,
+                        kTemplateMaxRows);
       for (size_t j = 0; j < tpl.jobs(); ++j) tpl.build(j, setup.boxes);
       T.grid.visit([&](const auto& g) {
         for (uint32_t v : ref_voxels)

@@ -497,12 +497,27 @@ NormalKey key_of(const Vec3& n) {
 
 }  // namespace
 
+SpanTemplates::SpanTemplates(const Surface& s, const std::vector<uint32_t>& voxels, const BoxSet& bs,
+                             const GridShape& shape, uint32_t rolls, double standoff, uint32_t min_voxels,
+                             uint64_t max_rows)
+    : rolls_(std::max<uint32_t>(rolls, 1)),
+      standoff_(standoff),
+      arena_(huge_page_arena(16 * voxels.size() + (size_t(1) << 18))),
+      of_voxel_(arena_.get()),
+      normal_(arena_.get()),
+      use_(arena_.get()),
+      built_slot_(arena_.get()),
+      tpl_(arena_.get()),
+      ok_(arena_.get()) {
+  plan(s, voxels, bs, shape, min_voxels, max_rows);
+}
+
 void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, const BoxSet& bs,
-                         const GridShape& shape, uint32_t rolls, double standoff, uint32_t min_voxels,
-                         uint64_t max_rows) {
-  *this = SpanTemplates{};
-  rolls_ = std::max<uint32_t>(rolls, 1);
-  standoff_ = standoff;
+                         const GridShape& shape, uint32_t min_voxels, uint64_t max_rows) {
+  // The plan's own arrays, in one arena of huge pages (as the members'),
+  // about 110 bytes a voxel at the most.
+  const auto scratch = huge_page_arena(112 * voxels.size() + (size_t(1) << 16));
+  std::pmr::memory_resource* mr = scratch.get();
   const double h = bs.leaf;
   // The margin: 1e-12 of a bound on every coordinate the exact test
   // combines (a voxel centre or a frame origin anywhere in or near the grid,
@@ -513,16 +528,16 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
                                std::fabs(double(shape.min.k)), std::fabs(double(shape.min.i + shape.nx)),
                                std::fabs(double(shape.min.j + shape.ny)), std::fabs(double(shape.min.k + shape.nz))}) +
                      1;
-  margin_ = 1e-12 * 3 * (ext * h + 2 * reach + std::fabs(standoff) + h);
+  margin_ = 1e-12 * 3 * (ext * h + 2 * reach + std::fabs(standoff_) + h);
   // Normals by the number of swept voxels that share them: an open-addressing
   // table of normal numbers (a few allocations per sweep, not one per normal),
   // the distinct normals kept in order (nrm: what the steps below read,
   // instead of the surface's far larger array).
-  std::vector<uint32_t> count;
-  std::vector<Vec3> nrm;
+  std::pmr::vector<uint32_t> count(mr);
+  std::pmr::vector<Vec3> nrm(mr);
   count.reserve(voxels.size());  // address space only: pages are touched as used, once
   nrm.reserve(voxels.size());
-  std::vector<uint32_t> nid(voxels.size());
+  std::pmr::vector<uint32_t> nid(voxels.size(), mr);
   // A slot holds a normal's number and 32 bits of its hash (most probes
   // end there); the slot of the voxel 16 ahead is prefetched, since a table
   // of millions of normals misses the cache on nearly every probe.
@@ -531,7 +546,7 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
   struct Slot {
     uint32_t id, tag;
   };
-  std::vector<Slot> slot(cap, Slot{kNone, 0});
+  std::pmr::vector<Slot> slot(cap, Slot{kNone, 0}, mr);
   const NormalHash hash;
   constexpr size_t kAhead = 16;
   for (size_t v = 0; v < voxels.size(); ++v) {
@@ -559,7 +574,7 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
   // Sorted by (the cell's hash, most shared first, q): a group of equal
   // hashes holds every normal of its cells (a collision only adds normals
   // the exact check turns away).
-  std::vector<std::pair<uint64_t, uint64_t>> keyed(nq);
+  std::pmr::vector<std::pair<uint64_t, uint64_t>> keyed(nq, mr);
   for (uint32_t q = 0; q < nq; ++q) {
     const Vec3& n = nrm[q];
     const double a = std::fabs(n.x), b = std::fabs(n.y), c = std::fabs(n.z);
@@ -567,16 +582,16 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
     keyed[q] = {uint64_t(hash(NormalKey{{c0, c1, c2}})), (uint64_t(UINT32_MAX - count[q]) << 32) | q};
   }
   std::sort(keyed.begin(), keyed.end());
-  std::vector<uint32_t> byc(nq);
+  std::pmr::vector<uint32_t> byc(nq, mr);
   for (uint32_t q = 0; q < nq; ++q) byc[q] = uint32_t(keyed[q].second);
   // Worked in byc's order (x: a position there; a normal's count is in its
   // key): rep_at[x], the position of x's class representative (the most
   // shared of it, the first met); class_count and group_end at the
   // representatives. A group of one normal, the most common, reads nothing
   // else.
-  std::vector<uint32_t> rep_at(nq), class_count(nq, 0), group_end(nq, 0);
+  std::pmr::vector<uint32_t> rep_at(nq, mr), class_count(nq, 0, mr), group_end(nq, 0, mr);
   auto count_at = [&](size_t x) { return uint32_t(UINT32_MAX - uint32_t(keyed[x].second >> 32)); };
-  std::vector<uint32_t> group_reps;
+  std::pmr::vector<uint32_t> group_reps(mr);
   for (size_t g0 = 0; g0 < nq;) {
     size_t g1 = g0 + 1;
     while (g1 < nq && keyed[g1].first == keyed[g0].first) ++g1;
@@ -603,7 +618,7 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
     }
     g0 = g1;
   }
-  std::vector<uint32_t> classes;  // representatives' positions
+  std::pmr::vector<uint32_t> classes(mr);  // representatives' positions
   for (uint32_t x = 0; x < nq; ++x)
     if (rep_at[x] == x && class_count[x] >= min_voxels) classes.push_back(x);
   std::sort(classes.begin(), classes.end(), [&](uint32_t a, uint32_t b) {
@@ -626,7 +641,7 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
   for (uint32_t b = 0; b < bs.nbody; ++b) per += rows_of(bs.body[b]);
   const uint64_t most = per ? max_rows / (per * rolls_) : 0;
   if (classes.size() > most) classes.resize(size_t(most));
-  std::vector<uint32_t> number(nq, kNone);
+  std::pmr::vector<uint32_t> number(nq, kNone, mr);
   normal_.reserve(nq);
   for (uint32_t rx : classes)
     for_members(rx, [&](uint32_t q) {
@@ -653,7 +668,7 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
   // gets no template.
   const bool flip_ok[4] = {true, boxes_symmetric(bs, -1, 1), boxes_symmetric(bs, 1, -1), boxes_symmetric(bs, -1, -1)};
   const double flips[4][2] = {{1, 1}, {-1, 1}, {1, -1}, {-1, -1}};
-  std::vector<double> rc(rolls_), rsn(rolls_);  // the rolls' cosines and sines, once (no libm call a frame)
+  std::pmr::vector<double> rc(rolls_, mr), rsn(rolls_, mr);  // the rolls' cosines and sines, once (no libm call a frame)
   for (uint32_t k = 0; k < rolls_; ++k) roll_cos_sin(k, rolls_, rc[k], rsn[k]);
   for (uint32_t rx : classes)
     for_members(rx, [&](uint32_t m) {

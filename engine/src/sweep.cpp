@@ -104,9 +104,10 @@ SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
   // Span templates for the normals many voxels share: planned here (timed
   // as CPU time of the scoring), built by the threads before the sweep.
   const int64_t plan0 = thread_cpu_ns();
-  SpanTemplates templates;
-  if (!tree && opt.span_templates)
-    templates.plan(s, voxels, setup.boxes, g.shape(), R, opt.standoff, kTemplateMinVoxels, kTemplateMaxRows);
+  SpanTemplates templates =
+      !tree && opt.span_templates
+          ? SpanTemplates(s, voxels, setup.boxes, g.shape(), R, opt.standoff, kTemplateMinVoxels, kTemplateMaxRows)
+          : SpanTemplates();
   std::atomic<int64_t> cpu_ns{thread_cpu_ns() - plan0};
   std::atomic<uint64_t> templated{0};
   // The rolls' cosines and sines, once (candidate_frame's own values):

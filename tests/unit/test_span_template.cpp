@@ -110,8 +110,7 @@ TEST(SpanTemplate, TemplatedTermsAreTheSolvedPath) {
     const ProbeSetup setup = make_probe_setup(g, t.leaf, metric_needs(m7));
     const std::vector<uint32_t> voxels = every_voxel(t.surface);
     const uint32_t R = 4;
-    SpanTemplates tpl;
-    tpl.plan(t.surface, voxels, setup.boxes, t.grid.shape(), R, c.standoff, 2, kTemplateMaxRows);
+    SpanTemplates tpl(t.surface, voxels, setup.boxes, t.grid.shape(), R, c.standoff, 2, kTemplateMaxRows);
     for (size_t j = 0; j < tpl.jobs(); ++j) tpl.build(j, setup.boxes);
     ASSERT_GT(tpl.built(), 0u);
     uint64_t templated = 0, settled = 0, mapped = 0;
@@ -219,8 +218,7 @@ TEST(SpanTemplate, CentreOnAFaceRefusesTheTemplate) {
     SCOPED_TRACE(g->name);
     const ProbeSetup setup = make_probe_setup(*g, h, metric_needs(m1));
     const std::vector<uint32_t> voxels = every_voxel(s);
-    SpanTemplates tpl;
-    tpl.plan(s, voxels, setup.boxes, t.grid.shape(), 1, 0, 2, kTemplateMaxRows);
+    SpanTemplates tpl(s, voxels, setup.boxes, t.grid.shape(), 1, 0, 2, kTemplateMaxRows);
     ASSERT_EQ(tpl.jobs(), 1u);
     tpl.build(0, setup.boxes);
     std::set<uint32_t> totals;
@@ -320,8 +318,7 @@ TEST(SpanTemplate, RefusedLatePartsLeaveTheSolvedPath) {
   const ProbeSetup setup = make_probe_setup(g, h, metric_needs(m1));
   ASSERT_EQ(setup.boxes.jaws, 3u);
   const std::vector<uint32_t> voxels = every_voxel(s);
-  SpanTemplates tpl;
-  tpl.plan(s, voxels, setup.boxes, t.grid.shape(), 1, 0, 2, kTemplateMaxRows);
+  SpanTemplates tpl(s, voxels, setup.boxes, t.grid.shape(), 1, 0, 2, kTemplateMaxRows);
   ASSERT_EQ(tpl.jobs(), 1u);
   tpl.build(0, setup.boxes);
   ASSERT_EQ(tpl.built(), 1u) << "the region and the jaws are clear of the lattice";

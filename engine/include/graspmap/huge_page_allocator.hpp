@@ -13,6 +13,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
+#include <memory_resource>
 #include <new>
 
 namespace graspmap {
@@ -64,5 +66,32 @@ struct HugePageAllocator {
     return false;
   }
 };
+
+// The same rule as a memory resource: the upstream of a monotonic arena
+// whose blocks are many small arrays (SpanTemplates::plan's), so that they
+// share huge pages instead of each taking fresh small ones.
+class HugePageResource final : public std::pmr::memory_resource {
+  void* do_allocate(size_t bytes, size_t align) override {
+    if (bytes < huge_pages::kMinBytes) return ::operator new(bytes, std::align_val_t(align));
+    return huge_pages::map(bytes);  // 2 MiB aligned: any alignment asked
+  }
+  void do_deallocate(void* p, size_t bytes, size_t align) override {
+    if (bytes < huge_pages::kMinBytes)
+      ::operator delete(p, std::align_val_t(align));
+    else
+      huge_pages::unmap(p, bytes);
+  }
+  bool do_is_equal(const std::pmr::memory_resource& o) const noexcept override { return this == &o; }
+};
+
+inline std::pmr::memory_resource* huge_page_resource() {
+  static HugePageResource r;
+  return &r;
+}
+
+// A monotonic arena over huge_page_resource(), its first block `bytes`.
+inline std::unique_ptr<std::pmr::monotonic_buffer_resource> huge_page_arena(size_t bytes) {
+  return std::make_unique<std::pmr::monotonic_buffer_resource>(bytes, huge_page_resource());
+}
 
 }  // namespace graspmap

@@ -20,11 +20,14 @@
 
 #include <atomic>
 #include <cstdint>
+#include <memory>
+#include <memory_resource>
 #include <type_traits>
 #include <vector>
 
 #include "graspmap/geometry.hpp"
 #include "graspmap/grid.hpp"
+#include "graspmap/huge_page_allocator.hpp"
 #include "graspmap/probe_core.hpp"
 #include "graspmap/surface.hpp"
 
@@ -172,9 +175,12 @@ constexpr uint64_t kTemplateMaxRows = uint64_t(1) << 21;
 // in parallel over jobs; at() is read-only.
 class SpanTemplates {
  public:
-  SpanTemplates() = default;
-  void plan(const Surface& s, const std::vector<uint32_t>& voxels, const BoxSet& bs, const GridShape& shape,
-            uint32_t rolls, double standoff, uint32_t min_voxels, uint64_t max_rows);
+  SpanTemplates() = default;  // none: every candidate solved
+  // The plan (serial); the templates are then built by build(job).
+  SpanTemplates(const Surface& s, const std::vector<uint32_t>& voxels, const BoxSet& bs, const GridShape& shape,
+                uint32_t rolls, double standoff, uint32_t min_voxels, uint64_t max_rows);
+  SpanTemplates(SpanTemplates&&) = default;
+  SpanTemplates& operator=(SpanTemplates&&) = delete;  // would copy the arrays out of the arena
   size_t jobs() const { return tpl_.size(); }
   void build(size_t job, const BoxSet& bs);
   // The template of candidate (voxels[v], roll k), or none.
@@ -189,19 +195,25 @@ class SpanTemplates {
 
  private:
   static constexpr uint32_t kNone = UINT32_MAX;
+  void plan(const Surface& s, const std::vector<uint32_t>& voxels, const BoxSet& bs, const GridShape& shape,
+            uint32_t min_voxels, uint64_t max_rows);
   uint32_t rolls_ = 1;
   double standoff_ = 0, margin_ = 0;
-  std::vector<uint32_t> of_voxel_;      // per swept voxel: its normal's number, or kNone
-  std::vector<Vec3> normal_;            // the normals planned, most shared class first
+  // The arrays below live in one arena of huge pages: on a virtual machine
+  // a fresh small page costs about 15 us at its first touch, and the plan's
+  // arrays took hundreds (docs/performance.md, seventh stop).
+  std::unique_ptr<std::pmr::monotonic_buffer_resource> arena_;
+  std::pmr::vector<uint32_t> of_voxel_;  // per swept voxel: its normal's number, or kNone
+  std::pmr::vector<Vec3> normal_;        // the normals planned, most shared class first
   // Per normal * rolls + roll: which built template it uses, mapped how.
   struct Use {
     uint32_t tpl = kNone;
     RowSymmetry sym;
   };
-  std::vector<Use> use_;
-  std::vector<uint32_t> built_slot_;    // per built template: its normal * rolls + roll
-  std::vector<SpanTemplate> tpl_;       // the built ones (the classes' representatives)
-  std::vector<uint8_t> ok_;
+  std::pmr::vector<Use> use_;
+  std::pmr::vector<uint32_t> built_slot_;  // per built template: its normal * rolls + roll
+  std::pmr::vector<SpanTemplate> tpl_;     // the built ones (the classes' representatives)
+  std::pmr::vector<uint8_t> ok_;
   TemplateRef use(size_t slot) const {
     const Use& u = use_[slot];
     return u.tpl != kNone && ok_[u.tpl] ? TemplateRef{&tpl_[u.tpl], u.sym} : TemplateRef{};
