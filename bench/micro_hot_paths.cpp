@@ -1,13 +1,15 @@
 // Micro-benchmarks of the hot operations: a row-span popcount, the region and
 // body counts of one posed box, one jaw-ray walk, one whole candidate per
 // metric family, with and without the score floor and span templates, and
-// the build of one span template. Run: ./build/bench/graspmap_micro (Google Benchmark flags apply).
+// the build of one span template, and the first touch of fresh memory. Run: ./build/bench/graspmap_micro (Google Benchmark flags apply).
 #include <benchmark/benchmark.h>
+#include <sys/mman.h>
 
 #include <cmath>
 #include <random>
 #include <string>
 
+#include "graspmap/huge_page_allocator.hpp"
 #include "graspmap/normals.hpp"
 #include "graspmap/pose.hpp"
 #include "graspmap/probes.hpp"
@@ -155,6 +157,37 @@ void BM_SpanTemplateBuild(benchmark::State& st) {
   st.SetLabel(early ? "the region and the jaws (a sweep's first build)" : "every part");
 }
 BENCHMARK(BM_SpanTemplateBuild)->Arg(0)->Arg(1);
+
+// The first touch of fresh memory, per 4 KiB: a fresh 1 MiB mapping of small
+// pages (as a sweep's arrays take from malloc) against one from
+// HugePageAllocator (2 MiB pages where the kernel grants them). Why a sweep's
+// terms and its templates' plan live in huge pages: on this project's
+// virtual machines a small page's first touch costs about 15 us.
+void BM_FirstTouch(benchmark::State& st) {
+  const bool huge = st.range(0) != 0;
+  constexpr size_t kBytes = size_t(1) << 20;
+  HugePageAllocator<char> alloc;
+  for (auto _ : st) {
+    char* p = nullptr;
+    if (huge) {
+      p = alloc.allocate(kBytes);
+    } else {
+      p = static_cast<char*>(mmap(nullptr, kBytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0));
+      madvise(p, kBytes, MADV_NOHUGEPAGE);
+    }
+    for (size_t i = 0; i < kBytes; i += 4096) p[i] = 1;
+    benchmark::DoNotOptimize(p);
+    st.PauseTiming();  // the release is not the first touch
+    if (huge)
+      alloc.deallocate(p, kBytes);
+    else
+      munmap(p, kBytes);
+    st.ResumeTiming();
+  }
+  st.SetItemsProcessed(st.iterations() * int64_t(kBytes / 4096));
+  st.SetLabel(huge ? "huge pages, per 4 KiB" : "small pages, per 4 KiB");
+}
+BENCHMARK(BM_FirstTouch)->Arg(0)->Arg(1);
 
 }  // namespace
 
