@@ -292,7 +292,7 @@ bool build_late_parts(SpanTemplate& t) {
   counting_order(bs, order);
   IndexRange br[kMaxBodyBoxes];
   thread_local std::vector<Interval> body[kMaxBodyBoxes];
-  for (uint32_t p = t.early; p < t.nparts; ++p)
+  for (uint32_t p = t.early; p < t.nparts(); ++p)
     if (!box_rows(bs.body[order[p]], fv, h, eps, t.margin, br[order[p]], body[order[p]])) return false;
   // t's rows by row (j, k): a counting sort over their index range.
   thread_local std::vector<uint32_t> first, piece;
@@ -340,7 +340,7 @@ bool build_late_parts(SpanTemplate& t) {
   thread_local std::vector<SpanRow> rows;
   rows.clear();
   t.chunks.clear();
-  append_parts(bs, order, t.early, t.nparts, br, body, earlier, rows, t, &t.chunks);
+  append_parts(bs, order, t.early, t.nparts(), br, body, earlier, rows, t, &t.chunks);
   t.late_rows.assign(rows.begin(), rows.end());
   return true;
 }
@@ -374,7 +374,6 @@ bool build_span_template(const BoxSet& bs, const Vec3& x, const Vec3& y, const V
       rows.push_back({int16_t(j), int16_t(k), int16_t(q.a), int16_t(q.c)});
     }
   out.region_end = uint32_t(rows.size());
-  out.nparts = nb;
   out.early = built;
   out.part.assign(nb, SpanTemplate::Part{});
   // Part p: box order[p] less the region and the parts before it.

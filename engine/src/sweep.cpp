@@ -1,7 +1,6 @@
 #include "graspmap/sweep.hpp"
 
 #include <omp.h>
-#include <sys/mman.h>
 #include <time.h>
 
 #include <algorithm>
@@ -27,13 +26,6 @@ int64_t thread_cpu_ns() {
   return int64_t(t.tv_sec) * 1000000000 + t.tv_nsec;
 }
 
-// Asks for transparent huge pages on [p, p + n) before its first touch.
-void advise_huge(void* p, size_t n) {
-  const uintptr_t a = (uintptr_t(p) + (uintptr_t(1) << 21) - 1) & ~((uintptr_t(1) << 21) - 1);
-  const uintptr_t e = (uintptr_t(p) + n) & ~((uintptr_t(1) << 21) - 1);
-  if (e > a) madvise(reinterpret_cast<void*>(a), e - a, MADV_HUGEPAGE);
-}
-
 // Capacity for n elements of a fresh vector, its pages first touched by
 // `threads` threads: on a virtual machine a page fault costs about 10 us
 // (here), and a map's arrays take thousands of them, which one thread
@@ -42,7 +34,7 @@ void advise_huge(void* p, size_t n) {
 template <class T, class A>
 void reserve_touched(std::vector<T, A>& v, size_t n, int threads) {
   v.reserve(n);
-  advise_huge(v.data(), n * sizeof(T));
+  huge_pages::advise(v.data(), n * sizeof(T));
   char* p = reinterpret_cast<char*>(v.data());
   const int64_t pages = int64_t((n * sizeof(T) + 4095) / 4096);
 #pragma omp parallel for num_threads(threads) schedule(static)

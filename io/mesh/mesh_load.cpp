@@ -140,9 +140,11 @@ TriMesh load_mesh(const std::string& path, const GeometryOptions& geo) {
   // A hostile file's faces can disagree with what its importer declares
   // (mPrimitiveTypes) or name vertices it does not have, and assimp's
   // triangulation then aborts the process (an ai_assert, not an error):
-  // refuse a face past the vertices, and set the types from the faces.
+  // refuse a face past the vertices, drop the faces of no index, and set
+  // the types from the faces left.
   for (unsigned mi = 0; mi < sc->mNumMeshes; ++mi) {
     aiMesh* mesh = sc->mMeshes[mi];
+    drop_empty_faces(*mesh);
     unsigned types = 0;
     for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
       const aiFace& face = mesh->mFaces[f];
@@ -152,11 +154,10 @@ TriMesh load_mesh(const std::string& path, const GeometryOptions& geo) {
                                    std::to_string(face.mIndices[q]) + " but only " +
                                    std::to_string(mesh->mNumVertices) + " vertices; fix the file");
       const unsigned n = face.mNumIndices;
-      if (n > 0) types |= n == 1 ? aiPrimitiveType_POINT : n == 2 ? aiPrimitiveType_LINE
-                          : n == 3 ? aiPrimitiveType_TRIANGLE : aiPrimitiveType_POLYGON;
+      types |= n == 1 ? aiPrimitiveType_POINT : n == 2 ? aiPrimitiveType_LINE
+               : n == 3 ? aiPrimitiveType_TRIANGLE : aiPrimitiveType_POLYGON;
     }
     mesh->mPrimitiveTypes = types;
-    drop_empty_faces(*mesh);
   }
   sc = imp.ApplyPostProcessing(flags);
   if (!sc) refuse();

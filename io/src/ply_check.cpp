@@ -119,10 +119,9 @@ struct PlyCheck {
           if (!next()) bad_body(where() + " holds too few numbers");
           const std::string n(s, t);
           const uint64_t limit = p.count_bytes >= 4 ? 0xffffffffull : (1ull << (8 * p.count_bytes)) - 1;
-          if (n.size() > 10 || n.find_first_not_of("0123456789") != std::string::npos ||
-              std::strtoull(n.c_str(), nullptr, 10) > limit)
-            bad_body(where() + " gives a list the length '" + n.substr(0, 20) + "'");
-          const uint64_t len = std::strtoull(n.c_str(), nullptr, 10);
+          const uint64_t len =
+              n.size() > 10 || n.find_first_not_of("0123456789") != std::string::npos ? UINT64_MAX : std::stoull(n);
+          if (len > limit) bad_body(where() + " gives a list the length '" + n.substr(0, 20) + "'");
           if (!counted) {  // the line's numbers, counted at its first list
             const char* keep_s = s;
             const char* keep_t = t;

@@ -264,8 +264,8 @@ TEST(SpanTemplate, LatePartsAreTheWholeTemplatesRows) {
         EXPECT_FALSE(ok);
         continue;
       }
-      ASSERT_EQ(whole.early, whole.nparts);
-      ASSERT_LT(part.early, part.nparts) << "robotiq-2f85 has boxes behind its jaws";
+      ASSERT_EQ(whole.early, whole.nparts());
+      ASSERT_LT(part.early, part.nparts()) << "robotiq-2f85 has boxes behind its jaws";
       ASSERT_EQ(part.late.v.load(), 0);
       ASSERT_EQ(complete_span_template(part), ok);
       if (!ok) continue;
@@ -279,7 +279,7 @@ TEST(SpanTemplate, LatePartsAreTheWholeTemplatesRows) {
       ASSERT_EQ(part.late_rows.size(), whole.rows.size() - base);
       ASSERT_TRUE(std::equal(part.late_rows.begin(), part.late_rows.end(), whole.rows.begin() + base,
                              [](const SpanRow& a, const SpanRow& b) { return std::memcmp(&a, &b, sizeof a) == 0; }));
-      for (uint32_t p = 0; p < whole.nparts; ++p) {
+      for (uint32_t p = 0; p < whole.nparts(); ++p) {
         ASSERT_EQ(part.part[p].end + (p < part.early ? 0 : base), whole.part[p].end) << p;
         ASSERT_EQ(part.part[p].bricks, whole.part[p].bricks);
         for (int a = 0; a < 3; ++a) {

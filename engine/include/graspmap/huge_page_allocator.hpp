@@ -23,6 +23,13 @@ namespace huge_pages {
 constexpr size_t kHuge = size_t(1) << 21;
 constexpr size_t kMinBytes = size_t(1) << 16;
 inline size_t rounded(size_t bytes) { return (bytes + kHuge - 1) & ~(kHuge - 1); }
+// Asks for huge pages on the whole 2 MiB pages inside [p, p + n), before
+// their first touch (a hint: refused, the pages are small).
+inline void advise(void* p, size_t n) {
+  const uintptr_t a = (uintptr_t(p) + kHuge - 1) & ~uintptr_t(kHuge - 1);
+  const uintptr_t e = (uintptr_t(p) + n) & ~uintptr_t(kHuge - 1);
+  if (e > a) madvise(reinterpret_cast<void*>(a), e - a, MADV_HUGEPAGE);
+}
 // A mapping of rounded(bytes), kHuge aligned: one of rounded + kHuge, less
 // its unaligned head and tail.
 inline void* map(size_t bytes) {
@@ -32,7 +39,7 @@ inline void* map(size_t bytes) {
   const uintptr_t base = uintptr_t(m), a = (base + kHuge - 1) & ~uintptr_t(kHuge - 1);
   if (a > base) munmap(m, a - base);
   if (base + kHuge > a) munmap(reinterpret_cast<void*>(a + size), base + kHuge - a);
-  madvise(reinterpret_cast<void*>(a), size, MADV_HUGEPAGE);  // a hint: refused, the pages are small
+  advise(reinterpret_cast<void*>(a), size);
   return reinterpret_cast<void*>(a);
 }
 inline void unmap(void* p, size_t bytes) { munmap(p, rounded(bytes)); }

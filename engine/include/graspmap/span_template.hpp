@@ -92,8 +92,7 @@ struct SpanTemplate {
   std::vector<SpanRow> rows;
   uint32_t region_total = 0;  // centres in the region, inside the grid or not
   uint32_t region_end = 0;
-  uint32_t nparts = 0;
-  uint32_t early = 0;  // parts in `rows`; parts [early, nparts) are late
+  uint32_t early = 0;  // parts in `rows`; parts [early, nparts()) are late
   // Part p: its rows end at `end`, its chunks (late parts) at `chunk_end`,
   // `bricks`: test the brick index before counting (not the jaws), and its
   // index range. Sized to the gripper's parts (a few), not kMaxBodyBoxes: a
@@ -104,6 +103,7 @@ struct SpanTemplate {
     bool bricks = false;
   };
   std::vector<Part> part;
+  uint32_t nparts() const { return uint32_t(part.size()); }
   // The index range of `rows` (the region and the early parts): a candidate
   // whose voxel puts it inside the grid counts them without bounds checks.
   int16_t rows_lo[3] = {0, 0, 0}, rows_hi[3] = {-1, -1, -1};
@@ -339,14 +339,14 @@ GM_HD_INLINE uint32_t probe_boxes_template(const G& g, const TemplateRef& ref, c
     }
   };
   parts(t.rows.data(), 0, t.early, t.region_end, early_inside);
-  if (coll < cap && t.early < t.nparts) {
+  if (coll < cap && t.early < t.nparts()) {
     // The late parts, unless the bricks show them all empty.
     if (!bricks || bricks_any(t.late_lo, t.late_hi)) {
       if (!complete_span_template(t)) {
         refused = true;
         return cap;
       }
-      parts(t.late_rows.data(), t.early, t.nparts, 0, in_grid(t.late_lo, t.late_hi));
+      parts(t.late_rows.data(), t.early, t.nparts(), 0, in_grid(t.late_lo, t.late_hi));
     }
   }
   out.region_total = total;
