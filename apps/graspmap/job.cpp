@@ -93,7 +93,7 @@ std::unique_ptr<Job> prepare_job(const RunOptions& o, bool with_metrics) {
   double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   job->input_sha256 = loaded.sha256;
 
-  job->gripper = resolve_gripper(o.gripper, set.leaf);
+  job->gripper = resolve_gripper(o.gripper, set.leaf, &job->gripper_model);
   for (const std::string& w : check_resolution(set.leaf, job->gripper))
     if (!o.quiet) std::fprintf(stderr, "graspmap: warning: %s\n", w.c_str());
   // The layout, against the budget, before anything is allocated: a refusal

@@ -18,6 +18,7 @@ struct Job {
   PluginRegistry plugins;
   std::vector<SelectedMetric> metrics;
   Gripper gripper;
+  std::string gripper_model;  // what a voxel-model gripper reduced to; empty otherwise
   PreparedTarget target;
   std::string input_sha256;
 };

@@ -65,7 +65,9 @@ int run_grippers() {
                 gripper_preset_summary(n).c_str());
   }
   std::printf("\nor a JSON file: {\"name\": ..., \"region\": {\"width\": W, \"depth\": D, \"thickness\": T},\n"
-              "                \"body\": [{\"min\": [x,y,z], \"max\": [x,y,z]}, ...]}  (docs/grippers.md)\n");
+              "                \"body\": [{\"min\": [x,y,z], \"max\": [x,y,z]}, ...]}  (docs/grippers.md)\n"
+              "or a voxel model: {\"name\": ..., \"voxel_model\": \"model.bt\" (or .binvox),\n"
+              "                \"graspable_box\": {\"min\": [x,y,z], \"max\": [x,y,z]}}  (docs/grippers.md)\n");
   return 0;
 }
 
@@ -91,6 +93,10 @@ int run_info(const RunOptions& o) {
   std::printf("              metres [%s %s %s] .. [%s %s %s]\n", fmt(lo.i * h).c_str(), fmt(lo.j * h).c_str(),
               fmt(lo.k * h).c_str(), fmt((hi.i + 1) * h).c_str(), fmt((hi.j + 1) * h).c_str(),
               fmt((hi.k + 1) * h).c_str());
+  const Gripper& gr = job->gripper;
+  std::printf("gripper       %s (W %s, D %s, T %s m), %zu body boxes%s\n", gr.name.c_str(), fmt(gr.width).c_str(),
+              fmt(gr.depth).c_str(), fmt(gr.thickness).c_str(), gr.body.size(),
+              job->gripper_model.empty() ? "" : ("; " + job->gripper_model).c_str());
   const LayoutPlan& L = t.layout;
   std::printf("grid          %lld x %lld x %lld voxels with a %d-voxel margin for %s: %s %s\n",
               (long long)s.nx, (long long)s.ny, (long long)s.nz, grid_margin(job->gripper, h, o.standoff),

@@ -191,9 +191,10 @@ int run_plan(const RunOptions& o) {
     std::printf("target   %s (reader %s), leaf %s m, %llu occupied, %zu surface voxels\n",
                 job->target.source.c_str(), job->target.reader.c_str(), fmt(h).c_str(),
                 (unsigned long long)job->target.occupied, job->target.surface.voxels.size());
-    std::printf("gripper  %s (W %s, D %s, T %s m), %u rolls\n", job->gripper.name.c_str(),
+    std::printf("gripper  %s (W %s, D %s, T %s m), %u rolls%s\n", job->gripper.name.c_str(),
                 fmt(job->gripper.width).c_str(), fmt(job->gripper.depth).c_str(),
-                fmt(job->gripper.thickness).c_str(), o.rolls);
+                fmt(job->gripper.thickness).c_str(), o.rolls,
+                job->gripper_model.empty() ? "" : ("; " + job->gripper_model).c_str());
     std::printf("scored   %llu candidates in %.3f s on %d threads: %.0f candidates/s (%.0f per thread)\n",
                 (unsigned long long)r.candidates(), r.seconds, r.threads,
                 r.seconds > 0 ? double(r.candidates()) / r.seconds : 0.0,
