@@ -348,6 +348,22 @@ TEST(GripperVoxelModel, PlansTheSameMapAsTheBoxGripper) {
   };
   const auto a = plan(boxes, "boxes");
   ASSERT_EQ(a.status, 0) << a.err;
+  // The comparison can see the body: the same gripper mirrored (its longer
+  // jaw and its stub on the other side) maps differently.
+  Gripper mirrored = ref;
+  for (Box& b : mirrored.body) {
+    const double lo = b.lo.x;
+    b.lo.x = -b.hi.x;
+    b.hi.x = -lo;
+  }
+  ASSERT_EQ(plan(write_box_json(d + "/mirrored.json", mirrored), "mirrored").status, 0);
+  bool differs = false;
+  for (const auto& e : fs::directory_iterator(d + "/boxes"))
+    if (e.is_directory())
+      differs = differs || test::read_ply(e.path().string() + "/map.ply").columns.at("score") !=
+                               test::read_ply(d + "/mirrored/" + e.path().filename().string() + "/map.ply")
+                                   .columns.at("score");
+  EXPECT_TRUE(differs);
   for (const auto& [json_path, out] : {std::pair{bt, "bt"}, std::pair{bv, "binvox"}}) {
     SCOPED_TRACE(out);
     const auto r = plan(json_path, out);
@@ -372,8 +388,6 @@ TEST(GripperVoxelModel, PlansTheSameMapAsTheBoxGripper) {
       for (const std::string col : {"x", "y", "z", "score", "best_roll", "score_r0", "score_r1", "score_r2",
                                     "score_r3"})
         EXPECT_TRUE(p.columns.at(col) == q.columns.at(col)) << col;
-      // The body matters here: some candidate collides (metric 7 scores 0
-      // there), others do not.
       const auto& s = p.columns.at("score");
       EXPECT_GT(*std::max_element(s.begin(), s.end()), 0.0);
       const json gj = json::parse(test::slurp(d + "/" + out + "/" + m + "/grasps.json"));
@@ -453,7 +467,7 @@ TEST(GripperVoxelModel, BadModelsAreRefusedInOneLine) {
       {d + "/partly.json", {"partly.json", "not inside the model's bounding box"}},
       {d + "/flat.json", {"flat.json", "is empty"}},
       {d + "/all.json", {"all.json", "no body"}},
-      {d + "/checker.json", {"checker.json", "checker.bt", "merge into 98 boxes", "at most", "64", "coarser"}},
+      {d + "/checker.json", {"checker.json", "checker.bt", "merge into 98 boxes", "more than the 64 supported", "coarser"}},
       {d + "/both.json", {"both.json", "not both"}},
       {d + "/nobox.json", {"nobox.json", "graspable_box"}},
       {d + "/badaxes.json", {"badaxes.json", "different model axes"}},
