@@ -44,7 +44,18 @@ std::string num(double v) {
   return std::string(buf, r.ptr);
 }
 
-std::string point(double x, double y, double z) { return "[" + num(x) + " " + num(y) + " " + num(z) + "]"; }
+// Nine significant digits: enough to tell a box from a bounding box, without
+// the last-bit noise of a lattice bound (0.052000000000000005).
+std::string short_num(double v) {
+  std::ostringstream o;
+  o.precision(9);
+  o << v;
+  return o.str();
+}
+
+std::string point(double x, double y, double z) {
+  return "[" + short_num(x) + " " + short_num(y) + " " + short_num(z) + "]";
+}
 
 std::string extension_of(const std::string& path) {
   std::string e = std::filesystem::path(path).extension().string();
