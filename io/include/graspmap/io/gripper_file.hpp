@@ -52,10 +52,10 @@ struct VoxelModelReduction {
 // then along the binormal while the next layer is (crossing voxels of
 // earlier boxes: boxes may overlap). Deterministic; a solid box becomes
 // one box, and the boxes cover exactly the body voxels. `where` prefixes
-// every message. Throws
-// std::runtime_error with one line for an empty model, a graspable box that
-// is empty or not inside the model's bounding box, no body voxel, a model
-// too large to reduce, or more body boxes than kMaxBodyBoxes.
+// every message. Throws std::runtime_error with one line for an empty
+// model, a graspable box that is empty or not inside the model's bounding
+// box, no body voxel, a model too large to reduce, or more body boxes than
+// kMaxBodyBoxes.
 Gripper gripper_from_voxel_model(const VoxelSet& model, const Box& graspable, const ModelAxes& axes,
                                  const std::string& name, const std::string& where,
                                  VoxelModelReduction* reduction = nullptr);
