@@ -18,6 +18,7 @@
 #include "graspmap/grid.hpp"
 #include "graspmap/io/binvox.hpp"
 #include "graspmap/io/octree_read.hpp"
+#include "graspmap/io/voxel_set_sink.hpp"
 
 namespace graspmap::io {
 
@@ -171,23 +172,7 @@ VoxelSet read_voxel_model(const std::string& path) {
                              "`graspmap voxelize` (docs/readers.md)");
   const std::string bytes = read_file_bytes(path, "binvox");
   VoxelSet set;
-  gm_voxel_sink sink{};
-  sink.host = &set;
-  sink.set_resolution = [](void* host, double leaf) {
-    static_cast<VoxelSet*>(host)->leaf = leaf;
-    return int(GM_OK);
-  };
-  sink.add_box = [](void* host, const int32_t min[3], const uint32_t size[3]) {
-    VoxelBox b;
-    b.min = {min[0], min[1], min[2]};
-    for (int a = 0; a < 3; ++a) b.size[a] = size[a];
-    static_cast<VoxelSet*>(host)->boxes.push_back(b);
-    return int(GM_OK);
-  };
-  sink.set_info = [](void* host, const char* key, const char* value) {
-    static_cast<VoxelSet*>(host)->info[key] = value;
-  };
-  read_binvox(path, bytes, sink);
+  read_binvox(path, bytes, voxel_set_sink(set));
   return set;
 }
 
