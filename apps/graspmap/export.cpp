@@ -90,6 +90,7 @@ void build_view(ViewStorage& st, const io::GraspsDocument& d, const io::MapPlyDa
   v.grid_dense_need_bytes = d.dense_need;
   v.grid_sparse_need_bytes = d.sparse_need;
   v.memory_budget_bytes = d.budget;
+  v.terms_computed = d.computed_terms;
   for (const std::string& c : d.command) st.command.push_back(c.c_str());
   v.command_count = st.command.size();
   v.command = st.command.data();

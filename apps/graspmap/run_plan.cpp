@@ -208,6 +208,7 @@ int run_plan(const RunOptions& o) {
     make_output_dirs(dir);
     std::vector<Grasp> best = best_grasps(r, r.scores[m], job->target.surface, h, o.standoff, o.top, nms);
     GraspsDocument doc = base_document(*job, o, met, r, nms);
+    doc.computed_terms = computed_terms(setup);
     std::vector<uint32_t> grasp_map_index;
     for (size_t g = 0; g < best.size(); ++g) {
       doc.grasps.push_back(record_of(*job, r, r.scores[m], best[g].candidate, best[g].frame, uint32_t(g + 1)));
@@ -273,6 +274,7 @@ int run_local(const RunOptions& o) {
     const std::string dir = job->metrics.size() > 1 ? o.out + "/" + met.name : o.out;
     make_output_dirs(dir);
     GraspsDocument doc = base_document(*job, o, met, r, nms);
+    doc.computed_terms = computed_terms(setup);
     doc.local = true;
     doc.at = {o.at[0], o.at[1], o.at[2]};
     // Rank of each roll by score (ties: lower roll first), entries in roll order.
@@ -292,10 +294,16 @@ int run_local(const RunOptions& o) {
     if (!o.quiet) {
       std::printf("local analysis of voxel (%d, %d, %d), metric %s\n", v.i, v.j, v.k, met.name.c_str());
       std::printf("  roll    score     rank  region occ/total  collisions  hits L/R  with normal\n");
+      // A term the run did not compute is "-", never 0.
+      auto term = [&](uint32_t bit, uint32_t v) { return doc.computed_terms & bit ? std::to_string(v) : "-"; };
       for (const GraspRecord& g : doc.grasps)
-        std::printf("  %5.1f  %.6f  %4u  %6u/%-6u  %10u  %4u/%-4u %6u\n", g.roll_deg, g.score, g.rank,
-                    g.terms.region_occupied, g.terms.region_total, g.terms.collisions, g.terms.hits_left,
-                    g.terms.hits_right, g.terms.hits_with_normal);
+        std::printf("  %5.1f  %.6f  %4u  %6s/%-6s  %10s  %4s/%-4s %6s\n", g.roll_deg, g.score, g.rank,
+                    term(GM_TERM_REGION_OCCUPIED, g.terms.region_occupied).c_str(),
+                    term(GM_TERM_REGION_TOTAL, g.terms.region_total).c_str(),
+                    term(GM_TERM_COLLISIONS, g.terms.collisions).c_str(),
+                    term(GM_TERM_HITS_LEFT, g.terms.hits_left).c_str(),
+                    term(GM_TERM_HITS_RIGHT, g.terms.hits_right).c_str(),
+                    term(GM_TERM_HITS_WITH_NORMAL, g.terms.hits_with_normal).c_str());
       std::printf("  wrote %s/grasps.json\n", dir.c_str());
     }
   }

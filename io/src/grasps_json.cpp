@@ -10,6 +10,32 @@ using ojson = nlohmann::ordered_json;
 
 static ojson vec(const Vec3& v) { return ojson::array({v.x, v.y, v.z}); }
 
+uint32_t computed_terms(const ProbeSetup& setup) {
+  uint32_t t = GM_TERM_REGION_TOTAL | GM_TERM_REGION_OCCUPIED;
+  if (setup.needs & GM_NEEDS_BODY) t |= GM_TERM_COLLISIONS;
+  if (setup.rays() > 0)
+    t |= GM_TERM_RAYS | GM_TERM_HITS | GM_TERM_HITS_LEFT | GM_TERM_HITS_RIGHT | GM_TERM_HITS_WITH_NORMAL;
+  return t;
+}
+
+std::array<TermField, 8> term_fields(const ProbeTerms& t) {
+  return {{{"region_total", GM_TERM_REGION_TOTAL, t.region_total},
+           {"region_occupied", GM_TERM_REGION_OCCUPIED, t.region_occupied},
+           {"collisions", GM_TERM_COLLISIONS, t.collisions},
+           {"rays", GM_TERM_RAYS, t.rays},
+           {"hits", GM_TERM_HITS, t.hits},
+           {"hits_left", GM_TERM_HITS_LEFT, t.hits_left},
+           {"hits_right", GM_TERM_HITS_RIGHT, t.hits_right},
+           {"hits_with_normal", GM_TERM_HITS_WITH_NORMAL, t.hits_with_normal}}};
+}
+
+static ojson terms_json(const ProbeTerms& t, uint32_t computed) {
+  ojson o = ojson::object();
+  for (const TermField& f : term_fields(t))
+    if (computed & f.bit) o[f.name] = f.value;
+  return o;
+}
+
 std::string encode_grasps_json(const GraspsDocument& d) {
   ojson j;
   j["format_version"] = 1;
@@ -42,7 +68,6 @@ std::string encode_grasps_json(const GraspsDocument& d) {
   j["seconds"] = {{"load", d.s_load}, {"prepare", d.s_prepare}, {"score", d.s_score}, {"write", d.s_write}};
   ojson gs = ojson::array();
   for (const GraspRecord& g : d.grasps) {
-    const ProbeTerms& t = g.terms;
     gs.push_back({{"rank", g.rank},
                   {"score", g.score},
                   {"voxel", {g.voxel.i, g.voxel.j, g.voxel.k}},
@@ -53,15 +78,7 @@ std::string encode_grasps_json(const GraspsDocument& d) {
                   {"quaternion_wxyz", g.quaternion_wxyz},
                   {"roll_index", g.roll_index},
                   {"roll_deg", g.roll_deg},
-                  {"terms",
-                   {{"region_total", t.region_total},
-                    {"region_occupied", t.region_occupied},
-                    {"collisions", t.collisions},
-                    {"rays", t.rays},
-                    {"hits", t.hits},
-                    {"hits_left", t.hits_left},
-                    {"hits_right", t.hits_right},
-                    {"hits_with_normal", t.hits_with_normal}}}});
+                  {"terms", terms_json(g.terms, d.computed_terms)}});
     if (!g.material.empty()) gs.back()["material"] = g.material;
   }
   j["grasps"] = gs;

@@ -7,6 +7,7 @@ int export_csv(const gm_run_view* v, const gm_output_sink* out, char* err, size_
   using graspmap::exporters::exact;
   return graspmap::exporters::guarded("csv exporter", err, err_len, [&] {
     graspmap::exporters::check_view(v);
+    const uint32_t computed = graspmap::exporters::terms_computed(v);
     std::string s =
         "rank,score,voxel_i,voxel_j,voxel_k,x,y,z,approach_x,approach_y,approach_z,closing_x,closing_y,closing_z,"
         "binormal_x,binormal_y,binormal_z,qw,qx,qy,qz,roll_index,roll_deg,region_total,region_occupied,"
@@ -19,10 +20,9 @@ int export_csv(const gm_run_view* v, const gm_output_sink* out, char* err, size_
         for (int c = 0; c < 3; ++c) s += "," + exact(a[c]);
       for (int q = 0; q < 4; ++q) s += "," + exact(g.quaternion_wxyz[q]);
       s += "," + std::to_string(g.roll_index) + "," + exact(g.roll_deg);
-      const gm_probes& t = g.terms;
-      for (uint32_t x : {t.region_total, t.region_occupied, t.collisions, t.rays, t.hits, t.hits_left, t.hits_right,
-                         t.hits_with_normal})
-        s += "," + std::to_string(x);
+      // A term the run did not compute is an empty field, never 0.
+      for (const graspmap::io::TermField& t : graspmap::io::term_fields(graspmap::exporters::terms_of_view(g)))
+        s += "," + (computed & t.bit ? std::to_string(t.value) : std::string());
       s += "\n";
     }
     graspmap::exporters::write_output(out, "grasps.csv", s);

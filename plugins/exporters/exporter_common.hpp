@@ -64,6 +64,20 @@ inline bool has_labels(const gm_run_view* v) {
          v->label_names && v->voxel_label;
 }
 
+// The GM_TERM_* bits of the terms the run computed; a host whose view ends
+// before `terms_computed` computed every term.
+inline uint32_t terms_computed(const gm_run_view* v) {
+  return v->struct_size >= offsetof(gm_run_view, terms_computed) + sizeof(v->terms_computed) ? v->terms_computed
+                                                                                              : uint32_t(GM_TERMS_ALL);
+}
+
+// A grasp view's terms as the io/ codecs keep them.
+inline ProbeTerms terms_of_view(const gm_grasp_view& g) {
+  const gm_probes& t = g.terms;
+  return {t.region_total, t.region_occupied, t.collisions, t.rays, t.hits, t.hits_left, t.hits_right,
+          t.hits_with_normal};
+}
+
 inline io::MapPlyData map_of(const gm_run_view* v) {
   io::MapPlyData d;
   d.leaf = v->leaf;
@@ -121,6 +135,7 @@ inline io::GraspsDocument document_of(const gm_run_view* v) {
   d.candidates = v->candidates_evaluated;
   d.s_load = v->seconds_load, d.s_prepare = v->seconds_prepare, d.s_score = v->seconds_score;
   d.s_write = v->seconds_write;
+  d.computed_terms = terms_computed(v);
   for (size_t i = 0; i < v->grasp_count; ++i) {
     const gm_grasp_view& g = v->grasps[i];
     io::GraspRecord r;
@@ -131,9 +146,7 @@ inline io::GraspsDocument document_of(const gm_run_view* v) {
     for (int q = 0; q < 4; ++q) r.quaternion_wxyz[size_t(q)] = g.quaternion_wxyz[q];
     r.roll_index = g.roll_index;
     r.roll_deg = g.roll_deg;
-    const gm_probes& t = g.terms;
-    r.terms = {t.region_total, t.region_occupied, t.collisions, t.rays, t.hits, t.hits_left, t.hits_right,
-               t.hits_with_normal};
+    r.terms = terms_of_view(g);
     if (has_labels(v) && g.map_index < v->voxel_count && v->voxel_label[g.map_index] < v->label_count)
       r.material = v->label_names[v->voxel_label[g.map_index]];
     d.grasps.push_back(r);

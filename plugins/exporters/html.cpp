@@ -1,10 +1,11 @@
 // Exporter: map.html, one self-contained page that opens offline in any
 // browser: the mapped voxels coloured by score (three.js, inlined), orbit
-// and zoom, a threshold slider, the best grasps listed and drawn, per-roll
-// scores of a clicked voxel. three.js comes from the npm registry at
-// configure time (plugins/CMakeLists.txt) and is compiled into this module
-// together with the page template (viewer.html), so nothing is read at run
-// time and nothing is fetched when the page opens.
+// and zoom, a threshold slider, the best grasps listed and drawn (the probe
+// terms of the one clicked), per-roll scores of a clicked voxel. three.js
+// comes from the npm registry at configure time (plugins/CMakeLists.txt) and
+// is compiled into this module together with the page template
+// (viewer.html), so nothing is read at run time and nothing is fetched when
+// the page opens.
 #include <nlohmann/json.hpp>
 
 #include "exporter_common.hpp"
@@ -77,10 +78,16 @@ int export_html(const gm_run_view* v, const gm_output_sink* out, char* err, size
     d["value"] = b64(value.data(), value.size() * sizeof(float));
     d["roll_scores"] = b64(rolls.data(), rolls.size() * sizeof(float));
     d["best_roll"] = b64(v->best_roll, n);
+    const uint32_t computed = graspmap::exporters::terms_computed(v);
     ordered_json gs = ordered_json::array();
     for (size_t i = 0; i < v->grasp_count; ++i) {
       const gm_grasp_view& g = v->grasps[i];
       auto a3 = [](const double* x) { return ordered_json::array({x[0], x[1], x[2]}); };
+      // Only the terms the run computed (grasps.json's `terms`): an absent
+      // term is not a 0.
+      ordered_json terms = ordered_json::object();
+      for (const graspmap::io::TermField& t : graspmap::io::term_fields(graspmap::exporters::terms_of_view(g)))
+        if (computed & t.bit) terms[t.name] = t.value;
       gs.push_back({{"rank", g.rank},
                     {"score", g.score},
                     {"map_index", g.map_index},
@@ -89,7 +96,8 @@ int export_html(const gm_run_view* v, const gm_output_sink* out, char* err, size
                     {"approach", a3(g.approach)},
                     {"closing", a3(g.closing)},
                     {"binormal", a3(g.binormal)},
-                    {"roll_deg", g.roll_deg}});
+                    {"roll_deg", g.roll_deg},
+                    {"terms", terms}});
     }
     d["grasps"] = gs;
     std::string data = d.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);

@@ -1,5 +1,6 @@
 /* Test exporter (C): writes what it sees of the run view as plain text, so
  * the tests can check the view against grasps.json and map.ply. */
+#include <stddef.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -21,6 +22,9 @@ static int export_run(const gm_run_view* v, const gm_output_sink* out, char* err
                "params %zu\nproperties %zu\nfolder %s\n",
                v->metric_name, (int)v->metric_id, v->leaf, (unsigned)v->rolls, v->voxel_count, v->grasp_count, best,
                v->gripper_name, v->gripper_width, v->metric_param_count, v->property_count, v->output_folder);
+  /* Appended within ABI 1: read only when the host's view covers it. */
+  if (v->struct_size >= offsetof(gm_run_view, terms_computed) + sizeof v->terms_computed)
+    n += snprintf(buf + n, sizeof buf - (size_t)n, "terms_computed 0x%x\n", (unsigned)v->terms_computed);
   for (i = 0; i < v->grasp_count && n < 3500; ++i) {
     const gm_grasp_view* g = &v->grasps[i];
     n += snprintf(buf + n, sizeof buf - (size_t)n, "grasp %u %.17g %d %d %d %u %.17g %.17g\n", (unsigned)g->rank,

@@ -86,6 +86,14 @@ std::vector<std::string> split(const std::string& s, char sep) {
   return out;
 }
 
+// A CSV line's fields, an empty last one included (grasps.csv leaves a term
+// the run did not compute empty).
+std::vector<std::string> csv_fields(const std::string& line) {
+  std::vector<std::string> f = split(line, ',');
+  if (!line.empty() && line.back() == ',') f.emplace_back();
+  return f;
+}
+
 const std::string kBox = "builtin:box:0.2x0.1x0.06";
 
 }  // namespace
@@ -132,7 +140,7 @@ TEST(Exporters, PlyCsvAndJsonAgree) {
   EXPECT_EQ(head.size(), 31u);
   for (size_t n = 0; n < j["grasps"].size(); ++n) {
     const json& g = j["grasps"][n];
-    std::vector<std::string> f = split(lines[n + 1], ',');
+    std::vector<std::string> f = csv_fields(lines[n + 1]);
     ASSERT_EQ(f.size(), head.size());
     std::map<std::string, std::string> row;
     for (size_t c = 0; c < f.size(); ++c) row[head[c]] = f[c];
@@ -143,6 +151,7 @@ TEST(Exporters, PlyCsvAndJsonAgree) {
     EXPECT_EQ(std::strtod(row["qw"].c_str(), nullptr), g["quaternion_wxyz"][0].get<double>());
     EXPECT_EQ(std::stoi(row["voxel_k"]), g["voxel"][2].get<int>());
     EXPECT_EQ(std::stoul(row["region_occupied"]), g["terms"]["region_occupied"].get<unsigned long>());
+    EXPECT_EQ(row["hits"], "");  // metric 1 walks no jaw rays
   }
   // Only the asked formats, and the summary says where each went.
   EXPECT_FALSE(std::ifstream(d + "/map.ot"));

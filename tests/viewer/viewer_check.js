@@ -13,7 +13,8 @@ const header = fs.readFileSync(ply).subarray(0, 4096).toString('latin1');
 const m = /element vertex (\d+)/.exec(header);
 if (!m) fail('no vertex count in ' + ply);
 const voxels = Number(m[1]);
-const grasps = JSON.parse(fs.readFileSync(graspsJson, 'utf8')).grasps.length;
+const graspList = JSON.parse(fs.readFileSync(graspsJson, 'utf8')).grasps;
+const grasps = graspList.length;
 const rolls = Number(/comment graspmap rolls=(\d+)/.exec(header)[1]);
 
 (async () => {
@@ -60,6 +61,12 @@ const rolls = Number(/comment graspmap rolls=(\d+)/.exec(header)[1]);
     await page.click('#grasps tbody tr');
     const pickedRows = await page.evaluate(() => document.querySelectorAll('#picked tbody tr').length);
     if (pickedRows !== rolls) fail(`a picked voxel lists ${pickedRows} rolls, expected ${rolls}`);
+    // The clicked grasp's probe terms: those of grasps.json, no other.
+    const termsText = await page.evaluate(() => document.getElementById('grasp-terms').textContent);
+    const want = graspList.length ? graspList[0].terms : {};
+    for (const [k, v] of Object.entries(want))
+      if (!termsText.includes(k + ' ' + v)) fail(`the grasp's terms show "${termsText}", grasps.json has ${k} ${v}`);
+    if (Object.keys(want).length === 8 && termsText.includes('not computed')) fail(`all terms computed, yet: ${termsText}`);
     // Back to the whole view, then a screenshot that must not be blank.
     await page.reload();
     await page.waitForFunction(() => window.graspmap && window.graspmap.rendered, null, {timeout: 90000});

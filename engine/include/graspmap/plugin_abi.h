@@ -209,7 +209,7 @@ typedef struct gm_grasp_view {
   double quaternion_wxyz[4];  /* w >= 0 */
   uint32_t roll_index;
   double roll_deg;
-  gm_probes terms;            /* ray == NULL */
+  gm_probes terms;            /* ray == NULL; the terms of gm_run_view.terms_computed */
 } gm_grasp_view;
 
 typedef struct gm_run_view {
@@ -280,9 +280,32 @@ typedef struct gm_run_view {
   uint64_t grid_dense_need_bytes;
   uint64_t grid_sparse_need_bytes;
   uint64_t memory_budget_bytes;
+  /* which probe terms of the grasps the run computed (present when
+   * struct_size covers it; a host without it computed all of them):
+   * GM_TERM_* bits. A term whose bit is clear was not computed, and its
+   * field in gm_grasp_view.terms is 0 without meaning: leave it out of the
+   * output rather than writing that 0 (outputs.md). */
+  uint32_t terms_computed;
 } gm_run_view;
 
 #define GM_NO_LABEL 0xffffffffu
+
+/* The bits of gm_run_view.terms_computed, one per term of gm_probes in field
+ * order. The engine computes the region terms always, `collisions` when a
+ * selected metric needs GM_NEEDS_BODY, and the five ray terms when one needs
+ * GM_NEEDS_RAYS or GM_NEEDS_NORMALS (the union over a run's metrics, so every
+ * metric of a multi-metric run gets the same set). */
+enum {
+  GM_TERM_REGION_TOTAL = 1u << 0,
+  GM_TERM_REGION_OCCUPIED = 1u << 1,
+  GM_TERM_COLLISIONS = 1u << 2,
+  GM_TERM_RAYS = 1u << 3,
+  GM_TERM_HITS = 1u << 4,
+  GM_TERM_HITS_LEFT = 1u << 5,
+  GM_TERM_HITS_RIGHT = 1u << 6,
+  GM_TERM_HITS_WITH_NORMAL = 1u << 7,
+  GM_TERMS_ALL = 0xffu
+};
 
 /* The host's file writer. `name` is a plain file name (no '/', not "." or
  * ".."): the file lands in the output folder. open returns a handle >= 0, or

@@ -51,10 +51,30 @@ struct GraspsDocument {
   uint64_t candidates = 0;
   double s_load = 0, s_prepare = 0, s_score = 0, s_write = 0;
   std::vector<GraspRecord> grasps;
+  // GM_TERM_* bits (plugin_abi.h): the terms the run computed. The others
+  // are left out of `terms`, never written as 0 (outputs.md).
+  uint32_t computed_terms = GM_TERMS_ALL;
   // Local analysis only: the queried point.
   bool local = false;
   Vec3 at;
 };
+
+// The terms a sweep with `setup` computes, as GM_TERM_* bits: the region's
+// always (make_probe_setup adds GM_NEEDS_REGION), collisions with
+// GM_NEEDS_BODY, and the ray terms when it walks rays (setup.rays() > 0),
+// hits_with_normal among them: probe_rays_core looks every hit cell up among
+// the surface voxels whether or not the angles are wanted. Every backend
+// probes from the same setup, so they all compute this set.
+uint32_t computed_terms(const ProbeSetup& setup);
+
+// The eight terms of a candidate with their names (the keys of grasps.json
+// `terms`, the columns of grasps.csv) and GM_TERM_* bits, in gm_probes' order.
+struct TermField {
+  const char* name;
+  uint32_t bit;
+  uint32_t value;
+};
+std::array<TermField, 8> term_fields(const ProbeTerms& t);
 
 std::string encode_grasps_json(const GraspsDocument& d);
 void write_grasps_json(const std::string& path, const GraspsDocument& d);
