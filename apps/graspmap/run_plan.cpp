@@ -295,7 +295,7 @@ int run_local(const RunOptions& o) {
       std::printf("local analysis of voxel (%d, %d, %d), metric %s\n", v.i, v.j, v.k, met.name.c_str());
       std::printf("  roll    score     rank  region occ/total  collisions  hits L/R  with normal\n");
       // A term the run did not compute is "-", never 0.
-      auto term = [&](uint32_t bit, uint32_t v) { return doc.computed_terms & bit ? std::to_string(v) : "-"; };
+      auto term = [&](uint32_t bit, uint32_t value) { return doc.computed_terms & bit ? std::to_string(value) : "-"; };
       for (const GraspRecord& g : doc.grasps)
         std::printf("  %5.1f  %.6f  %4u  %6s/%-6s  %10s  %4s/%-4s %6s\n", g.roll_deg, g.score, g.rank,
                     term(GM_TERM_REGION_OCCUPIED, g.terms.region_occupied).c_str(),

@@ -15,7 +15,8 @@
 
 #include "run_cli.hpp"
 
-using nlohmann::json;
+// Parsed in file order: the key order of `terms` is part of the contract.
+using json = nlohmann::ordered_json;
 
 namespace {
 
