@@ -227,6 +227,7 @@ TEST(UncomputedTerms, TheViewerCarriesOnlyTheComputedTerms) {
     ASSERT_EQ(v["grasps"].size(), j["grasps"].size());
     ASSERT_FALSE(v["grasps"].empty());
     for (size_t n = 0; n < v["grasps"].size(); ++n) {
+      ASSERT_TRUE(v["grasps"][n].contains("terms")) << metric << ": " << v["grasps"][n].dump();
       EXPECT_EQ(keys(v["grasps"][n]["terms"]), metric == "1" ? kBoxTerms : kAll) << metric;
       EXPECT_EQ(v["grasps"][n]["terms"], j["grasps"][n]["terms"]) << metric;
     }
