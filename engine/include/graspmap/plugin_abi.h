@@ -280,9 +280,9 @@ typedef struct gm_run_view {
   uint64_t grid_dense_need_bytes;
   uint64_t grid_sparse_need_bytes;
   uint64_t memory_budget_bytes;
-  /* which probe terms of the grasps the run computed (present when
-   * struct_size covers it; a host without it computed all of them):
-   * GM_TERM_* bits. A term whose bit is clear was not computed, and its
+  /* which probe terms of the grasps the run computed, GM_TERM_* bits (present
+   * when struct_size covers it; a host without it does not say: read its view
+   * as GM_TERMS_ALL). A term whose bit is clear was not computed, and its
    * field in gm_grasp_view.terms is 0 without meaning: leave it out of the
    * output rather than writing that 0 (outputs.md). */
   uint32_t terms_computed;
