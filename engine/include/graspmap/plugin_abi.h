@@ -77,7 +77,7 @@ enum {
  * (b the depth cell, c the thickness cell), left ray at 2p, right at 2p+1. */
 typedef struct gm_ray {
   double depth;      /* distance from the ray start to the hit, [0, W]; 0 on a miss */
-  double angle_deg;  /* contact angle phi in degrees when has_normal, else 0 */
+  double angle_deg;  /* contact angle phi in degrees when has_normal and a metric of the run needs GM_NEEDS_NORMALS, else 0 */
   uint8_t hit;       /* 1 when the ray hit an occupied cell */
   uint8_t has_normal;/* 1 when the hit cell is a surface voxel */
   uint8_t reserved[6];
