@@ -367,6 +367,9 @@ TEST(RayBrute, RandomObliqueRaysNearTheOrigin) {
     hits += st.hits;
     sampled += st.sampled_hits;
   }
+  RecordProperty("rays_tested", tested);
+  RecordProperty("hits", hits);
+  RecordProperty("sampled_hits", sampled);
   EXPECT_GE(tested, 9900);
   EXPECT_GT(hits, 3000);     // plenty of hits and of misses
   EXPECT_LT(hits, tested - 3000);
@@ -377,6 +380,8 @@ TEST(RayBrute, RandomObliqueRaysFarFromTheOrigin) {
   // About 300 m out (h = W/8): coordinates of 3e4 cells.
   const RandomRayStats a = random_rays(21, 0.0835 / 8, 30000, 2000, false);
   const RandomRayStats b = random_rays(22, 0.01, -30000, 2000, false);
+  RecordProperty("rays_tested", a.tested + b.tested);
+  RecordProperty("hits", a.hits + b.hits);
   EXPECT_GE(a.tested + b.tested, 3960);
   EXPECT_GT(a.hits + b.hits, 1000);
 }
@@ -386,6 +391,8 @@ TEST(RayBrute, RandomRaysInLatticePlanesAndAlongAxes) {
   // axis-aligned normal makes them): the constant coordinates decide the cells.
   const RandomRayStats a = random_rays(31, 0.0835 / 8, 5, 2000, true);
   const RandomRayStats b = random_rays(32, 0.01, -7000, 2000, true);
+  RecordProperty("rays_tested", a.tested + b.tested);
+  RecordProperty("hits", a.hits + b.hits);
   EXPECT_GE(a.tested + b.tested, 3960);
   EXPECT_GT(a.hits + b.hits, 1000);
 }
@@ -482,6 +489,10 @@ LatticeStats lattice_rays(uint32_t seed, int count, const std::vector<double>& l
 TEST(RayBrute, LatticeRaysThroughEdgesAndCornersExactly) {
   // h = 1 and 1/4: every coordinate and face exact in double.
   const LatticeStats st = lattice_rays(41, 5000, {1.0, 0.25}, 0, 0.0);
+  RecordProperty("walks", st.rays);
+  RecordProperty("edge_events", st.edge_events);
+  RecordProperty("corner_events", st.corner_events);
+  RecordProperty("hits", st.hits);
   EXPECT_GT(st.edge_events, 2000);
   EXPECT_GT(st.corner_events, 300);
   EXPECT_GT(st.face_starts, 1000);
@@ -499,6 +510,9 @@ TEST(RayBrute, LatticeRaysWithinTheToleranceAtInexactLeaves) {
   const LatticeStats a = lattice_rays(51, 2000, leaves, 0, 0.0);
   const LatticeStats b = lattice_rays(52, 2000, leaves, -37, 1e-11);
   const LatticeStats c = lattice_rays(53, 1500, leaves, 30000, 1e-11);
+  RecordProperty("walks", a.rays + b.rays + c.rays);
+  RecordProperty("edge_events", a.edge_events + b.edge_events + c.edge_events);
+  RecordProperty("corner_events", a.corner_events + b.corner_events + c.corner_events);
   EXPECT_EQ(a.rays + b.rays + c.rays, 3 * 5500);
   EXPECT_GT(a.corner_events + b.corner_events + c.corner_events, 300);
   EXPECT_GT(a.edge_events + b.edge_events + c.edge_events, 2000);
@@ -553,6 +567,9 @@ TEST(RayBrute, GrazingRaysJustOutsideTheTolerance) {
       EXPECT_NEAR(w.hit.t * Lr, double(vis[first].t.lo) * Lr, 1e-12 * h + 1e-15) << r;
     }
   }
+  RecordProperty("rays_tested", tested);
+  RecordProperty("skipped", skipped);
+  RecordProperty("short_cells", short_cells);
   EXPECT_GT(tested, 2000);
   EXPECT_GT(short_cells, 300);  // side cells of missed edges and corners, visited along nanometres
   EXPECT_LT(skipped, 1000);
@@ -749,6 +766,10 @@ TEST(RayBrute, FullCandidatesOnAnAsymmetricTarget) {
       }
     }
   }
+  RecordProperty("candidates", candidates);
+  RecordProperty("rays", rays);
+  RecordProperty("hits", hits);
+  RecordProperty("skipped", skipped);
   EXPECT_GT(candidates, 400);
   EXPECT_GT(hits, rays / 5);
   EXPECT_GT(with_normal, hits / 4);
