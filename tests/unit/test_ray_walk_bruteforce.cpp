@@ -576,6 +576,20 @@ TEST(RayBrute, GrazingRaysJustOutsideTheTolerance) {
 }
 
 // ---- the tolerance rules by hand (h = 0.01, tolerance 1e-11) -----------------
+// What is asserted is where every reading of spec section 5's rule agrees:
+// constant coordinates near a face, components that change by less than
+// the tolerance, start and end points near a face, and crossings that miss
+// an edge or corner by less than the tolerance (they are the edge or corner;
+// a hundredth of it in the lattice tests above). Left open on purpose: a
+// coordinate that moves, but by little more than the tolerance over the
+// whole ray (say y from 3h - 3e-9 h to 3h + 3e-9 h while x crosses four
+// cells). "Within 1e-9 h of a face is on the face" applied to every point
+// enters row 3 once y reaches 3h - 1e-9 h (t = 1/3); the walk applies it at
+// its events and enters row 3 at the x crossing at t = 3/8 where y is
+// within the tolerance; the exact geometry at t = 1/2. The spec does not
+// say which; a point-wise reading would also put side cells on exact corner
+// passes whose axes move at different speeds, which the spec's "exactly
+// the cells that contain at least one point of the segment" rules out.
 namespace {
 std::vector<Cell> cells_of(const Vec3& A, const Vec3& B, double h) {
   return walk(A, B, h, [](int64_t, int64_t, int64_t) { return false; }).seen;
