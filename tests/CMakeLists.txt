@@ -21,7 +21,8 @@ add_subdirectory(plugins)
 add_dependencies(graspmap_tests ${GRASPMAP_TEST_PLUGINS})
 target_compile_definitions(graspmap_tests PRIVATE
   GRASPMAP_TEST_PLUGIN_DIR="${GRASPMAP_TEST_PLUGIN_DIR}"
-  GRASPMAP_TEST_GPU_PLUGIN_DIR="${GRASPMAP_TEST_GPU_PLUGIN_DIR}")
+  GRASPMAP_TEST_GPU_PLUGIN_DIR="${GRASPMAP_TEST_GPU_PLUGIN_DIR}"
+  GRASPMAP_TEST_SCORE_PLUGIN_DIR="${GRASPMAP_TEST_SCORE_PLUGIN_DIR}")
 add_test(NAME plugin_example_out_of_tree
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/plugin_example/test_example_metric.sh
           ${CMAKE_COMMAND} ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR} $<TARGET_FILE:graspmap>

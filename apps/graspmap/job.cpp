@@ -13,6 +13,7 @@
 #include "graspmap/io/atomic_file.hpp"
 #include "graspmap/io/gripper_file.hpp"
 #include "graspmap/io/sha256.hpp"
+#include "graspmap/probes.hpp"
 #include "targets.hpp"
 
 namespace graspmap::app {
@@ -36,6 +37,13 @@ extern "C" void on_signal(int) {
 }  // namespace
 
 const std::atomic<bool>& interrupted() { return g_interrupted; }
+
+// An allocation the guards did not foresee failed: --max-memory set to what
+// the machine can give makes them refuse up front instead.
+const char* out_of_memory_line() {
+  return "out of memory; set --max-memory to the memory this machine can give (the guards then refuse up front), "
+         "or use a coarser leaf size or a region of interest";
+}
 
 std::string fmt(double v, int precision) {
   std::ostringstream o;
@@ -96,6 +104,9 @@ std::unique_ptr<Job> prepare_job(const RunOptions& o, bool with_metrics) {
   job->gripper = resolve_gripper(o.gripper, set.leaf);
   for (const std::string& w : check_resolution(set.leaf, job->gripper))
     if (!o.quiet) std::fprintf(stderr, "graspmap: warning: %s\n", w.c_str());
+  // 32-bit probe counts, from the boxes and the leaf: refused before the
+  // grid is planned, let alone built.
+  if (with_metrics) check_probe_counts(job->gripper, set.leaf, metric_needs(job->metrics));
   // The layout, against the budget, before anything is allocated: a refusal
   // (neither fits) leaves no output.
   LayoutPlan plan = plan_layout(set, grid_margin(job->gripper, set.leaf, o.standoff), parse_layout(o.layout),

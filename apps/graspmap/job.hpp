@@ -34,6 +34,9 @@ std::unique_ptr<Job> prepare_job(const RunOptions& o, bool with_metrics);
 // True once SIGINT or SIGTERM arrived (installed by prepare_job).
 const std::atomic<bool>& interrupted();
 
+// The one line for a std::bad_alloc that reached a command (every rank's).
+const char* out_of_memory_line();
+
 std::string fmt(double v, int precision = 6);
 // The shortest decimal form that reads back to the same double.
 std::string exact(double v);

@@ -16,6 +16,7 @@
 
 #include "graspmap/cancel.hpp"
 #include "graspmap/io/atomic_file.hpp"
+#include "job.hpp"
 
 #if GRASPMAP_HAVE_MPI
 #include <mpi.h>
@@ -155,7 +156,7 @@ int on_all_ranks(const std::function<void()>& phase) {
     outcome = kInterrupted;
   } catch (const std::bad_alloc&) {
     outcome = kError;
-    message = "out of memory; use a coarser leaf size or a region of interest";
+    message = out_of_memory_line();
   } catch (const std::exception& e) {
     outcome = kError;
     message = e.what();

@@ -244,9 +244,30 @@ int run_plan(const RunOptions& o) {
 int run_local(const RunOptions& o) {
   if (o.backend == "mpi")
     throw std::runtime_error("--backend mpi is for plan: local scores the rolls of one voxel; use --backend cpu");
+  const std::string at_text = "--at " + fmt(o.at[0]) + " " + fmt(o.at[1]) + " " + fmt(o.at[2]);
+  for (double x : o.at)
+    if (!std::isfinite(x))
+      throw std::runtime_error("local: " + at_text + " is not a finite point; give X Y Z in metres, on or near the target");
   auto job = prepare_job(o, true);
   const double h = job->target.leaf;
   const Surface& s = job->target.surface;
+  // The point must lie in the grid: the target's occupied voxels grown by
+  // the gripper's margin, where every candidate lies; beyond it the voxel
+  // index would not even fit 32 bits (1e30), and a "nearest surface voxel"
+  // of a point far away helps nobody.
+  {
+    const GridShape& g = job->target.grid.shape();
+    const double lo[3] = {double(g.min.i) * h, double(g.min.j) * h, double(g.min.k) * h};
+    const double hi[3] = {double(int64_t(g.min.i) + g.nx) * h, double(int64_t(g.min.j) + g.ny) * h,
+                          double(int64_t(g.min.k) + g.nz) * h};
+    bool inside = true;
+    for (int a = 0; a < 3; ++a) inside = inside && o.at[size_t(a)] >= lo[a] && o.at[size_t(a)] < hi[a];
+    if (!inside)
+      throw std::runtime_error("local: " + at_text + " lies outside the target's grid [" + fmt(lo[0]) + ", " +
+                               fmt(hi[0]) + "] x [" + fmt(lo[1]) + ", " + fmt(hi[1]) + "] x [" + fmt(lo[2]) + ", " +
+                               fmt(hi[2]) + "] m (its occupied voxels grown by the gripper's margin); give a point on or near "
+                               "the target (see `graspmap info`)");
+  }
   Index3 v{int32_t(cell_of(o.at[0], h)), int32_t(cell_of(o.at[1], h)), int32_t(cell_of(o.at[2], h))};
   int64_t idx = s.find(job->target.grid, v.i, v.j, v.k);
   if (idx < 0) {

@@ -9,14 +9,17 @@
 #include "graspmap/grid.hpp"
 #include "graspmap/io/sha256.hpp"
 #include "graspmap/target.hpp"
+#include "cli_values.hpp"
 #include "job.hpp"
 
 namespace graspmap::app {
 
 void add_reader_flags(CLI::App* c, RunOptions& o) {
-  c->add_option("--voxels", o.voxels, "voxels along the longest side, instead of --leaf (mesh and cloud readers)");
+  c->add_option("--voxels", o.voxels, "voxels along the longest side, instead of --leaf (mesh and cloud readers)")
+      ->check(whole_number("--voxels", 1, UINT32_MAX));
   c->add_option("--units", o.units, "units of the input file: m, cm, mm, um, km, in, ft (mesh and cloud readers)");
-  c->add_option("--scale", o.scale, "scale factor applied after --units (mesh and cloud readers)");
+  c->add_option("--scale", o.scale, "scale factor applied after --units (mesh and cloud readers)")
+      ->check(real_number("--scale", Sign::Positive));
   c->add_option("--transform", o.transform,
                 "affine map applied after units and scale: 3 numbers (translation) or 12/16 (row-major 3x4/4x4)");
   c->add_flag("--register", o.register_views, "align several cloud targets (--target, or voxelize inputs) to the first by ICP");
@@ -28,21 +31,12 @@ void add_layout_flags(CLI::App* c, std::string& layout, uint64_t& max_memory) {
   c->add_option("--layout", layout,
                 "grid layout: dense (bit-packed box), sparse (only the 64x8x8 bricks holding voxels) or auto "
                 "(dense when it fits --max-memory, else sparse); the maps are identical")
-      ->check(CLI::IsMember({"auto", "dense", "sparse"}))
+      ->check(one_of("--layout", {"auto", "dense", "sparse"}))
       ->capture_default_str();
   c->add_option_function<std::string>(
        "--max-memory", [&max_memory](const std::string& v) { max_memory = parse_bytes(v); },
        "memory budget in bytes, K/M/G/T suffixes (512M, 4G); default: the memory available now")
-      ->check(CLI::Validator(
-          [](std::string& v) {
-            try {
-              parse_bytes(v);
-              return std::string();
-            } catch (const std::exception& e) {
-              return std::string(e.what());
-            }
-          },
-          "BYTES"));
+      ->check(byte_size("--max-memory"));
 }
 
 bool reader_voxelises(const std::string& name) { return name == "mesh" || name == "cloud"; }

@@ -6,6 +6,7 @@
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <stdexcept>
 
@@ -116,8 +117,9 @@ uint64_t parse_bytes(const std::string& text) {
     if (unit == "iB" || unit == "ib") unit.clear();
   }
   if (!(unit.empty() || unit == "B" || unit == "b")) throw bad;
-  const double bytes = std::stod(number) * scale;
-  if (!(bytes >= 1) || !(bytes <= 9.2e18)) throw bad;
+  const double bytes = std::strtod(number.c_str(), nullptr) * scale;  // digits and one dot: always read
+  if (!(bytes >= 1) || !(bytes <= 9.2e18))
+    throw BytesOutOfRange("'" + text + "' is out of range: a size is at least 1 byte and below 2^63 bytes, e.g. 512M or 4G");
   return uint64_t(bytes);
 }
 

@@ -26,6 +26,7 @@
 
 #include "graspmap/cancel.hpp"
 #include "graspmap/normal_core.hpp"
+#include "graspmap/parallel_error.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -92,19 +93,25 @@ void estimate_normals(const G& g, Surface& s, const NormalParams& p) {
   const auto gv = g.view(), sv = surf.view();
   s.normals.assign(s.voxels.size(), undefined_normal());
   const int64_t count = int64_t(s.voxels.size());
+  ParallelError error;  // parallel_error.hpp: a failed allocation leaves the region as an exception
 #pragma omp parallel
   {
     // This thread's scratch: the cube's rows, and the ball's surface voxels.
-    std::vector<uint64_t> rows(size_t(3 * t.side * t.side));
-    std::vector<Off> pts(t.ball);
+    std::vector<uint64_t> rows;
+    std::vector<Off> pts;
+    error.run(-1, [&] {
+      rows.resize(size_t(3 * t.side * t.side));
+      pts.resize(t.ball);
+    });
     const size_t n = size_t(t.side * t.side);
 #pragma omp for schedule(dynamic, 1024)
     for (int64_t idx = 0; idx < count; ++idx) {
-      if (cancelled(p.cancel)) continue;  // interrupted: skip the rest promptly
+      if (error.failed() || cancelled(p.cancel)) continue;  // failed or interrupted: skip the rest promptly
       s.normals[size_t(idx)] = voxel_normal(gv, sv, t, s.voxels[size_t(idx)], rows.data(), rows.data() + n,
                                             rows.data() + 2 * n, pts.data());
     }
   }
+  error.rethrow();
 }
 
 template void estimate_normals<OccupancyGrid>(const OccupancyGrid&, Surface&, const NormalParams&);

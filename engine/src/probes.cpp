@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
 #include <type_traits>
 
 namespace graspmap {
@@ -10,7 +14,66 @@ gm_metric_context ProbeSetup::context() const {
   return {leaf, width, depth, thickness, pairs(), ny, nz};
 }
 
+double max_centres_in_box(const Box& b, double h, double eps) {
+  // Each centre's cube of side h lies in the box grown by the cube, within
+  // its Minkowski sum with the ball of radius r = h sqrt(3) / 2, whatever
+  // the pose; the cubes are disjoint, so the centres are at most that
+  // volume (Steiner's formula for a box) over h^3.
+  const double a = b.hi.x - b.lo.x + 2 * eps, c = b.hi.y - b.lo.y + 2 * eps, d = b.hi.z - b.lo.z + 2 * eps;
+  const double r = h * std::sqrt(3.0) / 2;
+  const double v = a * c * d + 2 * (a * c + c * d + d * a) * r + M_PI * (a + c + d) * r * r + 4 * M_PI / 3 * r * r * r;
+  return v / (h * h * h);
+}
+
+namespace {
+
+// The largest of the 32-bit counts a candidate of g at leaf h can reach,
+// as a double (never wrapped), and which one it is.
+double max_probe_count(const Gripper& g, double h, uint32_t needs, std::string* which) {
+  const double eps = 1e-6 * h;  // make_probe_setup's
+  double most = max_centres_in_box(g.region(), h, eps);
+  *which = "region_total (voxel centres in the jaw region)";
+  if (needs & GM_NEEDS_BODY) {
+    double body = 0;
+    for (const Box& b : g.body) body += max_centres_in_box(b, h, eps);
+    if (body > most) most = body, *which = "collisions (voxel centres in the body boxes)";
+  }
+  if (needs & (GM_NEEDS_RAYS | GM_NEEDS_NORMALS)) {
+    const double rays = 2 * std::max(1.0, std::round(g.depth / h)) * std::max(1.0, std::round(g.thickness / h));
+    if (rays > most) most = rays, *which = "rays (jaw rays per candidate)";
+  }
+  return most;
+}
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+}  // namespace
+
+void check_probe_counts(const Gripper& g, double h, uint32_t needs) {
+  constexpr double kLimit = double(UINT32_MAX);
+  std::string which;
+  const double most = max_probe_count(g, h, needs, &which);
+  if (most <= kLimit) return;
+  // The coarsest leaf that fits, by bisection (the bound falls as h grows).
+  double lo = h, hi = h;
+  while (!(max_probe_count(g, hi, needs, &which) <= kLimit) && hi < 1e300) hi *= 2;
+  for (int i = 0; i < 200 && hi > lo * (1 + 1e-9); ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (max_probe_count(g, mid, needs, &which) <= kLimit ? hi : lo) = mid;
+  }
+  max_probe_count(g, h, needs, &which);
+  throw std::runtime_error("gripper '" + g.name + "' at leaf " + num(h) + " m: a candidate's " + which +
+                           " could reach " + num(most) + ", beyond the 4294967295 a probe count holds (32 bits in " +
+                           "plugin ABI 1); use a leaf of at least " + num(hi * (1 + 1e-6)) +
+                           " m or smaller gripper boxes");
+}
+
 ProbeSetup make_probe_setup(const Gripper& g, double leaf, uint32_t needs) {
+  check_probe_counts(g, leaf, needs);
   ProbeSetup s;
   s.leaf = leaf;
   s.eps = 1e-6 * leaf;

@@ -6,10 +6,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <new>
 #include <stdexcept>
 #include <string>
 
 #include "graspmap/octree_oracle.hpp"
+#include "graspmap/parallel_error.hpp"
 #include "graspmap/pose.hpp"
 
 namespace graspmap {
@@ -60,11 +63,32 @@ SweepResult sized_sweep_result(const std::vector<uint32_t>& voxels, size_t metri
   return r;
 }
 
+std::string checked_scores(const SelectedMetric& m, double* scores, uint32_t R, const Index3& voxel) {
+  for (uint32_t k = 0; k < R; ++k) {
+    // NaN fails both comparisons: no NaN, and nothing outside [0, 1], may
+    // reach the map's max or the best grasps' sort (whose order a NaN
+    // leaves undefined).
+    if (!(scores[k] >= 0.0 && scores[k] <= 1.0)) {
+      char v[32];
+      std::snprintf(v, sizeof v, "%.17g", scores[k]);
+      return "metric '" + m.name + "' returned " + v + " for candidate voxel (" + std::to_string(voxel.i) + ", " +
+             std::to_string(voxel.j) + ", " + std::to_string(voxel.k) + ") roll " + std::to_string(k) + " of " +
+             std::to_string(R) + "; scores must lie in [0, 1]: fix or remove the plugin " +
+             (m.plugin ? m.plugin->path : m.name);
+    }
+    // -0.0 (M4: a negative ray sum times a collision factor of 0) as +0.0,
+    // so that no output writes "-0"; every other value is unchanged.
+    scores[k] += 0.0;
+  }
+  return {};
+}
+
 std::string score_voxel(const SelectedMetric& m, const gm_metric_context& ctx, const gm_probes* probes, uint32_t R,
-                        double* scores, double* scratch) {
+                        double* scores, double* scratch, const Index3& voxel) {
   char err[512];
   err[0] = 0;
-  if (m.api->score(m.values.data(), &ctx, probes, R, scores, scratch, err, sizeof err) == GM_OK) return {};
+  if (m.api->score(m.values.data(), &ctx, probes, R, scores, scratch, err, sizeof err) == GM_OK)
+    return checked_scores(m, scores, R, voxel);
   return "metric '" + m.name + "' failed: " + (err[0] ? err : "no message");
 }
 
@@ -80,8 +104,7 @@ SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
   const gm_metric_context ctx = setup.context();
   const double h = g.leaf();
   std::atomic<uint64_t> done{0};
-  std::atomic<bool> failed{false};
-  std::string failure;
+  ParallelError error;  // template jobs are items [0, jobs), voxel v is item jobs + v
   auto last_report = std::chrono::steady_clock::now();
   std::unique_ptr<octomap::OcTree> tree;
   BrickIndex bricks;
@@ -108,72 +131,83 @@ SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
   for (uint32_t k = 0; k < R; ++k) roll_cos_sin(k, R, roll_cos[k], roll_sin[k]);
   r.seconds_setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
+  const int64_t jobs = int64_t(templates.jobs());
 #pragma omp parallel num_threads(r.threads)
   {
-    // Per-thread buffers, sized once: no allocation per candidate.
-    std::vector<gm_ray> rays(size_t(R) * std::max<uint32_t>(nrays, 1));
-    std::vector<gm_probes> probes(R);
-    std::vector<double> scratch(size_t(std::max<uint32_t>(nrays, 2)));
+    // Per-thread buffers, sized once: no allocation per candidate. A thread
+    // that cannot have them fails the whole region (item -1) but still meets
+    // both loops.
+    std::vector<gm_ray> rays;
+    std::vector<gm_probes> probes;
+    std::vector<double> scratch;
+    error.run(-1, [&] {
+      rays.resize(size_t(R) * std::max<uint32_t>(nrays, 1));
+      probes.resize(R);
+      scratch.resize(size_t(std::max<uint32_t>(nrays, 2)));
+    });
     const int64_t c0 = thread_cpu_ns();
     uint64_t my_templated = 0;
 #pragma omp for schedule(dynamic, 1)
-    for (int64_t j = 0; j < int64_t(templates.jobs()); ++j) templates.build(size_t(j), setup.boxes);
+    for (int64_t j = 0; j < jobs; ++j) {
+      if (error.skips(j)) continue;
+      error.run(j, [&] {
+        if (j == 0 && test_fault("span-template-build")) throw std::bad_alloc();
+        templates.build(size_t(j), setup.boxes);
+      });
+    }
 #pragma omp for schedule(dynamic, 16) nowait
     for (int64_t v = 0; v < int64_t(n); ++v) {
-      if (failed.load(std::memory_order_relaxed) ||
-          (opt.cancel && opt.cancel->load(std::memory_order_relaxed)))
-        continue;
-      const uint32_t si = voxels[size_t(v)];
-      const Vec3 c = voxel_centre(s.voxels[si], h);
-      const Frame f0 = candidate_frame_cs(c, s.normals[si], opt.standoff, roll_cos[0], roll_sin[0]);
-      // Body boxes free at every roll of this voxel, proven once for all R
-      // (not with a score floor: it settles most candidates before their
-      // base, and the proof would cost more than it saves; nor when every
-      // roll has a span template, which does not use it).
-      bool solved_roll = false;
-      for (uint32_t k = 0; k < R && !solved_roll; ++k) solved_roll = !templates.at(size_t(v), k);
-      const uint64_t free_body =
-          (!tree && R > 1 && !floor.active() && solved_roll) ? roll_free_body(g, setup, f0, bi) : 0;
-      // The floor pays only where candidates settle (a candidate it does not
-      // settle costs more than one pass over every term): roll 0 tries it,
-      // and each later roll while the rolls before it settled; after the
-      // first that does not, the voxel's other rolls count every term in one
-      // pass (neighbouring rolls mostly agree). The choice depends on the
-      // voxel alone, so no thread or rank count changes it.
-      bool try_floor = floor.active();
-      for (uint32_t k = 0; k < R; ++k) {
-        const Frame f = k == 0 ? f0 : candidate_frame_cs(c, s.normals[si], opt.standoff, roll_cos[k], roll_sin[k]);
-        if (tree) {
-          probe_reference(g, s, setup, f, oracle, probes[k], rays.data() + size_t(k) * nrays);
-        } else {
-          const TemplateRef tp = templates.at(size_t(v), k);
-          my_templated += bool(tp);
-          // A template's floored count never costs more than its full one
-          // (its parts are counted in order either way): it always tries.
-          const bool use_floor = floor.active() && (try_floor || bool(tp));
-          const bool settled = probe_fast(g, s, setup, f, probes[k], rays.data() + size_t(k) * nrays, bi, nullptr,
-                                          free_body, use_floor ? &floor : nullptr, tp, s.voxels[si]);
-          if (settled) r.settled[size_t(v) * R + k] = 1;
-          try_floor = try_floor && settled;
+      if (error.skips(jobs + v) || (opt.cancel && opt.cancel->load(std::memory_order_relaxed))) continue;
+      error.run(jobs + v, [&] {
+        const uint32_t si = voxels[size_t(v)];
+        const Vec3 c = voxel_centre(s.voxels[si], h);
+        const Frame f0 = candidate_frame_cs(c, s.normals[si], opt.standoff, roll_cos[0], roll_sin[0]);
+        // Body boxes free at every roll of this voxel, proven once for all R
+        // (not with a score floor: it settles most candidates before their
+        // base, and the proof would cost more than it saves; nor when every
+        // roll has a span template, which does not use it).
+        bool solved_roll = false;
+        for (uint32_t k = 0; k < R && !solved_roll; ++k) solved_roll = !templates.at(size_t(v), k);
+        const uint64_t free_body =
+            (!tree && R > 1 && !floor.active() && solved_roll) ? roll_free_body(g, setup, f0, bi) : 0;
+        // The floor pays only where candidates settle (a candidate it does not
+        // settle costs more than one pass over every term): roll 0 tries it,
+        // and each later roll while the rolls before it settled; after the
+        // first that does not, the voxel's other rolls count every term in one
+        // pass (neighbouring rolls mostly agree). The choice depends on the
+        // voxel alone, so no thread or rank count changes it.
+        bool try_floor = floor.active();
+        for (uint32_t k = 0; k < R; ++k) {
+          const Frame f = k == 0 ? f0 : candidate_frame_cs(c, s.normals[si], opt.standoff, roll_cos[k], roll_sin[k]);
+          if (tree) {
+            probe_reference(g, s, setup, f, oracle, probes[k], rays.data() + size_t(k) * nrays);
+          } else {
+            const TemplateRef tp = templates.at(size_t(v), k);
+            my_templated += bool(tp);
+            // A template's floored count never costs more than its full one
+            // (its parts are counted in order either way): it always tries.
+            const bool use_floor = floor.active() && (try_floor || bool(tp));
+            const bool settled = probe_fast(g, s, setup, f, probes[k], rays.data() + size_t(k) * nrays, bi, nullptr,
+                                            free_body, use_floor ? &floor : nullptr, tp, s.voxels[si]);
+            if (settled) r.settled[size_t(v) * R + k] = 1;
+            try_floor = try_floor && settled;
+          }
+          r.terms[size_t(v) * R + k] = terms_of(probes[k]);
         }
-        r.terms[size_t(v) * R + k] = terms_of(probes[k]);
-      }
-      for (size_t m = 0; m < metrics.size(); ++m) {
-        std::string e = score_voxel(metrics[m], ctx, probes.data(), R, r.scores[m].data() + size_t(v) * R,
-                                    scratch.data());
-        if (!e.empty()) {
-#pragma omp critical(graspmap_sweep_failure)
-          if (!failed.exchange(true)) failure = e;
+        for (size_t m = 0; m < metrics.size(); ++m) {
+          std::string e = score_voxel(metrics[m], ctx, probes.data(), R, r.scores[m].data() + size_t(v) * R,
+                                      scratch.data(), s.voxels[si]);
+          if (!e.empty()) throw std::runtime_error(e);
         }
-      }
-      uint64_t d = done.fetch_add(R, std::memory_order_relaxed) + R;
-      if (opt.progress && omp_get_thread_num() == 0) {
-        auto now = std::chrono::steady_clock::now();
-        if (now - last_report > std::chrono::milliseconds(200)) {
-          last_report = now;
-          opt.progress(d, n * R);
+        uint64_t d = done.fetch_add(R, std::memory_order_relaxed) + R;
+        if (opt.progress && omp_get_thread_num() == 0) {
+          auto now = std::chrono::steady_clock::now();
+          if (now - last_report > std::chrono::milliseconds(200)) {
+            last_report = now;
+            opt.progress(d, n * R);
+          }
         }
-      }
+      });
     }
     templated.fetch_add(my_templated);
     cpu_ns.fetch_add(thread_cpu_ns() - c0);
@@ -181,7 +215,7 @@ SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
   r.cpu_seconds = double(cpu_ns.load()) * 1e-9;
   r.templated = templated.load();
   r.templates = templates.built();
-  if (failed) throw std::runtime_error(failure);
+  error.rethrow();
   r.cancelled = opt.cancel && opt.cancel->load();
   if (opt.progress && !r.cancelled) opt.progress(n * R, n * R);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

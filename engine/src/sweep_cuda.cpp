@@ -11,6 +11,7 @@
 
 #include "graspmap/cancel.hpp"
 #include "graspmap/normals.hpp"
+#include "graspmap/parallel_error.hpp"
 #include "graspmap/sweep.hpp"
 #include "graspmap/sweep_device.hpp"
 
@@ -79,37 +80,50 @@ SweepResult run_sweep_cuda(const Grid& g, const Surface& s, const ProbeSetup& se
   const bool rays_back = !on_host.empty() && u.nrays > 0;
   std::vector<double> scores;
   std::vector<gm_ray> rays;
-  std::string failure;
   for (uint64_t v0 = 0; v0 < n; v0 += batch_voxels) {
     if (opt.cancel && opt.cancel->load()) break;
     const uint64_t nv = std::min(batch_voxels, n - v0), first = v0 * R, count = nv * R;
     scores.resize(count * on_device.size());
     rays.resize(rays_back ? count * u.nrays : 0);
     dev->run(first, count, r.terms.data() + first, scores.data(), rays_back ? rays.data() : nullptr);
-    for (size_t d = 0; d < on_device.size(); ++d)
+    for (size_t d = 0; d < on_device.size(); ++d) {
       std::copy(scores.begin() + d * count, scores.begin() + (d + 1) * count, r.scores[on_device[d]].begin() + first);
+      // The device's formulas meet the same check as a plugin's scores
+      // (and their -0.0 becomes +0.0, as on the CPU).
+      for (uint64_t v = 0; v < nv; ++v) {
+        std::string e = checked_scores(metrics[on_device[d]], r.scores[on_device[d]].data() + first + v * R, R,
+                                       s.voxels[voxels[v0 + v]]);
+        if (!e.empty()) throw std::runtime_error(e);
+      }
+    }
     if (!on_host.empty()) {
+      ParallelError error;  // parallel_error.hpp: nothing may leave the region
 #pragma omp parallel num_threads(r.threads)
       {
-        std::vector<gm_probes> probes(R);
-        std::vector<double> scratch(nscratch);
+        std::vector<gm_probes> probes;
+        std::vector<double> scratch;
+        error.run(-1, [&] {
+          probes.resize(R);
+          scratch.resize(nscratch);
+        });
 #pragma omp for schedule(dynamic, 16)
         for (int64_t v = 0; v < int64_t(nv); ++v) {
-          for (uint32_t k = 0; k < R; ++k) {
-            const uint64_t t = uint64_t(v) * R + k;
-            probes[k] = probes_of(r.terms[first + t], rays_back ? rays.data() + t * u.nrays : nullptr);
-          }
-          for (size_t m : on_host) {
-            std::string e = score_voxel(metrics[m], u.ctx, probes.data(), R, r.scores[m].data() + first + uint64_t(v) * R,
-                                        scratch.data());
-            if (!e.empty()) {
-#pragma omp critical(graspmap_cuda_failure)
-              if (failure.empty()) failure = e;
+          if (error.skips(v)) continue;
+          error.run(v, [&] {
+            for (uint32_t k = 0; k < R; ++k) {
+              const uint64_t t = uint64_t(v) * R + k;
+              probes[k] = probes_of(r.terms[first + t], rays_back ? rays.data() + t * u.nrays : nullptr);
             }
-          }
+            for (size_t m : on_host) {
+              std::string e = score_voxel(metrics[m], u.ctx, probes.data(), R,
+                                          r.scores[m].data() + first + uint64_t(v) * R, scratch.data(),
+                                          s.voxels[voxels[v0 + uint64_t(v)]]);
+              if (!e.empty()) throw std::runtime_error(e);
+            }
+          });
         }
       }
-      if (!failure.empty()) throw std::runtime_error(failure);
+      error.rethrow();
     }
     if (opt.progress) opt.progress(first + count, n * R);
   }

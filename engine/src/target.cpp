@@ -5,6 +5,7 @@
 #include <omp.h>
 
 #include <chrono>
+#include <climits>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -107,7 +108,15 @@ std::vector<std::string> check_resolution(double h, const Gripper& g) {
 }
 
 int32_t grid_margin(const Gripper& g, double h, double standoff) {
-  return int32_t(std::ceil((g.reach() + std::fabs(standoff)) / h)) + 2;
+  // In double: a gripper file's boxes may reach farther than 2^31 voxels,
+  // and the cast of such a margin to int32 is undefined (it printed grids
+  // of "-4294967015 x ..." voxels).
+  const double m = std::ceil((g.reach() + std::fabs(standoff)) / h) + 2;
+  if (!(m <= double(INT32_MAX)))
+    throw std::runtime_error("gripper '" + g.name + "' reaches " + num(g.reach()) + " m (standoff " + num(standoff) +
+                             " m): a grid margin of " + num(m) + " voxels at leaf " + num(h) +
+                             " m, beyond the 32-bit voxel index range; use a coarser leaf size or smaller gripper boxes");
+  return int32_t(m);
 }
 
 PreparedTarget prepare_target(VoxelSet&& set, const Gripper& g, double standoff,

@@ -34,4 +34,18 @@ foreach(case_name IN ITEMS 1:m1 2:bad_formula 3:bad_params 4:old_table)
   set_target_properties(gmtest_gpu_${stem} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${GRASPMAP_TEST_GPU_PLUGIN_DIR})
 endforeach()
 
+# Metrics returning NaN and 1.5 (tests/unit/test_hostile_numbers.cpp), in a
+# folder used only through --plugin-dir.
+set(GRASPMAP_TEST_SCORE_PLUGIN_DIR ${CMAKE_BINARY_DIR}/test-score-plugins)
+set(GRASPMAP_TEST_SCORE_PLUGIN_DIR ${GRASPMAP_TEST_SCORE_PLUGIN_DIR} PARENT_SCOPE)
+foreach(case_name IN ITEMS 1:nan 2:high)
+  string(REPLACE ":" ";" parts ${case_name})
+  list(GET parts 0 n)
+  list(GET parts 1 stem)
+  graspmap_test_plugin(gmtest_score_${stem} bad_scores.c)
+  target_compile_definitions(gmtest_score_${stem} PRIVATE GM_TEST_CASE=${n})
+  target_link_libraries(gmtest_score_${stem} PRIVATE m)
+  set_target_properties(gmtest_score_${stem} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${GRASPMAP_TEST_SCORE_PLUGIN_DIR})
+endforeach()
+
 set(GRASPMAP_TEST_PLUGINS ${GRASPMAP_TEST_PLUGINS} PARENT_SCOPE)

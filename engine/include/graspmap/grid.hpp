@@ -12,6 +12,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -242,7 +243,12 @@ void require_memory(uint64_t bytes, const std::string& what);
 std::string format_bytes(uint64_t bytes);
 // "4G", "512M", "1.5GiB", "100000" -> bytes (K, M, G, T are powers of 1024;
 // an optional "B" or "iB" may follow). Throws std::invalid_argument with one
-// line for anything else, for zero and for more than 2^63 bytes.
+// line for anything else; BytesOutOfRange (one too) for a well-formed size
+// of zero or of more than 2^63 bytes, a value out of range rather than
+// malformed (the command line's exit 1, not 2).
+struct BytesOutOfRange : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
 uint64_t parse_bytes(const std::string& text);
 
 }  // namespace graspmap

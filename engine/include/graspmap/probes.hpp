@@ -47,6 +47,16 @@ struct ProbeSetup {
   }
 };
 
+// Throws (one line, naming the limit and the coarsest leaf that fits) when
+// a candidate's probe counts could exceed 32 bits for gripper g at this leaf:
+// region_total, collisions and rays are uint32 in plugin ABI 1, and the
+// counts are bounded from the boxes before any is counted. make_probe_setup
+// checks it; a command checks it before preparing the target.
+void check_probe_counts(const Gripper& g, double leaf, uint32_t needs);
+// The most voxel centres (lattice points of spacing `leaf`) that box b,
+// grown by eps on every side, can hold in any pose.
+double max_centres_in_box(const Box& b, double leaf, double eps);
+
 ProbeSetup make_probe_setup(const Gripper& g, double leaf, uint32_t needs);
 
 IndexRange box_index_range(const Box& b, const Frame& f, double h, double eps);

@@ -71,9 +71,15 @@ struct SweepResult {
 };
 
 // Scores the R candidates of one voxel with metric m through its plugin:
-// "" or the one-line failure (every backend's scoring call).
+// "" or the one-line failure (every backend's scoring call), a score
+// outside [0, 1] (NaN included) being one; checked_scores' -0.0 rule.
 std::string score_voxel(const SelectedMetric& m, const gm_metric_context& ctx, const gm_probes* probes, uint32_t R,
-                        double* scores, double* scratch);
+                        double* scores, double* scratch, const Index3& voxel);
+// The check of every score a metric gives, whichever computed it: "" when
+// scores[0, R) of the candidates at `voxel` all lie in [0, 1], else the one
+// line naming the metric, its value, the voxel and the roll; every -0.0
+// becomes +0.0 (no output writes "-0").
+std::string checked_scores(const SelectedMetric& m, double* scores, uint32_t R, const Index3& voxel);
 
 // Threads a request for `threads` resolves to (0 = all cores).
 int resolve_threads(int threads);
