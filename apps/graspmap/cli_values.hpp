@@ -8,7 +8,8 @@
 // (range_error()), let CLI11 finish (an unknown option or a missing value
 // still wins, as exit 2), and main then reports the complaint. A value they
 // refuse is replaced by a harmless one of the right type, so that CLI11's
-// conversion does not turn "--top -3" into "non-numeric".
+// conversion does not turn "--top -3" into "non-numeric"; so they are
+// attached with ->transform() (CLI11's ->check() may not change the value).
 #pragma once
 
 #include <cstdint>

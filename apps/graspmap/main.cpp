@@ -24,30 +24,30 @@ void add_run_options(CLI::App* c, RunOptions& o) {
   add_layout_flags(c, o.layout, o.max_memory);
   c->add_option("--reader", o.reader, "reader plugin (default: by prefix or extension)");
   c->add_option("--leaf", o.leaf, "leaf size in metres, for readers that voxelise (builtin: 0.01)")
-      ->check(real_number("--leaf", Sign::Positive, "metres"));
+      ->transform(real_number("--leaf", Sign::Positive, "metres"));
   c->add_option("--gripper", o.gripper, "preset (simple, robotiq-2f85, yumi) or JSON file")->capture_default_str();
   c->add_option("--metric", o.metric, "metric name or number, or a list: 1,5,7")->capture_default_str();
   c->add_option("--param", o.params, "metric parameter NAME=VALUE (repeatable)");
-  c->add_option("--rolls", o.rolls, "rolls per voxel, 1..255")->check(whole_number("--rolls", 1, 255))->capture_default_str();
+  c->add_option("--rolls", o.rolls, "rolls per voxel, 1..255")->transform(whole_number("--rolls", 1, 255))->capture_default_str();
   c->add_option("--standoff", o.standoff, "metres the gripper backs away from the surface")
-      ->check(real_number("--standoff", Sign::Any, "metres"))
+      ->transform(real_number("--standoff", Sign::Any, "metres"))
       ->capture_default_str();
-  c->add_option("--top", o.top, "best grasps to report")->check(whole_number("--top", 1, UINT32_MAX))->capture_default_str();
+  c->add_option("--top", o.top, "best grasps to report")->transform(whole_number("--top", 1, UINT32_MAX))->capture_default_str();
   c->add_option("--threads", o.threads, "worker threads (0 = all cores)")
-      ->check(whole_number("--threads", 0, INT32_MAX))
+      ->transform(whole_number("--threads", 0, INT32_MAX))
       ->capture_default_str();
   c->add_option("--out", o.out, "output folder")->capture_default_str();
   c->add_option("--roi", o.roi, "candidates only inside XMIN YMIN ZMIN XMAX YMAX ZMAX (metres)")->expected(6);
   c->add_option("--nms-radius", o.nms_radius, "best-grasp suppression radius in metres (default W/2)")
-      ->check(real_number("--nms-radius", Sign::NonNegative, "metres"));
+      ->transform(real_number("--nms-radius", Sign::NonNegative, "metres"));
   c->add_option("--normal-radius", o.normal_radius, "normal estimator neighbourhood in voxels")
-      ->check(whole_number("--normal-radius", 2, 8))
+      ->transform(whole_number("--normal-radius", 2, 8))
       ->capture_default_str();
   c->add_option("--plugin-dir", o.plugin_dirs, "extra plugin folder, searched first (repeatable)");
   c->add_option("--backend", o.backend,
                  "cpu (row spans on the grid), reference (plain octree walk), cuda (surface, probes and "
                  "metric formulas on the GPU) or mpi (plan under mpirun: the surface voxels split across ranks)")
-      ->check(one_of("--backend", {"cpu", "reference", "cuda", "mpi"}))
+      ->transform(one_of("--backend", {"cpu", "reference", "cuda", "mpi"}))
       ->capture_default_str();
   c->add_flag("--quiet", o.quiet, "no progress bar and no summary");
 }
@@ -84,10 +84,10 @@ int main(int argc, char** argv) {
   add_layout_flags(info, info_o.layout, info_o.max_memory);
   info->add_option("--reader", info_o.reader, "reader plugin");
   info->add_option("--leaf", info_o.leaf, "leaf size in metres, for readers that voxelise")
-      ->check(real_number("--leaf", Sign::Positive, "metres"));
+      ->transform(real_number("--leaf", Sign::Positive, "metres"));
   info->add_option("--gripper", info_o.gripper, "gripper whose margin and guard apply")->capture_default_str();
   info->add_option("--rolls", info_o.rolls, "rolls per voxel for the memory estimate")
-      ->check(whole_number("--rolls", 1, 255))
+      ->transform(whole_number("--rolls", 1, 255))
       ->capture_default_str();
   info->add_option("--plugin-dir", info_o.plugin_dirs, "extra plugin folder (repeatable)");
   info->add_flag("--quiet", info_o.quiet, "no warnings");
@@ -96,7 +96,7 @@ int main(int argc, char** argv) {
   auto* vox = app.add_subcommand("voxelize", "mesh or point cloud in, OctoMap .bt out (binvox + binvox2bt in one)");
   vox->add_option("input", vox_o.targets, "mesh or cloud file(s); several are merged")->required();
   vox->add_option("--reader", vox_o.reader, "reader plugin (default: by extension)");
-  vox->add_option("--leaf", vox_o.leaf, "leaf size in metres")->check(real_number("--leaf", Sign::Positive, "metres"));
+  vox->add_option("--leaf", vox_o.leaf, "leaf size in metres")->transform(real_number("--leaf", Sign::Positive, "metres"));
   add_reader_flags(vox, vox_o);
   vox->add_option("-o,--output", vox_o.output, "the .bt file to write")->required();
   vox->add_option("--plugin-dir", vox_o.plugin_dirs, "extra plugin folder (repeatable)");
@@ -107,20 +107,20 @@ int main(int argc, char** argv) {
   depth->add_option("--target", depth_o.target, "octree/mesh/cloud file, a map.ot, or builtin:NAME")->capture_default_str();
   depth->add_option("--reader", depth_o.reader, "reader plugin (default: by prefix or extension)");
   depth->add_option("--leaf", depth_o.leaf, "leaf size in metres, for readers that voxelise")
-      ->check(real_number("--leaf", Sign::Positive, "metres"));
+      ->transform(real_number("--leaf", Sign::Positive, "metres"));
   depth->add_option("--units", depth_o.units, "file units of a mesh or cloud: m (default), cm, mm, um, km, in, ft");
-  depth->add_option("--scale", depth_o.scale, "scale applied after the units")->check(real_number("--scale", Sign::Positive));
+  depth->add_option("--scale", depth_o.scale, "scale applied after the units")->transform(real_number("--scale", Sign::Positive));
   depth->add_option("--transform", depth_o.transform, "3 numbers (translation) or 12/16 (row-major 3x4/4x4)");
   depth->add_flag("--from-voxels", depth_o.from_voxels,
                   "a mesh: cast against its voxels at --leaf instead of its triangles");
   depth->add_option("--camera", depth_o.camera, "camera preset: " + depth_presets_help())->capture_default_str();
   depth->add_option("--width", depth_o.width, "image width in pixels (overrides the preset)");
   depth->add_option("--height", depth_o.height, "image height in pixels (overrides the preset)");
-  depth->add_option("--fx", depth_o.fx, "focal length in pixels along x")->check(real_number("--fx", Sign::Positive, "pixels"));
-  depth->add_option("--fy", depth_o.fy, "focal length in pixels along y")->check(real_number("--fy", Sign::Positive, "pixels"));
+  depth->add_option("--fx", depth_o.fx, "focal length in pixels along x")->transform(real_number("--fx", Sign::Positive, "pixels"));
+  depth->add_option("--fy", depth_o.fy, "focal length in pixels along y")->transform(real_number("--fy", Sign::Positive, "pixels"));
   depth->add_option("--cx", depth_o.cx, "principal point x (pixel centres are integers)")
-      ->check(real_number("--cx", Sign::Any, "pixels"));
-  depth->add_option("--cy", depth_o.cy, "principal point y")->check(real_number("--cy", Sign::Any, "pixels"));
+      ->transform(real_number("--cx", Sign::Any, "pixels"));
+  depth->add_option("--cy", depth_o.cy, "principal point y")->transform(real_number("--cy", Sign::Any, "pixels"));
   depth->add_option("--eye", depth_o.eye, "camera position X Y Z (metres)")->expected(3);
   depth->add_option("--look-at", depth_o.look_at, "point on the optical axis X Y Z (metres)")->expected(3);
   depth->add_option("--up", depth_o.up, "world direction that is up in the image (default 0 0 1)")->expected(3);

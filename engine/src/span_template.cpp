@@ -631,14 +631,16 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
   };
   // Estimated rows of one template: each box's bounding rows. Only the
   // representatives' templates are built, so only they count.
+  // In double: a gripper file's long boxes at a fine leaf would wrap a
+  // 64-bit count (and per * rolls could wrap to 0).
   auto rows_of = [&](const Box& b) {
     const double d = std::sqrt((b.hi.x - b.lo.x) * (b.hi.x - b.lo.x) + (b.hi.y - b.lo.y) * (b.hi.y - b.lo.y) +
                                (b.hi.z - b.lo.z) * (b.hi.z - b.lo.z)) / h + 3;
-    return uint64_t(d * d);
+    return std::floor(d * d);
   };
-  uint64_t per = rows_of(bs.region);
+  double per = rows_of(bs.region);
   for (uint32_t b = 0; b < bs.nbody; ++b) per += rows_of(bs.body[b]);
-  const uint64_t most = per ? max_rows / (per * rolls_) : 0;
+  const uint64_t most = per > 0 ? uint64_t(std::floor(double(max_rows) / (per * rolls_))) : 0;
   if (classes.size() > most) classes.resize(size_t(most));
   std::pmr::vector<uint32_t> number(nq, kNone, mr);
   normal_.reserve(nq);

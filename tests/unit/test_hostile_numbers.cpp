@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -19,6 +20,8 @@
 #include "graspmap/parallel_error.hpp"
 #include "graspmap/pose.hpp"
 #include "graspmap/probes.hpp"
+#include <nlohmann/json.hpp>
+
 #include "run_cli.hpp"
 
 namespace fs = std::filesystem;
@@ -60,9 +63,38 @@ void expect_refusal(const std::vector<std::string>& args, int status, const std:
 }
 
 // A '-0' written as a number ("-0", "-0.0", "-0e0"), not "-0.5".
-bool has_negative_zero_text(const std::string& t) {
-  static const std::regex re(R"((^|[^0-9A-Za-z_.])-0(\.0*)?([eE][-+]?[0-9]+)?($|[^0-9.eE]))");
-  return std::regex_search(t, re);
+bool is_negative_zero_text(const std::string& t) {
+  static const std::regex re(R"(\s*-0(\.0*)?([eE][-+]?[0-9]+)?\s*)");
+  return std::regex_match(t, re);
+}
+
+// The grasps' scores in grasps.json, as read back (a "-0.0" reads as -0.0).
+std::vector<double> json_scores(const std::string& text) {
+  std::vector<double> out;
+  for (const auto& g : nlohmann::json::parse(text)["grasps"]) out.push_back(g["score"].get<double>());
+  return out;
+}
+
+// The `score` column of grasps.csv.
+std::vector<std::string> csv_scores(const std::string& c) {
+  std::istringstream in(c);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> out;
+  size_t col = 0;
+  {
+    std::istringstream h(line);
+    std::string f;
+    for (size_t i = 0; std::getline(h, f, ','); ++i)
+      if (f == "score") col = i;
+  }
+  while (std::getline(in, line)) {
+    std::istringstream r(line);
+    std::string f;
+    for (size_t i = 0; std::getline(r, f, ','); ++i)
+      if (i == col) out.push_back(f);
+  }
+  return out;
 }
 
 // Every vertex property whose name starts with "score" in a binary
@@ -158,11 +190,14 @@ TEST(HostileNumbers, HugeGripperBoxesGiveNoWrappedGrid) {
       test::run_cli({"plan", "--target", kBox, "--leaf", "0.01", "--gripper", g, "--out", s.str() + "/o"});
   EXPECT_EQ(r.status, 1) << r.err;
   EXPECT_EQ(test::count_lines(r.err), 1u) << r.err;
-  EXPECT_TRUE(has(r.err, "32-bit voxel index range")) << r.err;
+  // The probe counts are bounded first (a box this long holds too many centres).
+  EXPECT_TRUE(has(r.err, "4294967295")) << r.err;
   EXPECT_FALSE(std::regex_search(r.err, std::regex(R"(-[0-9]{6,})"))) << "a wrapped count: " << r.err;
-  // The listing of `info` takes the same path.
+  // `info` scores nothing: the grid's margin itself is refused, in double.
   const test::CliResult i = test::run_cli({"info", kBox, "--leaf", "0.01", "--gripper", g});
   EXPECT_EQ(i.status, 1) << i.err;
+  EXPECT_EQ(test::count_lines(i.err), 1u) << i.err;
+  EXPECT_TRUE(has(i.err, "32-bit voxel index range")) << i.err;
   EXPECT_FALSE(std::regex_search(i.err + i.out, std::regex(R"(-[0-9]{6,})"))) << i.err << i.out;
 }
 
@@ -284,8 +319,9 @@ TEST(HostileNumbers, ParallelErrorKeepsTheLowestFailure) {
 
 TEST(HostileNumbers, NoNegativeZeroInAnyOutput) {
   Scratch s;
-  // M4 on the box: rays hitting at steep angles times a collision factor of 0
-  // gave -0.0 (map.ply's scores, every roll in local's grasps.json).
+  // M4 on the box: a negative ray sum times a collision factor of 0 gave
+  // -0.0 (map.ply's scores, every roll's score in local's grasps.json). The
+  // scores only: a frame's axis component may be -0.0, the exact value.
   const std::string out = s.str() + "/plan";
   const test::CliResult r = test::run_cli({"plan", "--target", kBox, "--leaf", "0.01", "--metric", "4,6", "--quiet",
                                            "--formats", "ply,json,csv", "--out", out});
@@ -295,18 +331,23 @@ TEST(HostileNumbers, NoNegativeZeroInAnyOutput) {
     const auto [neg, read] = negative_zero_scores(dir + "/map.ply");
     EXPECT_GT(read, 0u) << dir;
     EXPECT_EQ(neg, 0u) << dir << ": -0.0 scores in map.ply";
-    EXPECT_FALSE(has_negative_zero_text(test::slurp(dir + "/grasps.json"))) << dir;
-    EXPECT_FALSE(has_negative_zero_text(test::slurp(dir + "/grasps.csv"))) << dir;
+    for (double v : json_scores(test::slurp(dir + "/grasps.json")))
+      EXPECT_FALSE(v == 0 && std::signbit(v)) << dir << "/grasps.json";
+    for (const std::string& v : csv_scores(test::slurp(dir + "/grasps.csv")))
+      EXPECT_FALSE(is_negative_zero_text(v)) << dir << "/grasps.csv: " << v;
   }
   const std::string lo = s.str() + "/local";
   const test::CliResult l = test::run_cli({"local", "--target", kBox, "--leaf", "0.01", "--metric", "4", "--rolls",
                                            "8", "--at", "0.005", "0.005", "0.025", "--quiet", "--out", lo});
   ASSERT_EQ(l.status, 0) << l.err;
   const std::string j = test::slurp(lo + "/grasps.json");
+  const std::vector<double> scores = json_scores(j);
+  EXPECT_EQ(scores.size(), 8u) << j;
   EXPECT_TRUE(has(j, "\"score\": 0.0")) << j;  // the rolls that were -0.0
-  EXPECT_FALSE(has_negative_zero_text(j)) << j;
-  EXPECT_TRUE(has_negative_zero_text("[1, -0.0]") && has_negative_zero_text("x,-0,") &&
-              !has_negative_zero_text("-0.5 -0.05 1e-05 -0.0001"));
+  for (double v : scores) EXPECT_FALSE(v == 0 && std::signbit(v)) << j;
+  EXPECT_FALSE(has(j, "\"score\": -0")) << j;
+  EXPECT_TRUE(is_negative_zero_text("-0.0") && is_negative_zero_text("-0") && is_negative_zero_text(" -0e0"));
+  EXPECT_FALSE(is_negative_zero_text("-0.5") || is_negative_zero_text("0.0") || is_negative_zero_text("-0.0001"));
 }
 
 // ---- item 5: exit statuses as outputs.md gives them ----
