@@ -71,7 +71,8 @@ bool is_negative_zero_text(const std::string& t) {
 // The grasps' scores in grasps.json, as read back (a "-0.0" reads as -0.0).
 std::vector<double> json_scores(const std::string& text) {
   std::vector<double> out;
-  for (const auto& g : nlohmann::json::parse(text)["grasps"]) out.push_back(g["score"].get<double>());
+  const nlohmann::json doc = nlohmann::json::parse(text);
+  for (const auto& g : doc.at("grasps")) out.push_back(g.at("score").get<double>());
   return out;
 }
 
