@@ -165,8 +165,23 @@ TEST(ScoreFloor, Metric4RunsEveryTerm) {
   o.exact_terms = true;
   const SweepResult e = run_sweep(t.grid, t.surface, st, metrics, voxels, o);
   for (size_t q = 0; q < e.terms.size(); ++q) ASSERT_TRUE(r.terms[q] == e.terms[q]);
-  // Some candidate has f = 0 and a score of -0.0: the reason M4 has no floor.
-  bool negative_zero = false;
-  for (double s : r.scores[0]) negative_zero = negative_zero || (s == 0.0 && std::signbit(s));
-  EXPECT_TRUE(negative_zero);
+  // With f = 0, M4's formula gives -0.0 or +0.0 by the sign of the rays'
+  // sum, which only the rays tell: the reason M4 has no floor. The host
+  // writes either as +0.0 (checked_scores), so the sweep holds no -0.0.
+  gm_ray rays[2] = {};
+  rays[0].hit = rays[1].hit = 1;  // two hits without a normal: a sum of -2
+  gm_probes p{};
+  p.region_total = 10;
+  p.collisions = 10;  // f = max(0, 1 - 10 * 10 / 10) = 0
+  p.rays = 2;
+  p.hits = 2;
+  p.ray = rays;
+  const double m4 = gm_m4(&p, 10, 45);
+  EXPECT_TRUE(m4 == 0.0 && std::signbit(m4));
+  size_t zeros = 0;
+  for (double s : r.scores[0]) {
+    EXPECT_FALSE(s == 0.0 && std::signbit(s));
+    zeros += s == 0.0;
+  }
+  EXPECT_GT(zeros, 0u);
 }
