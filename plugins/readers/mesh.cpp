@@ -1,13 +1,14 @@
 // Reader plugin for triangle meshes (OBJ, STL, PLY, OFF, glTF/GLB) through
-// assimp, voxelised with graspmap::io::voxelize_mesh (exact shell + Embree
-// 6-ray parity vote). Options: leaf=METRES | voxels=N, units=, scale=,
-// transform=, fill=0|1, labels=PATH (a CSV of the shell voxels' OBJ material
+// assimp, voxelised with graspmap::io::voxelize_mesh (exact shell +
+// generalised winding number). Options: leaf=METRES | voxels=N, units=,
+// scale=, transform=, fill=0|1, min_region_winding=W, labels=PATH (a CSV of the shell voxels' OBJ material
 // names). See docs/readers.md. No C++ exception crosses the ABI.
 #include <cstdio>
 #include <exception>
 #include <fstream>
 #include <string>
 
+#include "graspmap/grid.hpp"
 #include "graspmap/io/atomic_file.hpp"
 #include "graspmap/io/mesh.hpp"
 #include "reader_common.hpp"
@@ -31,15 +32,16 @@ int read_mesh(const char* source, const gm_option* options, size_t option_count,
       if (key == "fill") {
         if (value != "0" && value != "1") throw std::runtime_error("reader 'mesh': fill=" + value + " must be 0 or 1");
         vo.fill = value == "1";
-      } else if (key == "max_sky") {
+      } else if (key == "min_region_winding") {
         double m = parse_number(key, value);
-        if (!(m >= 0 && m <= 26)) throw std::runtime_error("reader 'mesh': max_sky=" + value + " must be in [0, 26]");
-        vo.max_sky = m;
+        if (!(m >= 0 && m <= 1))
+          throw std::runtime_error("reader 'mesh': min_region_winding=" + value + " must be in [0, 1]");
+        vo.min_region_winding = m;
       } else if (key == "labels") {
         labels_path = value;
       } else {
         throw std::runtime_error("reader 'mesh': unknown option '" + key +
-                                 "' (accepted: leaf, voxels, units, scale, transform, fill, max_sky, labels)");
+                                 "' (accepted: leaf, voxels, units, scale, transform, fill, min_region_winding, labels)");
       }
     }
     TriMesh mesh = load_mesh(source, geo);
@@ -80,16 +82,24 @@ int read_mesh(const char* source, const gm_option* options, size_t option_count,
       info("degenerate_triangles", std::to_string(st.degenerate));
       info("shell_voxels", std::to_string(st.shell));
       info("inside_voxels", std::to_string(st.inside));
-      info("enclosed_pockets_filled", std::to_string(st.pocket_voxels) + " voxels (counted in inside_voxels)");
-      info("open_regions_dropped", std::to_string(st.open_regions) + " regions, " + std::to_string(st.open_voxels) +
-                                       " voxels (voted inside but seeing open sky in > " + num(vo.max_sky) +
-                                       " of 26 directions on average: the concave side of a bowl or dish)");
+      if (vo.fill) {
+        info("enclosed_pockets_filled", std::to_string(st.pocket_voxels) + " voxels (counted in inside_voxels)");
+        info("open_regions_dropped", std::to_string(st.open_regions) + " regions, " + std::to_string(st.open_voxels) +
+                                         " voxels (|w| > " + num(vo.winding_threshold) + " but below " +
+                                         num(vo.min_region_winding) +
+                                         " on average over the region: the cavity of a bowl, dish or open box)");
+        info("winding_queries", std::to_string(st.winding_queries) + " (" + std::to_string(st.refined_components) +
+                                    " components judged voxel by voxel)");
+      }
       char tbuf[160];
-      std::snprintf(tbuf, sizeof tbuf, "%.3f s (shell %.3f, parity rays %.3f, vote %.3f, enclosure %.3f)", st.seconds,
-                    st.seconds_shell, st.seconds_rays, st.seconds_vote, st.seconds_enclosure);
+      std::snprintf(tbuf, sizeof tbuf, "%.3f s (shell %.3f, winding number %.3f, regions %.3f)", st.seconds,
+                    st.seconds_shell, st.seconds_winding, st.seconds_regions);
       info("voxelize_seconds", tbuf);
-      info("voxelize_grid", std::to_string(st.nx) + " x " + std::to_string(st.ny) + " x " + std::to_string(st.nz));
-      info("voxelizer", vo.fill ? "shell (triangle-box overlap) + 6-ray parity vote >= 4 (Embree), enclosed regions only"
+      info("voxelize_grid", std::to_string(st.nx) + " x " + std::to_string(st.ny) + " x " + std::to_string(st.nz) + ", " +
+                                std::to_string(st.bricks) + " bricks of 64x8x8, " + std::to_string(st.surface_bricks) +
+                                " on the surface; " + format_bytes(st.work_bytes) + " estimated");
+      info("voxelizer", vo.fill ? "shell (triangle-box overlap) + generalised winding number |w| > " +
+                                      num(vo.winding_threshold) + ", open regions dropped, enclosed pockets filled"
                                 : "shell only");
       std::string mats;
       for (const std::string& n : mesh.material_names)
@@ -105,5 +115,5 @@ int read_mesh(const char* source, const gm_option* options, size_t option_count,
 
 GM_DEFINE_READER("mesh", GRASPMAP_VERSION, "obj,stl,ply,off,gltf,glb", "",
                  "triangle meshes (obj, stl, ply, off, gltf, glb) via assimp, voxelised: shell + "
-                 "6-ray parity vote; options leaf|voxels, units, scale, transform, fill, labels",
+                 "winding number; options leaf|voxels, units, scale, transform, fill, min_region_winding, labels",
                  &read_mesh)

@@ -1,21 +1,19 @@
 // Triangle meshes (OBJ, STL, PLY, OFF, glTF through assimp) and their
-// voxelisation (Embree 3 parity rays + exact triangle-box overlap).
+// voxelisation (exact triangle-box overlap + generalised winding number).
 //
 // Occupancy rule (docs/readers.md): voxel (i,j,k) of edge h is occupied when
 //  - the surface passes through it: some non-degenerate triangle overlaps the
 //    cell [i,i+1) x [j,j+1) x [k,k+1) in cell units u = x / h (double,
 //    spec section 1; exact separating-axis test), the "shell", so sheets and
 //    foils of zero thickness survive as one-voxel layers; or
-//  - its centre is inside: voted by 6 parity rays along +x, -x, +y, -y, +z,
-//    -z from the centre, each counting the surface crossings it meets
-//    (Embree, robust mode; coincident hits of one crossing merged), inside
-//    when at least 4 of the 6 counts are odd; then 6-connected voted regions
-//    that see open sky (no shell voxel) in more than `max_sky` of the 26
-//    lattice directions on average are dropped (the concave side of an open
-//    dish), and enclosed pockets the exterior cannot reach are filled. A hole
-//    or crack spoils only the rays through it, so a mesh that is not
-//    watertight still fills, and an open sheet flips at most 3 votes of a
-//    point outside, so nothing leaks.
+//  - its centre is inside: |w| > 0.5, w the generalised winding number of the
+//    triangles at the centre (graspmap/io/winding.hpp), evaluated once per
+//    6-connected component of free voxels of a brick the surface touches
+//    (voxel by voxel where w is near 0.5) and once per brick elsewhere; then
+//    6-connected inside regions whose mean |w| is below `min_region_winding`
+//    (the cavity of a bowl, dish or open box) are dropped, and enclosed
+//    pockets the exterior cannot reach are filled. A crack or a hole lowers w
+//    only near itself, so a mesh that is not watertight still fills.
 #pragma once
 
 #include <array>
@@ -55,8 +53,13 @@ struct VoxelizeStats {
   int64_t nx = 0, ny = 0, nz = 0;  // the working grid (the mesh's cell range)
   uint64_t work_bytes = 0;  // the voxeliser's own memory estimate
   double seconds = 0;       // total; of which:
-  double seconds_shell = 0, seconds_rays = 0, seconds_vote = 0, seconds_enclosure = 0;
-  uint64_t open_regions = 0;  // inside regions dropped as open (a bowl's concave side)
+  double seconds_shell = 0, seconds_winding = 0, seconds_regions = 0;
+  uint64_t bricks = 0;            // 64 x 8 x 8 bricks of the working grid
+  uint64_t surface_bricks = 0;    // of those, the ones the surface touches (held as bits)
+  uint64_t winding_queries = 0;   // winding-number evaluations
+  uint64_t flipped_triangles = 0; // triangles turned to agree with their neighbours and face out
+  uint64_t refined_components = 0;  // components judged voxel by voxel (w near the threshold)
+  uint64_t open_regions = 0;  // inside regions dropped as open (a bowl's or open box's cavity)
   uint64_t open_voxels = 0;   // their voxels
   uint64_t pocket_voxels = 0; // enclosed voxels the vote missed, filled (counted in inside)
 };
@@ -64,9 +67,9 @@ struct VoxelizeStats {
 struct VoxelizeOptions {
   double leaf = 0;
   bool fill = true;            // false: the shell only
-  int votes_needed = 4;        // of 6 parity rays
-  double max_sky = 3.0;        // an inside region whose voxels see open sky in more of the 26
-                               // lattice directions, on average, is dropped (a bowl's concave side)
+  double winding_threshold = 0.5;  // a centre is inside when |w| exceeds it
+  double refine_band = 0.15;       // a component whose |w| is this near the threshold is judged per voxel
+  double min_region_winding = 0.86;  // an inside region whose mean |w| is lower is dropped as open
   bool want_labels = false;    // per-voxel material labels of shell voxels
   std::string what = "mesh";   // for messages
 };
