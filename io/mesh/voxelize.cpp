@@ -438,6 +438,16 @@ uint64_t orient(std::vector<Vec3>& corners, const std::string& what) {
     rtcReleaseScene(scene), rtcReleaseDevice(dev);
     throw std::runtime_error(what + ": Embree failed: " + eerr.msg);
   }
+  // Tolerances relative to the mesh's extent, so that the vote does not depend on the leaf.
+  double ext = 0;
+  {
+    Vec3 lo = corners[0], hi = corners[0];
+    for (const Vec3& c : corners)
+      lo = {std::min(lo.x, c.x), std::min(lo.y, c.y), std::min(lo.z, c.z)},
+      hi = {std::max(hi.x, c.x), std::max(hi.y, c.y), std::max(hi.z, c.z)};
+    ext = norm(hi - lo);
+  }
+  const float tnear = float(1e-5 * ext), merge = float(1e-5 * ext);
   std::vector<double> vote(patches, 0.0);
   std::vector<int8_t> out(n, 0);
 #pragma omp parallel
@@ -461,7 +471,7 @@ uint64_t orient(std::vector<Vec3>& corners, const std::string& what) {
       RTCRayHit rh;
       rh.ray.org_x = float(o.x), rh.ray.org_y = float(o.y), rh.ray.org_z = float(o.z);
       rh.ray.dir_x = float(dir.x), rh.ray.dir_y = float(dir.y), rh.ray.dir_z = float(dir.z);
-      rh.ray.tnear = 1e-3f;
+      rh.ray.tnear = tnear;
       rh.ray.tfar = INFINITY;
       rh.ray.time = 0, rh.ray.mask = 0xFFFFFFFFu, rh.ray.id = 0, rh.ray.flags = 0;
       rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
@@ -469,10 +479,10 @@ uint64_t orient(std::vector<Vec3>& corners, const std::string& what) {
       hits.clear();
       rtcIntersect1(scene, &cc.ctx, &rh);
       std::sort(hits.begin(), hits.end());
-      // Hits within 1e-4 voxel are one crossing (a shared edge or corner).
+      // Hits closer than 1e-5 of the mesh's extent are one crossing (a shared edge or corner).
       size_t cross_n = 0;
       for (size_t h = 0; h < hits.size(); ++h)
-        if (h == 0 || hits[h] - hits[h - 1] > 1e-4f) ++cross_n;
+        if (h == 0 || hits[h] - hits[h - 1] > merge) ++cross_n;
       out[t] = (cross_n & 1) ? -1 : 1;
     }
   }
@@ -550,11 +560,12 @@ VoxelizeStats voxelize_mesh(const TriMesh& mesh, const VoxelizeOptions& opt,
   const std::string what = opt.what + " at leaf " + num(h) + " m (" + std::to_string(g.n[0]) + " x " +
                            std::to_string(g.n[1]) + " x " + std::to_string(g.n[2]) + " voxels to classify)";
   // Per brick: its state, and at the peak (the region passes) a node offset
-  // and a union-find parent; per triangle its corners twice (the tree's copy)
-  // and the tree. The bricks the surface touches are counted next.
-  const uint64_t per_brick = 4 + (opt.fill ? 8 + 4 : 0);
+  // and a union-find parent; per triangle the orientation pass (welded
+  // corners, edges, adjacency: about 256 bytes) and the tree. The bricks the
+  // surface touches are counted next.
+  const uint64_t per_brick = 4 + (opt.fill ? 8 + 4 + 1 : 0);
   const uint64_t base_bytes = g.count * per_brick + uint64_t(u.size()) * sizeof(Vec3) +
-                              (opt.fill ? WindingNumber::bytes_for(good.size()) : 0);
+                              (opt.fill ? WindingNumber::bytes_for(good.size()) + good.size() * 256 : 0);
   st.work_bytes = base_bytes;
   require_memory(st.work_bytes, what);
   g.top.assign(size_t(g.count), kOutside);
@@ -710,12 +721,53 @@ VoxelizeStats voxelize_mesh(const TriMesh& mesh, const VoxelizeOptions& opt,
             continue;
           }
           ++refined;
-          for (int r = 0; r < kWords; ++r)
-            for (uint64_t x = cm[r]; x; x &= x - 1) {
-              const int bit = __builtin_ctzll(x);
-              ++queries;
-              if (wabs(g.centre(b, r, bit)) > thr) in[r] |= uint64_t(1) << bit;
-            }
+          // Voxel by voxel only near the level set: w is sampled on a lattice
+          // of every 4th voxel (x 0, 4, .., 60, 63; y and z 0, 4, 7) where the
+          // component has a voxel; a lattice cell whose samples in the
+          // component agree, clear of the threshold by kCell, takes their
+          // side; the voxels of any other cell are judged one by one.
+          constexpr double kCell = 0.05;
+          static constexpr int xs[17] = {0, 4, 8, 12, 16, 20, 24, 28, 32, 36, 40, 44, 48, 52, 56, 60, 63};
+          static constexpr int ys[3] = {0, 4, 7};
+          double wv[17][3][3];
+          for (int a = 0; a < 17; ++a)
+            for (int yb = 0; yb < 3; ++yb)
+              for (int zc = 0; zc < 3; ++zc) {
+                const int r = ys[zc] * 8 + ys[yb];
+                wv[a][yb][zc] = NAN;
+                if ((cm[r] >> xs[a]) & 1u) wv[a][yb][zc] = wabs(g.centre(b, r, xs[a])), ++queries;
+              }
+          for (int ca = 0; ca < 16; ++ca)
+            for (int cb = 0; cb < 2; ++cb)
+              for (int cc = 0; cc < 2; ++cc) {
+                int side = -1;
+                bool judge_each = false;
+                for (int k = 0; k < 8; ++k) {
+                  const double v = wv[ca + (k & 1)][cb + ((k >> 1) & 1)][cc + (k >> 2)];
+                  if (std::isnan(v)) continue;
+                  const int sd = v > thr;
+                  if (std::fabs(v - thr) < kCell || (side >= 0 && sd != side)) judge_each = true;
+                  side = sd;
+                }
+                judge_each |= side < 0;
+                const int x0 = xs[ca], x1 = ca == 15 ? 64 : xs[ca + 1];
+                const uint64_t xm = (x1 == 64 ? ~uint64_t(0) : (uint64_t(1) << x1) - 1) & ~((uint64_t(1) << x0) - 1);
+                for (int y = ys[cb]; y < (cb ? 8 : 4); ++y)
+                  for (int z = ys[cc]; z < (cc ? 8 : 4); ++z) {
+                    const int r = z * 8 + y;
+                    const uint64_t bits = cm[r] & xm;
+                    if (!bits) continue;
+                    if (!judge_each) {
+                      if (side) in[r] |= bits;
+                      continue;
+                    }
+                    for (uint64_t x = bits; x; x &= x - 1) {
+                      const int bit = __builtin_ctzll(x);
+                      ++queries;
+                      if (wabs(g.centre(b, r, bit)) > thr) in[r] |= uint64_t(1) << bit;
+                    }
+                  }
+              }
         }
       }
       // The other bricks, in boxes of bricks the surface does not touch: w

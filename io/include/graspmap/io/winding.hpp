@@ -42,8 +42,11 @@ class WindingNumber {
   size_t triangles() const { return tri_.size() / 3; }
   size_t nodes() const { return nodes_.size(); }
   uint64_t bytes() const { return tri_.size() * sizeof(Vec3) + nodes_.size() * sizeof(Node); }
-  // Bytes of the tree of n triangles, before it is built.
-  static uint64_t bytes_for(uint64_t n) { return n * (3 * sizeof(Vec3) + 2 * sizeof(Node) / kLeafSize + 8); }
+  // Bytes of the tree of n triangles, before it is built: at most 8 n + 2^16
+  // triangles once the long ones are cut.
+  static uint64_t bytes_for(uint64_t n) {
+    return (8 * n + 65536) * (3 * sizeof(Vec3) + 2 * sizeof(Node) / kLeafSize + 8);
+  }
 
  private:
   static constexpr uint32_t kLeafSize = 4;
