@@ -7,9 +7,10 @@
 //    spec section 1; exact separating-axis test), the "shell", so sheets and
 //    foils of zero thickness survive as one-voxel layers; or
 //  - its centre is inside: |w| > 0.5, w the generalised winding number of the
-//    triangles at the centre (graspmap/io/winding.hpp), evaluated once per
-//    6-connected component of free voxels of a brick the surface touches
-//    (voxel by voxel where w is near 0.5) and once per brick elsewhere; then
+//    triangles (made to agree on their orientation first) at the centre
+//    (graspmap/io/winding.hpp), judged per 6-connected component of free
+//    voxels of a brick the surface touches (voxel by voxel near the 0.5 level)
+//    and per brick, or box of bricks, elsewhere; then
 //    6-connected inside regions whose mean |w| is below `min_region_winding`
 //    (the cavity of a bowl, dish or open box) are dropped, and enclosed
 //    pockets the exterior cannot reach are filled. A crack or a hole lowers w
@@ -83,7 +84,9 @@ struct VoxelLabel {
 
 // Voxelises `mesh` and calls `run(min, length)` for each maximal run of
 // occupied voxels along x, in spec voxel order (k, j ascending; runs by i).
-// Refuses (std::runtime_error, with the estimate) a grid that would not fit in
+// Memory follows the surface: 64 x 8 x 8-voxel bricks the surface touches hold
+// bits, the others one state each (docs/readers.md). Refuses
+// (std::runtime_error, with the estimate) a grid that would not fit in
 // memory (require_memory) or leave the OctoMap key range; refuses a mesh whose
 // triangles are all degenerate. Multi-threaded (OpenMP), deterministic.
 VoxelizeStats voxelize_mesh(const TriMesh& mesh, const VoxelizeOptions& opt,
