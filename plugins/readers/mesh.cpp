@@ -88,6 +88,8 @@ int read_mesh(const char* source, const gm_option* options, size_t option_count,
                                          " voxels (|w| > " + num(vo.winding_threshold) + " but below " +
                                          num(vo.min_region_winding) +
                                          " on average over the region: the cavity of a bowl, dish or open box)");
+        info("flipped_triangles", std::to_string(st.flipped_triangles) +
+                                      " (turned to agree with their neighbours and face out, for the winding number)");
         info("winding_queries", std::to_string(st.winding_queries) + " (" + std::to_string(st.refined_components) +
                                     " components judged voxel by voxel)");
       }

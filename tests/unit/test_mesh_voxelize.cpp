@@ -217,8 +217,9 @@ TEST(MeshVoxelize, HoledCubeFillsSolidWithoutLeaks) {
 }
 
 // An open parabolic dish (a sheet, like Cassini's high-gain antenna): the
-// parity vote calls its concave side inside, but that region is open over its
-// whole mouth, so it is dropped and the dish stays a one-voxel shell.
+// winding number exceeds 0.5 just over its concave side, but the mean over
+// that region stays low (it is open over its whole mouth), so it is dropped
+// and the dish stays a one-voxel shell.
 TEST(MeshVoxelize, OpenDishIsNotFilled) {
   const double h = 0.01;
   for (double depth : {0.05, 0.1, 0.2}) {
