@@ -41,15 +41,18 @@ find_package(octomap REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
-# ---- real targets (issue 3): meshes, voxelisation, point clouds ------------
+# ---- real targets: meshes, voxelisation, point clouds ----------------------
 # assimp loads OBJ/STL/PLY/OFF/glTF; Embree 3 casts the inside/outside parity
 # rays of the voxeliser; PCL reads PCD/PLY clouds and does outlier removal
 # and ICP. Each is confined to its own io library (io/CMakeLists.txt) and
 # reader plugin, so the engine and the other plugins never see them.
 find_package(assimp CONFIG REQUIRED)
 find_package(embree 3 CONFIG REQUIRED)
-find_package(PCL 1.10 REQUIRED COMPONENTS common io filters kdtree search registration)
-# ---- MPI (issue 6): `plan --backend mpi` splits the surface voxels across
+# QUIET: PCL's config prints "** WARNING **" lines for optional libraries of
+# components not used here (pcap, png of pcl_io); a missing required part
+# still stops the configure.
+find_package(PCL 1.10 REQUIRED QUIET COMPONENTS common io filters kdtree search registration)
+# ---- MPI: `plan --backend mpi` splits the surface voxels across
 # ranks. Optional: without it --backend mpi runs as one rank. Only the
 # command (apps/graspmap/ranks.cpp) links it; the C API alone is used.
 option(GRASPMAP_WITH_MPI "Build the MPI backend when CMake finds MPI (Open MPI on Debian)" ON)
@@ -63,7 +66,7 @@ else()
   message(STATUS "graspmap: no MPI (GRASPMAP_WITH_MPI=${GRASPMAP_WITH_MPI}): --backend mpi runs as one rank")
 endif()
 
-# ---- CUDA (issue 6): `--backend cuda` runs the probes and metric formulas
+# ---- CUDA: `--backend cuda` runs the probes and metric formulas
 # in kernels. Built when CMake finds nvcc (the CUDA install's nvcc is looked
 # for too); otherwise the backend says so at run time. CI has no GPU to
 # detect, so the architectures are named: 90 (H100/H200) as SASS, plus PTX

@@ -2,11 +2,12 @@
 find_package(PNG REQUIRED)  # map pictures and depth images (libpng-dev)
 file(GLOB GRASPMAP_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(graspmap_io STATIC ${GRASPMAP_IO_SOURCES})
-target_include_directories(graspmap_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${OCTOMAP_INCLUDE_DIRS})
+target_include_directories(graspmap_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(graspmap_io SYSTEM PUBLIC ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(graspmap_io PUBLIC graspmap_engine ${OCTOMAP_LIBRARIES} nlohmann_json::nlohmann_json OpenSSL::Crypto
                       PNG::PNG)
 
-# ---- real targets (issue 3) -------------------------------------------------
+# ---- real targets -----------------------------------------------------------
 # Kept out of graspmap_io so that only the mesh and cloud readers (and the
 # tests) link assimp, Embree and PCL. io/mesh: assimp loading + Embree
 # voxeliser; io/cloud: PCL loading and preprocessing (the only PCL code, one

@@ -1,4 +1,14 @@
 // The only translation unit that includes PCL (its headers compile slowly).
+//
+// GCC 12 reports -Warray-bounds inside Eigen's SSE packet loads that PCL's
+// ICP (Umeyama, TransformationEstimationSVD) instantiates: a 16-byte load of
+// a 3-float vector whose fourth lane Eigen never uses (a known false
+// positive). It is a middle-end warning on inlined code, so marking the
+// headers SYSTEM does not silence it; the pragma covers these headers only.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Warray-bounds"
+#endif
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/console/print.h>
 #include <pcl/conversions.h>
@@ -7,6 +17,9 @@
 #include <pcl/io/ply_io.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/icp.h>
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 
 #include <algorithm>
 #include <cstdio>

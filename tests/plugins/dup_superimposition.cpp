@@ -16,7 +16,8 @@ int score(const double* p, const gm_metric_context*, const gm_probes* probes, si
   return GM_OK;
 }
 
-const gm_metric_api kApi = {sizeof(gm_metric_api), 1, GM_NEEDS_REGION | GM_NEEDS_BODY, 2, kParams, score};
+const gm_metric_api kApi = {sizeof(gm_metric_api), 1, GM_NEEDS_REGION | GM_NEEDS_BODY, 2, kParams, score,
+                            GM_GPU_NONE};
 const gm_plugin_info kInfo = {GM_ABI_VERSION, GM_KIND_METRIC, "superimposition", "9.9.9-test",
                               "test override of the built-in M1", &kApi};
 

@@ -21,7 +21,8 @@ static int score(const double* params, const gm_metric_context* ctx, const gm_pr
   return GM_OK;
 }
 
-static const gm_metric_api kApi = {sizeof(gm_metric_api), 0, GM_NEEDS_REGION, 1, kParams, score};
+static const gm_metric_api kApi = {sizeof(gm_metric_api), 0, GM_NEEDS_REGION, 1, kParams, score,
+                                   GM_GPU_NONE};
 static const gm_plugin_info kInfo = {GM_ABI_VERSION, GM_KIND_METRIC, "test-extra", "0.0.1",
                                      "test metric: scaled occupied share of the region", &kApi};
 

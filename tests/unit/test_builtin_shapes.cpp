@@ -222,7 +222,7 @@ TEST(BuiltinPlugin, ReadsThroughTheAbiAndRefusesCleanly) {
   EXPECT_STREQ(api->extensions, "");
   char err[512];
   Collector c;
-  gm_voxel_sink sink{&c, on_resolution, on_box, on_info};
+  gm_voxel_sink sink{&c, on_resolution, on_box, on_info, nullptr};
   gm_option leaf{"leaf", "0.02"};
   ASSERT_EQ(api->read("builtin:satellite", &leaf, 1, &sink, err, sizeof err), GM_OK) << err;
   VoxelSet direct = gio::voxelize(gio::satellite(), 0.02);

@@ -174,7 +174,7 @@ void accept(const std::string& target, const std::string& name, const std::strin
       static int res(void*, double) { return GM_OK; }
       static int box(void*, const int32_t*, const uint32_t*) { return GM_OK; }
     };
-    gm_voxel_sink sink{nullptr, Sink::res, Sink::box, nullptr};
+    gm_voxel_sink sink{nullptr, Sink::res, Sink::box, nullptr, nullptr};
     io::BinvoxInfo info;
     EXPECT_NO_THROW(info = io::read_binvox(name, bytes, sink));
     EXPECT_GT(info.occupied, 0u);
