@@ -4,5 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
-bash scripts/build.sh
+# Only the command and the plugin modules it loads (not the tests or the
+# benchmarks: scripts/test.sh builds everything).
+GRASPMAP_BUILD_TARGETS=graspmap bash scripts/build.sh
 ./build/bin/graspmap plan --target builtin:satellite --out graspmap-out "$@"
