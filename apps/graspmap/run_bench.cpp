@@ -14,14 +14,12 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <new>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -36,36 +34,22 @@
 #include "options.hpp"
 #include "targets.hpp"
 
-// ---- heap allocations, counted (to show none happen per candidate) ---------
-// Replaceable global operator new/delete over malloc/free (legal C++; GCC's
-// pairing heuristic does not see that they belong together).
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-#endif
-namespace {
-std::atomic<uint64_t> g_allocations{0};
-}
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-
 namespace graspmap::app {
 
 namespace {
 
 using nlohmann::json;
 using graspmap::io::resolve_gripper;
+
+// Heap bytes in use (glibc's mallinfo2, every arena): the small blocks
+// handed out plus the blocks mmapped on their own. The difference across a
+// sweep is the heap it leaves held: its result's arrays, nothing per thread
+// or per candidate (the per-thread buffers are freed when it returns; the
+// terms come from HugePageAllocator's own mmap, not from malloc).
+uint64_t heap_in_use() {
+  const struct mallinfo2 mi = mallinfo2();
+  return uint64_t(mi.uordblks) + uint64_t(mi.hblkhd);
+}
 
 struct BenchOptions {
   std::vector<std::string> targets;
@@ -194,7 +178,7 @@ struct FastRun {
   int threads = 1;
   std::vector<double> loop_s, cpu_s;
   double setup_s = 0;
-  uint64_t peak_rss = 0, allocations = 0;
+  uint64_t peak_rss = 0, heap_held = 0;
 };
 
 json run_config(PluginRegistry& reg, const std::string& source, const std::string& gripper_name, int div,
@@ -239,7 +223,7 @@ json run_config(PluginRegistry& reg, const std::string& source, const std::strin
   if (!g_opt.quiet)
     std::fprintf(stderr, "bench: %s, %s, h = %s = %.6g m: %zu surface voxels, %" PRIu64 " candidates\n",
                  source.c_str(), gripper_name.c_str(), div_name(div).c_str(), leaf, S.voxels.size(), cand);
-  uint64_t peak_scoring = 0, allocs_scoring = 0, map_bytes = 0;
+  uint64_t peak_scoring = 0, heap_scoring = 0, map_bytes = 0;
   const uint64_t surface_bytes = S.voxels.size() * (sizeof(Index3) + sizeof(uint64_t) + sizeof(Vec3));
   const BrickIndex bricks = T.grid.visit([](const auto& g) { return BrickIndex(g); });
   json metrics = json::array();
@@ -265,9 +249,10 @@ json run_config(PluginRegistry& reg, const std::string& source, const std::strin
         reset_hwm();
         so.backend = Backend::Cpu;
         so.threads = th;
-        const uint64_t a0 = g_allocations.load();
+        const uint64_t h0 = heap_in_use();
         SweepResult r = run_sweep(T.grid, S, setup, one, fast_voxels, so);
-        fr.allocations = g_allocations.load() - a0;
+        const uint64_t h1 = heap_in_use();
+        fr.heap_held = h1 > h0 ? h1 - h0 : 0;
         // The scoring peak of a plan run: the first sweep, before this
         // harness keeps a result around to compare the others with.
         if (keep1.voxels.empty()) peak_scoring = std::max(peak_scoring, hwm_bytes());
@@ -282,7 +267,7 @@ json run_config(PluginRegistry& reg, const std::string& source, const std::strin
         } else if (r.scores[0] != keep1.scores[0] || !(r.terms == keep1.terms)) {
           identical = false;
         }
-        allocs_scoring = std::max(allocs_scoring, fr.allocations);
+        heap_scoring = std::max(heap_scoring, fr.heap_held);
       }
     }
     // The fast path with every term counted (no score floor), one thread:
@@ -359,7 +344,7 @@ json run_config(PluginRegistry& reg, const std::string& source, const std::strin
                    {"candidates_per_s_per_thread_median", r_med},
                    {"candidates_per_cpu_s", double(cand) / cpu},
                    {"peak_rss_harness_bytes", fr.peak_rss},  // with the harness's kept copy of a result
-                   {"heap_allocations", fr.allocations},
+                   {"heap_bytes_held", fr.heap_held},
                    {"repeats", fr.loop_s.size()}});
     }
     const FastRun* one_thread = nullptr;
@@ -456,7 +441,7 @@ json run_config(PluginRegistry& reg, const std::string& source, const std::strin
                  {"within_budget", double(peak_scoring) <= 1.5 * double(base)},
                  {"bytes_per_surface_voxel",
                   double(peak_scoring > fixed_rss ? peak_scoring - fixed_rss : 0) / double(std::max<size_t>(S.voxels.size(), 1))},
-                 {"heap_allocations_per_sweep", allocs_scoring}};
+                 {"heap_bytes_held_per_sweep", heap_scoring}};
   return J;
 }
 
@@ -519,19 +504,19 @@ void print_table(const json& doc) {
                   100 * m["fraction_of_word_limit"].get<double>());
     }
   }
-  std::printf("\n%-22s %-13s %-5s %9s %9s %9s %9s %9s %11s %6s %9s %9s %7s\n", "memory", "gripper", "leaf", "surface",
-              "grid", "bricks", "map", "fixed", "peak score", "ratio", "B/surf", "run peak", "allocs");
+  std::printf("\n%-22s %-13s %-5s %9s %9s %9s %9s %9s %11s %6s %9s %9s %9s\n", "memory", "gripper", "leaf", "surface",
+              "grid", "bricks", "map", "fixed", "peak score", "ratio", "B/surf", "run peak", "heap held");
   for (const json& r : doc["runs"]) {
     if (r.contains("skipped")) continue;
     const json& M = r["memory"];
     auto mib = [](const json& v) { return format_bytes(v.get<uint64_t>()); };
-    std::printf("%-22s %-13s %-5s %9s %9s %9s %9s %9s %11s %5.2fx %9.0f %9s %7" PRIu64 "\n",
+    std::printf("%-22s %-13s %-5s %9s %9s %9s %9s %9s %11s %5.2fx %9.0f %9s %9s\n",
                 r["target"].get<std::string>().substr(0, 22).c_str(), r["gripper"].get<std::string>().c_str(),
                 div_name(r["leaf_div"]).c_str(), si(r["surface_voxels"]).c_str(), mib(M["grid_bytes"]).c_str(),
                 mib(M["brick_index_bytes"]).c_str(), mib(M["map_bytes"]).c_str(), mib(M["fixed_overhead_bytes"]).c_str(),
                 mib(M["peak_rss_scoring_bytes"]).c_str(), M["ratio_to_grid_map_fixed"].get<double>(),
                 M["bytes_per_surface_voxel"].get<double>(), mib(r["run_peak_rss_bytes"]).c_str(),
-                M["heap_allocations_per_sweep"].get<uint64_t>());
+                mib(M["heap_bytes_held_per_sweep"]).c_str());
   }
   std::printf("\nwhole run: peak RSS %s; every score agrees: %s\n", format_bytes(doc["run_peak_rss_bytes"]).c_str(),
               doc["agree"].get<bool>() ? "yes (largest difference 0)" : "NO");
