@@ -89,7 +89,7 @@ else()
   set(GRASPMAP_HAVE_HTML OFF PARENT_SCOPE)
 endif()
 
-# ---- real targets (issue 3): the readers that need extra libraries ----------
+# ---- real targets: the readers that need extra libraries --------------------
 # mesh.cpp (assimp + Embree) and cloud.cpp (PCL) link their own io library on
 # top of graspmap_io; binvox.cpp needs nothing more.
 if(TARGET gm_readers_mesh)

@@ -12,10 +12,10 @@ PACKAGES=(
   libssl-dev           # SHA-256 of the input, written into grasps.json
   libgtest-dev libgmock-dev  # the test suite
   libbenchmark-dev     # bench/ micro-benchmarks
-  libassimp-dev        # mesh reader: OBJ/STL/PLY/OFF/glTF loading (issue 3)
-  libembree-dev        # mesh voxeliser: Embree 3 parity rays for inside/outside (issue 3)
-  libpcl-dev           # cloud reader: PCD/PLY, outlier removal, ICP (issue 3)
-  libopenmpi-dev openmpi-bin  # plan --backend mpi: the surface voxels split across ranks and machines (issue 6)
+  libassimp-dev        # mesh reader: OBJ/STL/PLY/OFF/glTF loading
+  libembree-dev        # mesh voxeliser: Embree 3 parity rays for inside/outside
+  libpcl-dev           # cloud reader: PCD/PLY, outlier removal, ICP
+  libopenmpi-dev openmpi-bin  # plan --backend mpi: the surface voxels split across ranks and machines
 )
 
 # Pictures, the viewer and depth images (exporter plugins, `graspmap depthmap`):

@@ -28,7 +28,7 @@ add_test(NAME plugin_example_out_of_tree
           ${CMAKE_C_COMPILER})
 set_tests_properties(plugin_example_out_of_tree PROPERTIES TIMEOUT 120 LABELS plugin)
 
-# ---- real targets (issue 3): the voxeliser and cloud loader are tested directly
+# ---- real targets: the voxeliser and cloud loader are tested directly
 target_link_libraries(graspmap_tests PRIVATE graspmap_io_mesh graspmap_io_cloud)
 
 # ---- exporters: two test exporters in C, in their own folder (never seen by
@@ -69,7 +69,7 @@ if(GRASPMAP_HAVE_HTML)
   set_tests_properties(viewer_html_chromium PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS viewer)
 endif()
 
-# ---- MPI (issue 6): tests/unit/test_mpi.cpp runs `plan --backend mpi` under
+# ---- MPI: tests/unit/test_mpi.cpp runs `plan --backend mpi` under
 # mpirun with 1, 2 and 3 ranks, and a test metric that fails on one rank
 # (its own folder, seen only through --plugin-dir). Without MPI the tests skip.
 if(MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The GPU checks of the cuda backend (issue 6), to run wherever a GPU is:
+# The GPU checks of the cuda backend, to run wherever a GPU is:
 #   bash tests/gpu/run.sh   (on a machine set up with scripts/install-deps.sh;
 #                            builds ./build with scripts/build.sh if it is missing)
 # 1. the GpuDevice tests (tests/unit/test_cuda_device.cpp): CPU against GPU

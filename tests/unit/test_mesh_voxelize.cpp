@@ -1,4 +1,4 @@
-// Meshes, binvox and point clouds as targets (issue 3, docs/readers.md):
+// Meshes, binvox and point clouds as targets (docs/readers.md):
 // analytic meshes made here voxelise to the expected volume, a sheet to one
 // voxel layer, a holed cube to a solid; a mesh and an octree built by the same
 // rule give the same map; real scans and Cassini end to end (skipped, with a

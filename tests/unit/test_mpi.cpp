@@ -1,4 +1,4 @@
-// `plan --backend mpi` under mpirun (issue 6): 1, 2 and 3 ranks on one
+// `plan --backend mpi` under mpirun: 1, 2 and 3 ranks on one
 // machine write the files of one process (map.ply and map.ot byte for byte,
 // grasps.json but for its engine, run and seconds fields), and an error on
 // one rank, or on all, ends every rank with one line. Skips when the build

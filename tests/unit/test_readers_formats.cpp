@@ -1,4 +1,4 @@
-// Reader formats and options (issue 3, docs/readers.md), beyond the analytic
+// Reader formats and options (docs/readers.md), beyond the analytic
 // meshes of test_mesh_voxelize.cpp: every assimp format the mesh reader takes
 // (OBJ, STL ascii and binary, PLY ascii and binary, OFF, glTF, GLB) loads the
 // same cube, written here; OBJ material names come back as per-voxel labels;

@@ -1,5 +1,5 @@
-// Hostile inputs and hostile surroundings (issue "nothing crashes, nothing is
-// lost"): plugin files and folders others may write, the current directory,
+// Hostile inputs and hostile surroundings (nothing crashes, nothing is
+// lost): plugin files and folders others may write, the current directory,
 // resource guards refusing up front with their estimate, absurd headers,
 // interruption during the preparation phase, and identical maps for any
 // thread count under repetition.

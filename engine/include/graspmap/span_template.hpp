@@ -201,7 +201,7 @@ class SpanTemplates {
   double standoff_ = 0, margin_ = 0;
   // The arrays below live in one arena of huge pages: on a virtual machine
   // a fresh small page costs about 15 us at its first touch, and the plan's
-  // arrays took hundreds (docs/performance.md, seventh stop).
+  // arrays took hundreds (docs/performance.md).
   std::unique_ptr<std::pmr::monotonic_buffer_resource> arena_;
   std::pmr::vector<uint32_t> of_voxel_;  // per swept voxel: its normal's number, or kNone
   std::pmr::vector<Vec3> normal_;        // the normals planned, most shared class first
