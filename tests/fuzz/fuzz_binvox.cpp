@@ -38,7 +38,7 @@ void set_info(void*, const char*, const char*) {}
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string bytes(reinterpret_cast<const char*>(data), size);
   Count c;
-  gm_voxel_sink sink{&c, set_resolution, add_box, set_info};
+  gm_voxel_sink sink{&c, set_resolution, add_box, set_info, nullptr};
   io::BinvoxInfo info;
   try {
     info = io::read_binvox("fuzz.binvox", bytes, sink);

@@ -28,7 +28,7 @@ const gm_param_info kAngle[] = {
     {"zero_crossing", 45, 0, 90, GM_PARAM_HAS_MIN | GM_PARAM_MIN_EXCLUSIVE | GM_PARAM_HAS_MAX | GM_PARAM_MAX_EXCLUSIVE,
      "angle"},
     {"bin_steps", 100, 1, 0, GM_PARAM_HAS_MIN | GM_PARAM_INTEGER, "shared with M7"}};
-const gm_metric_api kApi = {sizeof(gm_metric_api), 4, GM_NEEDS_RAYS, 2, kAngle, zero_score};
+const gm_metric_api kApi = {sizeof(gm_metric_api), 4, GM_NEEDS_RAYS, 2, kAngle, zero_score, GM_GPU_NONE};
 const gm_plugin_info kInfo = {GM_ABI_VERSION, GM_KIND_METRIC, "fuzz-angle", "1.0.0", "fuzz", &kApi};
 
 const PluginRegistry& registry() {
