@@ -20,12 +20,16 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <exception>
+#include <new>
 #include <stdexcept>
 #include <unordered_map>
+#include <utility>
 
 #include "graspmap/grid.hpp"
 #include "graspmap/io/mesh.hpp"
 #include "graspmap/io/winding.hpp"
+#include "graspmap/parallel_error.hpp"
 
 namespace graspmap::io {
 
@@ -225,76 +229,87 @@ template <class Mask>
 Regions regions(const Bricks& g, Mask&& mask) {
   Regions R;
   R.offset.assign(size_t(g.count) + 1, 0);
+  // parallel_error.hpp: nothing may leave a region (components() allocates).
+  ParallelError pe_count;
 #pragma omp parallel
   {
     std::vector<uint64_t> comps;
     uint64_t m[kWords];
 #pragma omp for schedule(dynamic, 4096)
     for (int64_t b = 0; b < int64_t(g.count); ++b) {
-      const int kind = mask(uint64_t(b), m);
-      if (kind == 1) R.offset[size_t(b) + 1] = 1;
-      else if (kind == 2) comps.clear(), R.offset[size_t(b) + 1] = components(m, comps);
+      if (pe_count.skips(b)) continue;
+      pe_count.run(b, [&] {
+        const int kind = mask(uint64_t(b), m);
+        if (kind == 1) R.offset[size_t(b) + 1] = 1;
+        else if (kind == 2) comps.clear(), R.offset[size_t(b) + 1] = components(m, comps);
+      });
     }
   }
+  pe_count.rethrow();
   for (size_t b = 1; b < R.offset.size(); ++b) R.offset[b] += R.offset[b - 1];
   if (R.offset.back() >= (uint64_t(1) << 32) - 1)
     throw std::runtime_error("mesh voxeliser: more than 2^32 regions of bricks");
   R.parent.resize(size_t(R.offset.back()));
   for (size_t i = 0; i < R.parent.size(); ++i) R.parent[i] = uint32_t(i);
   uint32_t* P = R.parent.data();
+  ParallelError pe_join;
 #pragma omp parallel
   {
     std::vector<uint64_t> ca, cb;
     uint64_t m[kWords];
 #pragma omp for schedule(dynamic, 4096)
     for (int64_t bb = 0; bb < int64_t(g.count); ++bb) {
-      const uint64_t b = uint64_t(bb);
-      const uint64_t na = R.offset[b + 1] - R.offset[b];
-      if (na == 0) continue;
-      const int ka = mask(b, m);
-      ca.clear();
-      if (ka == 1) {
-        g.valid(b, m);
-        ca.insert(ca.end(), m, m + kWords);
-      } else {
-        components(m, ca);
-      }
-      int64_t bw, bj, bk;
-      g.coords(b, bw, bj, bk);
-      for (int ax = 0; ax < 3; ++ax) {
-        if ((ax == 0 && bw + 1 >= g.bx) || (ax == 1 && bj + 1 >= g.by) || (ax == 2 && bk + 1 >= g.bz)) continue;
-        const uint64_t nb = g.id(bw + (ax == 0), bj + (ax == 1), bk + (ax == 2));
-        const uint64_t nn = R.offset[nb + 1] - R.offset[nb];
-        if (nn == 0) continue;
-        const int kb = mask(nb, m);
-        if (ka == 1 && kb == 1) {
-          uf_unite(P, uint32_t(R.offset[b]), uint32_t(R.offset[nb]));
-          continue;
-        }
-        cb.clear();
-        if (kb == 1) {
-          g.valid(nb, m);
-          cb.insert(cb.end(), m, m + kWords);
+      if (pe_join.skips(bb)) continue;
+      pe_join.run(bb, [&] {
+        const uint64_t b = uint64_t(bb);
+        const uint64_t na = R.offset[b + 1] - R.offset[b];
+        if (na == 0) return;
+        const int ka = mask(b, m);
+        ca.clear();
+        if (ka == 1) {
+          g.valid(b, m);
+          ca.insert(ca.end(), m, m + kWords);
         } else {
-          components(m, cb);
+          components(m, ca);
         }
-        for (uint64_t x = 0; x < na; ++x)
-          for (uint64_t y = 0; y < nn; ++y) {
-            const uint64_t* A = ca.data() + x * kWords;
-            const uint64_t* B = cb.data() + y * kWords;
-            bool touch = false;
-            for (int q = 0; q < 8 && !touch; ++q)
-              for (int s = 0; s < 8 && !touch; ++s) {
-                const int r = q * 8 + s;
-                if (ax == 0) touch = ((A[r] >> 63) & B[r] & 1u) != 0;
-                else if (ax == 1) touch = s == 7 && (A[r] & B[r - 7]) != 0;
-                else touch = q == 7 && (A[r] & B[r - 56]) != 0;
-              }
-            if (touch) uf_unite(P, uint32_t(R.offset[b] + x), uint32_t(R.offset[nb] + y));
+        int64_t bw, bj, bk;
+        g.coords(b, bw, bj, bk);
+        for (int ax = 0; ax < 3; ++ax) {
+          if ((ax == 0 && bw + 1 >= g.bx) || (ax == 1 && bj + 1 >= g.by) || (ax == 2 && bk + 1 >= g.bz)) continue;
+          const uint64_t nb = g.id(bw + (ax == 0), bj + (ax == 1), bk + (ax == 2));
+          const uint64_t nn = R.offset[nb + 1] - R.offset[nb];
+          if (nn == 0) continue;
+          const int kb = mask(nb, m);
+          if (ka == 1 && kb == 1) {
+            uf_unite(P, uint32_t(R.offset[b]), uint32_t(R.offset[nb]));
+            continue;
           }
-      }
+          cb.clear();
+          if (kb == 1) {
+            g.valid(nb, m);
+            cb.insert(cb.end(), m, m + kWords);
+          } else {
+            components(m, cb);
+          }
+          for (uint64_t x = 0; x < na; ++x)
+            for (uint64_t y = 0; y < nn; ++y) {
+              const uint64_t* A = ca.data() + x * kWords;
+              const uint64_t* B = cb.data() + y * kWords;
+              bool touch = false;
+              for (int q = 0; q < 8 && !touch; ++q)
+                for (int s = 0; s < 8 && !touch; ++s) {
+                  const int r = q * 8 + s;
+                  if (ax == 0) touch = ((A[r] >> 63) & B[r] & 1u) != 0;
+                  else if (ax == 1) touch = s == 7 && (A[r] & B[r - 7]) != 0;
+                  else touch = q == 7 && (A[r] & B[r - 56]) != 0;
+                }
+              if (touch) uf_unite(P, uint32_t(R.offset[b] + x), uint32_t(R.offset[nb] + y));
+            }
+        }
+      });
     }
   }
+  pe_join.rethrow();
   return R;
 }
 
@@ -319,12 +334,23 @@ void on_embree_error(void* user, RTCError, const char* str) {
 struct CountContext {
   RTCIntersectContext ctx;  // first member: Embree hands this pointer back
   std::vector<float>* hits;
+  // A failed push_back, kept here and rethrown by the caller after
+  // rtcIntersect1: an exception must not cross Embree (a stock build's API
+  // functions catch it and only report it to the device's error function,
+  // so the ray would count too few crossings without a word).
+  std::exception_ptr error;
 };
 void count_hit(const RTCFilterFunctionNArguments* args) {
-  auto* c = reinterpret_cast<const CountContext*>(args->context);
+  auto* c = reinterpret_cast<CountContext*>(args->context);
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] != -1) continue;
-    c->hits->push_back(RTCRayN_tfar(args->ray, args->N, i));
+    if (!c->error) {
+      try {
+        c->hits->push_back(RTCRayN_tfar(args->ray, args->N, i));
+      } catch (...) {
+        c->error = std::current_exception();
+      }
+    }
     args->valid[i] = 0;  // reject: keep traversing, so every crossing is seen
   }
 }
@@ -450,6 +476,7 @@ uint64_t orient(std::vector<Vec3>& corners, const std::string& what) {
   const float tnear = float(1e-5 * ext), merge = float(1e-5 * ext);
   std::vector<double> vote(patches, 0.0);
   std::vector<int8_t> out(n, 0);
+  ParallelError pe;  // parallel_error.hpp: nothing may leave the region
 #pragma omp parallel
   {
     std::vector<float> hits;
@@ -459,35 +486,40 @@ uint64_t orient(std::vector<Vec3>& corners, const std::string& what) {
     cc.hits = &hits;
 #pragma omp for schedule(dynamic, 256)
     for (int64_t ti = 0; ti < int64_t(n); ++ti) {
-      const size_t t = size_t(ti);
-      const Vec3 a = corners[3 * t], b = corners[3 * t + 1], c = corners[3 * t + 2];
-      Vec3 nn = cross(b - a, c - a);
-      const double len = norm(nn);
-      if (!(len > 0)) continue;
-      nn = (flip[t] ? -1.0 : 1.0) / len * nn;
-      // Off the axes a little, so that the ray does not run along a face.
-      const Vec3 dir = normalized(nn + Vec3{1.3e-3, -0.7e-3, 0.9e-3});
-      const Vec3 o = (1.0 / 3.0) * (a + b + c);
-      RTCRayHit rh;
-      rh.ray.org_x = float(o.x), rh.ray.org_y = float(o.y), rh.ray.org_z = float(o.z);
-      rh.ray.dir_x = float(dir.x), rh.ray.dir_y = float(dir.y), rh.ray.dir_z = float(dir.z);
-      rh.ray.tnear = tnear;
-      rh.ray.tfar = INFINITY;
-      rh.ray.time = 0, rh.ray.mask = 0xFFFFFFFFu, rh.ray.id = 0, rh.ray.flags = 0;
-      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-      rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-      hits.clear();
-      rtcIntersect1(scene, &cc.ctx, &rh);
-      std::sort(hits.begin(), hits.end());
-      // Hits closer than 1e-5 of the mesh's extent are one crossing (a shared edge or corner).
-      size_t cross_n = 0;
-      for (size_t h = 0; h < hits.size(); ++h)
-        if (h == 0 || hits[h] - hits[h - 1] > merge) ++cross_n;
-      out[t] = (cross_n & 1) ? -1 : 1;
+      if (pe.skips(ti)) continue;
+      pe.run(ti, [&] {
+        const size_t t = size_t(ti);
+        const Vec3 a = corners[3 * t], b = corners[3 * t + 1], c = corners[3 * t + 2];
+        Vec3 nn = cross(b - a, c - a);
+        const double len = norm(nn);
+        if (!(len > 0)) return;
+        nn = (flip[t] ? -1.0 : 1.0) / len * nn;
+        // Off the axes a little, so that the ray does not run along a face.
+        const Vec3 dir = normalized(nn + Vec3{1.3e-3, -0.7e-3, 0.9e-3});
+        const Vec3 o = (1.0 / 3.0) * (a + b + c);
+        RTCRayHit rh;
+        rh.ray.org_x = float(o.x), rh.ray.org_y = float(o.y), rh.ray.org_z = float(o.z);
+        rh.ray.dir_x = float(dir.x), rh.ray.dir_y = float(dir.y), rh.ray.dir_z = float(dir.z);
+        rh.ray.tnear = tnear;
+        rh.ray.tfar = INFINITY;
+        rh.ray.time = 0, rh.ray.mask = 0xFFFFFFFFu, rh.ray.id = 0, rh.ray.flags = 0;
+        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        hits.clear();
+        rtcIntersect1(scene, &cc.ctx, &rh);
+        if (cc.error) std::rethrow_exception(std::exchange(cc.error, nullptr));
+        std::sort(hits.begin(), hits.end());
+        // Hits closer than 1e-5 of the mesh's extent are one crossing (a shared edge or corner).
+        size_t cross_n = 0;
+        for (size_t h = 0; h < hits.size(); ++h)
+          if (h == 0 || hits[h] - hits[h - 1] > merge) ++cross_n;
+        out[t] = (cross_n & 1) ? -1 : 1;
+      });
     }
   }
   rtcReleaseScene(scene);
   rtcReleaseDevice(dev);
+  pe.rethrow();
   // Votes summed in triangle order (a fixed order: the same bits every run).
   for (size_t t = 0; t < n; ++t) {
     const Vec3 a = corners[3 * t], b = corners[3 * t + 1], c = corners[3 * t + 2];
@@ -573,6 +605,8 @@ VoxelizeStats voxelize_mesh(const TriMesh& mesh, const VoxelizeOptions& opt,
   // ---- the bricks the surface touches (a closed box test per brick, widened
   // by 1/100 voxel so that every cell the exact test below accepts has its brick)
   const int nthreads = omp_get_max_threads();
+  // Not wrapped in a ParallelError: arithmetic and atomics on memory
+  // allocated above, nothing in the loop throws.
 #pragma omp parallel for schedule(dynamic, 256)
   for (int64_t gi = 0; gi < int64_t(good.size()); ++gi) {
     const auto& tr = mesh.triangles[good[size_t(gi)]];
@@ -606,59 +640,64 @@ VoxelizeStats voxelize_mesh(const TriMesh& mesh, const VoxelizeOptions& opt,
   // ---- shell: every cell a triangle overlaps ------------------------------
   std::vector<std::vector<std::pair<uint64_t, uint32_t>>> lab(opt.want_labels && labels ? nthreads : 0);
   std::atomic<bool> missed{false};
+  ParallelError pe_shell;  // the labels' push_back allocates
 #pragma omp parallel for schedule(dynamic, 256)
   for (int64_t gi = 0; gi < int64_t(good.size()); ++gi) {
-    const uint32_t t = good[size_t(gi)];
-    const auto& tr = mesh.triangles[t];
-    const Vec3 a = u[tr[0]], b = u[tr[1]], c = u[tr[2]];
-    const Vec3 n = cross(b - a, c - a);
-    int dc = 0;
-    if (std::fabs(n.y) > std::fabs(n[dc])) dc = 1;
-    if (std::fabs(n.z) > std::fabs(n[dc])) dc = 2;
-    const int dp = (dc + 1) % 3, dq = (dc + 2) % 3;
-    double tmn[3], tmx[3];
-    int64_t c0[3], c1[3];
-    for (int ax = 0; ax < 3; ++ax) {
-      tmn[ax] = std::min(a[ax], std::min(b[ax], c[ax]));
-      tmx[ax] = std::max(a[ax], std::max(b[ax], c[ax]));
-      c0[ax] = int64_t(std::floor(tmn[ax]));
-      c1[ax] = int64_t(std::floor(tmx[ax]));
-    }
-    const double d = dot(n, a);
-    const Vec3 half{0.5, 0.5, 0.5};
-    auto* mine = lab.empty() ? nullptr : &lab[size_t(omp_get_thread_num())];
-    for (int64_t ip = c0[dp]; ip <= c1[dp]; ++ip) {
-      double p_lo = std::max(double(ip), tmn[dp]), p_hi = std::min(double(ip + 1), tmx[dp]);
-      for (int64_t iq = c0[dq]; iq <= c1[dq]; ++iq) {
-        double q_lo = std::max(double(iq), tmn[dq]), q_hi = std::min(double(iq + 1), tmx[dq]);
-        double cmin = INFINITY, cmax = -INFINITY;
-        for (double pp : {p_lo, p_hi})
-          for (double qq : {q_lo, q_hi}) {
-            double cv = (d - n[dp] * pp - n[dq] * qq) / n[dc];
-            cmin = std::min(cmin, cv), cmax = std::max(cmax, cv);
+    if (pe_shell.skips(gi)) continue;
+    pe_shell.run(gi, [&] {
+      const uint32_t t = good[size_t(gi)];
+      const auto& tr = mesh.triangles[t];
+      const Vec3 a = u[tr[0]], b = u[tr[1]], c = u[tr[2]];
+      const Vec3 n = cross(b - a, c - a);
+      int dc = 0;
+      if (std::fabs(n.y) > std::fabs(n[dc])) dc = 1;
+      if (std::fabs(n.z) > std::fabs(n[dc])) dc = 2;
+      const int dp = (dc + 1) % 3, dq = (dc + 2) % 3;
+      double tmn[3], tmx[3];
+      int64_t c0[3], c1[3];
+      for (int ax = 0; ax < 3; ++ax) {
+        tmn[ax] = std::min(a[ax], std::min(b[ax], c[ax]));
+        tmx[ax] = std::max(a[ax], std::max(b[ax], c[ax]));
+        c0[ax] = int64_t(std::floor(tmn[ax]));
+        c1[ax] = int64_t(std::floor(tmx[ax]));
+      }
+      const double d = dot(n, a);
+      const Vec3 half{0.5, 0.5, 0.5};
+      auto* mine = lab.empty() ? nullptr : &lab[size_t(omp_get_thread_num())];
+      for (int64_t ip = c0[dp]; ip <= c1[dp]; ++ip) {
+        double p_lo = std::max(double(ip), tmn[dp]), p_hi = std::min(double(ip + 1), tmx[dp]);
+        for (int64_t iq = c0[dq]; iq <= c1[dq]; ++iq) {
+          double q_lo = std::max(double(iq), tmn[dq]), q_hi = std::min(double(iq + 1), tmx[dq]);
+          double cmin = INFINITY, cmax = -INFINITY;
+          for (double pp : {p_lo, p_hi})
+            for (double qq : {q_lo, q_hi}) {
+              double cv = (d - n[dp] * pp - n[dq] * qq) / n[dc];
+              cmin = std::min(cmin, cv), cmax = std::max(cmax, cv);
+            }
+          int64_t k0 = std::max(c0[dc], int64_t(std::floor(cmin - 1e-9))),
+                  k1 = std::min(c1[dc], int64_t(std::floor(cmax + 1e-9)));
+          for (int64_t ic = k0; ic <= k1; ++ic) {
+            int64_t idx[3];
+            idx[dp] = ip, idx[dq] = iq, idx[dc] = ic;
+            Vec3 centre{double(idx[0]) + 0.5, double(idx[1]) + 0.5, double(idx[2]) + 0.5};
+            if (!triangle_box_overlap(centre, half, a, b, c)) continue;
+            const int64_t li = idx[0] - L[0], lj = idx[1] - L[1], lk = idx[2] - L[2];
+            const uint32_t s = g.top[size_t(g.id(li >> 6, lj >> 3, lk >> 3))];
+            if (s < kFirstSlot) {
+              missed = true;
+              continue;
+            }
+            uint64_t* word = &g.shell[size_t(s - kFirstSlot) * kWords + size_t((lk & 7) * 8 + (lj & 7))];
+            __atomic_fetch_or(word, uint64_t(1) << (li & 63), __ATOMIC_RELAXED);
+            if (mine)
+              mine->push_back({(uint64_t(lk) * uint64_t(g.n[1]) + uint64_t(lj)) * uint64_t(g.n[0]) + uint64_t(li),
+                               mesh.material.empty() ? 0u : mesh.material[t]});
           }
-        int64_t k0 = std::max(c0[dc], int64_t(std::floor(cmin - 1e-9))),
-                k1 = std::min(c1[dc], int64_t(std::floor(cmax + 1e-9)));
-        for (int64_t ic = k0; ic <= k1; ++ic) {
-          int64_t idx[3];
-          idx[dp] = ip, idx[dq] = iq, idx[dc] = ic;
-          Vec3 centre{double(idx[0]) + 0.5, double(idx[1]) + 0.5, double(idx[2]) + 0.5};
-          if (!triangle_box_overlap(centre, half, a, b, c)) continue;
-          const int64_t li = idx[0] - L[0], lj = idx[1] - L[1], lk = idx[2] - L[2];
-          const uint32_t s = g.top[size_t(g.id(li >> 6, lj >> 3, lk >> 3))];
-          if (s < kFirstSlot) {
-            missed = true;
-            continue;
-          }
-          uint64_t* word = &g.shell[size_t(s - kFirstSlot) * kWords + size_t((lk & 7) * 8 + (lj & 7))];
-          __atomic_fetch_or(word, uint64_t(1) << (li & 63), __ATOMIC_RELAXED);
-          if (mine)
-            mine->push_back({(uint64_t(lk) * uint64_t(g.n[1]) + uint64_t(lj)) * uint64_t(g.n[0]) + uint64_t(li),
-                             mesh.material.empty() ? 0u : mesh.material[t]});
         }
       }
-    }
+    });
   }
+  pe_shell.rethrow();
   if (missed) throw std::logic_error(opt.what + ": a shell voxel fell outside the bricks found for its triangle");
   for (uint64_t wd : g.shell) st.shell += uint64_t(__builtin_popcountll(wd));
   st.seconds_shell = since(t0);
@@ -689,86 +728,93 @@ VoxelizeStats voxelize_mesh(const TriMesh& mesh, const VoxelizeOptions& opt,
     // meets the segment between two face-adjacent free centres). A component
     // whose w lies within `band` of the threshold (near a hole, an open
     // sheet) is judged voxel by voxel.
+    // Surface brick s is work item s, tile ti item slots + ti (parallel_error.hpp).
+    const int64_t slots = int64_t(g.slot_brick.size());
+    ParallelError pe_classify;
 #pragma omp parallel reduction(+ : queries, refined)
     {
       std::vector<uint64_t> comps;
       uint64_t m[kWords];
 #pragma omp for schedule(dynamic, 16)
       for (int64_t s = 0; s < int64_t(g.slot_brick.size()); ++s) {
-        const uint64_t b = g.slot_brick[size_t(s)];
-        g.valid(b, m);
-        const uint64_t* sh = &g.shell[size_t(s) * kWords];
-        for (int r = 0; r < kWords; ++r) m[r] &= ~sh[r];
-        comps.clear();
-        const size_t nc = components(m, comps);
-        uint64_t* in = &g.inside[size_t(s) * kWords];
-        for (size_t c = 0; c < nc; ++c) {
-          const uint64_t* cm = comps.data() + c * kWords;
-          // Three samples: the central voxel and both ends. On a closed
-          // surface they agree; where the component reaches through a hole
-          // (inside and outside joined) or lies near an open sheet they
-          // differ or sit near the threshold, and every voxel is judged.
-          int rc, bc, r0, b0, r1, b1;
-          central_voxel(cm, rc, bc);
-          end_voxels(cm, r0, b0, r1, b1);
-          const double w = wabs(g.centre(b, rc, bc));
-          const double wa = wabs(g.centre(b, r0, b0)), wb = wabs(g.centre(b, r1, b1));
-          queries += 3;
-          const double wmin = std::min(w, std::min(wa, wb)), wmax = std::max(w, std::max(wa, wb));
-          if (wmin >= thr + band || wmax <= thr - band) {
-            if (w > thr)
-              for (int r = 0; r < kWords; ++r) in[r] |= cm[r];
-            continue;
-          }
-          ++refined;
-          // Voxel by voxel only near the level set: w is sampled on a lattice
-          // of every 4th voxel (x 0, 4, .., 60, 63; y and z 0, 4, 7) where the
-          // component has a voxel; a lattice cell whose samples in the
-          // component agree, clear of the threshold by kCell, takes their
-          // side; the voxels of any other cell are judged one by one.
-          constexpr double kCell = 0.05;
-          static constexpr int xs[17] = {0, 4, 8, 12, 16, 20, 24, 28, 32, 36, 40, 44, 48, 52, 56, 60, 63};
-          static constexpr int ys[3] = {0, 4, 7};
-          double wv[17][3][3];
-          for (int a = 0; a < 17; ++a)
-            for (int yb = 0; yb < 3; ++yb)
-              for (int zc = 0; zc < 3; ++zc) {
-                const int r = ys[zc] * 8 + ys[yb];
-                wv[a][yb][zc] = NAN;
-                if ((cm[r] >> xs[a]) & 1u) wv[a][yb][zc] = wabs(g.centre(b, r, xs[a])), ++queries;
-              }
-          for (int ca = 0; ca < 16; ++ca)
-            for (int cb = 0; cb < 2; ++cb)
-              for (int cc = 0; cc < 2; ++cc) {
-                int side = -1;
-                bool judge_each = false;
-                for (int k = 0; k < 8; ++k) {
-                  const double v = wv[ca + (k & 1)][cb + ((k >> 1) & 1)][cc + (k >> 2)];
-                  if (std::isnan(v)) continue;
-                  const int sd = v > thr;
-                  if (std::fabs(v - thr) < kCell || (side >= 0 && sd != side)) judge_each = true;
-                  side = sd;
+        if (pe_classify.skips(s)) continue;
+        pe_classify.run(s, [&] {
+          if (s == 0 && test_fault("mesh-classify")) throw std::bad_alloc();
+          const uint64_t b = g.slot_brick[size_t(s)];
+          g.valid(b, m);
+          const uint64_t* sh = &g.shell[size_t(s) * kWords];
+          for (int r = 0; r < kWords; ++r) m[r] &= ~sh[r];
+          comps.clear();
+          const size_t nc = components(m, comps);
+          uint64_t* in = &g.inside[size_t(s) * kWords];
+          for (size_t c = 0; c < nc; ++c) {
+            const uint64_t* cm = comps.data() + c * kWords;
+            // Three samples: the central voxel and both ends. On a closed
+            // surface they agree; where the component reaches through a hole
+            // (inside and outside joined) or lies near an open sheet they
+            // differ or sit near the threshold, and every voxel is judged.
+            int rc, bc, r0, b0, r1, b1;
+            central_voxel(cm, rc, bc);
+            end_voxels(cm, r0, b0, r1, b1);
+            const double w = wabs(g.centre(b, rc, bc));
+            const double wa = wabs(g.centre(b, r0, b0)), wb = wabs(g.centre(b, r1, b1));
+            queries += 3;
+            const double wmin = std::min(w, std::min(wa, wb)), wmax = std::max(w, std::max(wa, wb));
+            if (wmin >= thr + band || wmax <= thr - band) {
+              if (w > thr)
+                for (int r = 0; r < kWords; ++r) in[r] |= cm[r];
+              continue;
+            }
+            ++refined;
+            // Voxel by voxel only near the level set: w is sampled on a lattice
+            // of every 4th voxel (x 0, 4, .., 60, 63; y and z 0, 4, 7) where the
+            // component has a voxel; a lattice cell whose samples in the
+            // component agree, clear of the threshold by kCell, takes their
+            // side; the voxels of any other cell are judged one by one.
+            constexpr double kCell = 0.05;
+            static constexpr int xs[17] = {0, 4, 8, 12, 16, 20, 24, 28, 32, 36, 40, 44, 48, 52, 56, 60, 63};
+            static constexpr int ys[3] = {0, 4, 7};
+            double wv[17][3][3];
+            for (int a = 0; a < 17; ++a)
+              for (int yb = 0; yb < 3; ++yb)
+                for (int zc = 0; zc < 3; ++zc) {
+                  const int r = ys[zc] * 8 + ys[yb];
+                  wv[a][yb][zc] = NAN;
+                  if ((cm[r] >> xs[a]) & 1u) wv[a][yb][zc] = wabs(g.centre(b, r, xs[a])), ++queries;
                 }
-                judge_each |= side < 0;
-                const int x0 = xs[ca], x1 = ca == 15 ? 64 : xs[ca + 1];
-                const uint64_t xm = (x1 == 64 ? ~uint64_t(0) : (uint64_t(1) << x1) - 1) & ~((uint64_t(1) << x0) - 1);
-                for (int y = ys[cb]; y < (cb ? 8 : 4); ++y)
-                  for (int z = ys[cc]; z < (cc ? 8 : 4); ++z) {
-                    const int r = z * 8 + y;
-                    const uint64_t bits = cm[r] & xm;
-                    if (!bits) continue;
-                    if (!judge_each) {
-                      if (side) in[r] |= bits;
-                      continue;
-                    }
-                    for (uint64_t x = bits; x; x &= x - 1) {
-                      const int bit = __builtin_ctzll(x);
-                      ++queries;
-                      if (wabs(g.centre(b, r, bit)) > thr) in[r] |= uint64_t(1) << bit;
-                    }
+            for (int ca = 0; ca < 16; ++ca)
+              for (int cb = 0; cb < 2; ++cb)
+                for (int cc = 0; cc < 2; ++cc) {
+                  int side = -1;
+                  bool judge_each = false;
+                  for (int k = 0; k < 8; ++k) {
+                    const double v = wv[ca + (k & 1)][cb + ((k >> 1) & 1)][cc + (k >> 2)];
+                    if (std::isnan(v)) continue;
+                    const int sd = v > thr;
+                    if (std::fabs(v - thr) < kCell || (side >= 0 && sd != side)) judge_each = true;
+                    side = sd;
                   }
-              }
-        }
+                  judge_each |= side < 0;
+                  const int x0 = xs[ca], x1 = ca == 15 ? 64 : xs[ca + 1];
+                  const uint64_t xm = (x1 == 64 ? ~uint64_t(0) : (uint64_t(1) << x1) - 1) & ~((uint64_t(1) << x0) - 1);
+                  for (int y = ys[cb]; y < (cb ? 8 : 4); ++y)
+                    for (int z = ys[cc]; z < (cc ? 8 : 4); ++z) {
+                      const int r = z * 8 + y;
+                      const uint64_t bits = cm[r] & xm;
+                      if (!bits) continue;
+                      if (!judge_each) {
+                        if (side) in[r] |= bits;
+                        continue;
+                      }
+                      for (uint64_t x = bits; x; x &= x - 1) {
+                        const int bit = __builtin_ctzll(x);
+                        ++queries;
+                        if (wabs(g.centre(b, r, bit)) > thr) in[r] |= uint64_t(1) << bit;
+                      }
+                    }
+                }
+          }
+        });
       }
       // The other bricks, in boxes of bricks the surface does not touch: w
       // is harmonic there. A box whose eight corners and centre agree (within
@@ -785,58 +831,62 @@ VoxelizeStats voxelize_mesh(const TriMesh& mesh, const VoxelizeOptions& opt,
       std::vector<std::array<int64_t, 6>> todo;
 #pragma omp for schedule(dynamic, 1)
       for (int64_t ti = 0; ti < tiles; ++ti) {
-        const int64_t tw = ti % tn[0], tj = (ti / tn[0]) % tn[1], tk = ti / (tn[0] * tn[1]);
-        todo.clear();
-        todo.push_back({tw * tile[0], tj * tile[1], tk * tile[2], std::min(g.bx, (tw + 1) * tile[0]),
-                        std::min(g.by, (tj + 1) * tile[1]), std::min(g.bz, (tk + 1) * tile[2])});
-        while (!todo.empty()) {
-          const auto B = todo.back();
-          todo.pop_back();
-          const int64_t nbx = B[3] - B[0], nby = B[4] - B[1], nbz = B[5] - B[2];
-          const double x0 = double(B[0] * 64), x1 = double(std::min(B[3] * 64, g.n[0]));
-          const double y0 = double(B[1] * 8), y1 = double(std::min(B[4] * 8, g.n[1]));
-          const double z0 = double(B[2] * 8), z1 = double(std::min(B[5] * 8, g.n[2]));
-          if (nbx * nby * nbz == 1) {
-            uint32_t& st1 = g.top[size_t(g.id(B[0], B[1], B[2]))];
-            if (st1 != kOutside) continue;  // a surface brick
-            ++queries;
-            if (wabs({0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.5 * (z0 + z1)}) > thr) st1 = kInside;
-            continue;
-          }
-          bool surface = false;
-          for (int64_t bk = B[2]; bk < B[5] && !surface; ++bk)
-            for (int64_t bj = B[1]; bj < B[4] && !surface; ++bj)
-              for (int64_t bw = B[0]; bw < B[3] && !surface; ++bw) surface = g.top[size_t(g.id(bw, bj, bk))] >= kFirstSlot;
-          if (!surface) {
-            double wmin = wabs({0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.5 * (z0 + z1)}), wmax = wmin;
-            for (int c = 0; c < 8; ++c) {
-              const double w = wabs({c & 1 ? x1 : x0, c & 2 ? y1 : y0, c & 4 ? z1 : z0});
-              wmin = std::min(wmin, w), wmax = std::max(wmax, w);
-            }
-            queries += 9;
-            if (wmax - wmin < kAgree && (wmin > thr + kClear || wmax < thr - kClear)) {
-              const uint32_t v = wmin > thr ? kInside : kOutside;
-              for (int64_t bk = B[2]; bk < B[5]; ++bk)
-                for (int64_t bj = B[1]; bj < B[4]; ++bj)
-                  for (int64_t bw = B[0]; bw < B[3]; ++bw) g.top[size_t(g.id(bw, bj, bk))] = v;
+        if (pe_classify.skips(slots + ti)) continue;
+        pe_classify.run(slots + ti, [&] {
+          const int64_t tw = ti % tn[0], tj = (ti / tn[0]) % tn[1], tk = ti / (tn[0] * tn[1]);
+          todo.clear();
+          todo.push_back({tw * tile[0], tj * tile[1], tk * tile[2], std::min(g.bx, (tw + 1) * tile[0]),
+                          std::min(g.by, (tj + 1) * tile[1]), std::min(g.bz, (tk + 1) * tile[2])});
+          while (!todo.empty()) {
+            const auto B = todo.back();
+            todo.pop_back();
+            const int64_t nbx = B[3] - B[0], nby = B[4] - B[1], nbz = B[5] - B[2];
+            const double x0 = double(B[0] * 64), x1 = double(std::min(B[3] * 64, g.n[0]));
+            const double y0 = double(B[1] * 8), y1 = double(std::min(B[4] * 8, g.n[1]));
+            const double z0 = double(B[2] * 8), z1 = double(std::min(B[5] * 8, g.n[2]));
+            if (nbx * nby * nbz == 1) {
+              uint32_t& st1 = g.top[size_t(g.id(B[0], B[1], B[2]))];
+              if (st1 != kOutside) continue;  // a surface brick
+              ++queries;
+              if (wabs({0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.5 * (z0 + z1)}) > thr) st1 = kInside;
               continue;
             }
+            bool surface = false;
+            for (int64_t bk = B[2]; bk < B[5] && !surface; ++bk)
+              for (int64_t bj = B[1]; bj < B[4] && !surface; ++bj)
+                for (int64_t bw = B[0]; bw < B[3] && !surface; ++bw) surface = g.top[size_t(g.id(bw, bj, bk))] >= kFirstSlot;
+            if (!surface) {
+              double wmin = wabs({0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.5 * (z0 + z1)}), wmax = wmin;
+              for (int c = 0; c < 8; ++c) {
+                const double w = wabs({c & 1 ? x1 : x0, c & 2 ? y1 : y0, c & 4 ? z1 : z0});
+                wmin = std::min(wmin, w), wmax = std::max(wmax, w);
+              }
+              queries += 9;
+              if (wmax - wmin < kAgree && (wmin > thr + kClear || wmax < thr - kClear)) {
+                const uint32_t v = wmin > thr ? kInside : kOutside;
+                for (int64_t bk = B[2]; bk < B[5]; ++bk)
+                  for (int64_t bj = B[1]; bj < B[4]; ++bj)
+                    for (int64_t bw = B[0]; bw < B[3]; ++bw) g.top[size_t(g.id(bw, bj, bk))] = v;
+                continue;
+              }
+            }
+            // Halve the longest side (in voxels) that spans more than one brick.
+            int ax = -1;
+            double best = 0;
+            const int64_t nb[3] = {nbx, nby, nbz};
+            const double ext[3] = {x1 - x0, y1 - y0, z1 - z0};
+            for (int a2 = 0; a2 < 3; ++a2)
+              if (nb[a2] > 1 && ext[a2] > best) best = ext[a2], ax = a2;
+            auto lo = B, hi = B;
+            const int64_t mid = B[size_t(ax)] + nb[ax] / 2;
+            lo[size_t(ax) + 3] = mid, hi[size_t(ax)] = mid;
+            todo.push_back(hi);
+            todo.push_back(lo);
           }
-          // Halve the longest side (in voxels) that spans more than one brick.
-          int ax = -1;
-          double best = 0;
-          const int64_t nb[3] = {nbx, nby, nbz};
-          const double ext[3] = {x1 - x0, y1 - y0, z1 - z0};
-          for (int a2 = 0; a2 < 3; ++a2)
-            if (nb[a2] > 1 && ext[a2] > best) best = ext[a2], ax = a2;
-          auto lo = B, hi = B;
-          const int64_t mid = B[size_t(ax)] + nb[ax] / 2;
-          lo[size_t(ax) + 3] = mid, hi[size_t(ax)] = mid;
-          todo.push_back(hi);
-          todo.push_back(lo);
-        }
+        });
       }
     }
+    pe_classify.rethrow();
     st.winding_queries = queries;
     st.refined_components = refined;
     st.seconds_winding = since(t1);
@@ -861,36 +911,41 @@ VoxelizeStats voxelize_mesh(const TriMesh& mesh, const VoxelizeOptions& opt,
       // Statistics per node, then per region (its root).
       const uint64_t nodes = R.parent.size();
       std::vector<uint64_t> rcnt(size_t(nodes), 0), rw(size_t(nodes), 0);
+      ParallelError pe_stats;  // parallel_error.hpp: components() allocates
 #pragma omp parallel
       {
         std::vector<uint64_t> comps;
         uint64_t m[kWords];
 #pragma omp for schedule(dynamic, 1024)
         for (int64_t bb = 0; bb < int64_t(g.count); ++bb) {
-          const uint64_t b = uint64_t(bb);
-          const uint64_t nn = R.offset[b + 1] - R.offset[b];
-          if (nn == 0) continue;
-          const int kind = mask(b, m);
-          comps.clear();
-          if (kind == 1) {
-            g.valid(b, m);
-            comps.insert(comps.end(), m, m + kWords);
-          } else {
-            components(m, comps);
-          }
-          for (uint64_t c = 0; c < nn; ++c) {
-            const uint64_t* cm = comps.data() + c * kWords;
-            int rc, bc;
-            central_voxel(cm, rc, bc);
-            const uint64_t k = popcount(cm);
-            const double w = std::min(wabs(g.centre(b, rc, bc)), 64.0);
-            const uint64_t node = R.offset[b] + c;
-            const uint32_t root = R.root(node);
-            __atomic_fetch_add(&rcnt[root], k, __ATOMIC_RELAXED);
-            __atomic_fetch_add(&rw[root], k * uint64_t(std::llround(w * 1048576.0)), __ATOMIC_RELAXED);
-          }
+          if (pe_stats.skips(bb)) continue;
+          pe_stats.run(bb, [&] {
+            const uint64_t b = uint64_t(bb);
+            const uint64_t nn = R.offset[b + 1] - R.offset[b];
+            if (nn == 0) return;
+            const int kind = mask(b, m);
+            comps.clear();
+            if (kind == 1) {
+              g.valid(b, m);
+              comps.insert(comps.end(), m, m + kWords);
+            } else {
+              components(m, comps);
+            }
+            for (uint64_t c = 0; c < nn; ++c) {
+              const uint64_t* cm = comps.data() + c * kWords;
+              int rc, bc;
+              central_voxel(cm, rc, bc);
+              const uint64_t k = popcount(cm);
+              const double w = std::min(wabs(g.centre(b, rc, bc)), 64.0);
+              const uint64_t node = R.offset[b] + c;
+              const uint32_t root = R.root(node);
+              __atomic_fetch_add(&rcnt[root], k, __ATOMIC_RELAXED);
+              __atomic_fetch_add(&rw[root], k * uint64_t(std::llround(w * 1048576.0)), __ATOMIC_RELAXED);
+            }
+          });
         }
       }
+      pe_stats.rethrow();
       std::vector<uint8_t> drop(size_t(nodes), 0);
       for (uint64_t r = 0; r < nodes; ++r) {
         if (R.parent[size_t(r)] != r || rcnt[size_t(r)] == 0) continue;
@@ -900,28 +955,33 @@ VoxelizeStats voxelize_mesh(const TriMesh& mesh, const VoxelizeOptions& opt,
           st.open_voxels += rcnt[size_t(r)];
         }
       }
+      ParallelError pe_drop;  // parallel_error.hpp: components() allocates
 #pragma omp parallel
       {
         std::vector<uint64_t> comps;
         uint64_t m[kWords];
 #pragma omp for schedule(dynamic, 1024)
         for (int64_t bb = 0; bb < int64_t(g.count); ++bb) {
-          const uint64_t b = uint64_t(bb);
-          const uint64_t nn = R.offset[b + 1] - R.offset[b];
-          if (nn == 0) continue;
-          const int kind = mask(b, m);
-          if (kind == 1) {
-            if (drop[R.root(R.offset[b])]) g.top[size_t(b)] = kOutside;
-            continue;
-          }
-          comps.clear();
-          components(m, comps);
-          uint64_t* in = &g.inside[size_t(g.top[size_t(b)] - kFirstSlot) * kWords];
-          for (uint64_t c = 0; c < nn; ++c)
-            if (drop[R.root(R.offset[b] + c)])
-              for (int r = 0; r < kWords; ++r) in[r] &= ~comps[c * kWords + size_t(r)];
+          if (pe_drop.skips(bb)) continue;
+          pe_drop.run(bb, [&] {
+            const uint64_t b = uint64_t(bb);
+            const uint64_t nn = R.offset[b + 1] - R.offset[b];
+            if (nn == 0) return;
+            const int kind = mask(b, m);
+            if (kind == 1) {
+              if (drop[R.root(R.offset[b])]) g.top[size_t(b)] = kOutside;
+              return;
+            }
+            comps.clear();
+            components(m, comps);
+            uint64_t* in = &g.inside[size_t(g.top[size_t(b)] - kFirstSlot) * kWords];
+            for (uint64_t c = 0; c < nn; ++c)
+              if (drop[R.root(R.offset[b] + c)])
+                for (int r = 0; r < kWords; ++r) in[r] &= ~comps[c * kWords + size_t(r)];
+          });
         }
       }
+      pe_drop.rethrow();
     }
 
     // ---- enclosed pockets: free voxels the exterior (the free voxels
@@ -942,63 +1002,73 @@ VoxelizeStats voxelize_mesh(const TriMesh& mesh, const VoxelizeOptions& opt,
       Regions R = regions(g, mask);
       const uint64_t nodes = R.parent.size();
       std::vector<uint8_t> open(size_t(nodes), 0);
+      ParallelError pe_open;  // parallel_error.hpp: components() allocates
 #pragma omp parallel
       {
         std::vector<uint64_t> comps;
         uint64_t m[kWords], bd[kWords];
 #pragma omp for schedule(dynamic, 1024)
         for (int64_t bb = 0; bb < int64_t(g.count); ++bb) {
-          const uint64_t b = uint64_t(bb);
-          const uint64_t nn = R.offset[b + 1] - R.offset[b];
-          if (nn == 0) continue;
-          int64_t bw, bj, bk;
-          g.coords(b, bw, bj, bk);
-          if (!(bw == 0 || bj == 0 || bk == 0 || bw == g.bx - 1 || bj == g.by - 1 || bk == g.bz - 1)) continue;
-          g.border(b, bd);
-          const int kind = mask(b, m);
-          comps.clear();
-          if (kind == 1) {
-            g.valid(b, m);
-            comps.insert(comps.end(), m, m + kWords);
-          } else {
-            components(m, comps);
-          }
-          for (uint64_t c = 0; c < nn; ++c) {
-            bool touches = false;
-            for (int r = 0; r < kWords && !touches; ++r) touches = (comps[c * kWords + size_t(r)] & bd[r]) != 0;
-            if (touches) __atomic_store_n(&open[R.root(R.offset[b] + c)], uint8_t(1), __ATOMIC_RELAXED);
-          }
+          if (pe_open.skips(bb)) continue;
+          pe_open.run(bb, [&] {
+            const uint64_t b = uint64_t(bb);
+            const uint64_t nn = R.offset[b + 1] - R.offset[b];
+            if (nn == 0) return;
+            int64_t bw, bj, bk;
+            g.coords(b, bw, bj, bk);
+            if (!(bw == 0 || bj == 0 || bk == 0 || bw == g.bx - 1 || bj == g.by - 1 || bk == g.bz - 1)) return;
+            g.border(b, bd);
+            const int kind = mask(b, m);
+            comps.clear();
+            if (kind == 1) {
+              g.valid(b, m);
+              comps.insert(comps.end(), m, m + kWords);
+            } else {
+              components(m, comps);
+            }
+            for (uint64_t c = 0; c < nn; ++c) {
+              bool touches = false;
+              for (int r = 0; r < kWords && !touches; ++r) touches = (comps[c * kWords + size_t(r)] & bd[r]) != 0;
+              if (touches) __atomic_store_n(&open[R.root(R.offset[b] + c)], uint8_t(1), __ATOMIC_RELAXED);
+            }
+          });
         }
       }
+      pe_open.rethrow();
       uint64_t pockets = 0;
+      ParallelError pe_pockets;  // parallel_error.hpp: components() allocates
 #pragma omp parallel reduction(+ : pockets)
       {
         std::vector<uint64_t> comps;
         uint64_t m[kWords];
 #pragma omp for schedule(dynamic, 1024)
         for (int64_t bb = 0; bb < int64_t(g.count); ++bb) {
-          const uint64_t b = uint64_t(bb);
-          const uint64_t nn = R.offset[b + 1] - R.offset[b];
-          if (nn == 0) continue;
-          const int kind = mask(b, m);
-          if (kind == 1) {
-            if (!open[R.root(R.offset[b])]) {
-              g.valid(b, m);
-              pockets += popcount(m);
-              g.top[size_t(b)] = kInside;
+          if (pe_pockets.skips(bb)) continue;
+          pe_pockets.run(bb, [&] {
+            const uint64_t b = uint64_t(bb);
+            const uint64_t nn = R.offset[b + 1] - R.offset[b];
+            if (nn == 0) return;
+            const int kind = mask(b, m);
+            if (kind == 1) {
+              if (!open[R.root(R.offset[b])]) {
+                g.valid(b, m);
+                pockets += popcount(m);
+                g.top[size_t(b)] = kInside;
+              }
+              return;
             }
-            continue;
-          }
-          comps.clear();
-          components(m, comps);
-          uint64_t* in = &g.inside[size_t(g.top[size_t(b)] - kFirstSlot) * kWords];
-          for (uint64_t c = 0; c < nn; ++c)
-            if (!open[R.root(R.offset[b] + c)]) {
-              pockets += popcount(&comps[c * kWords]);
-              for (int r = 0; r < kWords; ++r) in[r] |= comps[c * kWords + size_t(r)];
-            }
+            comps.clear();
+            components(m, comps);
+            uint64_t* in = &g.inside[size_t(g.top[size_t(b)] - kFirstSlot) * kWords];
+            for (uint64_t c = 0; c < nn; ++c)
+              if (!open[R.root(R.offset[b] + c)]) {
+                pockets += popcount(&comps[c * kWords]);
+                for (int r = 0; r < kWords; ++r) in[r] |= comps[c * kWords + size_t(r)];
+              }
+          });
         }
       }
+      pe_pockets.rethrow();
       st.pocket_voxels = pockets;
     }
     st.seconds_regions = since(t2);
