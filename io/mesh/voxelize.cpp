@@ -160,6 +160,19 @@ size_t components(const uint64_t* m, std::vector<uint64_t>& out) {
   return c;
 }
 
+// The components of brick b's free voxels in `m` (mask() kind 2), or, for a
+// brick wholly free (kind 1), its valid voxels as one component; `out` is
+// cleared first. m is overwritten for kind 1.
+void brick_components(const Bricks& g, uint64_t b, int kind, uint64_t* m, std::vector<uint64_t>& out) {
+  out.clear();
+  if (kind == 1) {
+    g.valid(b, m);
+    out.insert(out.end(), m, m + kWords);
+  } else {
+    components(m, out);
+  }
+}
+
 uint64_t popcount(const uint64_t* m) {
   uint64_t c = 0;
   for (int r = 0; r < kWords; ++r) c += uint64_t(__builtin_popcountll(m[r]));
@@ -265,13 +278,7 @@ Regions regions(const Bricks& g, Mask&& mask) {
         const uint64_t na = R.offset[b + 1] - R.offset[b];
         if (na == 0) return;
         const int ka = mask(b, m);
-        ca.clear();
-        if (ka == 1) {
-          g.valid(b, m);
-          ca.insert(ca.end(), m, m + kWords);
-        } else {
-          components(m, ca);
-        }
+        brick_components(g, b, ka, m, ca);
         int64_t bw, bj, bk;
         g.coords(b, bw, bj, bk);
         for (int ax = 0; ax < 3; ++ax) {
@@ -284,13 +291,7 @@ Regions regions(const Bricks& g, Mask&& mask) {
             uf_unite(P, uint32_t(R.offset[b]), uint32_t(R.offset[nb]));
             continue;
           }
-          cb.clear();
-          if (kb == 1) {
-            g.valid(nb, m);
-            cb.insert(cb.end(), m, m + kWords);
-          } else {
-            components(m, cb);
-          }
+          brick_components(g, nb, kb, m, cb);
           for (uint64_t x = 0; x < na; ++x)
             for (uint64_t y = 0; y < nn; ++y) {
               const uint64_t* A = ca.data() + x * kWords;
@@ -924,13 +925,7 @@ VoxelizeStats voxelize_mesh(const TriMesh& mesh, const VoxelizeOptions& opt,
             const uint64_t nn = R.offset[b + 1] - R.offset[b];
             if (nn == 0) return;
             const int kind = mask(b, m);
-            comps.clear();
-            if (kind == 1) {
-              g.valid(b, m);
-              comps.insert(comps.end(), m, m + kWords);
-            } else {
-              components(m, comps);
-            }
+            brick_components(g, b, kind, m, comps);
             for (uint64_t c = 0; c < nn; ++c) {
               const uint64_t* cm = comps.data() + c * kWords;
               int rc, bc;
@@ -1019,13 +1014,7 @@ VoxelizeStats voxelize_mesh(const TriMesh& mesh, const VoxelizeOptions& opt,
             if (!(bw == 0 || bj == 0 || bk == 0 || bw == g.bx - 1 || bj == g.by - 1 || bk == g.bz - 1)) return;
             g.border(b, bd);
             const int kind = mask(b, m);
-            comps.clear();
-            if (kind == 1) {
-              g.valid(b, m);
-              comps.insert(comps.end(), m, m + kWords);
-            } else {
-              components(m, comps);
-            }
+            brick_components(g, b, kind, m, comps);
             for (uint64_t c = 0; c < nn; ++c) {
               bool touches = false;
               for (int r = 0; r < kWords && !touches; ++r) touches = (comps[c * kWords + size_t(r)] & bd[r]) != 0;

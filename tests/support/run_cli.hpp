@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -50,6 +51,26 @@ inline std::string temp_dir() {
   char tmpl[] = "/tmp/graspmap_test_XXXXXX";
   return mkdtemp(tmpl);
 }
+
+// A fresh folder under /tmp, removed with all it holds when the object goes
+// (made writable first, so a test may take its permissions away).
+struct ScratchDir {
+  std::filesystem::path path;
+  ScratchDir() : path(temp_dir()) {}
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  ~ScratchDir() {
+    std::error_code ec;
+    std::filesystem::permissions(path, std::filesystem::perms::owner_all, ec);
+    std::filesystem::remove_all(path, ec);
+  }
+  std::string str() const { return path.string(); }
+  // Writes `text` into the file `name` in the folder; returns its path.
+  std::string write(const std::string& name, const std::string& text) const {
+    std::ofstream(path / name) << text;
+    return (path / name).string();
+  }
+};
 
 inline size_t count_lines(const std::string& s) {
   size_t n = 0;

@@ -1,7 +1,14 @@
-// Hostile numbers (issue items 4 and 5): values that must not reach the core
+// Hostile numbers: values that must not reach the core
 // unchecked, and exit statuses as outputs.md gives them. Each case runs the
 // command as a user would and checks the status, that stderr is one line,
 // and that nothing was written.
+// GCC 12 at -O1 (the sanitizer build) reports -Wmaybe-uninitialized inside
+// std::regex's automaton, a known false positive of that compiler; it is
+// reported at lines of <functional>, which gtest.h includes first, hence
+// before every include.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -33,19 +40,7 @@ const std::string kBox = "builtin:box:0.2x0.1x0.06";
 
 bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
-struct Scratch {
-  fs::path path;
-  Scratch() : path(test::temp_dir()) {}
-  ~Scratch() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  std::string str() const { return path.string(); }
-  std::string write(const std::string& name, const std::string& text) const {
-    std::ofstream(path / name) << text;
-    return (path / name).string();
-  }
-};
+using Scratch = test::ScratchDir;
 
 // Exit `status`, one line on stderr holding every part, nothing in `out`.
 void expect_refusal(const std::vector<std::string>& args, int status, const std::vector<std::string>& parts,
@@ -58,8 +53,12 @@ void expect_refusal(const std::vector<std::string>& args, int status, const std:
     EXPECT_EQ(test::count_lines(r.err), 1u) << shown << "\n" << r.err;
     EXPECT_EQ(r.err.rfind("graspmap: error: ", 0), 0u) << shown << "\n" << r.err;
   }
-  for (const std::string& p : parts) EXPECT_TRUE(has(r.err, p)) << shown << "\nwanted '" << p << "' in\n" << r.err;
-  if (!out.empty()) EXPECT_FALSE(fs::exists(out) && !fs::is_empty(out)) << shown << ": something was written";
+  for (const std::string& p : parts) {
+    EXPECT_TRUE(has(r.err, p)) << shown << "\nwanted '" << p << "' in\n" << r.err;
+  }
+  if (!out.empty()) {
+    EXPECT_FALSE(fs::exists(out) && !fs::is_empty(out)) << shown << ": something was written";
+  }
 }
 
 // A '-0' written as a number ("-0", "-0.0", "-0e0"), not "-0.5".

@@ -39,15 +39,7 @@ const std::string kExtra = std::string(GRASPMAP_TEST_PLUGIN_DIR) + "/gmtest_good
 
 bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
-struct Scratch {
-  fs::path path;
-  Scratch() : path(test::temp_dir()) {}
-  ~Scratch() {
-    std::error_code ec;
-    fs::permissions(path, fs::perms::owner_all, ec);
-    fs::remove_all(path, ec);
-  }
-  std::string str() const { return path.string(); }
+struct Scratch : test::ScratchDir {
   std::string add_extra(const std::string& sub = "") const {
     fs::path dir = sub.empty() ? path : path / sub;
     fs::create_directories(dir);

@@ -16,15 +16,7 @@ using namespace graspmap;
 
 namespace {
 
-struct Scratch {
-  fs::path path;
-  Scratch() : path(test::temp_dir()) {}
-  ~Scratch() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  std::string str() const { return path.string(); }
-};
+using Scratch = test::ScratchDir;
 
 // A closed cube of side 0.2 m, outward faces, written as OBJ.
 std::string write_cube(const fs::path& dir) {
