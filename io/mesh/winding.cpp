@@ -31,6 +31,10 @@ std::vector<Vec3> split_long_triangles(std::vector<Vec3> in) {
   double lim2 = 4.0 * len[n / 2];
   if (!(lim2 > 0)) return in;
   const size_t cap = 8 * n + 65536;
+  // Each retry raises the limit by a growing factor (4, 16, 256, ...), so a
+  // mesh whose longest edge is astronomically longer than its median (a
+  // hostile file) needs a handful of passes, not hundreds.
+  double grow = 4.0;
   for (;;) {
     std::vector<Vec3> out;
     out.reserve(in.size());
@@ -38,7 +42,9 @@ std::vector<Vec3> split_long_triangles(std::vector<Vec3> in) {
     bool over = false;
     for (size_t t = 0; t < n && !over; ++t) {
       stack.push_back({in[3 * t], in[3 * t + 1], in[3 * t + 2]});
-      while (!stack.empty()) {
+      // The cap is checked per piece, not per input triangle: one triangle
+      // far longer than the median would otherwise split without bound.
+      while (!stack.empty() && !over) {
         const std::array<Vec3, 3> tr = stack.back();
         stack.pop_back();
         const Vec3 e[3] = {tr[1] - tr[0], tr[2] - tr[1], tr[0] - tr[2]};
@@ -47,6 +53,7 @@ std::vector<Vec3> split_long_triangles(std::vector<Vec3> in) {
           if (dot(e[i], e[i]) > dot(e[k], e[k])) k = i;
         if (dot(e[k], e[k]) <= lim2) {
           out.insert(out.end(), tr.begin(), tr.end());
+          over = out.size() / 3 > cap;
           continue;
         }
         // Edge k runs from corner k to corner k+1; the opposite corner is k+2.
@@ -55,10 +62,10 @@ std::vector<Vec3> split_long_triangles(std::vector<Vec3> in) {
         stack.push_back({m, b, c});
         stack.push_back({a, m, c});
       }
-      over = out.size() / 3 > cap;
     }
     if (!over) return out;
-    lim2 *= 4.0;
+    lim2 *= grow;
+    grow = std::min(grow * grow, 1e300);
   }
 }
 
