@@ -336,3 +336,25 @@ TEST(MeshWinding, MemoryFollowsTheSurface) {
               (long long)v.st.nx, (long long)v.st.ny, (long long)v.st.nz, (unsigned long long)v.st.bricks,
               (unsigned long long)v.st.surface_bricks, format_bytes(v.st.work_bytes).c_str(), v.st.seconds);
 }
+
+// A triangle 10^12 times longer than the median one (a fuzzed STL) is cut
+// into a bounded number of pieces: the split checks its cap per piece, and
+// its limit grows quickly on each retry. Before, the one triangle split until
+// memory ran out.
+TEST(MeshWinding, OneHugeTriangleAmongTinyOnesSplitsBoundedly) {
+  std::vector<Vec3> corners;
+  for (int i = 0; i < 9; ++i) {
+    const double x = i * 1e-3;
+    corners.push_back({x, 0, 0});
+    corners.push_back({x + 1e-6, 0, 0});
+    corners.push_back({x, 1e-6, 0});
+  }
+  corners.push_back({0, 0, 1});
+  corners.push_back({1e6, 0, 1});
+  corners.push_back({0, 1e6, 1});
+  const io::WindingNumber w(corners);
+  EXPECT_GE(w.triangles(), 10u);
+  EXPECT_LE(w.triangles(), 8u * 10u + 65536u);
+  // Seen from just below its middle, the huge triangle covers almost half the sphere.
+  EXPECT_NEAR(w.exact(Vec3{1e3, 1e3, 1 - 1e-3}), 0.5, 1e-3);
+}
