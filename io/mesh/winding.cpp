@@ -51,14 +51,17 @@ std::vector<Vec3> split_long_triangles(std::vector<Vec3> in) {
         int k = 0;
         for (int i = 1; i < 3; ++i)
           if (dot(e[i], e[i]) > dot(e[k], e[k])) k = i;
-        if (dot(e[k], e[k]) <= lim2) {
+        // Edge k runs from corner k to corner k+1; the opposite corner is k+2.
+        const Vec3 a = tr[size_t(k)], b = tr[size_t((k + 1) % 3)], c = tr[size_t((k + 2) % 3)];
+        const Vec3 m = 0.5 * (a + b);
+        // An edge a few ulps long (a limit below the coordinates' precision)
+        // cannot be halved: its midpoint rounds to an end. Keep it as it is.
+        const bool unsplittable = (m.x == a.x && m.y == a.y && m.z == a.z) || (m.x == b.x && m.y == b.y && m.z == b.z);
+        if (dot(e[k], e[k]) <= lim2 || unsplittable) {
           out.insert(out.end(), tr.begin(), tr.end());
           over = out.size() / 3 > cap;
           continue;
         }
-        // Edge k runs from corner k to corner k+1; the opposite corner is k+2.
-        const Vec3 a = tr[size_t(k)], b = tr[size_t((k + 1) % 3)], c = tr[size_t((k + 2) % 3)];
-        const Vec3 m = 0.5 * (a + b);
         stack.push_back({m, b, c});
         stack.push_back({a, m, c});
       }

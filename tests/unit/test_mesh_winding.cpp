@@ -357,4 +357,21 @@ TEST(MeshWinding, OneHugeTriangleAmongTinyOnesSplitsBoundedly) {
   EXPECT_LE(w.triangles(), 8u * 10u + 65536u);
   // Seen from just below its middle, the huge triangle covers almost half the sphere.
   EXPECT_NEAR(w.exact(Vec3{1e3, 1e3, 1 - 1e-3}), 0.5, 1e-3);
+
+  // The median triangle far below the precision of the large one's
+  // coordinates: halving stops where a midpoint rounds to an end of its
+  // edge (before, that branch split forever and its stack ran out of memory).
+  std::vector<Vec3> fine;
+  for (int i = 0; i < 9; ++i) {
+    const double x = i * 1e-30;
+    fine.push_back({x, 0, 0});
+    fine.push_back({x + 1e-31, 0, 0});
+    fine.push_back({x, 1e-31, 0});
+  }
+  fine.push_back({1, 1, 1});
+  fine.push_back({2, 1, 1});
+  fine.push_back({1, 2, 1});
+  const io::WindingNumber wf(fine);
+  EXPECT_GE(wf.triangles(), 10u);
+  EXPECT_LE(wf.triangles(), 8u * 10u + 65536u);
 }
