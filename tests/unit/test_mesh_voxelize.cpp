@@ -18,6 +18,7 @@
 #include "graspmap/io/mesh.hpp"
 #include "run_cli.hpp"
 #include "shared_data.hpp"
+#include "mesh_builder.hpp"
 
 using graspmap::test::have_shared;
 using graspmap::test::shared;
@@ -32,21 +33,7 @@ const double kPi = 3.14159265358979323846;
 
 
 
-struct Builder {
-  TriMesh m;
-  uint32_t v(Vec3 p) {
-    m.vertices.push_back(p);
-    return uint32_t(m.vertices.size() - 1);
-  }
-  void tri(uint32_t a, uint32_t b, uint32_t c) {
-    m.triangles.push_back({a, b, c});
-    m.material.push_back(0);
-  }
-  void quad(Vec3 a, Vec3 b, Vec3 c, Vec3 d) {  // a b c d in order around
-    uint32_t ia = v(a), ib = v(b), ic = v(c), id = v(d);
-    tri(ia, ib, ic), tri(ia, ic, id);
-  }
-};
+using Builder = test::MeshBuilder;
 
 // Axis-aligned box [lo, hi]; the faces on +x and +y get a square hole of side
 // `hole` at their centre when hole > 0 (each face split 3 x 3, centre left out).

@@ -15,6 +15,7 @@
 #include "graspmap/grid.hpp"
 #include "graspmap/io/mesh.hpp"
 #include "graspmap/io/winding.hpp"
+#include "mesh_builder.hpp"
 
 using namespace graspmap;
 using namespace graspmap::io;
@@ -23,22 +24,7 @@ namespace {
 
 const double kPi = 3.14159265358979323846;
 
-struct Builder {
-  TriMesh m;
-  uint32_t v(Vec3 p) {
-    m.vertices.push_back(p);
-    return uint32_t(m.vertices.size() - 1);
-  }
-  void tri(uint32_t a, uint32_t b, uint32_t c) {
-    m.triangles.push_back({a, b, c});
-    m.material.push_back(0);
-  }
-  void append(const TriMesh& o) {
-    const uint32_t base = uint32_t(m.vertices.size());
-    m.vertices.insert(m.vertices.end(), o.vertices.begin(), o.vertices.end());
-    for (auto t : o.triangles) tri(t[0] + base, t[1] + base, t[2] + base);
-  }
-};
+using Builder = test::MeshBuilder;
 
 // Box [lo, hi] with outward faces, each cut into n x n quads (two triangles
 // each). Each face is inset by `gap` from the box's edges (a crack of that
