@@ -115,7 +115,7 @@ endif()
 
 # ---- install: the ABI headers and a find_package(graspmap) config ----------
 include(CMakePackageConfigHelpers)
-install(FILES engine/include/graspmap/plugin_abi.h engine/include/graspmap/scoring.h
+install(FILES engine/abi/include/graspmap/plugin_abi.h engine/abi/include/graspmap/scoring.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/graspmap)
 # Exported as graspmap::plugin_api, the name graspmapConfig.cmake and
 # graspmap_add_plugin() use (the in-tree name stays graspmap_plugin_api).

@@ -15,7 +15,7 @@
 #include "graspmap/probes.hpp"
 #include "graspmap/scoring.h"
 #include "graspmap/surface.hpp"
-#include "graspmap/voxel_set.hpp"
+#include "graspmap/core/voxel_set.hpp"
 
 using namespace graspmap;
 

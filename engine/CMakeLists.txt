@@ -1,14 +1,24 @@
-# The plugin ABI: header only, installed for out-of-tree plugins.
+# The plugin ABI (engine/abi): C headers only, installed for out-of-tree
+# plugins. The bottom layer: everything else may include it.
 add_library(graspmap_plugin_api INTERFACE)
 target_include_directories(graspmap_plugin_api INTERFACE
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/abi/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+
+# The core vocabulary (engine/core, headers graspmap/core/): geometry, the
+# host/device macro, voxel sets, the gripper, the memory budget, the probe
+# terms, cancellation and parallel errors. io and the engine both build on it;
+# io never sees the engine's headers.
+file(GLOB GRASPMAP_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/src/*.cpp)
+add_library(graspmap_core STATIC ${GRASPMAP_CORE_SOURCES})
+target_include_directories(graspmap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core/include)
+target_link_libraries(graspmap_core PUBLIC graspmap_plugin_api)
 
 file(GLOB GRASPMAP_ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(graspmap_engine STATIC ${GRASPMAP_ENGINE_SOURCES})
 target_include_directories(graspmap_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(graspmap_engine SYSTEM PUBLIC ${OCTOMAP_INCLUDE_DIRS})
-target_link_libraries(graspmap_engine PUBLIC graspmap_plugin_api OpenMP::OpenMP_CXX Eigen3::Eigen ${OCTOMAP_LIBRARIES} ${CMAKE_DL_LIBS})
+target_link_libraries(graspmap_engine PUBLIC graspmap_core graspmap_plugin_api OpenMP::OpenMP_CXX Eigen3::Eigen ${OCTOMAP_LIBRARIES} ${CMAKE_DL_LIBS})
 target_compile_definitions(graspmap_engine PUBLIC GRASPMAP_VERSION="${PROJECT_VERSION}"
   GRASPMAP_PLUGIN_SUBDIR="${GRASPMAP_PLUGIN_SUBDIR}")
 

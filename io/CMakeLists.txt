@@ -1,10 +1,11 @@
-# File codecs shared by readers, exporters and the app. No scoring here.
+# File codecs shared by readers, exporters and the app. No scoring here:
+# io builds on the core vocabulary (engine/core) alone, never on the engine.
 find_package(PNG REQUIRED)  # map pictures and depth images (libpng-dev)
 file(GLOB GRASPMAP_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(graspmap_io STATIC ${GRASPMAP_IO_SOURCES})
 target_include_directories(graspmap_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(graspmap_io SYSTEM PUBLIC ${OCTOMAP_INCLUDE_DIRS})
-target_link_libraries(graspmap_io PUBLIC graspmap_engine ${OCTOMAP_LIBRARIES} nlohmann_json::nlohmann_json OpenSSL::Crypto
+target_link_libraries(graspmap_io PUBLIC graspmap_core ${OCTOMAP_LIBRARIES} nlohmann_json::nlohmann_json OpenSSL::Crypto
                       PNG::PNG)
 
 # ---- real targets -----------------------------------------------------------
@@ -14,7 +15,7 @@ target_link_libraries(graspmap_io PUBLIC graspmap_engine ${OCTOMAP_LIBRARIES} nl
 # translation unit, because PCL headers compile slowly).
 file(GLOB GRASPMAP_IO_MESH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mesh/*.cpp)
 add_library(graspmap_io_mesh STATIC ${GRASPMAP_IO_MESH_SOURCES})
-target_link_libraries(graspmap_io_mesh PUBLIC graspmap_io PRIVATE assimp::assimp embree)
+target_link_libraries(graspmap_io_mesh PUBLIC graspmap_io PRIVATE assimp::assimp embree OpenMP::OpenMP_CXX)
 file(GLOB GRASPMAP_IO_CLOUD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cloud/*.cpp)
 add_library(graspmap_io_cloud STATIC ${GRASPMAP_IO_CLOUD_SOURCES})
 target_include_directories(graspmap_io_cloud SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

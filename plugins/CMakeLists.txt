@@ -1,5 +1,5 @@
 # Every .cpp under metrics/ and readers/ is one plugin module, loaded by the
-# host with dlopen through graspmap_plugin_info() (engine/include/graspmap/plugin_abi.h).
+# host with dlopen through graspmap_plugin_info() (engine/abi/include/graspmap/plugin_abi.h).
 function(graspmap_builtin_plugin src)
   get_filename_component(stem ${src} NAME_WE)
   get_filename_component(kind_dir ${src} DIRECTORY)

@@ -9,7 +9,7 @@
 #include <unistd.h>
 #include <stdexcept>
 
-#include "graspmap/cancel.hpp"
+#include "graspmap/core/cancel.hpp"
 #include "graspmap/io/atomic_file.hpp"
 #include "graspmap/io/gripper_file.hpp"
 #include "graspmap/io/sha256.hpp"

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "graspmap/gripper.hpp"
+#include "graspmap/core/gripper.hpp"
 #include "graspmap/metric_set.hpp"
 #include "graspmap/plugin_host.hpp"
 #include "graspmap/target.hpp"

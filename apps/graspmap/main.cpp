@@ -4,7 +4,7 @@
 #include <exception>
 #include <new>
 
-#include "graspmap/cancel.hpp"
+#include "graspmap/core/cancel.hpp"
 #include "graspmap/io/atomic_file.hpp"
 #include "graspmap/sweep_device.hpp"
 #include "cli_values.hpp"

@@ -14,7 +14,7 @@
 
 #include <time.h>
 
-#include "graspmap/cancel.hpp"
+#include "graspmap/core/cancel.hpp"
 #include "graspmap/io/atomic_file.hpp"
 #include "job.hpp"
 

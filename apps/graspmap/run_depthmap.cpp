@@ -27,7 +27,7 @@
 #include "graspmap/io/voxel_raycast.hpp"
 #include "graspmap/surface.hpp"
 #include "graspmap/target.hpp"
-#include "graspmap/voxel_set.hpp"
+#include "graspmap/core/voxel_set.hpp"
 #include "export.hpp"
 #include "job.hpp"
 #include "options.hpp"

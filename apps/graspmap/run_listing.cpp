@@ -1,7 +1,7 @@
 // `graspmap plugins`, `graspmap grippers`, `graspmap info`.
 #include <cstdio>
 
-#include "graspmap/gripper.hpp"
+#include "graspmap/core/gripper.hpp"
 #include "graspmap/probes.hpp"
 #include "graspmap/sweep.hpp"
 #include "job.hpp"

@@ -11,7 +11,7 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "graspmap/cancel.hpp"
+#include "graspmap/core/cancel.hpp"
 #include "graspmap/io/grasps_json.hpp"
 #include "graspmap/io/map_ply.hpp"
 #include "graspmap/pose.hpp"

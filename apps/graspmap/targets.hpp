@@ -5,9 +5,9 @@
 #include <string>
 #include <vector>
 
-#include "graspmap/gripper.hpp"
+#include "graspmap/core/gripper.hpp"
 #include "graspmap/plugin_host.hpp"
-#include "graspmap/voxel_set.hpp"
+#include "graspmap/core/voxel_set.hpp"
 #include "options.hpp"
 
 namespace CLI {

@@ -24,9 +24,9 @@
 // final covariance and the 3x3 eigen decomposition are in double.
 #include "graspmap/normals.hpp"
 
-#include "graspmap/cancel.hpp"
+#include "graspmap/core/cancel.hpp"
 #include "graspmap/normal_core.hpp"
-#include "graspmap/parallel_error.hpp"
+#include "graspmap/core/parallel_error.hpp"
 
 #include <algorithm>
 #include <cmath>

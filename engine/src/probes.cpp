@@ -72,6 +72,14 @@ void check_probe_counts(const Gripper& g, double h, uint32_t needs) {
                            " m or smaller gripper boxes");
 }
 
+uint32_t computed_terms(const ProbeSetup& setup) {
+  uint32_t t = GM_TERM_REGION_TOTAL | GM_TERM_REGION_OCCUPIED;
+  if (setup.needs & GM_NEEDS_BODY) t |= GM_TERM_COLLISIONS;
+  if (setup.rays() > 0)
+    t |= GM_TERM_RAYS | GM_TERM_HITS | GM_TERM_HITS_LEFT | GM_TERM_HITS_RIGHT | GM_TERM_HITS_WITH_NORMAL;
+  return t;
+}
+
 ProbeSetup make_probe_setup(const Gripper& g, double leaf, uint32_t needs) {
   check_probe_counts(g, leaf, needs);
   ProbeSetup s;

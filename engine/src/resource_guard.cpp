@@ -7,7 +7,7 @@
 #include <stdexcept>
 
 #include "graspmap/grid.hpp"
-#include "graspmap/parallel_error.hpp"
+#include "graspmap/core/parallel_error.hpp"
 #include "graspmap/probes.hpp"
 
 namespace graspmap {
@@ -81,18 +81,6 @@ void guard_plan_resources(uint64_t candidates, uint64_t map_voxels, uint32_t rol
                             : one * metrics;
   const std::string why = disk_space_error(need, free_disk_bytes(out_dir), out_dir);
   if (!why.empty()) throw std::runtime_error(why);
-}
-
-}  // namespace graspmap
-
-namespace graspmap {
-
-bool test_fault(const char* point) {
-  static const std::string armed = [] {
-    const char* e = std::getenv("GRASPMAP_TEST_FAULT");
-    return std::string(e ? e : "");
-  }();
-  return !armed.empty() && armed == point;
 }
 
 }  // namespace graspmap

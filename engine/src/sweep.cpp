@@ -12,7 +12,7 @@
 #include <string>
 
 #include "graspmap/octree_oracle.hpp"
-#include "graspmap/parallel_error.hpp"
+#include "graspmap/core/parallel_error.hpp"
 #include "graspmap/pose.hpp"
 
 namespace graspmap {

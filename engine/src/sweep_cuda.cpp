@@ -9,9 +9,9 @@
 #include <chrono>
 #include <stdexcept>
 
-#include "graspmap/cancel.hpp"
+#include "graspmap/core/cancel.hpp"
 #include "graspmap/normals.hpp"
-#include "graspmap/parallel_error.hpp"
+#include "graspmap/core/parallel_error.hpp"
 #include "graspmap/sweep.hpp"
 #include "graspmap/sweep_device.hpp"
 

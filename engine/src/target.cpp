@@ -10,7 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "graspmap/cancel.hpp"
+#include "graspmap/core/cancel.hpp"
 
 namespace graspmap {
 

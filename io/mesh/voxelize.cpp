@@ -26,10 +26,10 @@
 #include <unordered_map>
 #include <utility>
 
-#include "graspmap/grid.hpp"
+#include "graspmap/core/memory_budget.hpp"
 #include "graspmap/io/mesh.hpp"
 #include "graspmap/io/winding.hpp"
-#include "graspmap/parallel_error.hpp"
+#include "graspmap/core/parallel_error.hpp"
 
 namespace graspmap::io {
 

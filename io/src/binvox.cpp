@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "graspmap/grid.hpp"
+#include "graspmap/core/memory_budget.hpp"
 
 namespace graspmap::io {
 

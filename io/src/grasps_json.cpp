@@ -10,25 +10,6 @@ using ojson = nlohmann::ordered_json;
 
 static ojson vec(const Vec3& v) { return ojson::array({v.x, v.y, v.z}); }
 
-uint32_t computed_terms(const ProbeSetup& setup) {
-  uint32_t t = GM_TERM_REGION_TOTAL | GM_TERM_REGION_OCCUPIED;
-  if (setup.needs & GM_NEEDS_BODY) t |= GM_TERM_COLLISIONS;
-  if (setup.rays() > 0)
-    t |= GM_TERM_RAYS | GM_TERM_HITS | GM_TERM_HITS_LEFT | GM_TERM_HITS_RIGHT | GM_TERM_HITS_WITH_NORMAL;
-  return t;
-}
-
-std::array<TermField, 8> term_fields(const ProbeTerms& t) {
-  return {{{"region_total", GM_TERM_REGION_TOTAL, t.region_total},
-           {"region_occupied", GM_TERM_REGION_OCCUPIED, t.region_occupied},
-           {"collisions", GM_TERM_COLLISIONS, t.collisions},
-           {"rays", GM_TERM_RAYS, t.rays},
-           {"hits", GM_TERM_HITS, t.hits},
-           {"hits_left", GM_TERM_HITS_LEFT, t.hits_left},
-           {"hits_right", GM_TERM_HITS_RIGHT, t.hits_right},
-           {"hits_with_normal", GM_TERM_HITS_WITH_NORMAL, t.hits_with_normal}}};
-}
-
 static ojson terms_json(const ProbeTerms& t, uint32_t computed) {
   ojson o = ojson::object();
   for (const TermField& f : term_fields(t))

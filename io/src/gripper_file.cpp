@@ -15,7 +15,7 @@
 #include <tuple>
 #include <vector>
 
-#include "graspmap/grid.hpp"
+#include "graspmap/core/memory_budget.hpp"
 #include "graspmap/io/binvox.hpp"
 #include "graspmap/io/octree_read.hpp"
 #include "graspmap/io/voxel_set_sink.hpp"

@@ -16,7 +16,7 @@
 #include <stdexcept>
 #include <streambuf>
 
-#include "graspmap/grid.hpp"
+#include "graspmap/core/memory_budget.hpp"
 
 namespace graspmap::io {
 namespace {

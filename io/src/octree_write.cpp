@@ -10,7 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "graspmap/grid.hpp"
+#include "graspmap/core/memory_budget.hpp"
 #include "graspmap/io/atomic_file.hpp"
 
 namespace graspmap::io {

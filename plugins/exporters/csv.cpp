@@ -21,7 +21,7 @@ int export_csv(const gm_run_view* v, const gm_output_sink* out, char* err, size_
       for (int q = 0; q < 4; ++q) s += "," + exact(g.quaternion_wxyz[q]);
       s += "," + std::to_string(g.roll_index) + "," + exact(g.roll_deg);
       // A term the run did not compute is an empty field, never 0.
-      for (const graspmap::io::TermField& t : graspmap::io::term_fields(graspmap::exporters::terms_of_view(g)))
+      for (const graspmap::TermField& t : graspmap::term_fields(graspmap::exporters::terms_of_view(g)))
         s += "," + (computed & t.bit ? std::to_string(t.value) : std::string());
       s += "\n";
     }

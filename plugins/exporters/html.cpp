@@ -86,7 +86,7 @@ int export_html(const gm_run_view* v, const gm_output_sink* out, char* err, size
       // Only the terms the run computed (grasps.json's `terms`): an absent
       // term is not a 0.
       ordered_json terms = ordered_json::object();
-      for (const graspmap::io::TermField& t : graspmap::io::term_fields(graspmap::exporters::terms_of_view(g)))
+      for (const graspmap::TermField& t : graspmap::term_fields(graspmap::exporters::terms_of_view(g)))
         if (computed & t.bit) terms[t.name] = t.value;
       gs.push_back({{"rank", g.rank},
                     {"score", g.score},

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <string>
 
-#include "graspmap/grid.hpp"
+#include "graspmap/core/memory_budget.hpp"
 #include "graspmap/io/atomic_file.hpp"
 #include "graspmap/io/mesh.hpp"
 #include "reader_common.hpp"

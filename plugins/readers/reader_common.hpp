@@ -12,7 +12,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "graspmap/geometry.hpp"
+#include "graspmap/core/geometry.hpp"
 #include "graspmap/plugin_abi.h"
 #include "../plugin_common.hpp"
 

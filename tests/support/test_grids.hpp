@@ -4,7 +4,7 @@
 #include <functional>
 
 #include "graspmap/grid.hpp"
-#include "graspmap/voxel_set.hpp"
+#include "graspmap/core/voxel_set.hpp"
 
 namespace graspmap::test {
 

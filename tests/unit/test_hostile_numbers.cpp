@@ -23,8 +23,8 @@
 #include <string>
 #include <vector>
 
-#include "graspmap/gripper.hpp"
-#include "graspmap/parallel_error.hpp"
+#include "graspmap/core/gripper.hpp"
+#include "graspmap/core/parallel_error.hpp"
 #include "graspmap/pose.hpp"
 #include "graspmap/probes.hpp"
 #include <nlohmann/json.hpp>

@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "graspmap/grid_layout.hpp"
-#include "graspmap/gripper.hpp"
+#include "graspmap/core/gripper.hpp"
 #include "graspmap/io/builtin_shapes.hpp"
 #include "graspmap/target.hpp"
 #include "run_cli.hpp"

@@ -9,7 +9,7 @@
 #include <type_traits>
 
 #include "graspmap/grid_layout.hpp"
-#include "graspmap/gripper.hpp"
+#include "graspmap/core/gripper.hpp"
 #include "graspmap/normals.hpp"
 #include "graspmap/octree_oracle.hpp"
 #include "graspmap/pose.hpp"

@@ -13,7 +13,8 @@
 
 #include "graspmap/grid.hpp"
 #include "graspmap/sparse_grid.hpp"
-#include "graspmap/voxel_set.hpp"
+#include "graspmap/core/voxel_set.hpp"
+#include "graspmap/grid_build.hpp"
 
 namespace graspmap {
 

@@ -10,9 +10,9 @@
 #include <cmath>
 #include <cstdint>
 
-#include "graspmap/geometry.hpp"
+#include "graspmap/core/geometry.hpp"
 #include "graspmap/grid.hpp"
-#include "graspmap/hd.hpp"
+#include "graspmap/core/hd.hpp"
 
 namespace graspmap {
 

@@ -4,7 +4,7 @@
 #include <array>
 #include <cstdint>
 
-#include "graspmap/geometry.hpp"
+#include "graspmap/core/geometry.hpp"
 
 namespace graspmap {
 

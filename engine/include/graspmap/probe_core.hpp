@@ -12,10 +12,11 @@
 #include <cmath>
 #include <cstdint>
 
-#include "graspmap/geometry.hpp"
+#include "graspmap/core/geometry.hpp"
 #include "graspmap/grid.hpp"
-#include "graspmap/gripper.hpp"
-#include "graspmap/hd.hpp"
+#include "graspmap/core/gripper.hpp"
+#include "graspmap/core/hd.hpp"
+#include "graspmap/core/probe_terms.hpp"
 #include "graspmap/plugin_abi.h"
 #include "graspmap/ray_walk.hpp"
 #include "graspmap/sparse_grid.hpp"
@@ -41,17 +42,6 @@ struct ProbeStats {
   uint64_t templated = 0;    // candidates whose boxes were counted through a SpanTemplate
 };
 
-// Integer terms of a candidate without the ray array (what outputs keep,
-// and what the cuda backend copies back).
-struct ProbeTerms {
-  uint32_t region_total = 0, region_occupied = 0, collisions = 0, rays = 0;
-  uint32_t hits = 0, hits_left = 0, hits_right = 0, hits_with_normal = 0;
-  bool operator==(const ProbeTerms& o) const {
-    return region_total == o.region_total && region_occupied == o.region_occupied &&
-           collisions == o.collisions && rays == o.rays && hits == o.hits && hits_left == o.hits_left &&
-           hits_right == o.hits_right && hits_with_normal == o.hits_with_normal;
-  }
-};
 GM_HD_INLINE ProbeTerms terms_of(const gm_probes& p) {
   return {p.region_total, p.region_occupied, p.collisions, p.rays,
           p.hits,         p.hits_left,       p.hits_right, p.hits_with_normal};

@@ -9,9 +9,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "graspmap/geometry.hpp"
+#include "graspmap/core/geometry.hpp"
 #include "graspmap/grid.hpp"
-#include "graspmap/gripper.hpp"
+#include "graspmap/core/gripper.hpp"
 #include "graspmap/plugin_abi.h"
 #include "graspmap/probe_core.hpp"
 #include "graspmap/ray_walk.hpp"
@@ -58,6 +58,14 @@ void check_probe_counts(const Gripper& g, double leaf, uint32_t needs);
 double max_centres_in_box(const Box& b, double leaf, double eps);
 
 ProbeSetup make_probe_setup(const Gripper& g, double leaf, uint32_t needs);
+
+// The terms a sweep with `setup` computes, as GM_TERM_* bits: the region's
+// always (make_probe_setup adds GM_NEEDS_REGION), collisions with
+// GM_NEEDS_BODY, and the ray terms when it walks rays (setup.rays() > 0),
+// hits_with_normal among them: probe_rays_core looks every hit cell up among
+// the surface voxels whether or not the angles are wanted. Every backend
+// probes from the same setup, so they all compute this set.
+uint32_t computed_terms(const ProbeSetup& setup);
 
 IndexRange box_index_range(const Box& b, const Frame& f, double h, double eps);
 

@@ -16,7 +16,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "graspmap/geometry.hpp"
+#include "graspmap/core/geometry.hpp"
 
 namespace graspmap {
 

@@ -25,7 +25,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "graspmap/geometry.hpp"
+#include "graspmap/core/geometry.hpp"
 #include "graspmap/grid.hpp"
 #include "graspmap/huge_page_allocator.hpp"
 #include "graspmap/probe_core.hpp"

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "graspmap/geometry.hpp"
+#include "graspmap/core/geometry.hpp"
 #include "graspmap/grid_layout.hpp"
 
 namespace graspmap {

@@ -10,7 +10,7 @@
 
 #include <cstdint>
 
-#include "graspmap/hd.hpp"
+#include "graspmap/core/hd.hpp"
 #include "graspmap/normal_core.hpp"
 #include "graspmap/pose.hpp"
 #include "graspmap/probe_core.hpp"

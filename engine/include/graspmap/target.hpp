@@ -9,11 +9,11 @@
 #include <vector>
 
 #include "graspmap/grid_layout.hpp"
-#include "graspmap/gripper.hpp"
+#include "graspmap/core/gripper.hpp"
 #include "graspmap/normals.hpp"
 #include "graspmap/plugin_host.hpp"
 #include "graspmap/surface.hpp"
-#include "graspmap/voxel_set.hpp"
+#include "graspmap/core/voxel_set.hpp"
 
 namespace graspmap {
 

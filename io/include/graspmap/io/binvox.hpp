@@ -10,7 +10,7 @@
 #include <string>
 
 #include "graspmap/plugin_abi.h"
-#include "graspmap/voxel_set.hpp"
+#include "graspmap/core/voxel_set.hpp"
 
 namespace graspmap::io {
 

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "graspmap/geometry.hpp"
-#include "graspmap/voxel_set.hpp"
+#include "graspmap/core/geometry.hpp"
+#include "graspmap/core/voxel_set.hpp"
 
 namespace graspmap::io {
 

@@ -9,9 +9,9 @@
 #include <utility>
 #include <vector>
 
-#include "graspmap/geometry.hpp"
-#include "graspmap/gripper.hpp"
-#include "graspmap/probes.hpp"
+#include "graspmap/core/geometry.hpp"
+#include "graspmap/core/gripper.hpp"
+#include "graspmap/core/probe_terms.hpp"
 
 namespace graspmap::io {
 
@@ -58,23 +58,6 @@ struct GraspsDocument {
   bool local = false;
   Vec3 at;
 };
-
-// The terms a sweep with `setup` computes, as GM_TERM_* bits: the region's
-// always (make_probe_setup adds GM_NEEDS_REGION), collisions with
-// GM_NEEDS_BODY, and the ray terms when it walks rays (setup.rays() > 0),
-// hits_with_normal among them: probe_rays_core looks every hit cell up among
-// the surface voxels whether or not the angles are wanted. Every backend
-// probes from the same setup, so they all compute this set.
-uint32_t computed_terms(const ProbeSetup& setup);
-
-// The eight terms of a candidate with their names (the keys of grasps.json
-// `terms`, the columns of grasps.csv) and GM_TERM_* bits, in gm_probes' order.
-struct TermField {
-  const char* name;
-  uint32_t bit;
-  uint32_t value;
-};
-std::array<TermField, 8> term_fields(const ProbeTerms& t);
 
 std::string encode_grasps_json(const GraspsDocument& d);
 void write_grasps_json(const std::string& path, const GraspsDocument& d);

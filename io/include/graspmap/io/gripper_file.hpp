@@ -10,8 +10,8 @@
 
 #include <string>
 
-#include "graspmap/gripper.hpp"
-#include "graspmap/voxel_set.hpp"
+#include "graspmap/core/gripper.hpp"
+#include "graspmap/core/voxel_set.hpp"
 
 namespace graspmap::io {
 

@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "graspmap/geometry.hpp"
+#include "graspmap/core/geometry.hpp"
 
 namespace graspmap::io {
 

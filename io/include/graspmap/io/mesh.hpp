@@ -23,7 +23,7 @@
 #include <string>
 #include <vector>
 
-#include "graspmap/geometry.hpp"
+#include "graspmap/core/geometry.hpp"
 #include "graspmap/io/reader_options.hpp"
 
 namespace graspmap::io {

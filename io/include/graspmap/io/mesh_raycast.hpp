@@ -6,7 +6,7 @@
 
 #include <memory>
 
-#include "graspmap/geometry.hpp"
+#include "graspmap/core/geometry.hpp"
 #include "graspmap/io/mesh.hpp"
 
 namespace graspmap::io {

@@ -12,7 +12,7 @@
 
 #include "graspmap/io/octree_stream.hpp"
 #include "graspmap/plugin_abi.h"
-#include "graspmap/voxel_set.hpp"
+#include "graspmap/core/voxel_set.hpp"
 
 namespace graspmap::io {
 

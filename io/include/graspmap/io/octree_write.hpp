@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "graspmap/geometry.hpp"
+#include "graspmap/core/geometry.hpp"
 
 namespace graspmap::io {
 

@@ -3,7 +3,7 @@
 #pragma once
 
 #include "graspmap/plugin_abi.h"
-#include "graspmap/voxel_set.hpp"
+#include "graspmap/core/voxel_set.hpp"
 
 namespace graspmap::io {
 

@@ -21,7 +21,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "graspmap/geometry.hpp"
+#include "graspmap/core/geometry.hpp"
 
 namespace graspmap::io {
 

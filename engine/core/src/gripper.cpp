@@ -1,4 +1,4 @@
-#include "graspmap/gripper.hpp"
+#include "graspmap/core/gripper.hpp"
 
 #include <algorithm>
 #include <cmath>

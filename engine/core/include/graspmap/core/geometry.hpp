@@ -9,7 +9,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "graspmap/hd.hpp"
+#include "graspmap/core/hd.hpp"
 
 namespace graspmap {
 
