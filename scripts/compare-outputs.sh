@@ -27,7 +27,7 @@ jobs=(
   "sphere|plan --target builtin:sphere:0.08 --metric 2,6,7 --gripper yumi --roi -1 -1 0 1 1 1"
   "boom|plan --target builtin:boom-array:4:1:0.3 --leaf 0.02 --metric 4,6,7"
   "boom-dense|plan --target builtin:boom-array:4:1:0.3 --leaf 0.02 --metric 7 --layout dense"
-  "local|local --target builtin:box --metric 1,7 --at 0.15 0 0"
+  "local|local --target builtin:box --metric 1,7 --at 0.145 -0.005 -0.005"
 )
 
 strip_json() {  # grasps.json without the run's own description
