@@ -83,3 +83,7 @@ if(MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
   target_compile_definitions(graspmap_tests PRIVATE GRASPMAP_MPIEXEC="${MPIEXEC_EXECUTABLE}"
     GRASPMAP_MPI_TEST_PLUGIN_DIR="${GRASPMAP_MPI_TEST_PLUGIN_DIR}")
 endif()
+
+# ---- the layers include only downwards (scripts/check-layers.sh) -----------
+add_test(NAME layers_include_downwards COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check-layers.sh)
+set_tests_properties(layers_include_downwards PROPERTIES TIMEOUT 60)
