@@ -37,3 +37,6 @@ else()
   target_sources(graspmap_engine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cuda/absent.cpp)
   target_compile_definitions(graspmap_engine PUBLIC GRASPMAP_CUDA_ARCHS="none")
 endif()
+
+# Capture trials (engine/sim): its own library over the core and MuJoCo.
+add_subdirectory(sim)

@@ -14,6 +14,11 @@ target_compile_definitions(graspmap_tests PRIVATE
 add_dependencies(graspmap_tests graspmap)
 gtest_discover_tests(graspmap_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
+# ---- capture trials (tests/sim): only where engine/sim found MuJoCo
+if(TARGET graspmap_sim)
+  add_subdirectory(sim)
+endif()
+
 # ---- plugin host: refused/extra test plugins, out-of-tree example ----------
 # (tests/plugins, tests/unit/test_plugin_host.cpp, tests/plugin_example,
 #  docs/examples/example_metric; see docs/plugin-abi.md)

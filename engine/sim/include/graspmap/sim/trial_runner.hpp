@@ -1,0 +1,43 @@
+// Capture trials of many candidates on one target: the target's voxels, mass
+// properties and gripper are prepared once, one scene is compiled for the
+// list, and the trials run in parallel with one workspace per thread.
+#pragma once
+
+#include <vector>
+
+#include "graspmap/core/gripper.hpp"
+#include "graspmap/core/mass_properties.hpp"
+#include "graspmap/core/voxel_runs.hpp"
+#include "graspmap/core/voxel_set.hpp"
+#include "graspmap/sim/capture_trial.hpp"
+#include "graspmap/sim/gripper_parts.hpp"
+#include "graspmap/sim/trial_protocol.hpp"
+
+namespace graspmap::sim {
+
+class TrialRunner {
+ public:
+  // Throws std::runtime_error (one line) for a target without voxels, a
+  // mass that is not positive or a gripper without jaw boxes.
+  TrialRunner(const VoxelSet& target, const Gripper& gripper, const TrialProtocol& protocol);
+
+  const MassProperties& mass_properties() const { return mass_; }
+  // The crop's radius: crop x the gripper's reach.
+  double crop_radius() const { return crop_radius_; }
+
+  // One result per candidate, in candidate order, the same bits for any
+  // thread count (threads <= 0: OpenMP's default). Throws the error of the
+  // lowest failing candidate (an empty crop, a MuJoCo failure).
+  std::vector<TrialResult> run(const std::vector<Frame>& candidates, int threads) const;
+
+ private:
+  double leaf_;
+  Gripper gripper_;
+  GripperParts parts_;
+  TrialProtocol protocol_;
+  VoxelRuns voxels_;
+  MassProperties mass_;
+  double crop_radius_;
+};
+
+}  // namespace graspmap::sim

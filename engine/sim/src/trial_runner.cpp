@@ -1,0 +1,66 @@
+#include "graspmap/sim/trial_runner.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <memory>
+
+#include "graspmap/core/parallel_error.hpp"
+#include "graspmap/sim/trial_model.hpp"
+#include "graspmap/sim/trial_scene.hpp"
+
+namespace graspmap::sim {
+
+namespace trial_runner_internal {
+
+int thread_count(int threads) { return threads > 0 ? threads : omp_get_max_threads(); }
+
+// At least one box, so that the scene is the same whatever the list holds
+// when every candidate collides.
+int reserved_boxes(const std::vector<TrialGeometry>& geometry) {
+  size_t most = 1;
+  for (const TrialGeometry& g : geometry) most = std::max(most, g.boxes.size());
+  return int(most);
+}
+
+}  // namespace trial_runner_internal
+
+TrialRunner::TrialRunner(const VoxelSet& target, const Gripper& gripper, const TrialProtocol& protocol)
+    : leaf_(target.leaf),
+      gripper_(gripper),
+      parts_(split_gripper(gripper)),
+      protocol_(protocol),
+      voxels_(target),
+      mass_(graspmap::mass_properties(voxels_, target.leaf, protocol.mass, protocol.density)),
+      crop_radius_(protocol.crop * gripper.reach()) {}
+
+std::vector<TrialResult> TrialRunner::run(const std::vector<Frame>& candidates, int threads) const {
+  using namespace trial_runner_internal;
+  const int n = int(candidates.size());
+  const int nthreads = thread_count(threads);
+  std::vector<TrialGeometry> geometry(candidates.size());
+  ParallelError crop_error;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads)
+  for (int c = 0; c < n; ++c)
+    if (!crop_error.skips(c))
+      crop_error.run(c, [&] { geometry[c] = trial_geometry(voxels_, leaf_, candidates[c], gripper_, crop_radius_); });
+  crop_error.rethrow();
+
+  const TrialModel compiled(trial_scene_xml(gripper_, parts_, mass_, protocol_, reserved_boxes(geometry)));
+  const TrialConstants constants{leaf_, mass_.centre_of_mass, protocol_};
+  std::vector<TrialResult> results(candidates.size());
+  ParallelError trial_error;
+#pragma omp parallel num_threads(nthreads)
+  {
+    std::unique_ptr<TrialWorkspace> workspace;
+    trial_error.run(0, [&] { workspace = std::make_unique<TrialWorkspace>(compiled); });
+#pragma omp for schedule(dynamic, 1)
+    for (int c = 0; c < n; ++c)
+      if (workspace && !trial_error.skips(c))
+        trial_error.run(c, [&] { results[c] = run_capture_trial(*workspace, constants, candidates[c], geometry[c]); });
+  }
+  trial_error.rethrow();
+  return results;
+}
+
+}  // namespace graspmap::sim
