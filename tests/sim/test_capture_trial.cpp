@@ -7,6 +7,9 @@
 #include <time.h>
 
 #include <cstdio>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "graspmap/core/gripper.hpp"
 #include "graspmap/sim/trial_runner.hpp"
@@ -48,12 +51,26 @@ TEST(CaptureTrial, RodNarrowerThanTheJawsHeldAcrossItsMiddleSucceeds) {
   EXPECT_EQ(r[0].held, 1.0);
 }
 
-TEST(CaptureTrial, RodAtTheDefaultDensity) {
+// MuJoCo's soft contacts let a held body creep in proportion to load / mass:
+// the same rod at the default density (36 g) slips under loads its friction
+// holds (reported, not asserted: it is the protocol's limit, not a bug).
+TEST(CaptureTrial, RodAtTheDefaultDensityReportsItsLoads) {
   const Gripper g = gripper_preset("robotiq-2f85", kLeaf);
   const TrialRunner runner(rod(), g, TrialProtocol{});
   std::printf("rod mass %g kg\n", runner.mass_properties().mass);
   const auto r = runner.run({test::frame_centred_on({0.015, 0.015, 0.1}, g.depth)}, 1);
   print("rod at 200 kg/m^3", r[0]);
+  EXPECT_GT(r[0].held, 0.5);
+}
+
+TEST(CaptureTrial, ZeroJawForceNeverSucceeds) {
+  const Gripper g = gripper_preset("robotiq-2f85", kLeaf);
+  TrialProtocol p = protocol_with_mass(2);
+  p.grip_force = 1e-6;
+  const TrialRunner runner(rod(), g, p);
+  const auto r = runner.run({test::frame_centred_on({0.015, 0.015, 0.1}, g.depth)}, 1);
+  EXPECT_FALSE(r[0].success);
+  EXPECT_NE(r[0].failure, TrialFailure::none);
 }
 
 TEST(CaptureTrial, SlabThickerThanTheOpeningCollides) {
@@ -121,7 +138,68 @@ TEST(CaptureTrial, TrialsPerSecondOnASatelliteCrop) {
   std::printf("satellite mass %g kg: %.2f trials per CPU second on one thread\n", runner.mass_properties().mass,
               double(candidates.size()) / seconds);
   for (const TrialResult& t : r) print("grapple bar", t);
-  RecordProperty("trials_per_second", std::to_string(double(candidates.size()) / seconds));
+  RecordProperty("trials_per_cpu_second", std::to_string(double(candidates.size()) / seconds));
+  for (const TrialResult& t : r) EXPECT_TRUE(t.success);
+}
+
+void expect_same(const TrialResult& a, const TrialResult& b) {
+  EXPECT_EQ(a.success, b.success);
+  EXPECT_EQ(a.failure, b.failure);
+  EXPECT_EQ(a.held, b.held);
+  for (int t = 0; t < kDisturbanceTests; ++t) EXPECT_EQ(a.tests[t].reached, b.tests[t].reached) << t;
+}
+
+// A bar with candidates that hold, slip, collide and miss, each with its own crop.
+std::vector<Frame> mixed_candidates(double depth) {
+  return {test::frame_centred_on({0.015, 0.015, 0.3}, depth), test::frame_centred_on({0.015, 0.015, 0.03}, depth),
+          test::frame_centred_on({0.015, 0.015 + 0.03, 0.2}, depth),
+          {{0.015, 0.015 - depth / 2, 0.45}, {0, 0, 1}, {0, 1, 0}, {-1, 0, 0}}};
+}
+
+TEST(CaptureTrial, IdenticalForOneAndTwoThreads) {
+  const Gripper g = gripper_preset("robotiq-2f85", kLeaf);
+  const TrialRunner runner(test::block_target(kLeaf, 0, 0, 0, 6, 6, 120), g, protocol_with_mass(2));
+  const std::vector<Frame> c = mixed_candidates(g.depth);
+  const auto one = runner.run(c, 1), two = runner.run(c, 2);
+  ASSERT_EQ(one.size(), c.size());
+  ASSERT_EQ(two.size(), c.size());
+  for (size_t i = 0; i < c.size(); ++i) expect_same(one[i], two[i]);
+}
+
+// The scene reserves as many target boxes as the list's largest crop; a
+// trial must not depend on how many it did not use.
+TEST(CaptureTrial, ATrialDoesNotDependOnTheOtherCandidates) {
+  const Gripper g = gripper_preset("robotiq-2f85", 0.01);
+  const VoxelSet target = grapple_bar_on_bus();
+  const TrialRunner runner(target, g, TrialProtocol{});
+  const Frame bar = grapple_bar_candidates(g.depth)[1];
+  // Closing on nothing 1 cm off the bus's face: a crop of more of the bus.
+  const Frame off_face{{0.5 + g.depth + 0.01, -0.2, 0.0}, {0, 1, 0}, {-1, 0, 0}, {0, 0, 1}};
+  const VoxelRuns voxels(target);
+  ASSERT_GT(trial_geometry(voxels, 0.01, off_face, g, runner.crop_radius()).boxes.size(),
+            trial_geometry(voxels, 0.01, bar, g, runner.crop_radius()).boxes.size());
+  const auto alone = runner.run({bar}, 1), with_more = runner.run({off_face, bar}, 1);
+  EXPECT_EQ(with_more[0].failure, TrialFailure::no_contact);
+  expect_same(alone[0], with_more[1]);
+}
+
+TEST(CaptureTrial, BadInputIsOneLine) {
+  const Gripper g = gripper_preset("robotiq-2f85", kLeaf);
+  Gripper no_jaws = g;
+  no_jaws.body = {g.body.back()};
+  EXPECT_THROW(TrialRunner(rod(), no_jaws, TrialProtocol{}), std::runtime_error);
+  EXPECT_THROW(TrialRunner(VoxelSet{}, g, TrialProtocol{}), std::runtime_error);
+  TrialProtocol weightless;
+  weightless.mass = 0.0;
+  EXPECT_THROW(TrialRunner(rod(), g, weightless), std::runtime_error);
+  const TrialRunner runner(rod(), g, TrialProtocol{});
+  try {
+    runner.run({test::frame_centred_on({5, 5, 5}, g.depth)}, 2);
+    ADD_FAILURE() << "an empty crop ran";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("no occupied voxel"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

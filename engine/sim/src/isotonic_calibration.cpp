@@ -9,10 +9,11 @@ namespace graspmap::sim {
 
 namespace isotonic_internal {
 
-// Whether block a's rate is above block b's, compared exactly
-// (s_a / t_a > s_b / t_b as integers).
-bool above(const CalibrationStep& a, const CalibrationStep& b) {
-  return (unsigned long long)a.successes * b.trials > (unsigned long long)b.successes * a.trials;
+// Whether block a's rate is at least block b's, compared exactly
+// (s_a / t_a >= s_b / t_b as integers): equal neighbours are pooled too, so
+// that every step says something the one before it does not.
+bool not_below(const CalibrationStep& a, const CalibrationStep& b) {
+  return (unsigned long long)a.successes * b.trials >= (unsigned long long)b.successes * a.trials;
 }
 
 // One block per distinct score, ascending.
@@ -38,7 +39,7 @@ std::vector<CalibrationStep> isotonic_fit(const std::vector<double>& scores, con
   std::vector<CalibrationStep> pooled;
   for (const CalibrationStep& b : isotonic_internal::blocks_by_score(scores, success)) {
     pooled.push_back(b);
-    while (pooled.size() > 1 && isotonic_internal::above(pooled[pooled.size() - 2], pooled.back())) {
+    while (pooled.size() > 1 && isotonic_internal::not_below(pooled[pooled.size() - 2], pooled.back())) {
       CalibrationStep& left = pooled[pooled.size() - 2];
       left.score_hi = pooled.back().score_hi;
       left.trials += pooled.back().trials;

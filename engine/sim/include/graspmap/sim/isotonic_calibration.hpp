@@ -16,8 +16,8 @@ struct CalibrationStep {
   double probability() const { return double(successes) / double(trials); }
 };
 
-// Steps in ascending score order with non-decreasing probability; equal
-// scores always share a step. Empty input gives no steps; a NaN score throws
+// Steps in ascending score order with strictly increasing probability
+// (neighbours of equal rate are pooled); equal scores always share a step. Empty input gives no steps; a NaN score throws
 // std::invalid_argument.
 std::vector<CalibrationStep> isotonic_fit(const std::vector<double>& scores, const std::vector<bool>& success);
 
