@@ -36,6 +36,7 @@ VoxelRuns::VoxelRuns(const VoxelSet& set) {
   std::sort(all.begin(), all.end(), voxel_runs_internal::before);
   runs_ = voxel_runs_internal::merged(all);
   for (const VoxelRun& r : runs_) voxels_ += uint64_t(int64_t(r.i1) - r.i0);
+  bounds_ = bounds_of(set);
 }
 
 std::pair<const VoxelRun*, const VoxelRun*> VoxelRuns::row(int32_t j, int32_t k) const {

@@ -2,15 +2,36 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
+#include <stdexcept>
 
 namespace graspmap::sim {
 
 namespace crop_internal {
 
-// Voxels whose centre may lie within `radius` of `c` along one axis.
-void index_range(double c, double radius, double leaf, int32_t& lo, int32_t& hi) {
-  lo = int32_t(std::floor((c - radius) / leaf - 0.5)) - 1;
-  hi = int32_t(std::ceil((c + radius) / leaf - 0.5)) + 1;
+// The voxels of the target's bounds whose centres may lie within `radius` of
+// `centre` along each axis; false when that block is empty.
+bool block_of(const IndexBounds& bounds, double leaf, Vec3 centre, double radius, int32_t lo[3], int32_t hi[3]) {
+  if (bounds.empty) return false;
+  const int32_t blo[3] = {bounds.lo.i, bounds.lo.j, bounds.lo.k}, bhi[3] = {bounds.hi.i, bounds.hi.j, bounds.hi.k};
+  for (int a = 0; a < 3; ++a) {
+    const double first = std::floor((centre[a] - radius) / leaf - 0.5) - 1;
+    const double last = std::ceil((centre[a] + radius) / leaf - 0.5) + 1;
+    lo[a] = int32_t(std::max(first, double(blo[a])));
+    hi[a] = int32_t(std::min(last, double(bhi[a])));
+    if (lo[a] > hi[a]) return false;
+  }
+  return true;
+}
+
+// One byte a voxel, twice (the crop and the merge's cover), per thread.
+void require_block_size(const int32_t size[3], double radius, double leaf) {
+  const double cells = double(size[0]) * size[1] * size[2];
+  if (cells <= double(1 << 28)) return;
+  std::ostringstream s;
+  s << "the crop of radius " << radius << " m spans " << cells << " voxels of " << leaf
+    << " m (at most 2^28): lower the trial parameter crop or use a larger leaf";
+  throw std::runtime_error(s.str());
 }
 
 bool within(Index3 v, double leaf, Vec3 centre, double radius) {
@@ -57,11 +78,12 @@ VoxelBox grow_box(Cover& cover, const CroppedVoxels& c, int32_t i, int32_t j, in
 }  // namespace crop_internal
 
 CroppedVoxels crop_voxels(const VoxelRuns& voxels, double leaf, Vec3 centre, double radius) {
-  int32_t lo[3], hi[3];
-  for (int a = 0; a < 3; ++a) crop_internal::index_range(centre[a], radius, leaf, lo[a], hi[a]);
   CroppedVoxels c;
+  int32_t lo[3], hi[3];
+  if (!crop_internal::block_of(voxels.bounds(), leaf, centre, radius, lo, hi)) return c;
   c.min = {lo[0], lo[1], lo[2]};
   for (int a = 0; a < 3; ++a) c.size[a] = hi[a] - lo[a] + 1;
+  crop_internal::require_block_size(c.size, radius, leaf);
   c.occupied.assign(size_t(c.size[0]) * c.size[1] * c.size[2], 0);
   for (int32_t k = lo[2]; k <= hi[2]; ++k)
     for (int32_t j = lo[1]; j <= hi[1]; ++j) {

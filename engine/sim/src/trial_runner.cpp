@@ -36,6 +36,7 @@ TrialRunner::TrialRunner(const VoxelSet& target, const Gripper& gripper, const T
 
 std::vector<TrialResult> TrialRunner::run(const std::vector<Frame>& candidates, int threads) const {
   using namespace trial_runner_internal;
+  if (candidates.empty()) return {};
   const int n = int(candidates.size());
   const int nthreads = thread_count(threads);
   std::vector<TrialGeometry> geometry(candidates.size());

@@ -23,6 +23,8 @@ class VoxelRuns {
   const std::vector<VoxelRun>& runs() const { return runs_; }
   bool empty() const { return runs_.empty(); }
   uint64_t voxel_count() const { return voxels_; }
+  // The occupied voxels' bounding box (inclusive; empty when there are none).
+  const IndexBounds& bounds() const { return bounds_; }
   // The runs of row (j, k), as [first, last).
   std::pair<const VoxelRun*, const VoxelRun*> row(int32_t j, int32_t k) const;
   bool occupied(Index3 v) const;
@@ -30,6 +32,7 @@ class VoxelRuns {
  private:
   std::vector<VoxelRun> runs_;
   uint64_t voxels_ = 0;
+  IndexBounds bounds_;
 };
 
 }  // namespace graspmap

@@ -43,7 +43,10 @@ struct TrialConstants {
 };
 
 // Runs one candidate on `workspace`, whose model was compiled by
-// trial_scene_xml with at least geometry.boxes.size() target boxes.
+// trial_scene_xml with at least geometry.boxes.size() target boxes. A test
+// fails when the target's centre of mass has moved more than slip_m, or its
+// orientation turned more than slip_deg, from the settled pose (both in the
+// gripper frame, which is the world of the scene).
 TrialResult run_capture_trial(TrialWorkspace& workspace, const TrialConstants& constants, const Frame& candidate,
                               const TrialGeometry& geometry);
 

@@ -24,7 +24,9 @@ struct CroppedVoxels {
   }
 };
 
-// The occupied voxels whose centres lie within `radius` (inclusive) of `centre`.
+// The occupied voxels whose centres lie within `radius` (inclusive) of
+// `centre`, over the part of the target's bounds the sphere reaches. Throws
+// std::runtime_error (one line) when that block exceeds 2^28 voxels.
 CroppedVoxels crop_voxels(const VoxelRuns& voxels, double leaf, Vec3 centre, double radius);
 
 // A deterministic greedy merge: from each first voxel not yet covered (in
