@@ -152,8 +152,8 @@ void expect_same(const TrialResult& a, const TrialResult& b) {
 // A bar with candidates that hold, slip, collide and miss, each with its own crop.
 std::vector<Frame> mixed_candidates(double depth) {
   return {test::frame_centred_on({0.015, 0.015, 0.3}, depth), test::frame_centred_on({0.015, 0.015, 0.03}, depth),
-          test::frame_centred_on({0.015, 0.015 + 0.03, 0.2}, depth),
-          {{0.015, 0.015 - depth / 2, 0.45}, {0, 0, 1}, {0, 1, 0}, {-1, 0, 0}}};
+          {{0.015, 0.015 - depth / 2, 0.45}, {0, 0, 1}, {0, 1, 0}, {-1, 0, 0}},  // closing along the bar
+          test::frame_centred_on({0.015 + 0.08, 0.015, 0.2}, depth)};           // beside it
 }
 
 TEST(CaptureTrial, IdenticalForOneAndTwoThreads) {
@@ -163,6 +163,10 @@ TEST(CaptureTrial, IdenticalForOneAndTwoThreads) {
   const auto one = runner.run(c, 1), two = runner.run(c, 2);
   ASSERT_EQ(one.size(), c.size());
   ASSERT_EQ(two.size(), c.size());
+  EXPECT_EQ(one[0].failure, TrialFailure::none);
+  EXPECT_EQ(one[1].failure, TrialFailure::slipped);
+  EXPECT_EQ(one[2].failure, TrialFailure::collision);
+  EXPECT_EQ(one[3].failure, TrialFailure::no_contact);
   for (size_t i = 0; i < c.size(); ++i) expect_same(one[i], two[i]);
 }
 

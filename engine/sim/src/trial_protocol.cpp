@@ -10,35 +10,31 @@ namespace graspmap::sim {
 
 namespace trial_protocol_internal {
 
-// What a parameter may hold: positive, or positive and at most a bound
-// (a friction coefficient above 10 or a step above 10 ms is a typo, not physics).
-struct Range {
-  double max;
-};
-
+// Every parameter is positive and at most `max`: a friction coefficient
+// above 10 or a step above 10 ms is a typo, not physics.
 struct Field {
   const char* name;
   double TrialProtocol::*member;  // null for `mass`, which is optional
-  Range range;
+  double max;
 };
 
 const std::vector<Field>& fields() {
   static const std::vector<Field> f = {
-      {"timestep", &TrialProtocol::timestep, {0.01}},
-      {"friction", &TrialProtocol::friction, {10}},
-      {"torsion", &TrialProtocol::torsion, {1}},
-      {"mass", nullptr, {1e12}},
-      {"density", &TrialProtocol::density, {1e6}},
-      {"crop", &TrialProtocol::crop, {100}},
-      {"grip_force", &TrialProtocol::grip_force, {1e6}},
-      {"close_s", &TrialProtocol::close_s, {100}},
-      {"settle_s", &TrialProtocol::settle_s, {100}},
-      {"ramp_s", &TrialProtocol::ramp_s, {100}},
-      {"hold_s", &TrialProtocol::hold_s, {100}},
-      {"force_max", &TrialProtocol::force_max, {1e6}},
-      {"torque_max", &TrialProtocol::torque_max, {1e6}},
-      {"slip_m", &TrialProtocol::slip_m, {1}},
-      {"slip_deg", &TrialProtocol::slip_deg, {180}},
+      {"timestep", &TrialProtocol::timestep, 0.01},
+      {"friction", &TrialProtocol::friction, 10},
+      {"torsion", &TrialProtocol::torsion, 1},
+      {"mass", nullptr, 1e12},
+      {"density", &TrialProtocol::density, 1e6},
+      {"crop", &TrialProtocol::crop, 100},
+      {"grip_force", &TrialProtocol::grip_force, 1e6},
+      {"close_s", &TrialProtocol::close_s, 100},
+      {"settle_s", &TrialProtocol::settle_s, 100},
+      {"ramp_s", &TrialProtocol::ramp_s, 100},
+      {"hold_s", &TrialProtocol::hold_s, 100},
+      {"force_max", &TrialProtocol::force_max, 1e6},
+      {"torque_max", &TrialProtocol::torque_max, 1e6},
+      {"slip_m", &TrialProtocol::slip_m, 1},
+      {"slip_deg", &TrialProtocol::slip_deg, 180},
   };
   return f;
 }
@@ -49,7 +45,7 @@ std::string shortest(double v) {
   return s.str();
 }
 
-double parse_value(const std::string& name, const std::string& text, Range range) {
+double parse_value(const std::string& name, const std::string& text, double max) {
   const std::string where = "trial parameter " + name + "=" + text;
   errno = 0;
   char* end = nullptr;
@@ -57,8 +53,8 @@ double parse_value(const std::string& name, const std::string& text, Range range
   if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE)
     throw std::runtime_error(where + ": not a number");
   if (!std::isfinite(v)) throw std::runtime_error(where + ": must be finite");
-  if (!(v > 0) || v > range.max)
-    throw std::runtime_error(where + ": out of range (0, " + shortest(range.max) + "]");
+  if (!(v > 0) || v > max)
+    throw std::runtime_error(where + ": out of range (0, " + shortest(max) + "]");
   return v;
 }
 
@@ -77,7 +73,7 @@ void TrialProtocol::set(const std::string& name, const std::string& value) {
   using namespace trial_protocol_internal;
   for (const Field& f : fields()) {
     if (name != f.name) continue;
-    const double v = parse_value(name, value, f.range);
+    const double v = parse_value(name, value, f.max);
     if (f.member) this->*f.member = v;
     else mass = v;
     return;

@@ -27,7 +27,7 @@ int reserved_boxes(const std::vector<TrialGeometry>& geometry) {
 
 TrialRunner::TrialRunner(const VoxelSet& target, const Gripper& gripper, const TrialProtocol& protocol)
     : leaf_(target.leaf),
-      gripper_(gripper),
+      gripper_((validate_gripper(gripper), gripper)),
       parts_(split_gripper(gripper)),
       protocol_(protocol),
       voxels_(target),

@@ -18,7 +18,7 @@ namespace graspmap::sim {
 class TrialRunner {
  public:
   // Throws std::runtime_error (one line) for a target without voxels, a
-  // mass that is not positive or a gripper without jaw boxes.
+  // mass that is not positive, an invalid gripper or one without jaw boxes.
   TrialRunner(const VoxelSet& target, const Gripper& gripper, const TrialProtocol& protocol);
 
   const MassProperties& mass_properties() const { return mass_; }
