@@ -6,11 +6,13 @@
 
 #include <time.h>
 
+#include <atomic>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "graspmap/core/cancel.hpp"
 #include "graspmap/core/gripper.hpp"
 #include "graspmap/sim/trial_runner.hpp"
 #include "sim_test_shapes.hpp"
@@ -185,6 +187,24 @@ TEST(CaptureTrial, ATrialDoesNotDependOnTheOtherCandidates) {
   const auto alone = runner.run({bar}, 1), with_more = runner.run({off_face, bar}, 1);
   EXPECT_EQ(with_more[0].failure, TrialFailure::no_contact);
   expect_same(alone[0], with_more[1]);
+}
+
+TEST(CaptureTrial, ReportsProgressAndStopsWhenCancelled) {
+  const Gripper g = gripper_preset("robotiq-2f85", kLeaf);
+  const TrialRunner runner(rod(), g, protocol_with_mass(2));
+  const std::vector<Frame> c(3, test::frame_centred_on({0.015, 0.015, 0.1}, g.depth));
+  TrialRunOptions o;
+  o.threads = 1;
+  std::vector<size_t> seen;
+  o.progress = [&](size_t done, size_t total) {
+    EXPECT_EQ(total, 3u);
+    seen.push_back(done);
+  };
+  runner.run(c, o);
+  EXPECT_EQ(seen, (std::vector<size_t>{1, 2, 3}));
+  const std::atomic<bool> stop{true};
+  o.cancel = &stop;
+  EXPECT_THROW(runner.run(c, o), Interrupted);
 }
 
 TEST(CaptureTrial, BadInputIsOneLine) {

@@ -3,8 +3,10 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <memory>
 
+#include "graspmap/core/cancel.hpp"
 #include "graspmap/core/parallel_error.hpp"
 #include "graspmap/sim/trial_model.hpp"
 #include "graspmap/sim/trial_scene.hpp"
@@ -34,31 +36,42 @@ TrialRunner::TrialRunner(const VoxelSet& target, const Gripper& gripper, const T
       mass_(graspmap::mass_properties(voxels_, target.leaf, protocol.mass, protocol.density)),
       crop_radius_(protocol.crop * gripper.reach()) {}
 
-std::vector<TrialResult> TrialRunner::run(const std::vector<Frame>& candidates, int threads) const {
+std::vector<TrialResult> TrialRunner::run(const std::vector<Frame>& candidates,
+                                          const TrialRunOptions& options) const {
   using namespace trial_runner_internal;
   if (candidates.empty()) return {};
   const int n = int(candidates.size());
-  const int nthreads = thread_count(threads);
+  const int nthreads = thread_count(options.threads);
   std::vector<TrialGeometry> geometry(candidates.size());
   ParallelError crop_error;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads)
   for (int c = 0; c < n; ++c)
     if (!crop_error.skips(c))
-      crop_error.run(c, [&] { geometry[c] = trial_geometry(voxels_, leaf_, candidates[c], gripper_, crop_radius_); });
+      crop_error.run(c, [&] {
+        throw_if_cancelled(options.cancel);
+        geometry[c] = trial_geometry(voxels_, leaf_, candidates[c], gripper_, crop_radius_);
+      });
   crop_error.rethrow();
 
   const TrialModel compiled(trial_scene_xml(gripper_, parts_, mass_, protocol_, reserved_boxes(geometry)));
   const TrialConstants constants{leaf_, mass_.centre_of_mass, protocol_};
   std::vector<TrialResult> results(candidates.size());
+  std::atomic<size_t> done{0};
   ParallelError trial_error;
 #pragma omp parallel num_threads(nthreads)
   {
     std::unique_ptr<TrialWorkspace> workspace;
     trial_error.run(0, [&] { workspace = std::make_unique<TrialWorkspace>(compiled); });
 #pragma omp for schedule(dynamic, 1)
-    for (int c = 0; c < n; ++c)
-      if (workspace && !trial_error.skips(c))
-        trial_error.run(c, [&] { results[c] = run_capture_trial(*workspace, constants, candidates[c], geometry[c]); });
+    for (int c = 0; c < n; ++c) {
+      if (!workspace || trial_error.skips(c)) continue;
+      trial_error.run(c, [&] {
+        throw_if_cancelled(options.cancel);
+        results[c] = run_capture_trial(*workspace, constants, candidates[c], geometry[c]);
+      });
+      const size_t finished = done.fetch_add(1) + 1;
+      if (options.progress && omp_get_thread_num() == 0) trial_error.run(c, [&] { options.progress(finished, size_t(n)); });
+    }
   }
   trial_error.rethrow();
   return results;

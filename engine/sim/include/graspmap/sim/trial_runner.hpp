@@ -3,6 +3,9 @@
 // list, and the trials run in parallel with one workspace per thread.
 #pragma once
 
+#include <atomic>
+#include <cstddef>
+#include <functional>
 #include <vector>
 
 #include "graspmap/core/gripper.hpp"
@@ -15,6 +18,14 @@
 
 namespace graspmap::sim {
 
+struct TrialRunOptions {
+  int threads = 0;                          // <= 0: OpenMP's default
+  const std::atomic<bool>* cancel = nullptr;  // polled before each trial: throws Interrupted
+  // Called on the calling thread only, after each trial it ran, with the
+  // number finished so far (for a progress bar).
+  std::function<void(size_t done, size_t total)> progress;
+};
+
 class TrialRunner {
  public:
   // Throws std::runtime_error (one line) for a target without voxels, a
@@ -26,9 +37,14 @@ class TrialRunner {
   double crop_radius() const { return crop_radius_; }
 
   // One result per candidate, in candidate order, the same bits for any
-  // thread count (threads <= 0: OpenMP's default). Throws the error of the
-  // lowest failing candidate (an empty crop, a MuJoCo failure).
-  std::vector<TrialResult> run(const std::vector<Frame>& candidates, int threads) const;
+  // thread count. Throws the error of the lowest failing candidate (an empty
+  // crop, a MuJoCo failure) or Interrupted.
+  std::vector<TrialResult> run(const std::vector<Frame>& candidates, const TrialRunOptions& options) const;
+  std::vector<TrialResult> run(const std::vector<Frame>& candidates, int threads) const {
+    TrialRunOptions o;
+    o.threads = threads;
+    return run(candidates, o);
+  }
 
  private:
   double leaf_;
