@@ -1,4 +1,4 @@
-// Capture trials whose physics is obvious (issue 19): a rod narrower than
+// Capture trials whose physics is obvious: a rod narrower than
 // the opening held across its middle, a slab thicker than the opening, a
 // bar held at its centre of mass against one held near an end; and the
 // same results for any thread count or candidate list.

@@ -11,8 +11,9 @@ namespace trial_scene_internal {
 constexpr const char* kGripperGeom = R"( contype="1" conaffinity="0")";
 
 // Contacts arise where the jaws and the base touch the crop, a few boxes
-// each (a box pair gives up to 8), not in proportion to the crop; condim 4
-// takes six pyramid rows a contact. MuJoCo 2.2.2 sizes dense njmax^2 arrays
+// each (a box pair gives up to 8), not in proportion to the crop (jaws on a
+// staircase of 2.5 mm voxels tilted 30 degrees make 33); condim 4 takes six
+// pyramid rows a contact. MuJoCo 2.2.2 sizes dense njmax^2 arrays
 // by these: an overflow is reported by the trial, never silently dropped.
 constexpr int kMaxContacts = 400;
 constexpr int kMaxConstraintRows = 6 * kMaxContacts + 64;

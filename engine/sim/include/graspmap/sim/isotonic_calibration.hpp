@@ -1,4 +1,4 @@
-// `graspmap calibrate` (issue 19): a monotone map from score to success
+// `graspmap calibrate`: a monotone map from score to success
 // probability, by isotonic regression (pool adjacent violators), each step
 // with the trials behind it.
 #pragma once
