@@ -1,4 +1,4 @@
-# Every .cpp under metrics/ and readers/ is one plugin module, loaded by the
+# Every .cpp under metrics/ and readers/ is one plugin library, loaded by the
 # host with dlopen through graspmap_plugin_info() (engine/abi/include/graspmap/plugin_abi.h).
 function(graspmap_builtin_plugin src)
   get_filename_component(stem ${src} NAME_WE)
@@ -7,6 +7,8 @@ function(graspmap_builtin_plugin src)
   set(target gm_${kind}_${stem})
   add_library(${target} MODULE ${src})
   target_link_libraries(${target} PRIVATE graspmap_plugin_api ${ARGN})
+  # The version the readers report (`graspmap plugins`): the project's.
+  target_compile_definitions(${target} PRIVATE GRASPMAP_VERSION="${PROJECT_VERSION}")
   # Keep the static engine/io symbols private to the module.
   target_link_options(${target} PRIVATE -Wl,--exclude-libs,ALL -Wl,--no-undefined)
   set_target_properties(${target} PROPERTIES PREFIX "" OUTPUT_NAME ${target}
@@ -36,7 +38,9 @@ endforeach()
 find_package(PNG)
 find_package(Freetype)
 if(PNG_FOUND AND FREETYPE_FOUND)
-  graspmap_builtin_plugin(${CMAKE_CURRENT_SOURCE_DIR}/exporters/png.cpp graspmap_io PNG::PNG Freetype::Freetype)
+  # OpenMP: the picture's rows are drawn in parallel.
+  graspmap_builtin_plugin(${CMAKE_CURRENT_SOURCE_DIR}/exporters/png.cpp graspmap_io PNG::PNG Freetype::Freetype
+                          OpenMP::OpenMP_CXX)
 else()
   message(WARNING "graspmap: libpng or FreeType not found: the png exporter (map.png) is not built; "
                   "run scripts/install-deps.sh")

@@ -237,10 +237,10 @@ void run_exporters(const std::vector<const LoadedPlugin*>& exporters, io::Grasps
     sink_state.dir = dir;
     gm_output_sink sink{&sink_state, sink_open, sink_write};
     char err[1024] = {0};
-    const gm_exporter_api* x = p->exporter();
-    int rc = x->export_run(&st.v, &sink, err, sizeof err);
+    const gm_exporter* x = p->exporter();
+    int rc = p->export_run({sizeof(gm_export_args), &st.v, &sink, err, sizeof err});
     if (rc != GM_OK)
-      throw std::runtime_error(std::string("exporter '") + p->info->name + "' (" + x->format + ") failed: " +
+      throw std::runtime_error(std::string("exporter '") + p->name + "' (" + x->format + ") failed: " +
                                (*err ? err : "no reason given") + " (" + p->path + ")");
     for (size_t f = 0; f < sink_state.files.size(); ++f)
       pending.add(std::move(sink_state.files[f]), {x->format, dir + "/" + sink_state.names[f]});

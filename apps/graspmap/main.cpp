@@ -8,6 +8,7 @@
 #include "graspmap/io/atomic_file.hpp"
 #include "graspmap/sweep_device.hpp"
 #include "cli_values.hpp"
+#include "engine_messages.hpp"
 #include "job.hpp"
 #include "options.hpp"
 #include "ranks.hpp"
@@ -181,7 +182,7 @@ int main(int argc, char** argv) {
     if (speaks()) std::fprintf(stderr, "graspmap: error: %s\n", out_of_memory_line());
     return 1;
   } catch (const std::exception& e) {
-    if (speaks()) std::fprintf(stderr, "graspmap: error: %s\n", e.what());
+    if (speaks()) std::fprintf(stderr, "graspmap: error: %s\n", error_line(e).c_str());
     return 1;
   }
   return 2;

@@ -16,6 +16,7 @@
 
 #include "graspmap/core/cancel.hpp"
 #include "graspmap/io/atomic_file.hpp"
+#include "engine_messages.hpp"
 #include "job.hpp"
 
 #if GRASPMAP_HAVE_MPI
@@ -159,7 +160,7 @@ int on_all_ranks(const std::function<void()>& phase) {
     message = out_of_memory_line();
   } catch (const std::exception& e) {
     outcome = kError;
-    message = e.what();
+    message = error_line(e);
   }
   g_ranks.block_end = Clock::now();
 #if GRASPMAP_HAVE_MPI

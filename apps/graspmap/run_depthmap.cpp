@@ -127,7 +127,7 @@ int run_depthmap(const DepthOptions& o) {
   if (!o.units.empty()) geometry.push_back({"units", o.units});
   if (!std::isnan(o.scale)) geometry.push_back({"scale", exact(o.scale)});
   if (!o.transform.empty()) geometry.push_back({"transform", o.transform});
-  const std::string reader = reg.reader_for(o.target, o.reader).info->name;
+  const std::string reader = reg.reader_for(o.target, o.reader).name;
   const bool exact_mesh = reader == std::string("mesh") && !o.from_voxels;
   std::string surface_what;
   std::unique_ptr<io::MeshScene> mesh_scene;

@@ -27,10 +27,10 @@ int run_plugins(const std::vector<std::string>& dirs) {
   for (const std::string& d : reg.searched()) std::printf("  %s\n", d.c_str());
   std::printf("\nmetrics:\n");
   for (const LoadedPlugin& p : reg.plugins())
-    if (const gm_metric_api* m = p.metric()) {
+    if (const gm_metric* m = p.metric()) {
       const uint32_t gpu = p.gpu_formula();  // --backend cuda: on the device, or scored on the host
-      std::printf("  %-28s id %d  v%s  needs %s  %s\n      %s\n      params:", p.info->name, m->id,
-                  p.info->version, needs_text(m->needs).c_str(),
+      std::printf("  %-28s id %d  v%s  needs %s  %s\n      %s\n      params:", p.name, m->id,
+                  p.version, needs_text(m->needs).c_str(),
                   gpu ? ("gpu M" + std::to_string(gpu)).c_str() : "cpu only", p.path.c_str());
       for (uint32_t i = 0; i < m->param_count; ++i)
         std::printf(" %s=%s", m->params[i].name, fmt(m->params[i].default_value).c_str());
@@ -38,15 +38,15 @@ int run_plugins(const std::vector<std::string>& dirs) {
     }
   std::printf("\nreaders:\n");
   for (const LoadedPlugin& p : reg.plugins())
-    if (const gm_reader_api* r = p.reader())
-      std::printf("  %-28s v%s  reads %s%s%s\n      %s\n", p.info->name, p.info->version,
+    if (const gm_reader* r = p.reader())
+      std::printf("  %-28s v%s  reads %s%s%s\n      %s\n", p.name, p.version,
                   r->extensions && *r->extensions ? r->extensions : "",
                   r->prefixes && *r->prefixes && r->extensions && *r->extensions ? " " : "",
                   r->prefixes ? r->prefixes : "", p.path.c_str());
   std::printf("\nexporters (plan --formats; all by default):\n");
   for (const LoadedPlugin* p : reg.exporters()) {
-    const gm_exporter_api* x = p->exporter();
-    std::printf("  %-28s v%s  format %-5s writes %s\n      %s\n", p->info->name, p->info->version, x->format,
+    const gm_exporter* x = p->exporter();
+    std::printf("  %-28s v%s  format %-5s writes %s\n      %s\n", p->name, p->version, x->format,
                 x->files ? x->files : "", p->path.c_str());
   }
   if (!reg.notes().empty()) {

@@ -83,9 +83,9 @@ LoadedTargets load_targets(const PluginRegistry& reg, const RunOptions& o, const
   LoadedTargets out;
   const LoadedPlugin& first = reg.reader_for(targets[0], o.reader);
   double leaf = o.leaf;
-  if (std::isnan(leaf) && o.voxels == 0 && reader_voxelises(first.info->name)) {
+  if (std::isnan(leaf) && o.voxels == 0 && reader_voxelises(first.name)) {
     if (!gripper)
-      throw std::runtime_error("reader '" + std::string(first.info->name) + "' needs a leaf size: give --leaf H or --voxels N");
+      throw std::runtime_error("reader '" + std::string(first.name) + "' needs a leaf size: give --leaf H or --voxels N");
     std::string why;
     leaf = default_leaf(*gripper, &why);
     if (!o.quiet) std::printf("leaf     %s\n", why.c_str());
@@ -99,9 +99,9 @@ LoadedTargets load_targets(const PluginRegistry& reg, const RunOptions& o, const
 
   if (o.register_views) {
     if (targets.size() < 2) throw std::runtime_error("--register needs at least two --target views");
-    if (std::string(first.info->name) != "cloud")
+    if (std::string(first.name) != "cloud")
       throw std::runtime_error("--register aligns point clouds: the targets must be read by the cloud reader, not '" +
-                               std::string(first.info->name) + "'");
+                               std::string(first.name) + "'");
     opts.push_back({"register", "icp"});
     TargetRequest req{joined, o.reader.empty() ? std::string("cloud") : o.reader, opts};
     out.set = read_target(reg, req, &out.reader);

@@ -87,7 +87,8 @@ std::string score_voxel(const SelectedMetric& m, const gm_metric_context& ctx, c
                         double* scores, double* scratch, const Index3& voxel) {
   char err[512];
   err[0] = 0;
-  if (m.api->score(m.values.data(), &ctx, probes, R, scores, scratch, err, sizeof err) == GM_OK)
+  const gm_score_args args{sizeof(gm_score_args), m.values.data(), &ctx, probes, R, scores, scratch, err, sizeof err};
+  if (m.plugin->score(args) == GM_OK)
     return checked_scores(m, scores, R, voxel);
   return "metric '" + m.name + "' failed: " + (err[0] ? err : "no message");
 }

@@ -7,10 +7,10 @@
 #include <chrono>
 #include <climits>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 
 #include "graspmap/core/cancel.hpp"
+#include "graspmap/core/text.hpp"
 
 namespace graspmap {
 
@@ -70,17 +70,18 @@ int sink_add_label(void* host, const int32_t index[3], const char* label) {
 
 VoxelSet read_target(const PluginRegistry& reg, const TargetRequest& req, std::string* reader_name) {
   const LoadedPlugin& p = reg.reader_for(req.source, req.reader);
-  if (reader_name) *reader_name = p.info->name;
+  if (reader_name) *reader_name = p.name;
   VoxelSet set;
   SinkState st{&set, false, {}};
   gm_voxel_sink sink{&st, sink_set_resolution, sink_add_box, sink_set_info, sink_add_label};
   std::vector<gm_option> opts;
   for (const auto& kv : req.options) opts.push_back({kv.first.c_str(), kv.second.c_str()});
   char err[1024] = {0};
-  int rc = p.reader()->read(req.source.c_str(), opts.data(), opts.size(), &sink, err, sizeof err);
+  const gm_read_args args{sizeof(gm_read_args), req.source.c_str(), opts.data(), opts.size(), &sink, err, sizeof err};
+  int rc = p.read(args);
   if (rc != GM_OK || !st.error.empty()) {
     std::string msg = st.error.empty() ? std::string(err[0] ? err : "the reader failed without a message") : st.error;
-    throw std::runtime_error("cannot read '" + req.source + "' (reader " + p.info->name + "): " + msg);
+    throw std::runtime_error("cannot read '" + req.source + "' (reader " + p.name + "): " + msg);
   }
   if (!st.have_leaf) throw std::runtime_error("cannot read '" + req.source + "': the reader gave no resolution");
   if (set.boxes.empty())
@@ -88,12 +89,7 @@ VoxelSet read_target(const PluginRegistry& reg, const TargetRequest& req, std::s
   return set;
 }
 
-static std::string num(double v) {
-  std::ostringstream o;
-  o.precision(6);
-  o << v;
-  return o.str();
-}
+static std::string num(double v) { return format_number(v, 6); }
 
 std::vector<std::string> check_resolution(double h, const Gripper& g) {
   if (h > g.width / 2)

@@ -25,6 +25,7 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "graspmap/core/text.hpp"
 #include "graspmap/io/cloud.hpp"
 #include "graspmap/io/pcd_header.hpp"
 #include "graspmap/io/ply_check.hpp"
@@ -73,17 +74,7 @@ bool take_cloud_option(CloudOptions& o, const std::string& key, const std::strin
   return true;
 }
 
-std::vector<std::string> split_sources(const std::string& source) {
-  std::vector<std::string> out;
-  size_t start = 0;
-  while (start <= source.size()) {
-    size_t end = source.find(';', start);
-    if (end == std::string::npos) end = source.size();
-    if (end > start) out.push_back(source.substr(start, end - start));
-    start = end + 1;
-  }
-  return out;
-}
+std::vector<std::string> split_sources(const std::string& source) { return split_nonempty(source, ';'); }
 
 namespace {
 

@@ -156,11 +156,13 @@ inline io::GraspsDocument document_of(const gm_run_view* v) {
 
 }  // namespace graspmap::exporters
 
-// One descriptor per exporter module.
-#define GM_DEFINE_EXPORTER(NAME, FORMAT, FILES, DESCRIPTION, FN)                                \
-  namespace {                                                                                   \
-  const gm_exporter_api kExporterApi = {sizeof(gm_exporter_api), FORMAT, FILES, FN};            \
-  const gm_plugin_info kExporterInfo = {GM_ABI_VERSION, GM_KIND_EXPORTER, NAME, "1", DESCRIPTION, \
-                                        &kExporterApi};                                         \
-  }                                                                                             \
-  extern "C" GM_PLUGIN_EXPORT const gm_plugin_info* graspmap_plugin_info(void) { return &kExporterInfo; }
+// The library of one exporter: its table, registered by its one exported
+// entry point (plugin_abi.h). FN takes export_run's arguments one by one.
+#define GM_DEFINE_EXPORTER(NAME, FORMAT, FILES, DESCRIPTION, FN)                                          \
+  namespace {                                                                                             \
+  int export_entry(const gm_export_args* a) { return (FN)(a->run, a->out, a->err, a->err_len); }          \
+  const gm_exporter kExporter = {sizeof(gm_exporter), NAME, DESCRIPTION, FORMAT, FILES, export_entry};    \
+  int register_exporter(const gm_registrar* r) { return r->add_exporter(r->host, &kExporter); }           \
+  const gm_plugin_library_info kExporterLibrary = {GM_ABI_VERSION, NAME, "1", register_exporter};         \
+  }                                                                                                       \
+  extern "C" GM_PLUGIN_EXPORT const gm_plugin_library_info* graspmap_plugin_info(void) { return &kExporterLibrary; }

@@ -1,6 +1,7 @@
-// Shared pieces of the seven thesis metrics (spec section 6). Each metric is
-// its own plugin file that includes this header and defines its descriptor;
-// the formulas themselves live in graspmap/scoring.h, shared with every path.
+// Shared pieces of the seven thesis metrics (spec section 6), which thesis.cpp
+// registers from one library: their parameters and their
+// score callback. The formulas themselves live in graspmap/scoring.h, shared
+// with every path.
 #pragma once
 
 #include <cstdio>
@@ -32,38 +33,18 @@ constexpr gm_param_info m1_weight{"m1_weight", 0.5, 0, 1, kUnit, "composite weig
 
 constexpr uint32_t kBoxNeeds = GM_NEEDS_REGION | GM_NEEDS_BODY;
 
-// Runs `one(params, ctx, probes, scratch)` over a batch; no exception crosses
-// the C boundary.
-template <class F>
-int score_batch(F one, const double* params, const gm_metric_context* ctx, const gm_probes* probes,
-                size_t count, double* scores, double* scratch, char* err, size_t err_len) {
+// Scores a batch with thesis formula ID (scoring.h's gm_thesis_score, which
+// the cuda backend evaluates on the GPU too); no exception crosses the C
+// boundary.
+template <uint32_t ID>
+int score(const gm_score_args* a) {
   try {
-    for (size_t c = 0; c < count; ++c) scores[c] = one(params, ctx, &probes[c], scratch);
+    for (size_t c = 0; c < a->count; ++c) a->scores[c] = gm_thesis_score(ID, a->params, a->ctx, &a->probes[c], a->scratch);
     return GM_OK;
   } catch (const std::exception& e) {
-    if (err && err_len) std::snprintf(err, err_len, "%s", e.what());
+    if (a->err && a->err_len) std::snprintf(a->err, a->err_len, "%s", e.what());
     return GM_ERROR;
   }
 }
 
 }  // namespace thesis
-
-// Defines the plugin's entry point for thesis metric ID with these
-// parameters (in gm_thesis_score's order): the score is scoring.h's
-// gm_thesis_score(ID, ...), which the cuda backend evaluates on the GPU too
-// (gpu_formula = ID).
-#define THESIS_METRIC(NAME, ID, NEEDS, DESCRIPTION, ...)                                           \
-  namespace {                                                                                      \
-  const gm_param_info kParams[] = {__VA_ARGS__};                                                   \
-  double one(const double* p, const gm_metric_context* ctx, const gm_probes* pr, double* scratch) { \
-    return gm_thesis_score(ID, p, ctx, pr, scratch);                                               \
-  }                                                                                                \
-  int score(const double* p, const gm_metric_context* ctx, const gm_probes* pr, size_t n,          \
-            double* out, double* scratch, char* err, size_t len) {                                 \
-    return thesis::score_batch(one, p, ctx, pr, n, out, scratch, err, len);                        \
-  }                                                                                                \
-  const gm_metric_api kApi = {sizeof(gm_metric_api), ID, NEEDS,                                    \
-                              uint32_t(sizeof kParams / sizeof kParams[0]), kParams, score, ID};   \
-  const gm_plugin_info kInfo = {GM_ABI_VERSION, GM_KIND_METRIC, NAME, "1.0.0", DESCRIPTION, &kApi}; \
-  }                                                                                                \
-  extern "C" GM_PLUGIN_EXPORT const gm_plugin_info* graspmap_plugin_info(void) { return &kInfo; }

@@ -70,11 +70,15 @@ inline void send_run(const gm_voxel_sink* sink, const Index3& min, uint32_t leng
 
 }  // namespace graspmap::readers
 
-// The plugin's descriptor and its one exported entry point (plugin_abi.h).
-#define GM_DEFINE_READER(NAME, VERSION, EXTENSIONS, PREFIXES, DESCRIPTION, FN)                         \
-  namespace {                                                                                          \
-  const gm_reader_api kReaderApi = {sizeof(gm_reader_api), EXTENSIONS, PREFIXES, FN};                  \
-  const gm_plugin_info kReaderInfo = {GM_ABI_VERSION, GM_KIND_READER, NAME, VERSION, DESCRIPTION,      \
-                                      &kReaderApi};                                                    \
-  }                                                                                                    \
-  extern "C" GM_PLUGIN_EXPORT const gm_plugin_info* graspmap_plugin_info(void) { return &kReaderInfo; }
+// The library of one reader: its table, registered by its one exported entry
+// point (plugin_abi.h). FN takes read's arguments one by one.
+#define GM_DEFINE_READER(NAME, VERSION, EXTENSIONS, PREFIXES, DESCRIPTION, FN)                               \
+  namespace {                                                                                                \
+  int read_entry(const gm_read_args* a) {                                                                    \
+    return (FN)(a->source, a->options, a->option_count, a->sink, a->err, a->err_len);                        \
+  }                                                                                                          \
+  const gm_reader kReader = {sizeof(gm_reader), NAME, DESCRIPTION, EXTENSIONS, PREFIXES, read_entry};        \
+  int register_reader(const gm_registrar* r) { return r->add_reader(r->host, &kReader); }                    \
+  const gm_plugin_library_info kReaderLibrary = {GM_ABI_VERSION, NAME, VERSION, register_reader};            \
+  }                                                                                                          \
+  extern "C" GM_PLUGIN_EXPORT const gm_plugin_library_info* graspmap_plugin_info(void) { return &kReaderLibrary; }

@@ -2,7 +2,7 @@
  * discard the file and leave the output folder as it was. */
 #include <string.h>
 
-#include "graspmap/plugin_abi.h"
+#include "graspmap/abi/v1.h" /* an ABI 1 plugin: the host adapts it */
 
 static int export_run(const gm_run_view* run, const gm_output_sink* out, char* err, size_t err_len) {
   (void)run;

@@ -4,7 +4,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "graspmap/plugin_abi.h"
+#include "graspmap/abi/v1.h" /* an ABI 1 plugin: the host adapts it */
 
 static int export_run(const gm_run_view* v, const gm_output_sink* out, char* err, size_t err_len) {
   char buf[4096];

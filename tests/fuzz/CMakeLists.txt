@@ -26,7 +26,7 @@ target_compile_definitions(fuzz_octree_ot PRIVATE GRASPMAP_FUZZ_OT=1)
 graspmap_fuzzer(fuzz_gripper_json fuzz_gripper_json.cpp)
 # The default metric's own descriptor (plugins/metrics), adopted in-process.
 graspmap_fuzzer(fuzz_params fuzz_params.cpp
-                ${CMAKE_SOURCE_DIR}/plugins/metrics/superimposition_coplanarity.cpp)
+                ${CMAKE_SOURCE_DIR}/plugins/metrics/thesis.cpp)
 graspmap_fuzzer(fuzz_builtin_spec fuzz_builtin_spec.cpp)
 graspmap_fuzzer(fuzz_binvox fuzz_binvox.cpp)
 

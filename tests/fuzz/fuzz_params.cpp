@@ -1,6 +1,6 @@
 // The --metric list and --param values (select_metrics, parse_number,
-// param_range_error), against the default metric's real descriptor (M7,
-// compiled in from plugins/metrics) and a second one with an exclusive
+// param_range_error), against the built-in metrics' real library (M7 the
+// default, compiled in from plugins/metrics) and a second one with an exclusive
 // upper bound. Input: the first line is the --metric list, each further line
 // one --param NAME=VALUE. Accepted values must be finite and in range.
 #include <cmath>
@@ -13,28 +13,29 @@
 #include "fuzz_common.hpp"
 #include "graspmap/metric_set.hpp"
 
-extern "C" const gm_plugin_info* graspmap_plugin_info(void);  // superimposition+coplanarity
+extern "C" const gm_plugin_library_info* graspmap_plugin_info(void);  // the seven thesis metrics
 
 using namespace graspmap;
 
 namespace {
 
-int zero_score(const double*, const gm_metric_context*, const gm_probes*, size_t n, double* out, double*,
-               char*, size_t) {
-  for (size_t i = 0; i < n; ++i) out[i] = 0;
+int zero_score(const gm_score_args* a) {
+  for (size_t i = 0; i < a->count; ++i) a->scores[i] = 0;
   return GM_OK;
 }
 const gm_param_info kAngle[] = {
     {"zero_crossing", 45, 0, 90, GM_PARAM_HAS_MIN | GM_PARAM_MIN_EXCLUSIVE | GM_PARAM_HAS_MAX | GM_PARAM_MAX_EXCLUSIVE,
      "angle"},
     {"bin_steps", 100, 1, 0, GM_PARAM_HAS_MIN | GM_PARAM_INTEGER, "shared with M7"}};
-const gm_metric_api kApi = {sizeof(gm_metric_api), 4, GM_NEEDS_RAYS, 2, kAngle, zero_score, GM_GPU_NONE};
-const gm_plugin_info kInfo = {GM_ABI_VERSION, GM_KIND_METRIC, "fuzz-angle", "1.0.0", "fuzz", &kApi};
+const gm_metric kAngleMetric = {sizeof(gm_metric), "fuzz-angle", "fuzz", 0, GM_NEEDS_RAYS, 2, kAngle, zero_score,
+                                GM_GPU_NONE};
+int register_angle(const gm_registrar* r) { return r->add_metric(r->host, &kAngleMetric); }
+const gm_plugin_library_info kInfo = {GM_ABI_VERSION, "fuzz-angle", "1.0.0", register_angle};
 
 const PluginRegistry& registry() {
   static PluginRegistry reg = [] {
     PluginRegistry r;
-    if (!r.adopt("builtin:m7", graspmap_plugin_info()) || !r.adopt("builtin:angle", &kInfo))
+    if (!r.adopt("builtin:thesis", graspmap_plugin_info()) || !r.adopt("builtin:angle", &kInfo))
       fuzz::broken("the fuzz registry refused a descriptor");
     return r;
   }();

@@ -5,7 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "graspmap/plugin_abi.h"
+#include "graspmap/abi/v1.h" /* an ABI 1 plugin: the host adapts it */
 #include "graspmap/scoring.h"
 
 static int score(const double* params, const gm_metric_context* ctx, const gm_probes* probes,

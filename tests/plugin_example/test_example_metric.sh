@@ -31,12 +31,14 @@ OUT=$TMP/out
 echo "== install $BUILD -> $PREFIX"
 "$CMAKE" --install "$BUILD" --prefix "$PREFIX" >"$TMP/install.log" 2>&1 ||
   { cat "$TMP/install.log" >&2; fail "cmake --install failed"; }
-for f in include/graspmap/plugin_abi.h include/graspmap/scoring.h \
+for f in include/graspmap/plugin_abi.h include/graspmap/scoring.h include/graspmap/abi/version.h \
+         include/graspmap/abi/common.h include/graspmap/abi/metric.h include/graspmap/abi/reader.h \
+         include/graspmap/abi/exporter.h include/graspmap/abi/plugin.h include/graspmap/abi/v1.h \
          lib/cmake/graspmap/graspmapConfig.cmake lib/cmake/graspmap/graspmapTargets.cmake \
          lib/cmake/graspmap/graspmapConfigVersion.cmake bin/graspmap; do
   [ -e "$PREFIX/$f" ] || fail "the install has no $f"
 done
-ls "$PREFIX"/lib*/graspmap/plugins/gm_metrics_superimposition.so >/dev/null 2>&1 ||
+ls "$PREFIX"/lib*/graspmap/plugins/gm_metrics_thesis.so >/dev/null 2>&1 ||
   fail "the install has no built-in metric plugins"
 
 echo "== configure and build the example against the installed package"
@@ -72,6 +74,7 @@ for G in "$EXE" "$PREFIX/bin/graspmap"; do
   "$G" plugins --plugin-dir "$EXB" >"$TMP/plugins.log" 2>&1 ||
     { cat "$TMP/plugins.log" >&2; fail "$G plugins failed"; }
   grep -q "^  region-fill " "$TMP/plugins.log" || { cat "$TMP/plugins.log" >&2; fail "$G plugins does not list region-fill"; }
+  grep -q "^  region-void " "$TMP/plugins.log" || { cat "$TMP/plugins.log" >&2; fail "$G plugins does not list region-void"; }
   grep -q "$EXB/region_fill.so" "$TMP/plugins.log" || fail "$G plugins does not show the example's path"
   grep -q "fill_target=1" "$TMP/plugins.log" || fail "$G plugins does not show fill_target's default"
   grep -q "^  superimposition+coplanarity " "$TMP/plugins.log" || fail "$G plugins lost the built-ins"

@@ -1,4 +1,5 @@
-# Test plugins that the host must refuse (and two it must accept). They are
+# Test plugins that the host must refuse (and three it must accept). Those
+# that include graspmap/abi/v1.h are ABI 1 plugins, built as they were. They are
 # built into ${CMAKE_BINARY_DIR}/test-plugins, never into the real plugin
 # folder, and are never installed: a normal `graspmap` run does not see them.
 set(GRASPMAP_TEST_PLUGIN_DIR ${CMAKE_BINARY_DIR}/test-plugins)
@@ -20,6 +21,7 @@ graspmap_test_plugin(gmtest_bad_no_score bad_no_score.c)    # metric with a NULL
 graspmap_test_plugin(gmtest_bad_kind bad_kind.c)            # kind 99
 graspmap_test_plugin(gmtest_dup_superimposition dup_superimposition.cpp)  # a second "superimposition"
 graspmap_test_plugin(gmtest_good_extra good_extra.c)        # a valid metric with a new name
+graspmap_test_plugin(gmtest_two_metrics two_metrics.c)      # ABI 2: two metrics from one library
 
 # The GPU declaration (tests/unit/test_cuda_backend.cpp), in a folder of
 # their own so the listing tests above keep theirs.

@@ -2,7 +2,6 @@
  * both versions, and must not read anything past abi_version. */
 #include "graspmap/plugin_abi.h"
 
-static const gm_plugin_info kInfo = {GM_ABI_VERSION + 1u, GM_KIND_METRIC, "test-future-abi", "1.0.0",
-                                     "built against a newer plugin_abi.h", 0};
+static const gm_plugin_library_info kInfo = {GM_ABI_VERSION + 1u, "test-future-abi", "1.0.0", 0};
 
-GM_PLUGIN_EXPORT const gm_plugin_info* graspmap_plugin_info(void) { return &kInfo; }
+GM_PLUGIN_EXPORT const gm_plugin_library_info* graspmap_plugin_info(void) { return &kInfo; }

@@ -1,5 +1,5 @@
 /* Test plugin: a descriptor of an unknown kind (99). */
-#include "graspmap/plugin_abi.h"
+#include "graspmap/abi/v1.h" /* an ABI 1 plugin: the host adapts it */
 
 static const int kApi = 0; /* never read: the kind is checked first */
 static const gm_plugin_info kInfo = {GM_ABI_VERSION, 99u, "test-kind-99", "1.0.0",

@@ -1,5 +1,5 @@
 /* Test plugin: a metric descriptor without a score callback. */
-#include "graspmap/plugin_abi.h"
+#include "graspmap/abi/v1.h" /* an ABI 1 plugin: the host adapts it */
 
 static const gm_metric_api kApi = {sizeof(gm_metric_api), 0, GM_NEEDS_REGION, 0, 0, 0, GM_GPU_NONE};
 static const gm_plugin_info kInfo = {GM_ABI_VERSION, GM_KIND_METRIC, "test-no-score", "1.0.0",

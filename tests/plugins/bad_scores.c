@@ -5,7 +5,7 @@
  * for the others), so that the refused candidate is not simply the first. */
 #include <math.h>
 
-#include "graspmap/plugin_abi.h"
+#include "graspmap/abi/v1.h" /* an ABI 1 plugin: the host adapts it */
 
 #if GM_TEST_CASE == 1
 #define BAD_VALUE ((double)NAN)

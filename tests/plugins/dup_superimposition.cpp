@@ -1,6 +1,6 @@
 // Test plugin: a valid metric that reuses the built-in name "superimposition"
 // (and its number 1). Whichever is found first wins; the other is reported.
-#include "graspmap/plugin_abi.h"
+#include "graspmap/abi/v1.h" /* an ABI 1 plugin: the host adapts it */
 #include "graspmap/scoring.h"
 
 namespace {

@@ -1,5 +1,5 @@
 /* Test plugin: a valid extra metric with a new name and no thesis number. */
-#include "graspmap/plugin_abi.h"
+#include "graspmap/abi/v1.h" /* an ABI 1 plugin: the host adapts it */
 #include "graspmap/scoring.h"
 
 static const gm_param_info kParams[] = {

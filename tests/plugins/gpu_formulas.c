@@ -5,7 +5,7 @@
  *   3 test-gpu-bad-params: declares M7 with 2 parameters (refused)
  *   4 test-gpu-old-table: a table that ends at `score`, as before the field,
  *     with garbage after it (accepted, CPU-only) */
-#include "graspmap/plugin_abi.h"
+#include "graspmap/abi/v1.h" /* an ABI 1 plugin: the host adapts it */
 #include "graspmap/scoring.h"
 
 static const gm_param_info kParams[] = {

@@ -1,7 +1,7 @@
 // Small helpers of the plugin host tests: the note the registry made for a
 // path, a scoped change of the current directory (the host must never
-// search it implicitly), and one registry of the built-in plugins per test
-// binary.
+// search it implicitly), one registry of the built-in plugins per test
+// binary, and calls of a loaded reader or metric as the engine makes them.
 #pragma once
 
 #include <filesystem>
@@ -27,6 +27,17 @@ inline PluginRegistry& builtin_registry() {
     return r;
   }();
   return reg;
+}
+
+inline int read_with(const LoadedPlugin& p, const char* source, const gm_option* options, size_t option_count,
+                     const gm_voxel_sink* sink, char* err, size_t err_len) {
+  return p.read({sizeof(gm_read_args), source, options, option_count, sink, err, err_len});
+}
+
+inline int score_with(const LoadedPlugin& p, const double* params, const gm_metric_context* ctx,
+                      const gm_probes* probes, size_t count, double* scores, double* scratch, char* err,
+                      size_t err_len) {
+  return p.score({sizeof(gm_score_args), params, ctx, probes, count, scores, scratch, err, err_len});
 }
 
 struct CwdGuard {

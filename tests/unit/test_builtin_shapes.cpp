@@ -1,6 +1,5 @@
 // The built-in targets: analytic counts, the satellite's gripper-scale parts,
 // refusals, and (when the module is built) the reader plugin through the ABI.
-#include <dlfcn.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,6 +11,7 @@
 
 #include "graspmap/io/builtin_shapes.hpp"
 #include "graspmap/plugin_abi.h"
+#include "plugin_test_util.hpp"
 
 namespace {
 
@@ -197,34 +197,33 @@ int on_box(void* host, const int32_t min[3], const uint32_t size[3]) {
 }
 void on_info(void* host, const char* key, const char* value) { static_cast<Collector*>(host)->set.info[key] = value; }
 
-const gm_reader_api* load_builtin_reader() {
+// The built-in reader as the host loads it (kept loaded for the process).
+const graspmap::LoadedPlugin* load_builtin_reader() {
 #ifdef GRASPMAP_PLUGIN_DIR
+  static graspmap::PluginRegistry reg;
   std::string path = std::string(GRASPMAP_PLUGIN_DIR) + "/gm_readers_builtin.so";
   if (!std::ifstream(path).good()) return nullptr;
-  void* lib = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);  // kept open for the process
-  if (!lib) return nullptr;
-  auto entry = reinterpret_cast<gm_plugin_info_fn>(dlsym(lib, GM_PLUGIN_ENTRY));
-  if (!entry) return nullptr;
-  const gm_plugin_info* info = entry();
-  if (!info || info->abi_version != GM_ABI_VERSION || info->kind != GM_KIND_READER ||
-      std::strcmp(info->name, "builtin") != 0)
-    return nullptr;
-  return static_cast<const gm_reader_api*>(info->api);
+  if (reg.plugins().empty() && !reg.load(path)) return nullptr;
+  const graspmap::LoadedPlugin& p = reg.plugins()[0];
+  if (p.abi_version != GM_ABI_VERSION || !p.reader() || std::strcmp(p.name, "builtin") != 0) return nullptr;
+  return &p;
 #else
   return nullptr;
 #endif
 }
 
 TEST(BuiltinPlugin, ReadsThroughTheAbiAndRefusesCleanly) {
-  const gm_reader_api* api = load_builtin_reader();
-  if (!api) GTEST_SKIP() << "gm_readers_builtin module not built";
-  EXPECT_STREQ(api->prefixes, "builtin:");
-  EXPECT_STREQ(api->extensions, "");
+  const graspmap::LoadedPlugin* reader = load_builtin_reader();
+  if (!reader) GTEST_SKIP() << "gm_readers_builtin module not built";
+  EXPECT_STREQ(reader->reader()->prefixes, "builtin:");
+  EXPECT_STREQ(reader->reader()->extensions, "");
+  auto read = [&](const char* source, const gm_option* opt, size_t n, const gm_voxel_sink* sink, char* err,
+                  size_t len) { return graspmap::test::read_with(*reader, source, opt, n, sink, err, len); };
   char err[512];
   Collector c;
   gm_voxel_sink sink{&c, on_resolution, on_box, on_info, nullptr};
   gm_option leaf{"leaf", "0.02"};
-  ASSERT_EQ(api->read("builtin:satellite", &leaf, 1, &sink, err, sizeof err), GM_OK) << err;
+  ASSERT_EQ(read("builtin:satellite", &leaf, 1, &sink, err, sizeof err), GM_OK) << err;
   VoxelSet direct = gio::voxelize(gio::satellite(), 0.02);
   EXPECT_EQ(c.leaf, 0.02);
   EXPECT_EQ(c.calls_before_resolution, 0);
@@ -234,21 +233,21 @@ TEST(BuiltinPlugin, ReadsThroughTheAbiAndRefusesCleanly) {
 
   Collector d;
   sink.host = &d;
-  ASSERT_EQ(api->read("builtin:box", nullptr, 0, &sink, err, sizeof err), GM_OK) << err;
+  ASSERT_EQ(read("builtin:box", nullptr, 0, &sink, err, sizeof err), GM_OK) << err;
   EXPECT_EQ(d.leaf, 0.01);  // the default leaf
   EXPECT_EQ(count_voxels(d.set), 6000u);
 
   gm_option unknown{"resolution", "0.01"};
-  EXPECT_EQ(api->read("builtin:box", &unknown, 1, &sink, err, sizeof err), GM_ERROR);
+  EXPECT_EQ(read("builtin:box", &unknown, 1, &sink, err, sizeof err), GM_ERROR);
   EXPECT_NE(std::string(err).find("'resolution'"), std::string::npos) << err;
   for (const char* v : {"0", "-1", "nan", "inf", "", "0.01m"}) {
     gm_option bad{"leaf", v};
-    EXPECT_EQ(api->read("builtin:box", &bad, 1, &sink, err, sizeof err), GM_ERROR) << v;
+    EXPECT_EQ(read("builtin:box", &bad, 1, &sink, err, sizeof err), GM_ERROR) << v;
   }
   gm_option tiny{"leaf", "1e-10"};
-  EXPECT_EQ(api->read("builtin:satellite", &tiny, 1, &sink, err, sizeof err), GM_ERROR);
+  EXPECT_EQ(read("builtin:satellite", &tiny, 1, &sink, err, sizeof err), GM_ERROR);
   EXPECT_NE(std::string(err).find("voxels along"), std::string::npos) << err;
-  EXPECT_EQ(api->read("builtin:box:1x2", nullptr, 0, &sink, err, sizeof err), GM_ERROR);
+  EXPECT_EQ(read("builtin:box:1x2", nullptr, 0, &sink, err, sizeof err), GM_ERROR);
   EXPECT_NE(std::string(err).find("accepted forms"), std::string::npos) << err;
 
   // A host that refuses a box stops the read with an error, no exception;
@@ -257,7 +256,7 @@ TEST(BuiltinPlugin, ReadsThroughTheAbiAndRefusesCleanly) {
   e.refuse_after = 3;
   sink.host = &e;
   char small[8];
-  EXPECT_EQ(api->read("builtin:box", nullptr, 0, &sink, small, sizeof small), GM_ERROR);
+  EXPECT_EQ(read("builtin:box", nullptr, 0, &sink, small, sizeof small), GM_ERROR);
   EXPECT_EQ(std::strlen(small), sizeof small - 1);
   EXPECT_EQ(e.set.boxes.size(), 3u);
 }

@@ -120,8 +120,8 @@ INSTANTIATE_TEST_SUITE_P(Layouts, CudaEmulated, ::testing::Values(GridLayout::De
 TEST(CudaPlugins, BuiltinsDeclareTheirThesisFormula) {
   for (int id = 1; id <= 7; ++id) {
     const LoadedPlugin& p = registry().metric(std::to_string(id));
-    EXPECT_EQ(p.gpu_formula(), uint32_t(id)) << p.info->name;
-    EXPECT_EQ(p.metric()->param_count, gm_thesis_param_count(uint32_t(id))) << p.info->name;
+    EXPECT_EQ(p.gpu_formula(), uint32_t(id)) << p.name;
+    EXPECT_EQ(p.metric()->param_count, gm_thesis_param_count(uint32_t(id))) << p.name;
   }
 }
 
@@ -134,9 +134,9 @@ TEST(CudaPlugins, DeclarationsAreCheckedAndOldTablesAccepted) {
   ASSERT_NE(params, nullptr);
   EXPECT_EQ(params->message, "refused: metric declares GPU formula M7, which reads 6 parameters, but has 2");
   EXPECT_EQ(reg.metric("test-gpu-m1").gpu_formula(), uint32_t(GM_GPU_THESIS_M1));
-  // A table that ends at `score` is accepted, and what lies past it unread.
+  // An ABI 1 table that ends at `score` is accepted, and what lies past it unread.
   const LoadedPlugin& old = reg.metric("test-gpu-old-table");
-  EXPECT_EQ(old.metric()->struct_size, GM_METRIC_API_MIN_SIZE);
+  EXPECT_EQ(old.abi_version, 1u);
   EXPECT_EQ(old.gpu_formula(), 0u);
 }
 

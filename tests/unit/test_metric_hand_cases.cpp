@@ -85,7 +85,8 @@ double score(const std::string& metric, const std::vector<std::string>& params, 
   std::vector<double> scratch(2 * ctx.pairs + 2, -1.0);
   double s = -7;
   char err[256] = {0};
-  EXPECT_EQ(sel[0].api->score(sel[0].values.data(), &ctx, &pr.p, 1, &s, scratch.data(), err, sizeof err), GM_OK)
+  EXPECT_EQ(test::score_with(*sel[0].plugin, sel[0].values.data(), &ctx, &pr.p, 1, &s, scratch.data(), err, sizeof err),
+            GM_OK)
       << err;
   return s;
 }

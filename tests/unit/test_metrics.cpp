@@ -8,6 +8,7 @@
 #include "graspmap/metric_set.hpp"
 #include "graspmap/plugin_host.hpp"
 #include "graspmap/scoring.h"
+#include "plugin_test_util.hpp"
 
 using namespace graspmap;
 
@@ -80,7 +81,9 @@ TEST(MetricPlugins, SevenBuiltInsMatchTheFormulas) {
     ASSERT_EQ(sel.size(), 1u);
     double s = -1;
     char err[128];
-    ASSERT_EQ(sel[0].api->score(sel[0].values.data(), &kCtx, &h.p, 1, &s, scratch, err, sizeof err), GM_OK);
+    ASSERT_EQ(graspmap::test::score_with(*sel[0].plugin, sel[0].values.data(), &kCtx, &h.p, 1, &s, scratch, err,
+                                         sizeof err),
+              GM_OK);
     EXPECT_EQ(s, gm_clamp01(value)) << "metric " << id;
   }
   // Selected by name too; superimposition alone never asks for rays.

@@ -1,6 +1,5 @@
 // OctoMap .bt/.ot reading (validated, then liboctomap), writing by key, and
 // AtomicFile. liboctomap itself is the oracle for what a file holds.
-#include <dlfcn.h>
 #include <gtest/gtest.h>
 #include <octomap/ColorOcTree.h>
 #include <octomap/OcTree.h>
@@ -26,6 +25,7 @@
 #include "graspmap/io/octree_read.hpp"
 #include "graspmap/io/octree_stream.hpp"
 #include "graspmap/io/octree_write.hpp"
+#include "plugin_test_util.hpp"
 
 namespace fs = std::filesystem;
 using graspmap::Index3;
@@ -548,17 +548,17 @@ TEST(OctomapReaderPlugin, ThroughTheAbi) {
   const std::string so;
 #endif
   if (so.empty() || !fs::exists(so)) GTEST_SKIP() << "plugin " << so << " not built; skipping";
-  void* h = dlopen(so.c_str(), RTLD_NOW | RTLD_LOCAL);
-  ASSERT_TRUE(h) << dlerror();
-  auto info_fn = reinterpret_cast<gm_plugin_info_fn>(dlsym(h, GM_PLUGIN_ENTRY));
-  ASSERT_TRUE(info_fn);
-  const gm_plugin_info* info = info_fn();
-  EXPECT_EQ(info->abi_version, GM_ABI_VERSION);
-  EXPECT_EQ(info->kind, uint32_t(GM_KIND_READER));
-  EXPECT_STREQ(info->name, "octomap");
-  auto* api = static_cast<const gm_reader_api*>(info->api);
-  EXPECT_STREQ(api->extensions, "bt,ot");
-  EXPECT_STREQ(api->prefixes, "");
+  graspmap::PluginRegistry reg;
+  ASSERT_TRUE(reg.load(so)) << (reg.notes().empty() ? "" : reg.notes()[0].message);
+  ASSERT_EQ(reg.plugins().size(), 1u);
+  const graspmap::LoadedPlugin& reader = reg.plugins()[0];
+  EXPECT_EQ(reader.abi_version, GM_ABI_VERSION);
+  ASSERT_NE(reader.reader(), nullptr);
+  EXPECT_STREQ(reader.name, "octomap");
+  EXPECT_STREQ(reader.reader()->extensions, "bt,ot");
+  EXPECT_STREQ(reader.reader()->prefixes, "");
+  auto read = [&](const std::string& path, const gm_option* opt, size_t n, const gm_voxel_sink* sink, char* err,
+                  size_t len) { return graspmap::test::read_with(reader, path.c_str(), opt, n, sink, err, len); };
 
   struct Host {
     double leaf = 0;
@@ -577,18 +577,17 @@ TEST(OctomapReaderPlugin, ThroughTheAbi) {
   TempDir dir;
   gio::write_binary_octree(dir.file("a.bt"), 0.25, {{0, 0, 0}, {1, 0, 0}, {-3, 7, 9}});
   char err[512] = "";
-  ASSERT_EQ(api->read(dir.file("a.bt").c_str(), nullptr, 0, &sink, err, sizeof err), GM_OK) << err;
+  ASSERT_EQ(read(dir.file("a.bt"), nullptr, 0, &sink, err, sizeof err), GM_OK) << err;
   EXPECT_EQ(host.leaf, 0.25);
   EXPECT_EQ(host.voxels, 3u);
   EXPECT_EQ(host.info["format"], "bt");
 
   gm_option opt = {"threshold", "0.7"};
-  EXPECT_EQ(api->read(dir.file("a.bt").c_str(), &opt, 1, &sink, err, sizeof err), GM_ERROR);
+  EXPECT_EQ(read(dir.file("a.bt"), &opt, 1, &sink, err, sizeof err), GM_ERROR);
   EXPECT_NE(std::string(err).find("threshold"), std::string::npos) << err;
   char tiny[8];
-  EXPECT_EQ(api->read(dir.file("missing.bt").c_str(), nullptr, 0, &sink, tiny, sizeof tiny), GM_ERROR);
+  EXPECT_EQ(read(dir.file("missing.bt"), nullptr, 0, &sink, tiny, sizeof tiny), GM_ERROR);
   EXPECT_EQ(std::strlen(tiny), 7u);
-  EXPECT_EQ(api->read(dir.file("missing.bt").c_str(), nullptr, 0, &sink, err, sizeof err), GM_ERROR);
+  EXPECT_EQ(read(dir.file("missing.bt"), nullptr, 0, &sink, err, sizeof err), GM_ERROR);
   EXPECT_NE(std::string(err).find("missing.bt"), std::string::npos) << err;
-  dlclose(h);
 }

@@ -30,26 +30,20 @@ const std::string kTestDir = GRASPMAP_TEST_PLUGIN_DIR;  // the test plugins
 const std::string kBuildPluginDir = GRASPMAP_PLUGIN_DIR;  // the built-ins, in the build tree
 
 std::string test_plugin(const std::string& stem) { return kTestDir + "/" + stem + ".so"; }
-// The built-ins as the host finds them: relative to the running executable.
-std::string installed_plugin(const std::string& stem) {
-  return graspmap::default_plugin_dir() + "/gm_metrics_" + stem + ".so";
-}
+// The library of the seven built-in metrics as the host finds it: relative
+// to the running executable.
+std::string installed_metrics() { return graspmap::default_plugin_dir() + "/gm_metrics_thesis.so"; }
 
 const char* const kBad[] = {"gmtest_bad_abi", "gmtest_bad_no_entry", "gmtest_bad_no_score", "gmtest_bad_kind"};
 
 struct Builtin {
   const char* name;
   int id;
-  const char* stem;
 };
 const Builtin kBuiltins[] = {
-    {"superimposition", 1, "superimposition"},
-    {"normals", 2, "normals"},
-    {"superimposition+normals", 3, "superimposition_normals"},
-    {"antipodal", 4, "antipodal"},
-    {"coplanarity", 5, "coplanarity"},
-    {"superimposition+antipodal", 6, "superimposition_antipodal"},
-    {"superimposition+coplanarity", 7, "superimposition_coplanarity"},
+    {"superimposition", 1},           {"normals", 2},     {"superimposition+normals", 3},
+    {"antipodal", 4},                 {"coplanarity", 5}, {"superimposition+antipodal", 6},
+    {"superimposition+coplanarity", 7},
 };
 
 // Sets (or unsets) GRASPMAP_PLUGIN_PATH for one test and restores it after.
@@ -91,7 +85,7 @@ using graspmap::test::note_for;
 
 const LoadedPlugin* plugin_named(const PluginRegistry& reg, const std::string& name) {
   for (const LoadedPlugin& p : reg.plugins())
-    if (name == p.info->name) return &p;
+    if (name == p.name) return &p;
   return nullptr;
 }
 
@@ -189,23 +183,23 @@ TEST(PluginHost, PluginDirShadowsTheInstalledBuiltin) {
   const std::string dup = test_plugin("gmtest_dup_superimposition");
   const LoadedPlugin& m1 = reg.metric("superimposition");
   EXPECT_EQ(m1.path, dup);
-  EXPECT_STREQ(m1.info->version, "9.9.9-test");
+  EXPECT_STREQ(m1.version, "9.9.9-test");
   EXPECT_EQ(&reg.metric("1"), &m1);  // the number follows the winner too
   EXPECT_EQ(note_for(reg, dup), nullptr);
-  const PluginNote* n = note_for(reg, installed_plugin("superimposition"));
+  const PluginNote* n = note_for(reg, installed_metrics());
   ASSERT_NE(n, nullptr);
   EXPECT_EQ(n->message, "ignored: plugin 'superimposition' is already provided by " + dup + " (first found wins)");
   // The other built-ins come from the install folder as usual.
-  EXPECT_EQ(reg.metric("coplanarity").path, installed_plugin("coplanarity"));
+  EXPECT_EQ(reg.metric("coplanarity").path, installed_metrics());
 }
 
 TEST(PluginHost, FirstPluginDirWinsOverALaterOne) {
   PluginPathEnv env;
   PluginRegistry reg;
   reg.discover({kBuildPluginDir, kTestDir});  // the built-ins' folder named first
-  const std::string builtin = kBuildPluginDir + "/gm_metrics_superimposition.so";
+  const std::string builtin = kBuildPluginDir + "/gm_metrics_thesis.so";
   EXPECT_EQ(reg.metric("superimposition").path, builtin);
-  EXPECT_STREQ(reg.metric("superimposition").info->version, "1.0.0");
+  EXPECT_STREQ(reg.metric("superimposition").version, "1.0.0");
   const PluginNote* n = note_for(reg, test_plugin("gmtest_dup_superimposition"));
   ASSERT_NE(n, nullptr);
   EXPECT_EQ(n->message,
@@ -217,7 +211,7 @@ TEST(PluginHost, PluginPathEntryShadowsTheInstalledBuiltin) {
   PluginRegistry reg;
   reg.discover({});
   EXPECT_EQ(reg.metric("superimposition").path, test_plugin("gmtest_dup_superimposition"));
-  EXPECT_NE(note_for(reg, installed_plugin("superimposition")), nullptr);
+  EXPECT_NE(note_for(reg, installed_metrics()), nullptr);
   EXPECT_EQ(reg.metric("test-extra").path, test_plugin("gmtest_good_extra"));
 }
 
@@ -379,7 +373,7 @@ TEST(PluginCli, ListsRefusalsAndTheBuiltinsAndExitsZero) {
   EXPECT_TRUE(contains(notes, "  " + test_plugin("gmtest_bad_no_score") + ": refused: metric has no score callback"))
       << r.out;
   EXPECT_TRUE(contains(notes, "  " + test_plugin("gmtest_bad_kind") + ": refused: unknown plugin kind 99")) << r.out;
-  EXPECT_TRUE(contains(notes, "  " + exe_plugin_dir() + "/gm_metrics_superimposition.so: ignored: plugin "
+  EXPECT_TRUE(contains(notes, "  " + exe_plugin_dir() + "/gm_metrics_thesis.so: ignored: plugin "
                                   "'superimposition' is already provided by " +
                                   test_plugin("gmtest_dup_superimposition")))
       << r.out;
@@ -387,7 +381,7 @@ TEST(PluginCli, ListsRefusalsAndTheBuiltinsAndExitsZero) {
   for (const Builtin& b : kBuiltins) {
     const std::string want = std::string(b.name) == "superimposition"
                                  ? test_plugin("gmtest_dup_superimposition")
-                                 : exe_plugin_dir() + "/gm_metrics_" + b.stem + ".so";
+                                 : exe_plugin_dir() + "/gm_metrics_thesis.so";
     EXPECT_EQ(listed_path(metrics, b.name), want) << b.name << "\n" << r.out;
   }
   EXPECT_EQ(listed_path(metrics, "test-extra"), test_plugin("gmtest_good_extra")) << r.out;
@@ -403,7 +397,7 @@ TEST(PluginCli, RefusedPluginsLeaveAllSevenBuiltinsListed) {
   ASSERT_EQ(r.rc, 0) << r.out;
   const std::string metrics = "\n" + between(r.out, "metrics:\n", "\nreaders:");
   for (const Builtin& b : kBuiltins)
-    EXPECT_EQ(listed_path(metrics, b.name), exe_plugin_dir() + "/gm_metrics_" + b.stem + ".so")
+    EXPECT_EQ(listed_path(metrics, b.name), exe_plugin_dir() + "/gm_metrics_thesis.so")
         << b.name << "\n" << r.out;
   const std::string notes = between(r.out, "refused or ignored:\n", "\n\n");
   for (const std::string& p : paths) EXPECT_TRUE(contains(notes, "  " + p + ": refused: ")) << p << "\n" << r.out;

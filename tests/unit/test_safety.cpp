@@ -67,7 +67,7 @@ using graspmap::test::note_for;
 
 bool loaded(const PluginRegistry& reg, const std::string& name) {
   for (const LoadedPlugin& p : reg.plugins())
-    if (name == p.info->name) return true;
+    if (name == p.name) return true;
   return false;
 }
 

@@ -1,8 +1,8 @@
-# An out-of-tree graspmap metric plugin, built against an installed graspmap:
+# An out-of-tree graspmap plugin library (two metrics), built against an installed graspmap:
 #
 #   cmake -S . -B build -DCMAKE_PREFIX_PATH=/where/graspmap/is/installed
 #   cmake --build build
-#   graspmap plugins --plugin-dir build          # lists region-fill
+#   graspmap plugins --plugin-dir build          # lists region-fill and region-void
 #   graspmap plan --target builtin:box --metric region-fill --plugin-dir build
 #
 # `cmake --install build` copies the plugin next to graspmap's own plugins

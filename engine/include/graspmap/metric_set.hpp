@@ -13,7 +13,7 @@ namespace graspmap {
 
 struct SelectedMetric {
   const LoadedPlugin* plugin = nullptr;
-  const gm_metric_api* api = nullptr;
+  const gm_metric* api = nullptr;  // plugin->metric(); call its score through plugin->score()
   std::string name;
   int32_t id = 0;
   uint32_t gpu_formula = 0;    // GM_GPU_*: evaluated on the GPU by --backend cuda; 0: CPU only
@@ -21,13 +21,17 @@ struct SelectedMetric {
   std::vector<std::pair<std::string, double>> params() const;
 };
 
-// Parses a strict number: the whole string, finite. Throws naming `what`.
+// Parses a strict number: the whole string, finite. False when it is not one.
+bool parse_finite(const std::string& text, double* value);
+// parse_finite that throws naming `what` when `text` is not a number.
 double parse_number(const std::string& text, const std::string& what);
 
 // Checks `value` against a parameter's declared range; returns the reason or "".
 std::string param_range_error(const gm_param_info& p, double value);
 
-// Resolves "--metric 1,5,7" and "--param k=v" into selected metrics.
+// Resolves a metric list ("1,5,7") and parameter settings ("k=v") into
+// selected metrics; throws the errors of plugin_errors.hpp (or, for an
+// unknown metric or parameter, a runtime_error listing the known ones).
 std::vector<SelectedMetric> select_metrics(const PluginRegistry& reg, const std::string& metric_list,
                                            const std::vector<std::string>& params);
 

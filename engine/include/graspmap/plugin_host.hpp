@@ -4,11 +4,14 @@
 // Search order: every --plugin-dir, then GRASPMAP_PLUGIN_PATH in order, then
 // the install directory found relative to the executable
 // (<exe>/../<libdir>/graspmap/plugins, which the build tree mirrors). The
-// current directory is never searched implicitly. The first plugin of a name
-// wins; later ones are reported. A plugin with a wrong ABI version, no entry
-// point or an invalid descriptor is refused with its path and the reason, and
-// the others are still loaded. A plugin file or folder that is group- or
-// world-writable is refused (noted with its path and mode) and skipped.
+// current directory is never searched implicitly. The first metric, reader or
+// exporter of a name wins; later ones are reported. A library with a wrong
+// ABI version, no entry point or an invalid descriptor is refused with its
+// path and the reason, and the others are still loaded; so is each table a
+// library registers that the host refuses. A plugin file or folder that is
+// group- or world-writable is refused (noted with its path and mode) and
+// skipped. ABI 1 plugins (graspmap/abi/v1.h) load as before: the host adapts
+// their tables to ABI 2's.
 #pragma once
 
 #include <string>
@@ -20,26 +23,34 @@
 
 namespace graspmap {
 
-// A metric table's GM_GPU_* formula: 0 for a CPU-only metric, and for a
-// table from before the field (struct_size ends at `score`).
-inline uint32_t metric_gpu_formula(const gm_metric_api* m) {
-  if (!m || m->struct_size < offsetof(gm_metric_api, gpu_formula) + sizeof(uint32_t)) return 0;
-  return m->gpu_formula;
-}
+enum class PluginKind { metric, reader, exporter };
 
+// One metric, reader or exporter, as the host holds it: a copy of its table
+// in ABI 2 form (only what the plugin's struct_size covers is read, the rest
+// stays zero), whatever ABI the plugin was built against. Call it through
+// score() / read() / export_run(), which also reach an ABI 1 callback.
 struct LoadedPlugin {
-  std::string path;
-  const gm_plugin_info* info = nullptr;
-  const gm_metric_api* metric() const {
-    return info->kind == GM_KIND_METRIC ? static_cast<const gm_metric_api*>(info->api) : nullptr;
-  }
-  uint32_t gpu_formula() const { return metric_gpu_formula(metric()); }
-  const gm_reader_api* reader() const {
-    return info->kind == GM_KIND_READER ? static_cast<const gm_reader_api*>(info->api) : nullptr;
-  }
-  const gm_exporter_api* exporter() const {
-    return info->kind == GM_KIND_EXPORTER ? static_cast<const gm_exporter_api*>(info->api) : nullptr;
-  }
+  std::string path;           // the shared object it came from
+  uint32_t abi_version = 0;   // the ABI that shared object was built against
+  PluginKind kind = PluginKind::metric;
+  const char* name = "";      // the table's name (ABI 1: the descriptor's)
+  const char* version = "";   // its library's version
+
+  const gm_metric* metric() const { return kind == PluginKind::metric ? &metric_table : nullptr; }
+  const gm_reader* reader() const { return kind == PluginKind::reader ? &reader_table : nullptr; }
+  const gm_exporter* exporter() const { return kind == PluginKind::exporter ? &exporter_table : nullptr; }
+  // The metric's GM_GPU_* formula: 0 for a CPU-only metric (and a non-metric).
+  uint32_t gpu_formula() const { return metric() ? metric_table.gpu_formula : 0; }
+
+  int score(const gm_score_args& args) const;
+  int read(const gm_read_args& args) const;
+  int export_run(const gm_export_args& args) const;
+
+  gm_metric metric_table{};
+  gm_reader reader_table{};
+  gm_exporter exporter_table{};
+  // An ABI 1 table's callback (its own signature); the table copy's is NULL.
+  void (*abi1_callback)() = nullptr;
 };
 
 struct PluginNote {
@@ -55,10 +66,12 @@ class PluginRegistry {
   // group- or world-writable file, no entry point, or a descriptor adopt()
   // refuses.
   bool load(const std::string& path);
-  // Registers a descriptor already in this process (what load() does after
-  // dlsym; also for fuzzers and tests): checks it and the name/number
-  // against those loaded; returns false (and records a note) when refused.
-  bool adopt(const std::string& path, const gm_plugin_info* info);
+  // Registers what graspmap_plugin_info() returned, of any ABI the host
+  // reads (told apart by its first field, abi_version), for a library
+  // already in this process (what load() does after dlsym; also for fuzzers
+  // and tests): checks it and each table's name/number against those loaded;
+  // returns false (and records a note) when it adds nothing.
+  bool adopt(const std::string& path, const void* descriptor);
 
   const std::vector<LoadedPlugin>& plugins() const { return plugins_; }
   const std::vector<PluginNote>& notes() const { return notes_; }
@@ -67,14 +80,22 @@ class PluginRegistry {
   // A metric by name or thesis number; throws with the list of known ones.
   const LoadedPlugin& metric(const std::string& name_or_id) const;
   // The reader for a source: by --reader name when given, else by prefix or
-  // file extension; throws with the list of readers and what they read.
+  // file extension; throws NoReaderFor (plugin_errors.hpp) when none takes it.
   const LoadedPlugin& reader_for(const std::string& source, const std::string& reader_name) const;
   // Exporters in search order, one per format (the first found of a format wins).
   std::vector<const LoadedPlugin*> exporters() const;
-  // The exporter of a format ("ply", "csv", ...); throws with the formats found.
+  // The exporter of a format ("ply", "csv", ...); throws UnknownFormat.
   const LoadedPlugin& exporter(const std::string& format) const;
 
+  // Checks one table (already in ABI 2 form) and its name/number against
+  // those loaded; adds it, or records the note and returns false.
+  bool add(LoadedPlugin p);
+  // Records that `path` (or a table of it) was refused, and why.
+  void refuse(const std::string& path, const std::string& why);
+
  private:
+  bool adopt_library(const std::string& path, const gm_plugin_library_info* info);
+
   std::vector<LoadedPlugin> plugins_;
   std::vector<PluginNote> notes_;
   std::vector<std::string> searched_;
@@ -84,9 +105,6 @@ class PluginRegistry {
 std::string executable_dir();
 // The default install directory of the plugins (relative to the executable).
 std::string default_plugin_dir();
-
-// Checks a descriptor; returns an empty string when valid, else the reason.
-std::string check_descriptor(const gm_plugin_info* info);
 
 // Why a plugin file (folder = false) or folder may not be trusted: "" when
 // fine or absent, else e.g. "the folder is world-writable (mode 0777); ...".

@@ -12,7 +12,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "graspmap/plugin_abi.h"
+#include "graspmap/abi/metric.h"
 
 #ifdef __CUDACC__
 #define GM_HD __host__ __device__
