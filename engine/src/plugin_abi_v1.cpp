@@ -20,48 +20,47 @@ void (*generic(Fn fn))() {
   return reinterpret_cast<void (*)()>(fn);
 }
 
-std::string adopt_metric(const gm_plugin_info* info, LoadedPlugin* out) {
-  auto m = static_cast<const gm_metric_api*>(info->api);
-  if (m->struct_size < GM_METRIC_API_MIN_SIZE) return "metric API table is smaller than this ABI's";
-  out->kind = PluginKind::metric;
-  gm_metric& t = out->metric_table;
+// The ABI 2 table of `kind` in `out`, with what every ABI 1 descriptor gives.
+template <class Table>
+Table& table_of(LoadedPlugin* out, PluginKind kind, Table LoadedPlugin::*slot, const gm_plugin_info* info) {
+  out->kind = kind;
+  Table& t = out->*slot;
   t.struct_size = sizeof t;
   t.name = info->name;
   t.description = info->description;
+  return t;
+}
+
+std::string adopt_metric(const gm_plugin_info* info, LoadedPlugin* out) {
+  auto m = static_cast<const gm_metric_api*>(info->api);
+  if (m->struct_size < GM_METRIC_API_MIN_SIZE) return "metric API table is smaller than this ABI's";
+  gm_metric& t = table_of(out, PluginKind::metric, &LoadedPlugin::metric_table, info);
   t.id = m->id;
   t.needs = m->needs;
   t.param_count = m->param_count;
   t.params = m->params;
   t.gpu_formula = metric_gpu_formula(m);
-  out->abi1_callback = m->score ? generic(m->score) : nullptr;
+  out->abi1_callback = generic(m->score);
   return "";
 }
 
 std::string adopt_reader(const gm_plugin_info* info, LoadedPlugin* out) {
   auto r = static_cast<const gm_reader_api*>(info->api);
   if (r->struct_size < sizeof(gm_reader_api)) return "reader API table is smaller than this ABI's";
-  out->kind = PluginKind::reader;
-  gm_reader& t = out->reader_table;
-  t.struct_size = sizeof t;
-  t.name = info->name;
-  t.description = info->description;
+  gm_reader& t = table_of(out, PluginKind::reader, &LoadedPlugin::reader_table, info);
   t.extensions = r->extensions;
   t.prefixes = r->prefixes;
-  out->abi1_callback = r->read ? generic(r->read) : nullptr;
+  out->abi1_callback = generic(r->read);
   return "";
 }
 
 std::string adopt_exporter(const gm_plugin_info* info, LoadedPlugin* out) {
   auto x = static_cast<const gm_exporter_api*>(info->api);
   if (x->struct_size < sizeof(gm_exporter_api)) return "exporter API table is smaller than this ABI's";
-  out->kind = PluginKind::exporter;
-  gm_exporter& t = out->exporter_table;
-  t.struct_size = sizeof t;
-  t.name = info->name;
-  t.description = info->description;
+  gm_exporter& t = table_of(out, PluginKind::exporter, &LoadedPlugin::exporter_table, info);
   t.format = x->format;
   t.files = x->files;
-  out->abi1_callback = x->export_run ? generic(x->export_run) : nullptr;
+  out->abi1_callback = generic(x->export_run);
   return "";
 }
 
