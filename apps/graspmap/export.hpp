@@ -1,4 +1,4 @@
-// The host side of exporter plugins (plugin_abi.h, gm_exporter_api): builds
+// The host side of exporter plugins (plugin_abi.h, gm_exporter): builds
 // the plain-C view of a finished run and the atomic file sink, and runs the
 // exporters chosen by --formats.
 #pragma once

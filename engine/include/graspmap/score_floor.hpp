@@ -10,7 +10,7 @@
 // body row and every ray.
 //
 // Which metrics have a floor: the thesis formulas of scoring.h
-// (gm_metric_api.gpu_formula), whose score() the ABI says equals the
+// (gm_metric.gpu_formula), whose score() the ABI says equals the
 // formula. M1 is +0 once gm_m1 is; M2 and M5 once the factor f is 0 (their
 // other factors are finite and non-negative); M3, M6 and M7 once both are
 // (M6's M4 may then be -0.0, and a*(+0) + (1-a)*(-0) is +0). M4 alone is

@@ -100,7 +100,7 @@ SweepResult run_sweep(const Grid& g, const Surface& s, const ProbeSetup& setup,
 
 // --backend cuda (sweep_cuda.cpp): the grid, surface, gripper and metric
 // formulas uploaded to the device, candidates scored there in batches; a
-// metric without a device formula (gm_metric_api.gpu_formula) is scored on
+// metric without a device formula (gm_metric.gpu_formula) is scored on
 // the host from the device's probes, and a note says so. Same terms as
 // run_sweep's CPU path, scores within spec section 7's 1e-12.
 SweepResult run_sweep_cuda(const Grid& g, const Surface& s, const ProbeSetup& setup,
