@@ -117,6 +117,7 @@ endif()
 include(CMakePackageConfigHelpers)
 install(FILES engine/abi/include/graspmap/plugin_abi.h engine/abi/include/graspmap/scoring.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/graspmap)
+install(FILES engine/abi/include/graspmap/abi/hd.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/graspmap/abi)
 # Exported as graspmap::plugin_api, the name graspmapConfig.cmake and
 # graspmap_add_plugin() use (the in-tree name stays graspmap_plugin_api).
 set_target_properties(graspmap_plugin_api PROPERTIES EXPORT_NAME plugin_api)

@@ -75,7 +75,7 @@ void BM_PosedBoxCounts(benchmark::State& st) {
   size_t c = 0;
   const BrickIndex* bricks = st.range(1) ? &s.bricks : nullptr;
   for (auto _ : st) {
-    probe_fast(s.grid, s.surface, setup, s.frames[c++ & 4095], p, nullptr, bricks);
+    probe_fast(s.grid, s.surface, setup, s.frames[c++ & 4095], p, nullptr, FastProbeOptions(bricks));
     benchmark::DoNotOptimize(p.region_occupied + p.collisions);
   }
   st.SetItemsProcessed(st.iterations());
@@ -123,8 +123,10 @@ void BM_Candidate(benchmark::State& st) {
   size_t c = 0;
   for (auto _ : st) {
     const size_t q = c++ & mask;
-    probe_fast(s.grid, s.surface, setup, s.frames[q], p, buf.data(), &s.bricks, nullptr, 0, fl,
-               templ && ok[q] ? &tpl[q] : nullptr, s.surface.voxels[s.voxel[q]]);
+    FastProbeOptions o(&s.bricks);
+    o.floor = fl;
+    o.through(templ && ok[q] ? &tpl[q] : nullptr, s.surface.voxels[s.voxel[q]]);
+    probe_fast(s.grid, s.surface, setup, s.frames[q], p, buf.data(), o);
     double score = rays ? gm_composite(0.5, gm_m1(&p, 1, 10), gm_m5(&p, s.gripper.width, 10, 100, 5, 0.5, scratch.data()))
                         : gm_m1(&p, 1, 10);
     benchmark::DoNotOptimize(score);

@@ -6,7 +6,7 @@
 
 #include "graspmap/core/cancel.hpp"
 #include "graspmap/io/atomic_file.hpp"
-#include "graspmap/sweep_device.hpp"
+#include "backends/cuda/cuda_backend.hpp"
 #include "cli_values.hpp"
 #include "job.hpp"
 #include "options.hpp"

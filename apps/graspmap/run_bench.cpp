@@ -401,8 +401,11 @@ json run_config(PluginRegistry& reg, const std::string& source, const std::strin
         for (uint32_t v : ref_voxels)
           for (uint32_t k = 0; k < g_opt.rolls; ++k) {
             Frame f = candidate_frame(voxel_centre(S.voxels[v], T.leaf), S.normals[v], 0, k, g_opt.rolls);
-            probe_fast(g, S, setup, f, p, rays.data(), (setup.needs & GM_NEEDS_BODY) ? &bricks : nullptr, &st, 0,
-                       &floor, tpl.find(S.normals[v], k), S.voxels[v]);
+            FastProbeOptions o((setup.needs & GM_NEEDS_BODY) ? &bricks : nullptr);
+            o.stats = &st;
+            o.floor = &floor;
+            o.through(tpl.find(S.normals[v], k), S.voxels[v]);
+            probe_fast(g, S, setup, f, p, rays.data(), o);
           }
       });
     }

@@ -351,22 +351,22 @@ GM_HOT_CLONES void probe_rays_fast(const View& view, const Surface& s, const Pro
 }  // namespace
 
 template <class G>
-bool probe_fast(const G& g, const Surface& s, const ProbeSetup& setup,
-                const Frame& f, gm_probes& out, gm_ray* rays, const BrickIndex* bricks,
-                ProbeStats* stats, uint64_t free_body, const ScoreFloor* floor, TemplateRef tpl,
-                Index3 at) {
+bool probe_fast(const G& g, const Surface& s, const ProbeSetup& setup, const Frame& f, gm_probes& out, gm_ray* rays,
+                const FastProbeOptions& opt) {
   out = gm_probes{};
   const auto view = g.view();
-  const BrickView bv = bricks ? bricks->view() : BrickView{};
-  const BrickView* bp = bricks ? &bv : nullptr;
+  const BrickView bv = opt.bricks ? opt.bricks->view() : BrickView{};
+  const BrickView* bp = opt.bricks ? &bv : nullptr;
+  ProbeStats* stats = opt.stats;
+  const TemplateRef& tpl = opt.tpl;
   if (stats) ++stats->candidates;
-  if (floor && floor->active()) {
+  if (opt.floor && opt.floor->active()) {
     // A template whose late parts are refused leaves the candidate to the
     // solved path.
     bool refused = false;
     uint32_t cap = 0;
-    if (tpl) cap = probe_boxes_spans_floored(view, tpl, at, out, bp, stats, floor, refused);
-    if (!tpl || refused) cap = probe_boxes_floored(view, setup.boxes, f, out, bp, stats, free_body, floor);
+    if (tpl) cap = probe_boxes_spans_floored(view, tpl, opt.at, out, bp, stats, opt.floor, refused);
+    if (!tpl || refused) cap = probe_boxes_floored(view, setup.boxes, f, out, bp, stats, opt.free_body, opt.floor);
     if (out.collisions >= cap) {
       // Settled: every selected score is +0 whatever the rays (ScoreFloor).
       // The rays are left unwalked, all misses.
@@ -376,19 +376,17 @@ bool probe_fast(const G& g, const Surface& s, const ProbeSetup& setup,
       out.ray = n ? rays : nullptr;
       return true;
     }
-  } else if (!(tpl && probe_boxes_spans(view, tpl, at, out, bp, stats))) {
-    probe_boxes(view, setup.boxes, f, out, bp, stats, free_body);
+  } else if (!(tpl && probe_boxes_spans(view, tpl, opt.at, out, bp, stats))) {
+    probe_boxes(view, setup.boxes, f, out, bp, stats, opt.free_body);
   }
   if (setup.rays()) probe_rays_fast(view, s, setup, f, out, rays, stats);
   return false;
 }
 
 template bool probe_fast<OccupancyGrid>(const OccupancyGrid&, const Surface&, const ProbeSetup&, const Frame&,
-                                        gm_probes&, gm_ray*, const BrickIndex*, ProbeStats*, uint64_t,
-                                        const ScoreFloor*, TemplateRef, Index3);
-template bool probe_fast<SparseGrid>(const SparseGrid&, const Surface&, const ProbeSetup&, const Frame&,
-                                     gm_probes&, gm_ray*, const BrickIndex*, ProbeStats*, uint64_t,
-                                     const ScoreFloor*, TemplateRef, Index3);
+                                        gm_probes&, gm_ray*, const FastProbeOptions&);
+template bool probe_fast<SparseGrid>(const SparseGrid&, const Surface&, const ProbeSetup&, const Frame&, gm_probes&,
+                                     gm_ray*, const FastProbeOptions&);
 
 template <class G>
 uint64_t roll_free_body(const G& g, const ProbeSetup& setup, const Frame& f0, const BrickIndex* bricks) {

@@ -511,41 +511,51 @@ SpanTemplates::SpanTemplates(const Surface& s, const std::vector<uint32_t>& voxe
   plan(s, voxels, bs, shape, min_voxels, max_rows);
 }
 
-void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, const BoxSet& bs,
-                         const GridShape& shape, uint32_t min_voxels, uint64_t max_rows) {
-  // The plan's own arrays, in one arena of huge pages (as the members'),
-  // about 110 bytes a voxel at the most.
-  const auto scratch = huge_page_arena(112 * voxels.size() + (size_t(1) << 16));
-  std::pmr::memory_resource* mr = scratch.get();
+namespace {
+
+// The plan's phases. The margin: 1e-12 of a bound on every coordinate the
+// exact test combines (a voxel centre or a frame origin anywhere in or near
+// the grid, plus the gripper's reach), against the test's rounding, below
+// 1e-14 of it.
+double template_margin(const BoxSet& bs, const GridShape& shape, double standoff) {
   const double h = bs.leaf;
-  // The margin: 1e-12 of a bound on every coordinate the exact test
-  // combines (a voxel centre or a frame origin anywhere in or near the grid,
-  // plus the gripper's reach), against the test's rounding, below 1e-14 of it.
   double reach = probe_detail::box_reach(bs.region);
   for (uint32_t b = 0; b < bs.nbody; ++b) reach = std::max(reach, probe_detail::box_reach(bs.body[b]));
   const double ext = std::max({std::fabs(double(shape.min.i)), std::fabs(double(shape.min.j)),
                                std::fabs(double(shape.min.k)), std::fabs(double(shape.min.i + shape.nx)),
                                std::fabs(double(shape.min.j + shape.ny)), std::fabs(double(shape.min.k + shape.nz))}) +
                      1;
-  margin_ = 1e-12 * 3 * (ext * h + 2 * reach + std::fabs(standoff_) + h);
-  // Normals by the number of swept voxels that share them: an open-addressing
-  // table of normal numbers (a few allocations per sweep, not one per normal),
-  // the distinct normals kept in order (nrm: what the steps below read,
-  // instead of the surface's far larger array).
-  std::pmr::vector<uint32_t> count(mr);
-  std::pmr::vector<Vec3> nrm(mr);
+  return 1e-12 * 3 * (ext * h + 2 * reach + std::fabs(standoff) + h);
+}
+
+constexpr uint32_t kNoNormal = UINT32_MAX;
+
+// The distinct normals of the swept voxels (bits), in the order first met,
+// with the number of voxels sharing each.
+struct NormalCounts {
+  std::pmr::vector<uint32_t> count;  // per normal
+  std::pmr::vector<Vec3> nrm;        // per normal: what the later phases read, not the surface's far larger array
+  std::pmr::vector<uint32_t> nid;    // per swept voxel: its normal's number
+  NormalCounts(size_t voxels, std::pmr::memory_resource* mr) : count(mr), nrm(mr), nid(voxels, mr) {}
+};
+
+// An open-addressing table of normal numbers (a few allocations per sweep,
+// not one per normal). A slot holds a normal's number and 32 bits of its
+// hash (most probes end there); the slot of the voxel 16 ahead is
+// prefetched, since a table of millions of normals misses the cache on
+// nearly every probe.
+NormalCounts count_normals(const Surface& s, const std::vector<uint32_t>& voxels, std::pmr::memory_resource* mr) {
+  NormalCounts out(voxels.size(), mr);
+  std::pmr::vector<uint32_t>& count = out.count;
+  std::pmr::vector<Vec3>& nrm = out.nrm;
   count.reserve(voxels.size());  // address space only: pages are touched as used, once
   nrm.reserve(voxels.size());
-  std::pmr::vector<uint32_t> nid(voxels.size(), mr);
-  // A slot holds a normal's number and 32 bits of its hash (most probes
-  // end there); the slot of the voxel 16 ahead is prefetched, since a table
-  // of millions of normals misses the cache on nearly every probe.
   size_t cap = 16;
   while (cap < 2 * voxels.size()) cap *= 2;
   struct Slot {
     uint32_t id, tag;
   };
-  std::pmr::vector<Slot> slot(cap, Slot{kNone, 0}, mr);
+  std::pmr::vector<Slot> slot(cap, Slot{kNoNormal, 0}, mr);
   const NormalHash hash;
   constexpr size_t kAhead = 16;
   for (size_t v = 0; v < voxels.size(); ++v) {
@@ -555,40 +565,57 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
     const size_t hv = hash(key);
     const uint32_t tag = uint32_t(uint64_t(hv) >> 32);
     size_t i = hv & (cap - 1);
-    while (slot[i].id != kNone && !(slot[i].tag == tag && key_of(nrm[slot[i].id]) == key)) i = (i + 1) & (cap - 1);
-    if (slot[i].id == kNone) {
+    while (slot[i].id != kNoNormal && !(slot[i].tag == tag && key_of(nrm[slot[i].id]) == key))
+      i = (i + 1) & (cap - 1);
+    if (slot[i].id == kNoNormal) {
       slot[i] = {uint32_t(count.size()), tag};
       count.push_back(0);
       nrm.push_back(s.normals[voxels[v]]);
     }
     ++count[slot[i].id];
-    nid[v] = slot[i].id;
+    out.nid[v] = slot[i].id;
   }
-  // Classes of normals equal up to a row symmetry: keyed by the magnitudes
-  // of the components (x, then y and z sorted: what a row symmetry keeps),
-  // quantised far above the tolerance (two members straddle a cell's edge
-  // about once in 10^4: they only lose the sharing), then checked exactly.
-  const uint32_t nq = uint32_t(count.size());
-  const std::array<RowSymmetry, 16> syms = row_symmetries();
-  // Sorted by (the cell's hash, most shared first, q): a group of equal
-  // hashes holds every normal of its cells (a collision only adds normals
-  // the exact check turns away).
+  return out;
+}
+
+// Classes of normals equal up to a row symmetry, worked in byc's order (x: a
+// position there): rep_at[x], the position of x's class representative (the
+// most shared of it, the first met); class_count and group_end at the
+// representatives.
+struct NormalClasses {
+  std::pmr::vector<uint32_t> byc;  // normal numbers, by (the cell's hash, most shared first, number)
+  std::pmr::vector<uint32_t> rep_at, class_count, group_end;
+  NormalClasses(uint32_t nq, std::pmr::memory_resource* mr)
+      : byc(nq, mr), rep_at(nq, mr), class_count(nq, 0, mr), group_end(nq, 0, mr) {}
+  // The members of the class represented at rx, in byc's order (rx first):
+  // all in rx's group.
+  template <class F>
+  void for_members(uint32_t rx, F&& f) const {
+    for (uint32_t x = rx; x < group_end[rx]; ++x)
+      if (rep_at[x] == rx) f(byc[x]);
+  }
+};
+
+// Keyed by the magnitudes of the components (x, then y and z sorted: what a
+// row symmetry keeps), quantised far above the tolerance (two members
+// straddle a cell's edge about once in 10^4: they only lose the sharing),
+// then checked exactly. A group of equal hashes holds every normal of its
+// cells (a collision only adds normals the exact check turns away); a group
+// of one normal, the most common, reads nothing else.
+NormalClasses group_classes(const NormalCounts& nc, const std::array<RowSymmetry, 16>& syms,
+                            std::pmr::memory_resource* mr) {
+  const uint32_t nq = uint32_t(nc.count.size());
+  const NormalHash hash;
   std::pmr::vector<std::pair<uint64_t, uint64_t>> keyed(nq, mr);
   for (uint32_t q = 0; q < nq; ++q) {
-    const Vec3& n = nrm[q];
+    const Vec3& n = nc.nrm[q];
     const double a = std::fabs(n.x), b = std::fabs(n.y), c = std::fabs(n.z);
     const uint64_t c0 = uint64_t(a * 1e10), c1 = uint64_t(std::min(b, c) * 1e10), c2 = uint64_t(std::max(b, c) * 1e10);
-    keyed[q] = {uint64_t(hash(NormalKey{{c0, c1, c2}})), (uint64_t(UINT32_MAX - count[q]) << 32) | q};
+    keyed[q] = {uint64_t(hash(NormalKey{{c0, c1, c2}})), (uint64_t(UINT32_MAX - nc.count[q]) << 32) | q};
   }
   std::sort(keyed.begin(), keyed.end());
-  std::pmr::vector<uint32_t> byc(nq, mr);
-  for (uint32_t q = 0; q < nq; ++q) byc[q] = uint32_t(keyed[q].second);
-  // Worked in byc's order (x: a position there; a normal's count is in its
-  // key): rep_at[x], the position of x's class representative (the most
-  // shared of it, the first met); class_count and group_end at the
-  // representatives. A group of one normal, the most common, reads nothing
-  // else.
-  std::pmr::vector<uint32_t> rep_at(nq, mr), class_count(nq, 0, mr), group_end(nq, 0, mr);
+  NormalClasses out(nq, mr);
+  for (uint32_t q = 0; q < nq; ++q) out.byc[q] = uint32_t(keyed[q].second);
   auto count_at = [&](size_t x) { return uint32_t(UINT32_MAX - uint32_t(keyed[x].second >> 32)); };
   std::pmr::vector<uint32_t> group_reps(mr);
   for (size_t g0 = 0; g0 < nq;) {
@@ -598,9 +625,9 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
     for (size_t x = g0; x < g1; ++x) {
       uint32_t rx = uint32_t(x);
       if (g1 > g0 + 1) {
-        const Vec3& n = nrm[byc[x]];
+        const Vec3& n = nc.nrm[out.byc[x]];
         for (size_t gr = 0; gr < group_reps.size() && rx == x; ++gr) {
-          const Vec3& nr = nrm[byc[group_reps[gr]]];
+          const Vec3& nr = nc.nrm[out.byc[group_reps[gr]]];
           for (const RowSymmetry& y : syms)
             if (near(y.apply(nr), n)) {
               rx = group_reps[gr];
@@ -610,29 +637,31 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
       }
       if (rx == x) {
         group_reps.push_back(rx);
-        group_end[rx] = uint32_t(g1);
+        out.group_end[rx] = uint32_t(g1);
       }
-      rep_at[x] = rx;
-      class_count[rx] += count_at(x);
+      out.rep_at[x] = rx;
+      out.class_count[rx] += count_at(x);
     }
     g0 = g1;
   }
-  std::pmr::vector<uint32_t> classes(mr);  // representatives' positions
-  for (uint32_t x = 0; x < nq; ++x)
-    if (rep_at[x] == x && class_count[x] >= min_voxels) classes.push_back(x);
+  return out;
+}
+
+// The representatives' positions of the classes that get templates: at
+// least min_voxels voxels, the most shared first, while their estimated
+// rows fit max_rows. Each template's estimate is each box's bounding rows
+// (only the representatives' templates are built, so only they count), in
+// double: a gripper file's long boxes at a fine leaf would wrap a 64-bit
+// count (and per * rolls could wrap to 0).
+std::pmr::vector<uint32_t> chosen_classes(const NormalClasses& c, const BoxSet& bs, uint32_t rolls, uint32_t min_voxels,
+                                          uint64_t max_rows, std::pmr::memory_resource* mr) {
+  std::pmr::vector<uint32_t> classes(mr);
+  for (uint32_t x = 0; x < uint32_t(c.rep_at.size()); ++x)
+    if (c.rep_at[x] == x && c.class_count[x] >= min_voxels) classes.push_back(x);
   std::sort(classes.begin(), classes.end(), [&](uint32_t a, uint32_t b) {
-    return class_count[a] > class_count[b] || (class_count[a] == class_count[b] && byc[a] < byc[b]);
+    return c.class_count[a] > c.class_count[b] || (c.class_count[a] == c.class_count[b] && c.byc[a] < c.byc[b]);
   });
-  // The members of the class represented at rx, in byc's order (rx first):
-  // all in rx's group.
-  auto for_members = [&](uint32_t rx, auto&& f) {
-    for (uint32_t x = rx; x < group_end[rx]; ++x)
-      if (rep_at[x] == rx) f(byc[x]);
-  };
-  // Estimated rows of one template: each box's bounding rows. Only the
-  // representatives' templates are built, so only they count.
-  // In double: a gripper file's long boxes at a fine leaf would wrap a
-  // 64-bit count (and per * rolls could wrap to 0).
+  const double h = bs.leaf;
   auto rows_of = [&](const Box& b) {
     const double d = std::sqrt((b.hi.x - b.lo.x) * (b.hi.x - b.lo.x) + (b.hi.y - b.lo.y) * (b.hi.y - b.lo.y) +
                                (b.hi.z - b.lo.z) * (b.hi.z - b.lo.z)) / h + 3;
@@ -640,62 +669,90 @@ void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, 
   };
   double per = rows_of(bs.region);
   for (uint32_t b = 0; b < bs.nbody; ++b) per += rows_of(bs.body[b]);
-  const uint64_t most = per > 0 ? uint64_t(std::floor(double(max_rows) / (per * rolls_))) : 0;
+  const uint64_t most = per > 0 ? uint64_t(std::floor(double(max_rows) / (per * rolls))) : 0;
   if (classes.size() > most) classes.resize(size_t(most));
+  return classes;
+}
+
+// The representative's roll whose frame, mirrored by a row symmetry, is
+// member normal nm's frame at roll k (k itself, or R - k where the symmetry
+// turns the roll round), up to a flip of the gripper's x or z under which
+// its boxes are the same set (flip_ok); false when there is none.
+bool mapped_roll(const Vec3& nm, const Vec3& nr, uint32_t k, uint32_t rolls, const double* rc, const double* rsn,
+                 const std::array<RowSymmetry, 16>& syms, const bool flip_ok[4], uint32_t& kr_out,
+                 RowSymmetry& sym_out) {
+  const double flips[4][2] = {{1, 1}, {-1, 1}, {1, -1}, {-1, -1}};
+  const Frame fm = candidate_frame_cs(Vec3{0, 0, 0}, nm, 0, rc[k], rsn[k]);
+  for (size_t q = 0; q < syms.size(); ++q) {
+    const RowSymmetry& y = syms[q];
+    if (!near(y.apply(nr), nm)) continue;
+    for (uint32_t kr : {k, (rolls - k) % rolls}) {
+      const Frame fr = candidate_frame_cs(Vec3{0, 0, 0}, nr, 0, rc[kr], rsn[kr]);
+      const Vec3 ax = y.apply(fr.x), az = y.apply(fr.z);
+      bool found = false;
+      for (int f = 0; f < 4 && !found; ++f)
+        found = flip_ok[f] && near(y.apply(fr.y), fm.y) &&
+                near(Vec3{flips[f][0] * ax.x, flips[f][0] * ax.y, flips[f][0] * ax.z}, fm.x) &&
+                near(Vec3{flips[f][1] * az.x, flips[f][1] * az.y, flips[f][1] * az.z}, fm.z);
+      if (found) {
+        kr_out = kr;
+        sym_out = y;
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+void SpanTemplates::plan(const Surface& s, const std::vector<uint32_t>& voxels, const BoxSet& bs,
+                         const GridShape& shape, uint32_t min_voxels, uint64_t max_rows) {
+  // The plan's own arrays, in one arena of huge pages (as the members'),
+  // about 110 bytes a voxel at the most.
+  const auto scratch = huge_page_arena(112 * voxels.size() + (size_t(1) << 16));
+  std::pmr::memory_resource* mr = scratch.get();
+  margin_ = template_margin(bs, shape, standoff_);
+  const NormalCounts nc = count_normals(s, voxels, mr);
+  const uint32_t nq = uint32_t(nc.count.size());
+  const std::array<RowSymmetry, 16> syms = row_symmetries();
+  const NormalClasses cls = group_classes(nc, syms, mr);
+  const std::pmr::vector<uint32_t> classes = chosen_classes(cls, bs, rolls_, min_voxels, max_rows, mr);
+  // The normals planned, class by class; every swept voxel's number.
   std::pmr::vector<uint32_t> number(nq, kNone, mr);
   normal_.reserve(nq);
   for (uint32_t rx : classes)
-    for_members(rx, [&](uint32_t q) {
+    cls.for_members(rx, [&](uint32_t q) {
       number[q] = uint32_t(normal_.size());
-      normal_.push_back(nrm[q]);
+      normal_.push_back(nc.nrm[q]);
     });
   if (normal_.empty()) return;
   of_voxel_.resize(voxels.size());
-  for (size_t v = 0; v < voxels.size(); ++v) of_voxel_[v] = number[nid[v]];
+  for (size_t v = 0; v < voxels.size(); ++v) of_voxel_[v] = number[nc.nid[v]];
   use_.assign(normal_.size() * rolls_, Use{});
   // Built: every roll of each representative.
   for (uint32_t rx : classes)
     for (uint32_t k = 0; k < rolls_; ++k) {
-      const uint32_t slot = number[byc[rx]] * rolls_ + k;
+      const uint32_t slot = number[cls.byc[rx]] * rolls_ + k;
       use_[slot].tpl = uint32_t(built_slot_.size());
       built_slot_.push_back(slot);
     }
   tpl_.resize(built_slot_.size());
   ok_.assign(tpl_.size(), 0);
-  // Mapped: a member's roll k uses the representative's roll whose frame its
-  // own is, mirrored by a row symmetry (k itself, or R - k where the
-  // symmetry turns the roll round), up to a flip of the gripper's x or z
-  // under which its boxes are the same set; a roll without such a match
-  // gets no template.
+  // Mapped: each other member's roll uses the representative's roll that
+  // mapped_roll finds; a roll without one gets no template.
   const bool flip_ok[4] = {true, boxes_symmetric(bs, -1, 1), boxes_symmetric(bs, 1, -1), boxes_symmetric(bs, -1, -1)};
-  const double flips[4][2] = {{1, 1}, {-1, 1}, {1, -1}, {-1, -1}};
   std::pmr::vector<double> rc(rolls_, mr), rsn(rolls_, mr);  // the rolls' cosines and sines, once (no libm call a frame)
   for (uint32_t k = 0; k < rolls_; ++k) roll_cos_sin(k, rolls_, rc[k], rsn[k]);
   for (uint32_t rx : classes)
-    for_members(rx, [&](uint32_t m) {
-      const uint32_t r = byc[rx];
+    cls.for_members(rx, [&](uint32_t m) {
+      const uint32_t r = cls.byc[rx];
       if (m == r) return;
-      const Vec3& nm = nrm[m];
-      const Vec3& nr = nrm[r];
       for (uint32_t k = 0; k < rolls_; ++k) {
-        const Frame fm = candidate_frame_cs(Vec3{0, 0, 0}, nm, 0, rc[k], rsn[k]);
-        bool found = false;
-        for (size_t q = 0; q < syms.size() && !found; ++q) {
-          const RowSymmetry& y = syms[q];
-          if (!near(y.apply(nr), nm)) continue;
-          for (uint32_t kr : {k, (rolls_ - k) % rolls_}) {
-            const Frame fr = candidate_frame_cs(Vec3{0, 0, 0}, nr, 0, rc[kr], rsn[kr]);
-            const Vec3 ax = y.apply(fr.x), az = y.apply(fr.z);
-            for (int f = 0; f < 4 && !found; ++f)
-              found = flip_ok[f] && near(y.apply(fr.y), fm.y) &&
-                      near(Vec3{flips[f][0] * ax.x, flips[f][0] * ax.y, flips[f][0] * ax.z}, fm.x) &&
-                      near(Vec3{flips[f][1] * az.x, flips[f][1] * az.y, flips[f][1] * az.z}, fm.z);
-            if (found) {
-              use_[number[m] * rolls_ + k] = {use_[number[r] * rolls_ + kr].tpl, y};
-              break;
-            }
-          }
-        }
+        uint32_t kr = 0;
+        RowSymmetry y;
+        if (mapped_roll(nc.nrm[m], nc.nrm[r], k, rolls_, rc.data(), rsn.data(), syms, flip_ok, kr, y))
+          use_[number[m] * rolls_ + k] = {use_[number[r] * rolls_ + kr].tpl, y};
       }
     });
 }

@@ -1,6 +1,7 @@
 #include "graspmap/target.hpp"
 
 #include "graspmap/sweep.hpp"
+#include "backends/cuda/cuda_backend.hpp"
 
 #include <omp.h>
 

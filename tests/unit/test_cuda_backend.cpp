@@ -16,7 +16,7 @@
 #include "graspmap/metric_set.hpp"
 #include "graspmap/plugin_host.hpp"
 #include "graspmap/sweep.hpp"
-#include "graspmap/sweep_device.hpp"
+#include "backends/cuda/sweep_device.hpp"
 #include "graspmap/target.hpp"
 #include "backend_compare.hpp"
 #include "plugin_test_util.hpp"

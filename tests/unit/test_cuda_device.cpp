@@ -13,7 +13,7 @@
 #include "backend_compare.hpp"
 #include "graspmap/metric_set.hpp"
 #include "graspmap/sweep.hpp"
-#include "graspmap/sweep_device.hpp"
+#include "backends/cuda/sweep_device.hpp"
 #include "graspmap/target.hpp"
 #include "plugin_test_util.hpp"
 

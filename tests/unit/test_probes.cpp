@@ -6,7 +6,8 @@
 
 #include "graspmap/pose.hpp"
 #include "graspmap/probes.hpp"
-#include "graspmap/octree_oracle.hpp"
+#include "backends/reference/octree_oracle.hpp"
+#include "backends/reference/reference_probe.hpp"
 #include "test_grids.hpp"
 
 using namespace graspmap;
@@ -172,7 +173,7 @@ static void compare_paths(const Gripper& gr, double h, uint32_t seed, int poses,
     gm_probes pf, pr, pb;
     probe_fast(g, s, st, f, pf, rf.data());
     probe_reference(g, s, st, f, OctreeOracle{tree.get()}, pr, rr.data());
-    probe_fast(g, s, st, f, pb, rb.data(), &bricks);
+    probe_fast(g, s, st, f, pb, rb.data(), FastProbeOptions(&bricks));
     ASSERT_EQ(terms_of(pf), terms_of(pr)) << "pose " << t;
     ASSERT_EQ(terms_of(pb), terms_of(pr)) << "pose " << t << " (brick index)";
     ASSERT_EQ(pf.region_total, pr.region_total);
@@ -221,7 +222,7 @@ TEST(Probes, FastMatchesReferenceOnAxisAlignedRolls) {
       for (uint32_t k = 0; k < 4; ++k) {
         Frame f = candidate_frame(voxel_centre(s.voxels[v], h), nn, (n % 3) * 0.5 * h, k, 4);
         gm_probes pf, pr;
-        probe_fast(g, s, st, f, pf, rf.data(), &bricks);
+        probe_fast(g, s, st, f, pf, rf.data(), FastProbeOptions(&bricks));
         probe_reference(g, s, st, f, OctreeOracle{tree.get()}, pr, rr.data());
         ASSERT_EQ(terms_of(pf), terms_of(pr)) << "voxel " << v << " roll " << k;
         ++n;
@@ -268,7 +269,9 @@ TEST(Probes, RollEnvelopeProofKeepsEveryTerm) {
         EXPECT_FALSE(box_has_occupied(g.view(), st.boxes.body[base], h, st.eps, f, nullptr));
       }
       gm_probes pf, pr;
-      probe_fast(g, s, st, f, pf, nullptr, &bricks, nullptr, free_body);
+      FastProbeOptions o(&bricks);
+      o.free_body = free_body;
+      probe_fast(g, s, st, f, pf, nullptr, o);
       probe_reference(g, s, st, f, OctreeOracle{tree.get()}, pr, nullptr);
       ASSERT_EQ(terms_of(pf), terms_of(pr)) << "pose " << t << " roll " << k;
     }

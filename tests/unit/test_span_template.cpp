@@ -128,13 +128,14 @@ TEST(SpanTemplate, TemplatedTermsAreTheSolvedPath) {
           const Frame f = candidate_frame(voxel_centre(t.surface.voxels[si], t.leaf), t.surface.normals[si],
                                           c.standoff, k, R);
           gm_probes a, b;
-          probe_fast(grid, t.surface, setup, f, a, rays.data(), &bricks, nullptr, 0, nullptr, tp,
-                     t.surface.voxels[si]);
-          probe_fast(grid, t.surface, setup, f, b, rays.data(), &bricks, nullptr, 0, nullptr);
+          FastProbeOptions solved(&bricks), spans(&bricks);
+          spans.through(tp, t.surface.voxels[si]);
+          probe_fast(grid, t.surface, setup, f, a, rays.data(), spans);
+          probe_fast(grid, t.surface, setup, f, b, rays.data(), solved);
           ASSERT_TRUE(terms_of(a) == terms_of(b)) << "voxel " << si << " roll " << k;
-          const bool sa = probe_fast(grid, t.surface, setup, f, a, rays.data(), &bricks, nullptr, 0, &floor, tp,
-                                     t.surface.voxels[si]);
-          const bool sb = probe_fast(grid, t.surface, setup, f, b, rays.data(), &bricks, nullptr, 0, &floor);
+          solved.floor = spans.floor = &floor;
+          const bool sa = probe_fast(grid, t.surface, setup, f, a, rays.data(), spans);
+          const bool sb = probe_fast(grid, t.surface, setup, f, b, rays.data(), solved);
           ASSERT_EQ(sa, sb) << "voxel " << si << " roll " << k;
           ASSERT_EQ(a.region_total, b.region_total);
           ASSERT_EQ(a.region_occupied, b.region_occupied);
@@ -231,7 +232,7 @@ TEST(SpanTemplate, CentreOnAFaceRefusesTheTemplate) {
         totals.insert(p.region_total);
         if (const TemplateRef tp = tpl.at(v, 0)) {
           gm_probes q;
-          probe_fast(grid, s, setup, f, q, rays.data(), nullptr, nullptr, 0, nullptr, tp, s.voxels[v]);
+          probe_fast(grid, s, setup, f, q, rays.data(), FastProbeOptions().through(tp, s.voxels[v]));
           ASSERT_TRUE(terms_of(p) == terms_of(q)) << v;
         }
       }
@@ -331,7 +332,7 @@ TEST(SpanTemplate, RefusedLatePartsLeaveTheSolvedPath) {
       const Frame f = candidate_frame(voxel_centre(s.voxels[v], h), s.normals[v], 0, 0, 1);
       gm_probes p, q;
       probe_fast(grid, s, setup, f, p, rays.data());
-      probe_fast(grid, s, setup, f, q, rays.data(), nullptr, nullptr, 0, nullptr, tp, s.voxels[v]);
+      probe_fast(grid, s, setup, f, q, rays.data(), FastProbeOptions().through(tp, s.voxels[v]));
       ASSERT_TRUE(terms_of(p) == terms_of(q)) << v;
       collisions.insert(p.collisions);
     }

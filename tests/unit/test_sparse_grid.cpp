@@ -11,7 +11,8 @@
 #include "graspmap/grid_layout.hpp"
 #include "graspmap/core/gripper.hpp"
 #include "graspmap/normals.hpp"
-#include "graspmap/octree_oracle.hpp"
+#include "backends/reference/octree_oracle.hpp"
+#include "backends/reference/reference_probe.hpp"
 #include "graspmap/pose.hpp"
 #include "graspmap/probes.hpp"
 #include "graspmap/surface.hpp"
@@ -147,9 +148,9 @@ TEST(SparseGrid, SurfaceNormalsAndProbesMatchDense) {
     for (uint32_t k = 0; k < 4; ++k) {
       Frame f = candidate_frame(voxel_centre(sd.voxels[v], h), sd.normals[v], 0, k, 4);
       gm_probes a, b, c;
-      probe_fast(p.dense, sd, setup, f, a, rd.data(), &bd);
-      probe_fast(p.sparse, ss, setup, f, b, rs.data(), &bs);
-      probe_fast(p.sparse, ss, setup, f, c, rs.data(), nullptr);
+      probe_fast(p.dense, sd, setup, f, a, rd.data(), FastProbeOptions(&bd));
+      probe_fast(p.sparse, ss, setup, f, b, rs.data(), FastProbeOptions(&bs));
+      probe_fast(p.sparse, ss, setup, f, c, rs.data());
       ASSERT_TRUE(terms_of(a) == terms_of(b)) << v << " " << k;
       ASSERT_TRUE(terms_of(a) == terms_of(c)) << v << " " << k;
     }
@@ -160,7 +161,7 @@ TEST(SparseGrid, SurfaceNormalsAndProbesMatchDense) {
   for (size_t v = 0; v < sd.voxels.size(); v += sd.voxels.size() / 12) {
     Frame f = candidate_frame(voxel_centre(sd.voxels[v], h), sd.normals[v], 0, 1, 4);
     gm_probes a, r;
-    probe_fast(p.dense, sd, setup, f, a, rd.data(), &bd);
+    probe_fast(p.dense, sd, setup, f, a, rd.data(), FastProbeOptions(&bd));
     probe_reference(p.sparse, ss, setup, f, oracle, r, rs.data());
     ASSERT_TRUE(terms_of(a) == terms_of(r)) << v;
   }

@@ -48,17 +48,9 @@ GM_HD_INLINE ProbeTerms terms_of(const gm_probes& p) {
 }
 // The inverse, with the candidate's rays (null when it has none).
 inline gm_probes probes_of(const ProbeTerms& t, const gm_ray* rays) {
-  gm_probes p{};
-  p.region_total = t.region_total;
-  p.region_occupied = t.region_occupied;
-  p.collisions = t.collisions;
-  p.rays = t.rays;
-  p.hits = t.hits;
-  p.hits_left = t.hits_left;
-  p.hits_right = t.hits_right;
-  p.hits_with_normal = t.hits_with_normal;
-  p.ray = t.rays ? rays : nullptr;
-  return p;
+  return {t.region_total, t.region_occupied, t.collisions, t.rays,
+          t.hits,         t.hits_left,       t.hits_right, t.hits_with_normal,
+          t.rays ? rays : nullptr};
 }
 
 // The gripper's boxes at one leaf, as plain data.
@@ -553,6 +545,13 @@ GM_HD_INLINE double coordinate_bound(const Frame& f, double corner, double h) {
 // rounding of the bounds and of the membership test, far below a voxel.
 GM_HD_INLINE double row_pad(double mag, double h) { return 1e-9 * mag / h + 1e-6; }
 
+// The box terms of a candidate, however they were counted.
+GM_HD_INLINE void set_box_terms(gm_probes& out, uint32_t total, uint32_t occupied, uint32_t collisions) {
+  out.region_total = total;
+  out.region_occupied = occupied;
+  out.collisions = collisions;
+}
+
 }  // namespace probe_detail
 
 // No cap on the collisions: every term is counted (the GPU's kernels, and
@@ -562,45 +561,54 @@ struct NoCollisionCap {
   GM_HD_INLINE uint32_t operator()(uint32_t, uint32_t) const { return UINT32_MAX; }
 };
 
-// region_total, region_occupied and collisions of one pose over a grid view
-// (DenseGridView, SparseGridView, or the grids themselves on the host).
-// `bricks` (optional, built from the same grid) lets body boxes that hang in
-// free space be skipped; every term is identical with or without it.
-//
-// `free_body` (bit b: body box b holds no occupied centre in this pose, as
-// proven by box_has_occupied on a box around it) lets those boxes be left
-// out; as with the bricks, every term is identical.
-//
-// `cap_of` (Cap::kActive, host only: ScoreFloor): the region is counted
-// first, then the body rows until the collisions reach cap_of(total,
-// occupied), where every selected score is settled; the collisions are then
-// that count or a little more, not all of them. Returns the cap (UINT32_MAX
-// without one): `out.collisions >= cap` says the count stopped there.
-template <class G, class Cap = NoCollisionCap>
-GM_HD_INLINE uint32_t probe_boxes_core(const G& g, const BoxSet& bs, const Frame& f, gm_probes& out,
-                                       const BrickView* bricks, ProbeStats* st, uint64_t free_body = 0,
-                                       Cap cap_of = Cap{}) {
-  using namespace probe_detail;
-  using Row = typename G::Row;
-  const int64_t gmi = g.shape().min.i, gnx = g.shape().nx;
-  const double h = bs.leaf, eps = bs.eps;
-  uint64_t words = 0, rows = 0, box_rows = 0, queries = 0;
-  const uint32_t nb = bs.nbody;
+namespace probe_detail {
 
-  // A bound on every coordinate magnitude the tests combine: |o| plus twice
-  // the farthest box corner plus a few voxels of index-range padding.
-  double corner = box_reach(bs.region);
-  for (uint32_t b = 0; b < nb; ++b) corner = hd_max(corner, box_reach(bs.body[b]));
-  const double mag = coordinate_bound(f, corner, h);
+// One candidate's box counts (probe_boxes_core) in its phases: the set-up
+// (the frame's row arithmetic, the region posed), the body boxes posed
+// (place_body), and walks over layers and rows (walk) that count the region
+// and the collisions. Every member is inlined into probe_boxes_core, so the
+// phases compile to the one function they were written as.
+template <class G>
+struct BoxWalk {
+  using Row = typename G::Row;
+  static constexpr int kB = 3;  // brick layers of 8 (BrickIndex::kShift)
+  const G& g;
+  const BoxSet& bs;
+  const Frame& f;
+  const BrickView* bricks;
+  ProbeStats* st;
+  uint64_t free_body;
+  int64_t gmi, gnx;
+  double h, eps, mag, pad;
+  uint32_t nb;
   FrameRows fr;
-  fr.set_frame(f, h, mag);
   PosedBox reg;
-  place_box(reg, bs.region, f, h, eps, mag);
-  reg.set_rows(fr);
   PosedBox bx[kMaxBodyBoxes];
+  uint32_t total = 0, occ = 0, coll = 0;
+  uint64_t words = 0, rows = 0, box_rows = 0, queries = 0;
+
+  GM_HD_INLINE BoxWalk(const G& grid, const BoxSet& boxes, const Frame& frame, const BrickView* brick_view,
+                       ProbeStats* stats, uint64_t free)
+      : g(grid), bs(boxes), f(frame), bricks(brick_view), st(stats), free_body(free) {
+    gmi = g.shape().min.i;
+    gnx = g.shape().nx;
+    h = bs.leaf;
+    eps = bs.eps;
+    nb = bs.nbody;
+    // A bound on every coordinate magnitude the tests combine: |o| plus twice
+    // the farthest box corner plus a few voxels of index-range padding.
+    double corner = box_reach(bs.region);
+    for (uint32_t b = 0; b < nb; ++b) corner = hd_max(corner, box_reach(bs.body[b]));
+    mag = coordinate_bound(f, corner, h);
+    fr.set_frame(f, h, mag);
+    place_box(reg, bs.region, f, h, eps, mag);
+    reg.set_rows(fr);
+    pad = row_pad(mag, h);
+  }
+
   // The body boxes of `mask` that can meet an occupied voxel at all, posed;
   // `all` grows to their rows.
-  auto place_body = [&](IndexRange& all, uint64_t mask, bool use_bricks = true) GM_LAMBDA_INLINE {
+  GM_HD_INLINE void place_body(IndexRange& all, uint64_t mask, bool use_bricks = true) {
     for (uint32_t b = 0; b < nb; ++b) {
       if (!((mask >> b) & 1u)) continue;
       PosedBox& p = bx[b];
@@ -617,25 +625,95 @@ GM_HD_INLINE uint32_t probe_boxes_core(const G& g, const BoxSet& bs, const Frame
         all.hi[a] = hd_max(all.hi[a], p.r.hi[a]);
       }
     }
-  };
-  const Index3 gmin = g.shape().min;
-  const int64_t gny = g.shape().ny, gnz = g.shape().nz;
-  constexpr int kB = 3;  // brick layers of 8 (BrickIndex::kShift)
-  uint32_t total = 0, occ = 0, coll = 0;
-  const double pad = row_pad(mag, h);
+  }
+
+  // The body boxes of `use` that hold layer k and whose brick layer (8
+  // values of k) meets an occupied brick, into act[0, returned), sorted by
+  // their first row; [j0, j1] grows to their rows.
+  GM_HD_INLINE uint32_t layer_boxes(int64_t k, uint64_t use, bool use_bricks, uint8_t* act, int64_t& j0, int64_t& j1,
+                                    uint64_t& w_queries) {
+    const Index3 gmin = g.shape().min;
+    const int64_t kb = (k - gmin.k) >> kB;
+    uint32_t na = 0;
+    for (uint32_t b = 0; b < nb; ++b) {
+      PosedBox& p = bx[b];
+      if (!((use >> b) & 1u) || !p.active || k < p.r.lo[2] || k > p.r.hi[2]) continue;
+      if (bricks && use_bricks) {
+        if (kb != p.cur_kb) {
+          p.cur_kb = kb;
+          const int64_t bk0 = gmin.k + (kb << kB);
+          ++w_queries;
+          p.column_any = bricks->any(p.r.lo[0], p.r.hi[0], p.r.lo[1], p.r.hi[1], hd_max(p.r.lo[2], bk0),
+                                     hd_min(p.r.hi[2], bk0 + (1 << kB) - 1));
+        }
+        if (!p.column_any) continue;
+      }
+      p.slice_layer(k, pad);
+      if (p.j0 > p.j1) continue;
+      p.set_layer(k);
+      // Kept sorted by the first row (insertion; na is small), so that the
+      // row walk takes boxes in as their rows begin.
+      uint32_t t = na++;
+      for (; t > 0 && bx[act[t - 1]].j0 > p.j0; --t) act[t] = act[t - 1];
+      act[t] = uint8_t(b);
+      j0 = hd_min(j0, p.j0);
+      j1 = hd_max(j1, p.j1);
+    }
+    return na;
+  }
+
+  // Occupied centres of row `row` among [a, c] (for the statistics, the
+  // words it reads into w_words).
+  GM_HD_INLINE uint64_t count_span(const Row& row, int64_t a, int64_t c, uint64_t& w_words) const {
+    if (st) w_words += span_words(gmi, gnx, a, c);
+    return count_row_span(row, gmi, gnx, a, c);
+  }
+
+  // The occupied centres of the union of the body intervals iv[0, n) (each
+  // voxel once) outside the region's interval [r0, r1] (empty: r0 > r1).
+  GM_HD_INLINE uint32_t union_outside(const Row& row, Span* iv, uint32_t n, int64_t r0, int64_t r1,
+                                      uint64_t& w_words) const {
+    for (uint32_t q = 1; q < n; ++q)  // insertion sort by start: n is small
+      for (uint32_t t = q; t > 0 && iv[t].a < iv[t - 1].a; --t) {
+        const Span tmp = iv[t];
+        iv[t] = iv[t - 1];
+        iv[t - 1] = tmp;
+      }
+    auto count = [&](int64_t a, int64_t c) GM_LAMBDA_INLINE {
+      if (r0 <= r1) {  // subtract [r0, r1]
+        uint64_t m = 0;
+        if (a < r0) m += count_span(row, a, hd_min(c, r0 - 1), w_words);
+        if (c > r1) m += count_span(row, hd_max(a, r1 + 1), c, w_words);
+        return m;
+      }
+      return count_span(row, a, c, w_words);
+    };
+    uint32_t sum = 0;
+    int64_t ca = iv[0].a, cc = iv[0].c;
+    for (uint32_t q = 1; q < n; ++q) {
+      if (iv[q].a <= cc + 1) {
+        cc = hd_max(cc, iv[q].c);
+      } else {
+        sum += uint32_t(count(ca, cc));
+        ca = iv[q].a;
+        cc = iv[q].c;
+      }
+    }
+    return sum + uint32_t(count(ca, cc));
+  }
+
   // One walk over the layers of `all`: the region's counts when
   // `count_region`, the collisions of the body boxes of `use`, each voxel
   // once, less the region's (the region's interval then only where a body
   // interval needs it), stopping once they reach `cap`. The counts are the
   // walk's locals (kept in registers; written back once).
-  auto walk = [&](const IndexRange& all, bool count_region, uint64_t use, uint32_t cap, bool use_bricks = true) GM_LAMBDA_INLINE {
+  GM_HD_INLINE void walk(const IndexRange& all, bool count_region, uint64_t use, uint32_t cap,
+                         bool use_bricks = true) {
+    const Index3 gmin = g.shape().min;
+    const int64_t gny = g.shape().ny, gnz = g.shape().nz;
     Span iv[kMaxBodyBoxes];
     uint32_t w_total = 0, w_occ = 0, w_coll = coll;
     uint64_t w_words = 0, w_rows = 0, w_box_rows = 0, w_queries = 0;
-    auto cnt = [&](const Row& r, int64_t a, int64_t c) GM_LAMBDA_INLINE {
-      if (st) w_words += span_words(gmi, gnx, a, c);
-      return count_row_span(r, gmi, gnx, a, c);
-    };
     for (int64_t k = all.lo[2]; k <= all.hi[2]; ++k) {
       fr.set_k(k);
       // The j-range this layer needs: the union over the boxes that hold k.
@@ -649,35 +727,8 @@ GM_HD_INLINE uint32_t probe_boxes_core(const G& g, const BoxSet& bs, const Frame
           j1 = reg.j1;
         }
       }
-      // The body boxes that hold layer k and whose brick layer (8 values of
-      // k) meets an occupied brick: the others need no row of this layer.
-      const int64_t kb = (k - gmin.k) >> kB;
       uint8_t act[kMaxBodyBoxes];
-      uint32_t na = 0;
-      for (uint32_t b = 0; b < nb; ++b) {
-        PosedBox& p = bx[b];
-        if (!((use >> b) & 1u) || !p.active || k < p.r.lo[2] || k > p.r.hi[2]) continue;
-        if (bricks && use_bricks) {
-          if (kb != p.cur_kb) {
-            p.cur_kb = kb;
-            const int64_t bk0 = gmin.k + (kb << kB);
-            ++w_queries;
-            p.column_any = bricks->any(p.r.lo[0], p.r.hi[0], p.r.lo[1], p.r.hi[1], hd_max(p.r.lo[2], bk0),
-                                       hd_min(p.r.hi[2], bk0 + (1 << kB) - 1));
-          }
-          if (!p.column_any) continue;
-        }
-        p.slice_layer(k, pad);
-        if (p.j0 > p.j1) continue;
-        p.set_layer(k);
-        // Kept sorted by the first row (insertion; na is small), so that the
-        // row walk below takes boxes in as their rows begin.
-        uint32_t t = na++;
-        for (; t > 0 && bx[act[t - 1]].j0 > p.j0; --t) act[t] = act[t - 1];
-        act[t] = uint8_t(b);
-        j0 = hd_min(j0, p.j0);
-        j1 = hd_max(j1, p.j1);
-      }
+      const uint32_t na = layer_boxes(k, use, use_bricks, act, j0, j1, w_queries);
       if (j0 > j1) continue;
       const int64_t dk = k - gmin.k;
       const bool dk_ok = dk >= 0 && dk < gnz;
@@ -701,7 +752,7 @@ GM_HD_INLINE uint32_t probe_boxes_core(const G& g, const BoxSet& bs, const Frame
               live &= ~(uint64_t(1) << q);
               continue;
             }
-            if (cnt(row, p.r.lo[0], p.r.hi[0]) == 0) continue;  // cheapest first
+            if (count_span(row, p.r.lo[0], p.r.hi[0], w_words) == 0) continue;  // cheapest first
             int64_t a, c;
             ++w_box_rows;
             if (box_row(fr, p, fj, j, p.r.lo[0], p.r.hi[0], a, c)) iv[n++] = {a, c};
@@ -714,7 +765,7 @@ GM_HD_INLINE uint32_t probe_boxes_core(const G& g, const BoxSet& bs, const Frame
           if (box_row(fr, reg, fj, j, reg.r.lo[0], reg.r.hi[0], r0, r1)) {
             if (count_region) {
               w_total += uint32_t(r1 - r0 + 1);
-              w_occ += uint32_t(cnt(row, r0, r1));
+              w_occ += uint32_t(count_span(row, r0, r1, w_words));
             }
           } else {
             r0 = 1;
@@ -722,33 +773,7 @@ GM_HD_INLINE uint32_t probe_boxes_core(const G& g, const BoxSet& bs, const Frame
           }
         }
         if (n == 0) continue;
-        // Union of the body intervals (each voxel once), minus the region's.
-        for (uint32_t q = 1; q < n; ++q)  // insertion sort by start: n is small
-          for (uint32_t t = q; t > 0 && iv[t].a < iv[t - 1].a; --t) {
-            const Span tmp = iv[t];
-            iv[t] = iv[t - 1];
-            iv[t - 1] = tmp;
-          }
-        auto count = [&](int64_t a, int64_t c) GM_LAMBDA_INLINE {
-          if (r0 <= r1) {  // subtract [r0, r1]
-            uint64_t m = 0;
-            if (a < r0) m += cnt(row, a, hd_min(c, r0 - 1));
-            if (c > r1) m += cnt(row, hd_max(a, r1 + 1), c);
-            return m;
-          }
-          return cnt(row, a, c);
-        };
-        int64_t ca = iv[0].a, cc = iv[0].c;
-        for (uint32_t q = 1; q < n; ++q) {
-          if (iv[q].a <= cc + 1) {
-            cc = hd_max(cc, iv[q].c);
-          } else {
-            w_coll += uint32_t(count(ca, cc));
-            ca = iv[q].a;
-            cc = iv[q].c;
-          }
-        }
-        w_coll += uint32_t(count(ca, cc));
+        w_coll += union_outside(row, iv, n, r0, r1, w_words);
         if (w_coll >= cap) goto done;
       }
     }
@@ -760,64 +785,92 @@ GM_HD_INLINE uint32_t probe_boxes_core(const G& g, const BoxSet& bs, const Frame
     rows += w_rows;
     box_rows += w_box_rows;
     queries += w_queries;
-  };
-  const uint64_t every = nb >= 64 ? ~uint64_t(0) : (uint64_t(1) << nb) - 1;
-  uint32_t cap = UINT32_MAX;
-  if constexpr (!Cap::kActive) {
-    IndexRange all = reg.r;
-    place_body(all, every);
-    walk(all, true, every, UINT32_MAX);
-  } else {
-    // The region first: its counts give the cap; then the body until it.
+  }
+
+  // With a cap: the region first (its counts give the cap), then the jaws
+  // (BoxSet::jaws): their collisions alone, each voxel once, are a lower
+  // bound of the body's and settle most candidates (measured on the
+  // satellite: fewer instructions than all boxes at once, or than the jaws
+  // and the boxes touching the region). If they do not, the whole body is
+  // counted afresh, up to the cap.
+  template <class Cap>
+  GM_HD_INLINE uint32_t count_to_cap(uint64_t every, const Cap& cap_of) {
     walk(reg.r, true, 0, UINT32_MAX);
-    cap = cap_of(total, occ);
-    if (nb > 0 && cap > 0) {
-      // The jaws first (BoxSet::jaws): their collisions alone, each voxel
-      // once, are a lower bound of the body's and settle most candidates
-      // (measured on the satellite: fewer instructions than all boxes at
-      // once, or than the jaws and the boxes touching the region). If they
-      // do not, the whole body is counted afresh.
-      const uint64_t jaws = bs.jaws & every;
-      IndexRange all;
-      for (int a = 0; a < 3; ++a) {
-        all.lo[a] = INT64_MAX;
-        all.hi[a] = INT64_MIN;
+    const uint32_t cap = cap_of(total, occ);
+    if (nb == 0 || cap == 0) return cap;
+    const uint64_t jaws = bs.jaws & every;
+    IndexRange all;
+    for (int a = 0; a < 3; ++a) {
+      all.lo[a] = INT64_MAX;
+      all.hi[a] = INT64_MIN;
+    }
+    if (jaws != 0 && jaws != every) {
+      // Jaws apart are walked one by one, so that the first one alone can
+      // settle; overlapping ones together, each voxel once. Their brick
+      // tests are left out: they lie in the material as often as the region
+      // does.
+      auto walk_jaws = [&](uint64_t mask) GM_LAMBDA_INLINE {
+        IndexRange jr = all;
+        place_body(jr, mask, false);
+        walk(jr, false, mask, cap, false);
+      };
+      if (bs.jaws_apart) {
+        for (uint64_t m = jaws; m && coll < cap; m &= m - 1) walk_jaws(uint64_t(1) << lowest_bit(m));
+      } else {
+        walk_jaws(jaws);
       }
-      bool settled = false;
-      if (jaws != 0 && jaws != every) {
-        // Jaws apart are walked one by one, so that the first one alone
-        // can settle; overlapping ones together, each voxel once. Their
-        // brick tests are left out: they lie in the material as often as
-        // the region does.
-        auto walk_jaws = [&](uint64_t mask) GM_LAMBDA_INLINE {
-          IndexRange jr = all;
-          place_body(jr, mask, false);
-          walk(jr, false, mask, cap, false);
-        };
-        if (bs.jaws_apart) {
-          for (uint64_t m = jaws; m && coll < cap; m &= m - 1) walk_jaws(uint64_t(1) << lowest_bit(m));
-        } else {
-          walk_jaws(jaws);
-        }
-        settled = coll >= cap;
-        if (!settled) coll = 0;
-      }
-      if (!settled) {
-        place_body(all, every);
-        walk(all, false, every, cap);
-      }
+      if (coll >= cap) return cap;
+      coll = 0;
+    }
+    place_body(all, every);
+    walk(all, false, every, cap);
+    return cap;
+  }
+
+  // The terms into `out`, and what the walks touched into the statistics.
+  GM_HD_INLINE void finish(gm_probes& out) const {
+    set_box_terms(out, total, occ, coll);
+    if (st) {
+      st->rows += rows;
+      st->box_rows += box_rows;
+      st->tests += fr.tests;
+      st->span_words += words;
+      st->brick_queries += queries;
     }
   }
-  out.region_total = total;
-  out.region_occupied = occ;
-  out.collisions = coll;
-  if (st) {
-    st->rows += rows;
-    st->box_rows += box_rows;
-    st->tests += fr.tests;
-    st->span_words += words;
-    st->brick_queries += queries;
+};
+
+}  // namespace probe_detail
+
+// region_total, region_occupied and collisions of one pose over a grid view
+// (DenseGridView, SparseGridView, or the grids themselves on the host).
+// `bricks` (optional, built from the same grid) lets body boxes that hang in
+// free space be skipped; every term is identical with or without it.
+//
+// `free_body` (bit b: body box b holds no occupied centre in this pose, as
+// proven by box_has_occupied on a box around it) lets those boxes be left
+// out; as with the bricks, every term is identical.
+//
+// `cap_of` (Cap::kActive, host only: ScoreFloor): the region is counted
+// first, then the body rows until the collisions reach cap_of(total,
+// occupied), where every selected score is settled; the collisions are then
+// that count or a little more, not all of them. Returns the cap (UINT32_MAX
+// without one): `out.collisions >= cap` says the count stopped there.
+template <class G, class Cap = NoCollisionCap>
+GM_HD_INLINE uint32_t probe_boxes_core(const G& g, const BoxSet& bs, const Frame& f, gm_probes& out,
+                                       const BrickView* bricks, ProbeStats* st, uint64_t free_body = 0,
+                                       Cap cap_of = Cap{}) {
+  probe_detail::BoxWalk<G> w(g, bs, f, bricks, st, free_body);
+  const uint64_t every = bs.nbody >= 64 ? ~uint64_t(0) : (uint64_t(1) << bs.nbody) - 1;
+  uint32_t cap = UINT32_MAX;
+  if constexpr (!Cap::kActive) {
+    IndexRange all = w.reg.r;
+    w.place_body(all, every);
+    w.walk(all, true, every, UINT32_MAX);
+  } else {
+    cap = w.count_to_cap(every, cap_of);
   }
+  w.finish(out);
   return cap;
 }
 

@@ -1,9 +1,9 @@
 // The probes of one candidate (spec section 5): region counts, collisions and
 // jaw rays. The fast path counts with row spans and popcounts on the dense
-// grid; the reference path (probe_reference) tests every voxel centre of the
-// box's bounding box through any occupancy oracle, e.g. liboctomap's search.
-// Both share box_contains, walk_segment and the ray set-up, so they agree bit
-// for bit.
+// grid; the reference path (backends/reference/reference_probe.hpp) tests
+// every voxel centre of the box's bounding box through any occupancy oracle,
+// e.g. liboctomap's search. Both share box_contains, walk_segment and the ray
+// set-up, so they agree bit for bit.
 #pragma once
 
 #include <cstdint>
@@ -114,25 +114,41 @@ class BrickIndex {
   std::vector<uint32_t> sat_;            // (bx+1)(by+1)(bz+1), inclusive prefix counts
 };
 
-// Fills `out` (and `rays`, 2P entries when rays are needed) for one pose.
-// `bricks` (optional, built from the same grid) lets body boxes that hang in
-// free space be skipped; every term is identical with or without it. For
-// either layout (OccupancyGrid, SparseGrid): the same terms.
-// `free_body`: the body boxes known to hold no occupied centre in this
-// pose (roll_free_body), left out.
-// `floor` (optional, active): the collisions are counted only up to the
-// floor's cap and, once they reach it, the rays are not walked (all misses
-// in `rays`); every selected metric's score is the same bits as with all
-// terms. Returns true for such a settled candidate, whose collisions are
-// then a lower bound and whose rays are not the pose's.
-// `tpl` (optional): the pose's SpanTemplate (mapped by its row symmetry),
-// the candidate standing on voxel `at`: the boxes are counted through it
-// (the same terms; free_body unused).
+// What probe_fast may use beyond the pose; the defaults count every term
+// with no shortcut. None of them changes a term.
+struct FastProbeOptions {
+  FastProbeOptions() = default;
+  explicit FastProbeOptions(const BrickIndex* b) : bricks(b) {}
+  // The options of a candidate counted through template t at voxel v.
+  FastProbeOptions& through(const TemplateRef& t, const Index3& v) {
+    tpl = t;
+    at = v;
+    return *this;
+  }
+  // Built from the same grid: body boxes that hang in free space are skipped.
+  const BrickIndex* bricks = nullptr;
+  ProbeStats* stats = nullptr;  // what the probes touched (graspmap bench)
+  // The body boxes known to hold no occupied centre in this pose
+  // (roll_free_body), left out.
+  uint64_t free_body = 0;
+  // Active: the collisions are counted only up to the floor's cap and, once
+  // they reach it, the rays are not walked (all misses in `rays`); every
+  // selected metric's score is the same bits as with all terms.
+  const ScoreFloor* floor = nullptr;
+  // The pose's SpanTemplate (mapped by its row symmetry), the candidate
+  // standing on voxel `at`: the boxes are counted through it (free_body
+  // unused).
+  TemplateRef tpl;
+  Index3 at{};
+};
+
+// Fills `out` (and `rays`, 2P entries when rays are needed) for one pose,
+// for either layout (OccupancyGrid, SparseGrid: the same terms). Returns
+// true for a candidate settled by `opt.floor`, whose collisions are then a
+// lower bound and whose rays are not the pose's.
 template <class G>
-bool probe_fast(const G& g, const Surface& s, const ProbeSetup& setup,
-                const Frame& f, gm_probes& out, gm_ray* rays, const BrickIndex* bricks = nullptr,
-                ProbeStats* stats = nullptr, uint64_t free_body = 0, const ScoreFloor* floor = nullptr,
-                TemplateRef tpl = {}, Index3 at = Index3{});
+bool probe_fast(const G& g, const Surface& s, const ProbeSetup& setup, const Frame& f, gm_probes& out, gm_ray* rays,
+                const FastProbeOptions& opt = {});
 
 // The body boxes (bits of ProbeSetup::envelopes' boxes) that hold no
 // occupied centre at any roll of the voxel whose roll-0 frame is f0: one
@@ -146,15 +162,6 @@ template <class G, class Occupied>
 void probe_rays(const Surface& s, const G& g, const ProbeSetup& setup,
                 const Frame& f, Occupied&& occupied, gm_probes& out, gm_ray* rays);
 
-// The plain, slow path: every centre of each box's bounding range is looked
-// up through `occupied` (one liboctomap search each with OctreeOracle) and
-// then tested with box_contains, one by one, as the 2021 engine walked its
-// octree; rays make one lookup per visited cell.
-template <class G, class Occupied>
-void probe_reference(const G& surface_grid, const Surface& s,
-                     const ProbeSetup& setup, const Frame& f, Occupied&& occupied,
-                     gm_probes& out, gm_ray* rays);
-
 // ---- implementation of the templates ------------------------------------
 
 // A Surface as plain data (probe_core.hpp).
@@ -166,46 +173,6 @@ template <class G, class Occupied>
 void probe_rays(const Surface& s, const G& g, const ProbeSetup& setup,
                 const Frame& f, Occupied&& occupied, gm_probes& out, gm_ray* rays) {
   probe_rays_core(surface_view(s), g.shape(), setup.ray_set(), f, occupied, out, rays);
-}
-
-template <class G, class Occupied>
-void probe_reference(const G& g, const Surface& s, const ProbeSetup& setup,
-                     const Frame& f, Occupied&& occupied, gm_probes& out, gm_ray* rays) {
-  out = gm_probes{};
-  const double h = setup.leaf, eps = setup.eps;
-  const BoxSet& bs = setup.boxes;  // nbody is 0 unless GM_NEEDS_BODY
-  auto scan = [&](const Box& b, bool is_region) {
-    IndexRange r = box_index_range(b, f, h, eps);
-    for (int64_t k = r.lo[2]; k <= r.hi[2]; ++k)
-      for (int64_t j = r.lo[1]; j <= r.hi[1]; ++j)
-        for (int64_t i = r.lo[0]; i <= r.hi[0]; ++i) {
-          const double qx = voxel_centre(int32_t(i), h), qy = voxel_centre(int32_t(j), h),
-                       qz = voxel_centre(int32_t(k), h);
-          // Search first, as the octree-walking engine did: every centre of
-          // the bounding box costs one lookup, inside the box or not.
-          const bool occ = occupied(int32_t(i), int32_t(j), int32_t(k));
-          if (!box_contains(b, f, eps, qx, qy, qz)) continue;
-          if (is_region) {
-            ++out.region_total;
-            if (occ) ++out.region_occupied;
-            continue;
-          }
-          // Body: outside the region, and counted by the first box holding it.
-          if (box_contains(bs.region, f, eps, qx, qy, qz)) continue;
-          bool earlier = false;
-          for (uint32_t e = 0; e < bs.nbody; ++e) {
-            if (&bs.body[e] == &b) break;
-            if (box_contains(bs.body[e], f, eps, qx, qy, qz)) {
-              earlier = true;
-              break;
-            }
-          }
-          if (!earlier && occ) ++out.collisions;
-        }
-  };
-  scan(bs.region, true);
-  for (uint32_t b = 0; b < bs.nbody; ++b) scan(bs.body[b], false);
-  if (setup.rays()) probe_rays(s, g, setup, f, occupied, out, rays);
 }
 
 }  // namespace graspmap

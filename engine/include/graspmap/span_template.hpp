@@ -349,9 +349,7 @@ GM_HD_INLINE uint32_t probe_boxes_template(const G& g, const TemplateRef& ref, c
       parts(t.late_rows.data(), t.early, t.nparts(), 0, in_grid(t.late_lo, t.late_hi));
     }
   }
-  out.region_total = total;
-  out.region_occupied = occ;
-  out.collisions = coll;
+  probe_detail::set_box_terms(out, total, occ, coll);
   if (st) {
     st->rows += rows;
     st->span_words += words;

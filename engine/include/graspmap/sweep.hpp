@@ -18,10 +18,10 @@
 
 namespace graspmap {
 
-// Which probe implementation scores: the row-span fast path on the dense
-// grid, or the plain reference path (every voxel centre of each box's bounding
-// box tested, one liboctomap search per lookup and per ray cell).
-// (cuda: sweep_device.hpp, the same probes and formulas in CUDA kernels.)
+// Which backend sweeps (engine/backends/): the row-span fast path, the plain
+// reference path (every voxel centre of each box's bounding box tested, one
+// liboctomap search per lookup and per ray cell), or the same probes and
+// formulas in CUDA kernels.
 enum class Backend { Cpu, Reference, Cuda };
 const char* backend_name(Backend b);
 
@@ -88,28 +88,11 @@ int resolve_threads(int threads);
 // terms and scores zero, before any backend fills them.
 SweepResult sized_sweep_result(const std::vector<uint32_t>& voxels, size_t metrics, const SweepOptions& opt);
 
-// For either layout (OccupancyGrid, SparseGrid: identical results), and
-// through Grid.
-template <class G>
-SweepResult run_sweep(const G& g, const Surface& s, const ProbeSetup& setup,
-                      const std::vector<SelectedMetric>& metrics, const std::vector<uint32_t>& voxels,
-                      const SweepOptions& opt);
+// The sweep of opt.backend (backends/backend.hpp), for either layout
+// (OccupancyGrid, SparseGrid: identical results).
 SweepResult run_sweep(const Grid& g, const Surface& s, const ProbeSetup& setup,
                       const std::vector<SelectedMetric>& metrics, const std::vector<uint32_t>& voxels,
                       const SweepOptions& opt);
-
-// --backend cuda (sweep_cuda.cpp): the grid, surface, gripper and metric
-// formulas uploaded to the device, candidates scored there in batches; a
-// metric without a device formula (gm_metric_api.gpu_formula) is scored on
-// the host from the device's probes, and a note says so. Same terms as
-// run_sweep's CPU path, scores within spec section 7's 1e-12.
-SweepResult run_sweep_cuda(const Grid& g, const Surface& s, const ProbeSetup& setup,
-                           const std::vector<SelectedMetric>& metrics, const std::vector<uint32_t>& voxels,
-                           const SweepOptions& opt);
-// The surface voxels and their normals computed on the device (the same
-// voxels as extract_surface and the same normals as estimate_normals);
-// throws Interrupted once p.cancel is set.
-Surface prepare_surface_cuda(const Grid& g, const NormalParams& p);
 
 // The map value of each scored voxel: max over rolls, lowest roll on ties.
 struct MapValues {

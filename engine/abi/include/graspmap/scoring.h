@@ -12,13 +12,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "graspmap/abi/hd.h"
 #include "graspmap/plugin_abi.h"
-
-#ifdef __CUDACC__
-#define GM_HD __host__ __device__
-#else
-#define GM_HD
-#endif
 
 #ifdef __cplusplus
 extern "C" {

@@ -1,9 +1,11 @@
 // Code shared by the CPU and the CUDA backend (spec section 7: one copy of
 // every expression that decides a probe term or a score).
 //
-// GM_HD marks a function for both the host and the device when nvcc compiles
-// it, and is empty for the host compiler, so that the same header compiles
-// into the CPU path (and its tests, which CI runs) and into the GPU kernels.
+// GM_HD (graspmap/abi/hd.h, shared with the C formulas of scoring.h) marks a
+// function for both the host and the device when nvcc compiles it, and is
+// empty for the host compiler, so that the same header compiles into the CPU
+// path (and its tests, which CI runs) and into the GPU kernels; GM_HD_INLINE
+// also forces it inline.
 // Device code is built with --fmad=false and IEEE division and square root
 // (nvcc's defaults without --use_fast_math): +, -, *, /, sqrt and floor then
 // round exactly as on the host, so integer probe terms are identical.
@@ -11,16 +13,16 @@
 
 #include <cstdint>
 
+#include "graspmap/abi/hd.h"
+
 // GM_LAMBDA_INLINE goes between a lambda's parameters and its body: a
 // lambda is a function of its own, and one in a hot path must be inlined
 // into its caller (which may be a target clone with POPCNT, see probes.cpp)
 // rather than compiled once for the baseline target.
 #ifdef __CUDACC__
-#define GM_HD __host__ __device__
 #define GM_HD_INLINE __host__ __device__ __forceinline__
 #define GM_LAMBDA_INLINE
 #else
-#define GM_HD
 #if defined(__GNUC__)
 #define GM_HD_INLINE inline __attribute__((always_inline))
 #define GM_LAMBDA_INLINE __attribute__((always_inline))

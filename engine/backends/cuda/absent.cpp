@@ -2,7 +2,7 @@
 // then says so in one line (the emulated device still works).
 #include <stdexcept>
 
-#include "graspmap/sweep_device.hpp"
+#include "backends/cuda/sweep_device.hpp"
 
 namespace graspmap {
 

@@ -1,8 +1,7 @@
-// The device-independent half of the cuda backend: the grid's upload, the
-// surface from a device's mask, and the emulated device (the kernel bodies
-// of sweep_kernels.hpp run on the host, one OpenMP iteration per thread
-// index, exactly as the GPU runs them one thread each).
-#include "graspmap/sweep_device.hpp"
+// The emulated device (GRASPMAP_CUDA_EMULATE=1): the kernel bodies of
+// sweep_kernels.hpp run on the host, one OpenMP iteration per thread index,
+// exactly as the GPU runs them one thread each.
+#include "backends/cuda/sweep_device.hpp"
 
 #include <omp.h>
 
@@ -11,48 +10,6 @@
 #include <stdexcept>
 
 namespace graspmap {
-
-SweepUpload grid_upload(const Grid& g) {
-  SweepUpload u;
-  u.leaf = g.leaf();
-  g.visit([&](const auto& x) {
-    using G = std::decay_t<decltype(x)>;
-    if constexpr (std::is_same_v<G, OccupancyGrid>) {
-      u.sparse = false;
-      u.dense = x.view();
-      u.nwords = x.words().size();
-    } else {
-      u.sparse = true;
-      u.sparse_view = x.view();
-      u.nwords = x.words().size();
-      u.ntop = x.top().size();
-    }
-  });
-  return u;
-}
-
-Surface surface_from_mask(const SweepUpload& u, const std::vector<uint64_t>& mask) {
-  SweepPointers p;
-  p.words = mask.data();
-  p.top = u.sparse ? u.sparse_view.top : nullptr;
-  Surface out;
-  // The mask read through the grid's own view type: its rows in voxel order.
-  visit_grid_view(u, p, [&](const auto& m) {
-    const GridShape& s = m.shape();
-    const int64_t wpr = s.words_per_row();
-    for (int64_t dk = 0; dk < s.nz; ++dk)
-      for (int64_t dj = 0; dj < s.ny; ++dj) {
-        const auto row = m.row_in_layer(m.layer_local(dk), dj);
-        for (int64_t w = 0; w < wpr; ++w)
-          for (uint64_t x = row_word(row, w); x; x &= x - 1) {
-            const int64_t di = w * 64 + lowest_bit(x);
-            out.voxels.push_back({int32_t(s.min.i + di), int32_t(s.min.j + dj), int32_t(s.min.k + dk)});
-            out.keys.push_back((uint64_t(dk) * uint64_t(s.ny) + uint64_t(dj)) * uint64_t(s.nx) + uint64_t(di));
-          }
-      }
-  });
-  return out;
-}
 
 namespace {
 
@@ -114,14 +71,9 @@ class EmulatedDevice final : public SweepDevice {
   template <class View>
   void launch(CandidateArgs<View> a, uint64_t first, uint64_t count, ProbeTerms* terms, double* scores,
               gm_ray* rays) {
-    a.first = first;
-    a.count = count;
     std::vector<gm_ray> ray_buf(rays ? 0 : size_t(count) * a.nrays);
     std::vector<double> scratch(size_t(count) * a.nscratch);
-    a.terms = terms;
-    a.ray_out = rays ? rays : ray_buf.data();
-    a.scratch = scratch.data();
-    a.scores = scores;
+    a.batch = {first, count, terms, rays ? rays : ray_buf.data(), scratch.data(), scores};
 #pragma omp parallel for schedule(dynamic, 64)
     for (int64_t t = 0; t < int64_t(count); ++t) candidate_body(a, uint64_t(t));
   }

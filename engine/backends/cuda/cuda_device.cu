@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "graspmap/sweep_device.hpp"
+#include "backends/cuda/sweep_device.hpp"
 
 namespace graspmap {
 
@@ -56,7 +56,7 @@ class DeviceArray {
 template <class View>
 __global__ void candidates_kernel(CandidateArgs<View> a) {
   const uint64_t t = uint64_t(blockIdx.x) * blockDim.x + threadIdx.x;
-  if (t < a.count) candidate_body(a, t);
+  if (t < a.batch.count) candidate_body(a, t);
 }
 
 __global__ void dense_surface_kernel(DenseGridView v, uint64_t n, uint64_t* mask) {
@@ -190,16 +190,11 @@ class CudaDevice final : public SweepDevice {
   template <class View>
   void launch(CandidateArgs<View> a, uint64_t first, uint64_t count, ProbeTerms* terms, double* scores,
               gm_ray* rays) {
-    a.first = first;
-    a.count = count;
     terms_.resize(count);
     rays_.resize(count * a.nrays);
     scratch_.resize(count * a.nscratch);
     scores_.resize(count * a.nmetrics);
-    a.terms = terms_.get();
-    a.ray_out = rays_.get();
-    a.scratch = scratch_.get();
-    a.scores = scores_.get();
+    a.batch = {first, count, terms_.get(), rays_.get(), scratch_.get(), scores_.get()};
     if (count) candidates_kernel<View><<<blocks_for(count), kBlock>>>(a);
     check(cudaGetLastError(), "the candidate kernel launch");
     check(cudaDeviceSynchronize(), "the candidate kernel");

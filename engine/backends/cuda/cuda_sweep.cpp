@@ -9,19 +9,29 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "backends/backend.hpp"
+#include "backends/cuda/cuda_backend.hpp"
+#include "backends/cuda/sweep_device.hpp"
 #include "graspmap/core/cancel.hpp"
-#include "graspmap/normals.hpp"
 #include "graspmap/core/parallel_error.hpp"
-#include "graspmap/sweep.hpp"
-#include "graspmap/sweep_device.hpp"
+#include "graspmap/normals.hpp"
 
 namespace graspmap {
 
-SweepResult run_sweep_cuda(const Grid& g, const Surface& s, const ProbeSetup& setup,
-                           const std::vector<SelectedMetric>& metrics, const std::vector<uint32_t>& voxels,
-                           const SweepOptions& opt) {
-  auto t0 = std::chrono::steady_clock::now();
-  SweepResult r = sized_sweep_result(voxels, metrics.size(), opt);
+namespace {
+
+// The grid, surface, gripper and metric formulas uploaded to the device,
+// candidates scored there in batches; a metric without a device formula
+// (gm_metric_api.gpu_formula) is scored on the host from the device's
+// probes, and a note says so. Same terms as the cpu backend, scores within
+// spec section 7's 1e-12.
+void sweep_on_device(const SweepInput& in, SweepResult& r) {
+  const Grid& g = in.grid;
+  const Surface& s = in.surface;
+  const ProbeSetup& setup = in.setup;
+  const std::vector<SelectedMetric>& metrics = in.metrics;
+  const std::vector<uint32_t>& voxels = in.voxels;
+  const SweepOptions& opt = in.opt;
   const uint64_t n = voxels.size();
   const uint32_t R = opt.rolls;
 
@@ -66,7 +76,7 @@ SweepResult run_sweep_cuda(const Grid& g, const Surface& s, const ProbeSetup& se
     u.params.insert(u.params.end(), metrics[m].values.begin(), metrics[m].values.end());
   }
   dev->upload(u);
-  r.seconds_setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.seconds_setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - in.start).count();
 
   // Batches of whole voxels, each candidate costing its terms, rays, scratch
   // and scores on the device (and the same again on the host): a quarter of
@@ -128,8 +138,20 @@ SweepResult run_sweep_cuda(const Grid& g, const Surface& s, const ProbeSetup& se
     if (opt.progress) opt.progress(first + count, n * R);
   }
   r.cancelled = opt.cancel && opt.cancel->load();
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return r;
+}
+
+class CudaBackend final : public SweepBackend {
+ public:
+  const char* name() const override { return "cuda"; }
+  bool built() const override { return cuda_built(); }
+  void sweep(const SweepInput& in, SweepResult& r) const override { sweep_on_device(in, r); }
+};
+
+}  // namespace
+
+const SweepBackend& cuda_backend() {
+  static const CudaBackend b;
+  return b;
 }
 
 Surface prepare_surface_cuda(const Grid& g, const NormalParams& p) {

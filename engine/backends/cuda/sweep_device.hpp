@@ -3,8 +3,8 @@
 // sweep_kernels.hpp. Embree-style: a small interface, explicit upload step,
 // errors reported as one-line exceptions on the host side.
 //
-// Two implementations: the CUDA device (engine/cuda/, built when CMake finds
-// nvcc) and an emulated device that runs the same kernel bodies on the host
+// Two implementations: the CUDA device (cuda_device.cu, built when CMake
+// finds nvcc) and an emulated device that runs the same kernel bodies on the host
 // with OpenMP (GRASPMAP_CUDA_EMULATE=1): how CI, which has no GPU, runs the
 // whole cuda backend path, batching and fallbacks included.
 #pragma once
@@ -14,9 +14,10 @@
 #include <string>
 #include <vector>
 
+#include "backends/cuda/cuda_backend.hpp"
+#include "backends/cuda/sweep_kernels.hpp"
 #include "graspmap/grid_layout.hpp"
 #include "graspmap/normal_core.hpp"
-#include "graspmap/sweep_kernels.hpp"
 
 namespace graspmap {
 
@@ -151,8 +152,6 @@ inline uint64_t normal_scratch_bytes(const NormalTables& t) {
   return uint64_t(3 * t.side * t.side) * 8 + uint64_t(t.ball) * sizeof(normal_detail::Off);
 }
 
-// True when this graspmap was built with the CUDA backend (nvcc found).
-bool cuda_built();
 // The CUDA device, or throws one line saying why there is none.
 std::unique_ptr<SweepDevice> open_cuda_device();
 // The host emulation of the same kernels.

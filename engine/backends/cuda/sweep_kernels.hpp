@@ -1,6 +1,6 @@
 // The bodies of the CUDA backend's kernels, as plain functions of one index
 // over plain views (hd.hpp): the device runs them one thread per index, and
-// the host's emulated device (sweep_device.hpp) runs the very same functions
+// the host's emulated device (emulated_device.cpp) runs the very same functions
 // in a loop, so CI tests every line the GPU executes except the launch.
 //
 // candidate_body: one candidate (surface voxel v, roll k) posed, probed and
@@ -18,6 +18,16 @@
 #include "graspmap/surface.hpp"
 
 namespace graspmap {
+
+// One launch's candidates [first, first + count) and where their outputs
+// go, indexed by c - first.
+struct CandidateBatch {
+  uint64_t first = 0, count = 0;
+  ProbeTerms* terms = nullptr;
+  gm_ray* ray_out = nullptr;  // count * nrays
+  double* scratch = nullptr;  // count * nscratch
+  double* scores = nullptr;   // nmetrics * count, metric-major
+};
 
 // Everything candidate_body reads and writes: pointers into one memory
 // (device memory for the GPU, host memory for the emulation).
@@ -41,17 +51,13 @@ struct CandidateArgs {
   const uint32_t* formula = nullptr;
   const double* params = nullptr;
   const uint32_t* param_offset = nullptr;
-  // Candidates [first, first + count); outputs indexed by c - first.
-  uint64_t first = 0, count = 0;
-  ProbeTerms* terms = nullptr;
-  gm_ray* ray_out = nullptr;  // count * nrays
-  double* scratch = nullptr;  // count * nscratch
-  double* scores = nullptr;   // nmetrics * count, metric-major
+  CandidateBatch batch;
 };
 
 template <class View>
 GM_HD inline void candidate_body(const CandidateArgs<View>& a, uint64_t t) {
-  const uint64_t c = a.first + t;
+  const CandidateBatch& b = a.batch;
+  const uint64_t c = b.first + t;
   const uint64_t v = c / a.rolls;
   const uint32_t k = uint32_t(c % a.rolls);
   const uint32_t si = a.voxels[v];
@@ -63,12 +69,12 @@ GM_HD inline void candidate_body(const CandidateArgs<View>& a, uint64_t t) {
     GridAccessor<View> acc(a.grid);
     probe_rays_core(a.surface, a.grid.shape(), a.rays, f,
                     [&](int32_t i, int32_t j, int32_t kk) { return acc.occupied(i, j, kk); }, p,
-                    a.ray_out + t * a.nrays);
+                    b.ray_out + t * a.nrays);
   }
-  a.terms[t] = terms_of(p);
-  double* scratch = a.scratch + t * a.nscratch;
+  b.terms[t] = terms_of(p);
+  double* scratch = b.scratch + t * a.nscratch;
   for (uint32_t m = 0; m < a.nmetrics; ++m)
-    a.scores[uint64_t(m) * a.count + t] = gm_thesis_score(a.formula[m], a.params + a.param_offset[m], &a.ctx, &p, scratch);
+    b.scores[uint64_t(m) * b.count + t] = gm_thesis_score(a.formula[m], a.params + a.param_offset[m], &a.ctx, &p, scratch);
 }
 
 // Word w of row (dj, dk) (local) of the surface mask of grid view g: its
