@@ -111,4 +111,19 @@ void sweep_on_host(const SweepInput& in, SweepResult& r, int64_t cpu_ns_before, 
   if (opt.progress && !r.cancelled) opt.progress(n * R, n * R);
 }
 
+// A host backend: its name, and Sweep{}(grid, in, r) for the grid's layout
+// (OccupancyGrid or SparseGrid).
+template <class Sweep>
+class HostBackend final : public SweepBackend {
+ public:
+  explicit HostBackend(const char* name) : name_(name) {}
+  const char* name() const override { return name_; }
+  void sweep(const SweepInput& in, SweepResult& r) const override {
+    in.grid.visit([&](const auto& g) { Sweep{}(g, in, r); });
+  }
+
+ private:
+  const char* name_;
+};
+
 }  // namespace graspmap

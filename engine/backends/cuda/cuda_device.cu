@@ -193,13 +193,13 @@ class CudaDevice final : public SweepDevice {
     terms_.resize(count);
     rays_.resize(count * a.nrays);
     scratch_.resize(count * a.nscratch);
-    scores_.resize(count * a.nmetrics);
+    scores_.resize(count * a.metrics.count);
     a.batch = {first, count, terms_.get(), rays_.get(), scratch_.get(), scores_.get()};
     if (count) candidates_kernel<View><<<blocks_for(count), kBlock>>>(a);
     check(cudaGetLastError(), "the candidate kernel launch");
     check(cudaDeviceSynchronize(), "the candidate kernel");
     terms_.to_host(terms, count);
-    scores_.to_host(scores, count * a.nmetrics);
+    scores_.to_host(scores, count * a.metrics.count);
     if (rays) rays_.to_host(rays, count * a.nrays);
   }
   cudaDeviceProp prop_{};

@@ -104,24 +104,14 @@ CandidateArgs<View> candidate_args(const SweepUpload& u, const SweepPointers& p,
   a.bricks = u.bricks;
   a.bricks.sat = u.bricks.sat ? p.sat : nullptr;
   a.surface = {p.keys, u.nsurface, p.normals};
-  a.surface_voxels = p.surface_voxels;
   a.boxes = p.boxes;
   a.rays = u.rays;
   a.rays.ray_y = p.ray_y;
   a.rays.ray_z = p.ray_z;
-  a.voxels = p.voxels;
-  a.roll_cos = p.roll_cos;
-  a.roll_sin = p.roll_sin;
-  a.rolls = u.rolls;
-  a.standoff = u.standoff;
-  a.leaf = u.leaf;
   a.nrays = u.nrays;
   a.nscratch = u.nrays > 2 ? u.nrays : 2;
-  a.ctx = u.ctx;
-  a.nmetrics = uint32_t(u.formula.size());
-  a.formula = p.formula;
-  a.params = p.params;
-  a.param_offset = p.param_offset;
+  a.poses = {p.voxels, p.surface_voxels, p.roll_cos, p.roll_sin, u.rolls, u.standoff, u.leaf};
+  a.metrics = {u.ctx, uint32_t(u.formula.size()), p.formula, p.params, p.param_offset};
   return a;
 }
 

@@ -29,6 +29,26 @@ struct CandidateBatch {
   double* scores = nullptr;   // nmetrics * count, metric-major
 };
 
+// Where candidate (swept voxel v, roll k) stands: its surface voxel, and the
+// frame's roll.
+struct CandidatePoses {
+  const uint32_t* voxels = nullptr;  // surface indices of the swept voxels
+  const Index3* surface_voxels = nullptr;
+  const double* roll_cos = nullptr;  // host std::cos / std::sin of k*pi/R
+  const double* roll_sin = nullptr;
+  uint32_t rolls = 1;
+  double standoff = 0, leaf = 0;
+};
+
+// The metrics with a device formula (scoring.h) and their parameters.
+struct DeviceMetrics {
+  gm_metric_context ctx{};
+  uint32_t count = 0;
+  const uint32_t* formula = nullptr;
+  const double* params = nullptr;
+  const uint32_t* param_offset = nullptr;  // metric m's parameters start at params + param_offset[m]
+};
+
 // Everything candidate_body reads and writes: pointers into one memory
 // (device memory for the GPU, host memory for the emulation).
 template <class View>
@@ -36,21 +56,12 @@ struct CandidateArgs {
   View grid;
   BrickView bricks;        // bricks.sat == nullptr: no skipping (terms are identical)
   SurfaceView surface;
-  const Index3* surface_voxels = nullptr;
   const BoxSet* boxes = nullptr;
   RaySet rays;             // ray_y / ray_z point into the same memory
-  const uint32_t* voxels = nullptr;  // surface indices of the swept voxels
-  const double* roll_cos = nullptr;  // host std::cos / std::sin of k*pi/R
-  const double* roll_sin = nullptr;
-  uint32_t rolls = 1;
-  double standoff = 0, leaf = 0;
   uint32_t nrays = 0;      // rays per candidate (0: no rays walked)
   uint32_t nscratch = 2;   // scratch doubles per candidate: max(nrays, 2)
-  gm_metric_context ctx{};
-  uint32_t nmetrics = 0;   // metrics with a device formula
-  const uint32_t* formula = nullptr;
-  const double* params = nullptr;
-  const uint32_t* param_offset = nullptr;
+  CandidatePoses poses;
+  DeviceMetrics metrics;
   CandidateBatch batch;
 };
 
@@ -58,11 +69,12 @@ template <class View>
 GM_HD inline void candidate_body(const CandidateArgs<View>& a, uint64_t t) {
   const CandidateBatch& b = a.batch;
   const uint64_t c = b.first + t;
-  const uint64_t v = c / a.rolls;
-  const uint32_t k = uint32_t(c % a.rolls);
-  const uint32_t si = a.voxels[v];
-  const Vec3 centre = voxel_centre(a.surface_voxels[si], a.leaf);
-  const Frame f = candidate_frame_cs(centre, a.surface.normals[si], a.standoff, a.roll_cos[k], a.roll_sin[k]);
+  const CandidatePoses& q = a.poses;
+  const uint64_t v = c / q.rolls;
+  const uint32_t k = uint32_t(c % q.rolls);
+  const uint32_t si = q.voxels[v];
+  const Vec3 centre = voxel_centre(q.surface_voxels[si], q.leaf);
+  const Frame f = candidate_frame_cs(centre, a.surface.normals[si], q.standoff, q.roll_cos[k], q.roll_sin[k]);
   gm_probes p = gm_probes{};
   probe_boxes_core(a.grid, *a.boxes, f, p, a.bricks.sat ? &a.bricks : nullptr, nullptr);
   if (a.nrays) {
@@ -73,8 +85,10 @@ GM_HD inline void candidate_body(const CandidateArgs<View>& a, uint64_t t) {
   }
   b.terms[t] = terms_of(p);
   double* scratch = b.scratch + t * a.nscratch;
-  for (uint32_t m = 0; m < a.nmetrics; ++m)
-    b.scores[uint64_t(m) * b.count + t] = gm_thesis_score(a.formula[m], a.params + a.param_offset[m], &a.ctx, &p, scratch);
+  const DeviceMetrics& dm = a.metrics;
+  for (uint32_t m = 0; m < dm.count; ++m)
+    b.scores[uint64_t(m) * b.count + t] =
+        gm_thesis_score(dm.formula[m], dm.params + dm.param_offset[m], &dm.ctx, &p, scratch);
 }
 
 // Word w of row (dj, dk) (local) of the surface mask of grid view g: its

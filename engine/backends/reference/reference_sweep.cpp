@@ -15,41 +15,31 @@ namespace graspmap {
 
 namespace {
 
-template <class G>
-void sweep_reference(const G& g, const SweepInput& in, SweepResult& r) {
-  const Surface& s = in.surface;
-  const SweepOptions& opt = in.opt;
-  const uint32_t R = opt.rolls;
-  const uint32_t nrays = in.setup.rays();
-  const double h = g.leaf();
-  const std::unique_ptr<octomap::OcTree> tree = octree_of(g);
-  const OctreeOracle oracle{tree.get()};
-  const RollTable roll(R);
-  r.seconds_setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - in.start).count();
-  auto probe_voxel = [&](int64_t v, gm_probes* probes, gm_ray* rays) {
-    const uint32_t si = in.voxels[size_t(v)];
-    const Vec3 c = voxel_centre(s.voxels[si], h);
-    for (uint32_t k = 0; k < R; ++k) {
-      const Frame f = candidate_frame_cs(c, s.normals[si], opt.standoff, roll.cos[k], roll.sin[k]);
-      probe_reference(g, s, in.setup, f, oracle, probes[k], rays + size_t(k) * nrays);
-    }
-    return uint64_t(0);
-  };
-  sweep_on_host(in, r, 0, 0, [](int64_t) {}, probe_voxel);
-}
-
-class ReferenceBackend final : public SweepBackend {
- public:
-  const char* name() const override { return "reference"; }
-  void sweep(const SweepInput& in, SweepResult& r) const override {
-    in.grid.visit([&](const auto& g) { sweep_reference(g, in, r); });
+struct ReferenceSweep {
+  template <class G>
+  void operator()(const G& g, const SweepInput& in, SweepResult& r) const {
+    const std::unique_ptr<octomap::OcTree> tree = octree_of(g);
+    const OctreeOracle oracle{tree.get()};
+    const RollTable roll(in.opt.rolls);
+    r.seconds_setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - in.start).count();
+    const uint32_t nrays = in.setup.rays();
+    auto probe_voxel = [&](int64_t v, gm_probes* probes, gm_ray* rays) {
+      const uint32_t si = in.voxels[size_t(v)];
+      const Vec3 c = voxel_centre(in.surface.voxels[si], g.leaf());
+      for (uint32_t k = 0; k < in.opt.rolls; ++k) {
+        const Frame f = candidate_frame_cs(c, in.surface.normals[si], in.opt.standoff, roll.cos[k], roll.sin[k]);
+        probe_reference(g, in.surface, in.setup, f, oracle, probes[k], rays + size_t(k) * nrays);
+      }
+      return uint64_t(0);
+    };
+    sweep_on_host(in, r, 0, 0, [](int64_t) {}, probe_voxel);
   }
 };
 
 }  // namespace
 
 const SweepBackend& reference_backend() {
-  static const ReferenceBackend b;
+  static const HostBackend<ReferenceSweep> b("reference");
   return b;
 }
 
