@@ -3,8 +3,8 @@
 // sweep_kernels.hpp. Embree-style: a small interface, explicit upload step,
 // errors reported as one-line exceptions on the host side.
 //
-// Two implementations: the CUDA device (engine/cuda/, built when CMake finds
-// nvcc) and an emulated device that runs the same kernel bodies on the host
+// Two implementations: the CUDA device (cuda_device.cu, built when CMake
+// finds nvcc) and an emulated device that runs the same kernel bodies on the host
 // with OpenMP (GRASPMAP_CUDA_EMULATE=1): how CI, which has no GPU, runs the
 // whole cuda backend path, batching and fallbacks included.
 #pragma once
@@ -14,9 +14,10 @@
 #include <string>
 #include <vector>
 
+#include "backends/cuda/cuda_backend.hpp"
+#include "backends/cuda/sweep_kernels.hpp"
 #include "graspmap/grid_layout.hpp"
 #include "graspmap/normal_core.hpp"
-#include "graspmap/sweep_kernels.hpp"
 
 namespace graspmap {
 
@@ -103,24 +104,14 @@ CandidateArgs<View> candidate_args(const SweepUpload& u, const SweepPointers& p,
   a.bricks = u.bricks;
   a.bricks.sat = u.bricks.sat ? p.sat : nullptr;
   a.surface = {p.keys, u.nsurface, p.normals};
-  a.surface_voxels = p.surface_voxels;
   a.boxes = p.boxes;
   a.rays = u.rays;
   a.rays.ray_y = p.ray_y;
   a.rays.ray_z = p.ray_z;
-  a.voxels = p.voxels;
-  a.roll_cos = p.roll_cos;
-  a.roll_sin = p.roll_sin;
-  a.rolls = u.rolls;
-  a.standoff = u.standoff;
-  a.leaf = u.leaf;
   a.nrays = u.nrays;
   a.nscratch = u.nrays > 2 ? u.nrays : 2;
-  a.ctx = u.ctx;
-  a.nmetrics = uint32_t(u.formula.size());
-  a.formula = p.formula;
-  a.params = p.params;
-  a.param_offset = p.param_offset;
+  a.poses = {p.voxels, p.surface_voxels, p.roll_cos, p.roll_sin, u.rolls, u.standoff, u.leaf};
+  a.metrics = {u.ctx, uint32_t(u.formula.size()), p.formula, p.params, p.param_offset};
   return a;
 }
 
@@ -151,8 +142,6 @@ inline uint64_t normal_scratch_bytes(const NormalTables& t) {
   return uint64_t(3 * t.side * t.side) * 8 + uint64_t(t.ball) * sizeof(normal_detail::Off);
 }
 
-// True when this graspmap was built with the CUDA backend (nvcc found).
-bool cuda_built();
 // The CUDA device, or throws one line saying why there is none.
 std::unique_ptr<SweepDevice> open_cuda_device();
 // The host emulation of the same kernels.
