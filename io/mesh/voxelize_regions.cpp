@@ -1,0 +1,348 @@
+// Regions: the 6-connected regions of a voxel mask over all bricks, and the
+// two passes over them that follow the classification.
+//
+// Open regions: a 6-connected region of inside voxels whose mean w is below
+// `min_region_winding` is the cavity of a bowl, a dish or an open box (w rises
+// above the threshold there too, the sheet or the walls covering more than
+// half of what its voxels see), not a solid, and is dropped. A solid with
+// cracks or small holes keeps w near 1 but close to the holes. Sums in fixed
+// point (2^-20), so that they add up to the same bits in any order.
+//
+// Enclosed pockets: free voxels the exterior (the free voxels 6-connected to
+// the grid's border) cannot reach are solid too: a cavity sealed inside a
+// part, or where overlapping parts of opposite orientation cancel w.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+#include "graspmap/core/parallel_error.hpp"
+#include "voxelize_internal.hpp"
+
+namespace graspmap::io::voxelize_internal {
+
+namespace {
+
+// A mask over the bricks: mask(b, words) says, for brick b, 0 (empty), 1
+// (every valid voxel) or 2 (the words it wrote).
+struct InsideMask {  // the inside voxels
+  const Bricks& g;
+  int operator()(uint64_t b, uint64_t* m) const;
+};
+struct FreeMask {  // the voxels neither shell nor inside
+  const Bricks& g;
+  int operator()(uint64_t b, uint64_t* m) const;
+};
+
+// The regions of a mask. A node is one component of one brick's mask (a full
+// brick is one node); nodes of face-adjacent bricks whose voxels touch
+// across the face are joined.
+struct Regions {
+  std::vector<uint64_t> offset;  // first node of each brick (count + 1)
+  std::vector<uint32_t> parent;
+  uint32_t root(uint64_t node);
+  uint64_t nodes(uint64_t b) const { return offset[b + 1] - offset[b]; }
+};
+template <class Mask>
+Regions regions(const Bricks& g, const Mask& mask);
+
+void add_region_stats(const Bricks& g, Regions& R, uint64_t b, const Winding& wabs, std::vector<uint64_t>& comps,
+                      uint64_t* m, std::vector<uint64_t>& rcnt, std::vector<uint64_t>& rw);
+void drop_in_brick(Bricks& g, Regions& R, uint64_t b, const std::vector<uint8_t>& drop, std::vector<uint64_t>& comps,
+                   uint64_t* m);
+void mark_open_in_brick(const Bricks& g, Regions& R, uint64_t b, std::vector<uint8_t>& open,
+                        std::vector<uint64_t>& comps, uint64_t* m, uint64_t* bd);
+uint64_t fill_pockets_in_brick(Bricks& g, Regions& R, uint64_t b, const std::vector<uint8_t>& open,
+                               std::vector<uint64_t>& comps, uint64_t* m);
+
+}  // namespace
+
+void drop_open_regions(Bricks& g, const Winding& wabs, double min_region_winding, VoxelizeStats& st) {
+  Regions R = regions(g, InsideMask{g});
+  // Statistics per node, then per region (its root).
+  const uint64_t nodes = R.parent.size();
+  std::vector<uint64_t> rcnt(size_t(nodes), 0), rw(size_t(nodes), 0);
+  ParallelError pe_stats;  // parallel_error.hpp: components() allocates
+#pragma omp parallel
+  {
+    std::vector<uint64_t> comps;
+    uint64_t m[kWords];
+#pragma omp for schedule(dynamic, 1024)
+    for (int64_t bb = 0; bb < int64_t(g.count); ++bb) {
+      if (pe_stats.skips(bb)) continue;
+      pe_stats.run(bb, [&] { add_region_stats(g, R, uint64_t(bb), wabs, comps, m, rcnt, rw); });
+    }
+  }
+  pe_stats.rethrow();
+  std::vector<uint8_t> drop(size_t(nodes), 0);
+  for (uint64_t r = 0; r < nodes; ++r) {
+    if (R.parent[size_t(r)] != r || rcnt[size_t(r)] == 0) continue;
+    if (double(rw[size_t(r)]) < min_region_winding * 1048576.0 * double(rcnt[size_t(r)])) {
+      drop[size_t(r)] = 1;
+      st.open_regions += 1;
+      st.open_voxels += rcnt[size_t(r)];
+    }
+  }
+  ParallelError pe_drop;  // parallel_error.hpp: components() allocates
+#pragma omp parallel
+  {
+    std::vector<uint64_t> comps;
+    uint64_t m[kWords];
+#pragma omp for schedule(dynamic, 1024)
+    for (int64_t bb = 0; bb < int64_t(g.count); ++bb) {
+      if (pe_drop.skips(bb)) continue;
+      pe_drop.run(bb, [&] { drop_in_brick(g, R, uint64_t(bb), drop, comps, m); });
+    }
+  }
+  pe_drop.rethrow();
+}
+
+uint64_t fill_enclosed_pockets(Bricks& g) {
+  Regions R = regions(g, FreeMask{g});
+  const uint64_t nodes = R.parent.size();
+  std::vector<uint8_t> open(size_t(nodes), 0);
+  ParallelError pe_open;  // parallel_error.hpp: components() allocates
+#pragma omp parallel
+  {
+    std::vector<uint64_t> comps;
+    uint64_t m[kWords], bd[kWords];
+#pragma omp for schedule(dynamic, 1024)
+    for (int64_t bb = 0; bb < int64_t(g.count); ++bb) {
+      if (pe_open.skips(bb)) continue;
+      pe_open.run(bb, [&] { mark_open_in_brick(g, R, uint64_t(bb), open, comps, m, bd); });
+    }
+  }
+  pe_open.rethrow();
+  uint64_t pockets = 0;
+  ParallelError pe_pockets;  // parallel_error.hpp: components() allocates
+#pragma omp parallel reduction(+ : pockets)
+  {
+    std::vector<uint64_t> comps;
+    uint64_t m[kWords];
+#pragma omp for schedule(dynamic, 1024)
+    for (int64_t bb = 0; bb < int64_t(g.count); ++bb) {
+      if (pe_pockets.skips(bb)) continue;
+      pe_pockets.run(bb, [&] { pockets += fill_pockets_in_brick(g, R, uint64_t(bb), open, comps, m); });
+    }
+  }
+  pe_pockets.rethrow();
+  return pockets;
+}
+
+namespace {
+
+int InsideMask::operator()(uint64_t b, uint64_t* m) const {
+  const uint32_t s = g.top[size_t(b)];
+  if (s == kOutside) return 0;
+  if (s == kInside) return 1;
+  std::memcpy(m, &g.inside[size_t(s - kFirstSlot) * kWords], kWords * sizeof(uint64_t));
+  return 2;
+}
+
+int FreeMask::operator()(uint64_t b, uint64_t* m) const {
+  const uint32_t s = g.top[size_t(b)];
+  if (s == kInside) return 0;
+  if (s == kOutside) return 1;
+  g.valid(b, m);
+  const uint64_t* sh = &g.shell[size_t(s - kFirstSlot) * kWords];
+  const uint64_t* in = &g.inside[size_t(s - kFirstSlot) * kWords];
+  for (int r = 0; r < kWords; ++r) m[r] &= ~(sh[r] | in[r]);
+  return 2;
+}
+
+// Lock-free union-find whose root is the smallest index of its set, whatever
+// the order of the unions: the regions are a function of the masks alone.
+uint32_t uf_find(uint32_t* p, uint32_t x) {
+  for (;;) {
+    uint32_t px = __atomic_load_n(&p[x], __ATOMIC_ACQUIRE);
+    if (px == x) return x;
+    uint32_t gp = __atomic_load_n(&p[px], __ATOMIC_ACQUIRE);
+    if (gp != px) __atomic_compare_exchange_n(&p[x], &px, gp, false, __ATOMIC_ACQ_REL, __ATOMIC_ACQUIRE);
+    x = gp;
+  }
+}
+void uf_unite(uint32_t* p, uint32_t a, uint32_t b) {
+  for (;;) {
+    a = uf_find(p, a), b = uf_find(p, b);
+    if (a == b) return;
+    if (a < b) std::swap(a, b);
+    uint32_t expect = a;
+    if (__atomic_compare_exchange_n(&p[a], &expect, b, false, __ATOMIC_ACQ_REL, __ATOMIC_ACQUIRE)) return;
+  }
+}
+
+uint32_t Regions::root(uint64_t node) { return uf_find(parent.data(), uint32_t(node)); }
+
+// Whether component A of a brick and component B of its neighbour along
+// axis ax (the next brick up that axis) touch across their shared face.
+bool touch_across(const uint64_t* A, const uint64_t* B, int ax) {
+  bool touch = false;
+  for (int q = 0; q < 8 && !touch; ++q)
+    for (int s = 0; s < 8 && !touch; ++s) {
+      const int r = q * 8 + s;
+      if (ax == 0) touch = ((A[r] >> 63) & B[r] & 1u) != 0;
+      else if (ax == 1) touch = s == 7 && (A[r] & B[r - 7]) != 0;
+      else touch = q == 7 && (A[r] & B[r - 56]) != 0;
+    }
+  return touch;
+}
+
+// Joins the nodes of brick b with those of its three neighbours up the axes.
+template <class Mask>
+void join_brick(const Bricks& g, Regions& R, const Mask& mask, uint64_t b, std::vector<uint64_t>& ca,
+                std::vector<uint64_t>& cb, uint64_t* m) {
+  uint32_t* P = R.parent.data();
+  const uint64_t na = R.nodes(b);
+  if (na == 0) return;
+  const int ka = mask(b, m);
+  brick_components(g, b, ka, m, ca);
+  int64_t bw, bj, bk;
+  g.coords(b, bw, bj, bk);
+  for (int ax = 0; ax < 3; ++ax) {
+    if ((ax == 0 && bw + 1 >= g.bx) || (ax == 1 && bj + 1 >= g.by) || (ax == 2 && bk + 1 >= g.bz)) continue;
+    const uint64_t nb = g.id(bw + (ax == 0), bj + (ax == 1), bk + (ax == 2));
+    const uint64_t nn = R.nodes(nb);
+    if (nn == 0) continue;
+    const int kb = mask(nb, m);
+    if (ka == 1 && kb == 1) {
+      uf_unite(P, uint32_t(R.offset[b]), uint32_t(R.offset[nb]));
+      continue;
+    }
+    brick_components(g, nb, kb, m, cb);
+    for (uint64_t x = 0; x < na; ++x)
+      for (uint64_t y = 0; y < nn; ++y)
+        if (touch_across(ca.data() + x * kWords, cb.data() + y * kWords, ax))
+          uf_unite(P, uint32_t(R.offset[b] + x), uint32_t(R.offset[nb] + y));
+  }
+}
+
+template <class Mask>
+Regions regions(const Bricks& g, const Mask& mask) {
+  Regions R;
+  R.offset.assign(size_t(g.count) + 1, 0);
+  // parallel_error.hpp: nothing may leave a region (components() allocates).
+  ParallelError pe_count;
+#pragma omp parallel
+  {
+    std::vector<uint64_t> comps;
+    uint64_t m[kWords];
+#pragma omp for schedule(dynamic, 4096)
+    for (int64_t b = 0; b < int64_t(g.count); ++b) {
+      if (pe_count.skips(b)) continue;
+      pe_count.run(b, [&] {
+        const int kind = mask(uint64_t(b), m);
+        if (kind == 1) R.offset[size_t(b) + 1] = 1;
+        else if (kind == 2) comps.clear(), R.offset[size_t(b) + 1] = components(m, comps);
+      });
+    }
+  }
+  pe_count.rethrow();
+  for (size_t b = 1; b < R.offset.size(); ++b) R.offset[b] += R.offset[b - 1];
+  if (R.offset.back() >= (uint64_t(1) << 32) - 1)
+    throw std::runtime_error("mesh voxeliser: more than 2^32 regions of bricks");
+  R.parent.resize(size_t(R.offset.back()));
+  for (size_t i = 0; i < R.parent.size(); ++i) R.parent[i] = uint32_t(i);
+  ParallelError pe_join;
+#pragma omp parallel
+  {
+    std::vector<uint64_t> ca, cb;
+    uint64_t m[kWords];
+#pragma omp for schedule(dynamic, 4096)
+    for (int64_t bb = 0; bb < int64_t(g.count); ++bb) {
+      if (pe_join.skips(bb)) continue;
+      pe_join.run(bb, [&] { join_brick(g, R, mask, uint64_t(bb), ca, cb, m); });
+    }
+  }
+  pe_join.rethrow();
+  return R;
+}
+
+// Adds each inside component of brick b to its region's voxel count and its
+// sum of |w| (at the component's central voxel, capped at 64, in fixed point).
+void add_region_stats(const Bricks& g, Regions& R, uint64_t b, const Winding& wabs, std::vector<uint64_t>& comps,
+                      uint64_t* m, std::vector<uint64_t>& rcnt, std::vector<uint64_t>& rw) {
+  const uint64_t nn = R.nodes(b);
+  if (nn == 0) return;
+  const int kind = InsideMask{g}(b, m);
+  brick_components(g, b, kind, m, comps);
+  for (uint64_t c = 0; c < nn; ++c) {
+    const uint64_t* cm = comps.data() + c * kWords;
+    int rc, bc;
+    central_voxel(cm, rc, bc);
+    const uint64_t k = popcount(cm);
+    const double w = std::min(wabs(g.centre(b, rc, bc)), 64.0);
+    const uint64_t node = R.offset[b] + c;
+    const uint32_t root = R.root(node);
+    __atomic_fetch_add(&rcnt[root], k, __ATOMIC_RELAXED);
+    __atomic_fetch_add(&rw[root], k * uint64_t(std::llround(w * 1048576.0)), __ATOMIC_RELAXED);
+  }
+}
+
+// Clears brick b's inside voxels that belong to a dropped region.
+void drop_in_brick(Bricks& g, Regions& R, uint64_t b, const std::vector<uint8_t>& drop, std::vector<uint64_t>& comps,
+                   uint64_t* m) {
+  const uint64_t nn = R.nodes(b);
+  if (nn == 0) return;
+  const int kind = InsideMask{g}(b, m);
+  if (kind == 1) {
+    if (drop[R.root(R.offset[b])]) g.top[size_t(b)] = kOutside;
+    return;
+  }
+  comps.clear();
+  components(m, comps);
+  uint64_t* in = &g.inside[size_t(g.top[size_t(b)] - kFirstSlot) * kWords];
+  for (uint64_t c = 0; c < nn; ++c)
+    if (drop[R.root(R.offset[b] + c)])
+      for (int r = 0; r < kWords; ++r) in[r] &= ~comps[c * kWords + size_t(r)];
+}
+
+// Marks open the regions of the free components of brick b, on the grid's
+// border, that touch the border.
+void mark_open_in_brick(const Bricks& g, Regions& R, uint64_t b, std::vector<uint8_t>& open,
+                        std::vector<uint64_t>& comps, uint64_t* m, uint64_t* bd) {
+  const uint64_t nn = R.nodes(b);
+  if (nn == 0) return;
+  int64_t bw, bj, bk;
+  g.coords(b, bw, bj, bk);
+  if (!(bw == 0 || bj == 0 || bk == 0 || bw == g.bx - 1 || bj == g.by - 1 || bk == g.bz - 1)) return;
+  g.border(b, bd);
+  const int kind = FreeMask{g}(b, m);
+  brick_components(g, b, kind, m, comps);
+  for (uint64_t c = 0; c < nn; ++c) {
+    bool touches = false;
+    for (int r = 0; r < kWords && !touches; ++r) touches = (comps[c * kWords + size_t(r)] & bd[r]) != 0;
+    if (touches) __atomic_store_n(&open[R.root(R.offset[b] + c)], uint8_t(1), __ATOMIC_RELAXED);
+  }
+}
+
+// Makes brick b's free components that are not open inside; returns their voxels.
+uint64_t fill_pockets_in_brick(Bricks& g, Regions& R, uint64_t b, const std::vector<uint8_t>& open,
+                               std::vector<uint64_t>& comps, uint64_t* m) {
+  const uint64_t nn = R.nodes(b);
+  if (nn == 0) return 0;
+  uint64_t pockets = 0;
+  const int kind = FreeMask{g}(b, m);
+  if (kind == 1) {
+    if (!open[R.root(R.offset[b])]) {
+      g.valid(b, m);
+      pockets += popcount(m);
+      g.top[size_t(b)] = kInside;
+    }
+    return pockets;
+  }
+  comps.clear();
+  components(m, comps);
+  uint64_t* in = &g.inside[size_t(g.top[size_t(b)] - kFirstSlot) * kWords];
+  for (uint64_t c = 0; c < nn; ++c)
+    if (!open[R.root(R.offset[b] + c)]) {
+      pockets += popcount(&comps[c * kWords]);
+      for (int r = 0; r < kWords; ++r) in[r] |= comps[c * kWords + size_t(r)];
+    }
+  return pockets;
+}
+
+}  // namespace
+
+}  // namespace graspmap::io::voxelize_internal
