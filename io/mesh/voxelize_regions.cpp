@@ -48,14 +48,22 @@ struct Regions {
 template <class Mask>
 Regions regions(const Bricks& g, const Mask& mask);
 
-void add_region_stats(const Bricks& g, Regions& R, uint64_t b, const Winding& wabs, std::vector<uint64_t>& comps,
-                      uint64_t* m, std::vector<uint64_t>& rcnt, std::vector<uint64_t>& rw);
-void drop_in_brick(Bricks& g, Regions& R, uint64_t b, const std::vector<uint8_t>& drop, std::vector<uint64_t>& comps,
-                   uint64_t* m);
-void mark_open_in_brick(const Bricks& g, Regions& R, uint64_t b, std::vector<uint8_t>& open,
-                        std::vector<uint64_t>& comps, uint64_t* m, uint64_t* bd);
-uint64_t fill_pockets_in_brick(Bricks& g, Regions& R, uint64_t b, const std::vector<uint8_t>& open,
-                               std::vector<uint64_t>& comps, uint64_t* m);
+// A thread's scratch for the work on one brick.
+struct BrickScratch {
+  std::vector<uint64_t> comps, more;  // a brick's components and its neighbour's
+  uint64_t m[kWords];
+};
+// Runs f(b, scratch) for every brick b, in parallel, `chunk` bricks a grab,
+// and returns the sum of what it returns. Through a ParallelError
+// (parallel_error.hpp): components() allocates.
+template <class F>
+uint64_t sum_over_bricks(const Bricks& g, int64_t chunk, const F& f);
+
+uint64_t add_region_stats(const Bricks& g, Regions& R, uint64_t b, const Winding& wabs, BrickScratch& x,
+                          std::vector<uint64_t>& rcnt, std::vector<uint64_t>& rw);
+uint64_t drop_in_brick(Bricks& g, Regions& R, uint64_t b, const std::vector<uint8_t>& drop, BrickScratch& x);
+uint64_t mark_open_in_brick(const Bricks& g, Regions& R, uint64_t b, std::vector<uint8_t>& open, BrickScratch& x);
+uint64_t fill_pockets_in_brick(Bricks& g, Regions& R, uint64_t b, const std::vector<uint8_t>& open, BrickScratch& x);
 
 }  // namespace
 
@@ -64,18 +72,7 @@ void drop_open_regions(Bricks& g, const Winding& wabs, double min_region_winding
   // Statistics per node, then per region (its root).
   const uint64_t nodes = R.parent.size();
   std::vector<uint64_t> rcnt(size_t(nodes), 0), rw(size_t(nodes), 0);
-  ParallelError pe_stats;  // parallel_error.hpp: components() allocates
-#pragma omp parallel
-  {
-    std::vector<uint64_t> comps;
-    uint64_t m[kWords];
-#pragma omp for schedule(dynamic, 1024)
-    for (int64_t bb = 0; bb < int64_t(g.count); ++bb) {
-      if (pe_stats.skips(bb)) continue;
-      pe_stats.run(bb, [&] { add_region_stats(g, R, uint64_t(bb), wabs, comps, m, rcnt, rw); });
-    }
-  }
-  pe_stats.rethrow();
+  sum_over_bricks(g, 1024, [&](uint64_t b, BrickScratch& x) { return add_region_stats(g, R, b, wabs, x, rcnt, rw); });
   std::vector<uint8_t> drop(size_t(nodes), 0);
   for (uint64_t r = 0; r < nodes; ++r) {
     if (R.parent[size_t(r)] != r || rcnt[size_t(r)] == 0) continue;
@@ -85,50 +82,16 @@ void drop_open_regions(Bricks& g, const Winding& wabs, double min_region_winding
       st.open_voxels += rcnt[size_t(r)];
     }
   }
-  ParallelError pe_drop;  // parallel_error.hpp: components() allocates
-#pragma omp parallel
-  {
-    std::vector<uint64_t> comps;
-    uint64_t m[kWords];
-#pragma omp for schedule(dynamic, 1024)
-    for (int64_t bb = 0; bb < int64_t(g.count); ++bb) {
-      if (pe_drop.skips(bb)) continue;
-      pe_drop.run(bb, [&] { drop_in_brick(g, R, uint64_t(bb), drop, comps, m); });
-    }
-  }
-  pe_drop.rethrow();
+  sum_over_bricks(g, 1024, [&](uint64_t b, BrickScratch& x) { return drop_in_brick(g, R, b, drop, x); });
 }
 
 uint64_t fill_enclosed_pockets(Bricks& g) {
   Regions R = regions(g, FreeMask{g});
   const uint64_t nodes = R.parent.size();
   std::vector<uint8_t> open(size_t(nodes), 0);
-  ParallelError pe_open;  // parallel_error.hpp: components() allocates
-#pragma omp parallel
-  {
-    std::vector<uint64_t> comps;
-    uint64_t m[kWords], bd[kWords];
-#pragma omp for schedule(dynamic, 1024)
-    for (int64_t bb = 0; bb < int64_t(g.count); ++bb) {
-      if (pe_open.skips(bb)) continue;
-      pe_open.run(bb, [&] { mark_open_in_brick(g, R, uint64_t(bb), open, comps, m, bd); });
-    }
-  }
-  pe_open.rethrow();
-  uint64_t pockets = 0;
-  ParallelError pe_pockets;  // parallel_error.hpp: components() allocates
-#pragma omp parallel reduction(+ : pockets)
-  {
-    std::vector<uint64_t> comps;
-    uint64_t m[kWords];
-#pragma omp for schedule(dynamic, 1024)
-    for (int64_t bb = 0; bb < int64_t(g.count); ++bb) {
-      if (pe_pockets.skips(bb)) continue;
-      pe_pockets.run(bb, [&] { pockets += fill_pockets_in_brick(g, R, uint64_t(bb), open, comps, m); });
-    }
-  }
-  pe_pockets.rethrow();
-  return pockets;
+  sum_over_bricks(g, 1024, [&](uint64_t b, BrickScratch& x) { return mark_open_in_brick(g, R, b, open, x); });
+  return sum_over_bricks(g, 1024,
+                         [&](uint64_t b, BrickScratch& x) { return fill_pockets_in_brick(g, R, b, open, x); });
 }
 
 namespace {
@@ -191,11 +154,12 @@ bool touch_across(const uint64_t* A, const uint64_t* B, int ax) {
 
 // Joins the nodes of brick b with those of its three neighbours up the axes.
 template <class Mask>
-void join_brick(const Bricks& g, Regions& R, const Mask& mask, uint64_t b, std::vector<uint64_t>& ca,
-                std::vector<uint64_t>& cb, uint64_t* m) {
+uint64_t join_brick(const Bricks& g, Regions& R, const Mask& mask, uint64_t b, BrickScratch& x) {
+  std::vector<uint64_t>& ca = x.comps, &cb = x.more;
+  uint64_t* m = x.m;
   uint32_t* P = R.parent.data();
   const uint64_t na = R.nodes(b);
-  if (na == 0) return;
+  if (na == 0) return 0;
   const int ka = mask(b, m);
   brick_components(g, b, ka, m, ca);
   int64_t bw, bj, bk;
@@ -211,60 +175,62 @@ void join_brick(const Bricks& g, Regions& R, const Mask& mask, uint64_t b, std::
       continue;
     }
     brick_components(g, nb, kb, m, cb);
-    for (uint64_t x = 0; x < na; ++x)
-      for (uint64_t y = 0; y < nn; ++y)
-        if (touch_across(ca.data() + x * kWords, cb.data() + y * kWords, ax))
-          uf_unite(P, uint32_t(R.offset[b] + x), uint32_t(R.offset[nb] + y));
+    for (uint64_t p = 0; p < na; ++p)
+      for (uint64_t q = 0; q < nn; ++q)
+        if (touch_across(ca.data() + p * kWords, cb.data() + q * kWords, ax))
+          uf_unite(P, uint32_t(R.offset[b] + p), uint32_t(R.offset[nb] + q));
   }
+  return 0;
+}
+
+// Brick b's node count: its mask's components.
+template <class Mask>
+uint64_t count_nodes(const Mask& mask, uint64_t b, Regions& R, BrickScratch& x) {
+  const int kind = mask(b, x.m);
+  if (kind == 1) R.offset[size_t(b) + 1] = 1;
+  else if (kind == 2) x.comps.clear(), R.offset[size_t(b) + 1] = components(x.m, x.comps);
+  return 0;
+}
+
+template <class F>
+uint64_t sum_over_bricks(const Bricks& g, int64_t chunk, const F& f) {
+  uint64_t sum = 0;
+  ParallelError pe;
+#pragma omp parallel reduction(+ : sum)
+  {
+    BrickScratch x;
+#pragma omp for schedule(dynamic, chunk)
+    for (int64_t b = 0; b < int64_t(g.count); ++b) {
+      if (pe.skips(b)) continue;
+      pe.run(b, [&] { sum += f(uint64_t(b), x); });
+    }
+  }
+  pe.rethrow();
+  return sum;
 }
 
 template <class Mask>
 Regions regions(const Bricks& g, const Mask& mask) {
   Regions R;
   R.offset.assign(size_t(g.count) + 1, 0);
-  // parallel_error.hpp: nothing may leave a region (components() allocates).
-  ParallelError pe_count;
-#pragma omp parallel
-  {
-    std::vector<uint64_t> comps;
-    uint64_t m[kWords];
-#pragma omp for schedule(dynamic, 4096)
-    for (int64_t b = 0; b < int64_t(g.count); ++b) {
-      if (pe_count.skips(b)) continue;
-      pe_count.run(b, [&] {
-        const int kind = mask(uint64_t(b), m);
-        if (kind == 1) R.offset[size_t(b) + 1] = 1;
-        else if (kind == 2) comps.clear(), R.offset[size_t(b) + 1] = components(m, comps);
-      });
-    }
-  }
-  pe_count.rethrow();
+  sum_over_bricks(g, 4096, [&](uint64_t b, BrickScratch& x) { return count_nodes(mask, b, R, x); });
   for (size_t b = 1; b < R.offset.size(); ++b) R.offset[b] += R.offset[b - 1];
   if (R.offset.back() >= (uint64_t(1) << 32) - 1)
     throw std::runtime_error("mesh voxeliser: more than 2^32 regions of bricks");
   R.parent.resize(size_t(R.offset.back()));
   for (size_t i = 0; i < R.parent.size(); ++i) R.parent[i] = uint32_t(i);
-  ParallelError pe_join;
-#pragma omp parallel
-  {
-    std::vector<uint64_t> ca, cb;
-    uint64_t m[kWords];
-#pragma omp for schedule(dynamic, 4096)
-    for (int64_t bb = 0; bb < int64_t(g.count); ++bb) {
-      if (pe_join.skips(bb)) continue;
-      pe_join.run(bb, [&] { join_brick(g, R, mask, uint64_t(bb), ca, cb, m); });
-    }
-  }
-  pe_join.rethrow();
+  sum_over_bricks(g, 4096, [&](uint64_t b, BrickScratch& x) { return join_brick(g, R, mask, b, x); });
   return R;
 }
 
 // Adds each inside component of brick b to its region's voxel count and its
 // sum of |w| (at the component's central voxel, capped at 64, in fixed point).
-void add_region_stats(const Bricks& g, Regions& R, uint64_t b, const Winding& wabs, std::vector<uint64_t>& comps,
-                      uint64_t* m, std::vector<uint64_t>& rcnt, std::vector<uint64_t>& rw) {
+uint64_t add_region_stats(const Bricks& g, Regions& R, uint64_t b, const Winding& wabs, BrickScratch& x,
+                          std::vector<uint64_t>& rcnt, std::vector<uint64_t>& rw) {
+  std::vector<uint64_t>& comps = x.comps;
+  uint64_t* m = x.m;
   const uint64_t nn = R.nodes(b);
-  if (nn == 0) return;
+  if (nn == 0) return 0;
   const int kind = InsideMask{g}(b, m);
   brick_components(g, b, kind, m, comps);
   for (uint64_t c = 0; c < nn; ++c) {
@@ -278,17 +244,19 @@ void add_region_stats(const Bricks& g, Regions& R, uint64_t b, const Winding& wa
     __atomic_fetch_add(&rcnt[root], k, __ATOMIC_RELAXED);
     __atomic_fetch_add(&rw[root], k * uint64_t(std::llround(w * 1048576.0)), __ATOMIC_RELAXED);
   }
+  return 0;
 }
 
 // Clears brick b's inside voxels that belong to a dropped region.
-void drop_in_brick(Bricks& g, Regions& R, uint64_t b, const std::vector<uint8_t>& drop, std::vector<uint64_t>& comps,
-                   uint64_t* m) {
+uint64_t drop_in_brick(Bricks& g, Regions& R, uint64_t b, const std::vector<uint8_t>& drop, BrickScratch& x) {
+  std::vector<uint64_t>& comps = x.comps;
+  uint64_t* m = x.m;
   const uint64_t nn = R.nodes(b);
-  if (nn == 0) return;
+  if (nn == 0) return 0;
   const int kind = InsideMask{g}(b, m);
   if (kind == 1) {
     if (drop[R.root(R.offset[b])]) g.top[size_t(b)] = kOutside;
-    return;
+    return 0;
   }
   comps.clear();
   components(m, comps);
@@ -296,17 +264,20 @@ void drop_in_brick(Bricks& g, Regions& R, uint64_t b, const std::vector<uint8_t>
   for (uint64_t c = 0; c < nn; ++c)
     if (drop[R.root(R.offset[b] + c)])
       for (int r = 0; r < kWords; ++r) in[r] &= ~comps[c * kWords + size_t(r)];
+  return 0;
 }
 
 // Marks open the regions of the free components of brick b, on the grid's
 // border, that touch the border.
-void mark_open_in_brick(const Bricks& g, Regions& R, uint64_t b, std::vector<uint8_t>& open,
-                        std::vector<uint64_t>& comps, uint64_t* m, uint64_t* bd) {
+uint64_t mark_open_in_brick(const Bricks& g, Regions& R, uint64_t b, std::vector<uint8_t>& open, BrickScratch& x) {
+  std::vector<uint64_t>& comps = x.comps;
+  uint64_t* m = x.m;
+  uint64_t bd[kWords];
   const uint64_t nn = R.nodes(b);
-  if (nn == 0) return;
+  if (nn == 0) return 0;
   int64_t bw, bj, bk;
   g.coords(b, bw, bj, bk);
-  if (!(bw == 0 || bj == 0 || bk == 0 || bw == g.bx - 1 || bj == g.by - 1 || bk == g.bz - 1)) return;
+  if (!(bw == 0 || bj == 0 || bk == 0 || bw == g.bx - 1 || bj == g.by - 1 || bk == g.bz - 1)) return 0;
   g.border(b, bd);
   const int kind = FreeMask{g}(b, m);
   brick_components(g, b, kind, m, comps);
@@ -315,11 +286,13 @@ void mark_open_in_brick(const Bricks& g, Regions& R, uint64_t b, std::vector<uin
     for (int r = 0; r < kWords && !touches; ++r) touches = (comps[c * kWords + size_t(r)] & bd[r]) != 0;
     if (touches) __atomic_store_n(&open[R.root(R.offset[b] + c)], uint8_t(1), __ATOMIC_RELAXED);
   }
+  return 0;
 }
 
 // Makes brick b's free components that are not open inside; returns their voxels.
-uint64_t fill_pockets_in_brick(Bricks& g, Regions& R, uint64_t b, const std::vector<uint8_t>& open,
-                               std::vector<uint64_t>& comps, uint64_t* m) {
+uint64_t fill_pockets_in_brick(Bricks& g, Regions& R, uint64_t b, const std::vector<uint8_t>& open, BrickScratch& x) {
+  std::vector<uint64_t>& comps = x.comps;
+  uint64_t* m = x.m;
   const uint64_t nn = R.nodes(b);
   if (nn == 0) return 0;
   uint64_t pockets = 0;
