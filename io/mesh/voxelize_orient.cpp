@@ -24,6 +24,14 @@ namespace graspmap::io::voxelize_internal {
 
 namespace {
 
+// A triangle's edge between two welded vertices: key (low vertex << 32 |
+// high vertex), the triangle, whether it runs from low to high.
+struct Edge {
+  uint64_t key;
+  uint32_t tri;
+  uint8_t fwd;
+};
+
 // Triangles across manifold edges: (neighbour, same direction?) per triangle,
 // those of triangle t at [first[t], first[t + 1]).
 struct Adjacency {
@@ -40,7 +48,10 @@ struct Patches {
 
 // The welded vertex of each corner (corners at exactly the same position share one).
 std::vector<uint32_t> weld(const std::vector<Vec3>& corners);
-Adjacency manifold_adjacency(const std::vector<uint32_t>& vid, size_t n);
+// Every edge of the n triangles, sorted by key, then triangle.
+std::vector<Edge> sorted_edges(const std::vector<uint32_t>& vid, size_t n);
+// Across the edges of exactly two triangles.
+Adjacency manifold_adjacency(const std::vector<Edge>& edges, size_t n);
 Patches consistent_patches(const Adjacency& a, size_t n);
 // Per triangle, turned as `flip` says: 1 where the ray along its normal
 // escapes, -1 where it does not, 0 for no normal.
@@ -51,7 +62,7 @@ std::vector<int8_t> escape_votes(const std::vector<Vec3>& corners, const std::ve
 
 uint64_t orient(std::vector<Vec3>& corners, const std::string& what) {
   const size_t n = corners.size() / 3;
-  const Patches p = consistent_patches(manifold_adjacency(weld(corners), n), n);
+  const Patches p = consistent_patches(manifold_adjacency(sorted_edges(weld(corners), n), n), n);
   const std::vector<int8_t> out = escape_votes(corners, p.flip, what);
   // Votes summed in triangle order (a fixed order: the same bits every run).
   std::vector<double> vote(p.count, 0.0);
@@ -85,13 +96,7 @@ std::vector<uint32_t> weld(const std::vector<Vec3>& corners) {
   return vid;
 }
 
-Adjacency manifold_adjacency(const std::vector<uint32_t>& vid, size_t n) {
-  // Edges: (low vertex, high vertex, triangle, forward) sorted.
-  struct Edge {
-    uint64_t key;
-    uint32_t tri;
-    uint8_t fwd;
-  };
+std::vector<Edge> sorted_edges(const std::vector<uint32_t>& vid, size_t n) {
   std::vector<Edge> edges;
   edges.reserve(vid.size());
   for (size_t t = 0; t < n; ++t)
@@ -100,8 +105,12 @@ Adjacency manifold_adjacency(const std::vector<uint32_t>& vid, size_t n) {
       if (a == b) continue;
       edges.push_back({(uint64_t(std::min(a, b)) << 32) | std::max(a, b), uint32_t(t), uint8_t(a < b)});
     }
-  std::sort(edges.begin(), edges.end(), [](const Edge& x, const Edge& y) { return x.key != y.key ? x.key < y.key : x.tri < y.tri; });
-  // Across the edges of exactly two triangles.
+  std::sort(edges.begin(), edges.end(),
+            [](const Edge& x, const Edge& y) { return x.key != y.key ? x.key < y.key : x.tri < y.tri; });
+  return edges;
+}
+
+Adjacency manifold_adjacency(const std::vector<Edge>& edges, size_t n) {
   std::vector<uint32_t> deg(n + 1, 0);
   for (size_t e = 0; e + 1 < edges.size();) {
     size_t f = e + 1;

@@ -61,9 +61,10 @@ uint64_t sum_over_bricks(const Bricks& g, int64_t chunk, const F& f);
 
 uint64_t add_region_stats(const Bricks& g, Regions& R, uint64_t b, const Winding& wabs, BrickScratch& x,
                           std::vector<uint64_t>& rcnt, std::vector<uint64_t>& rw);
-uint64_t drop_in_brick(Bricks& g, Regions& R, uint64_t b, const std::vector<uint8_t>& drop, BrickScratch& x);
 uint64_t mark_open_in_brick(const Bricks& g, Regions& R, uint64_t b, std::vector<uint8_t>& open, BrickScratch& x);
-uint64_t fill_pockets_in_brick(Bricks& g, Regions& R, uint64_t b, const std::vector<uint8_t>& open, BrickScratch& x);
+template <class Mask>
+uint64_t move_components(Bricks& g, Regions& R, uint64_t b, const Mask& mask, const std::vector<uint8_t>& flag,
+                         uint8_t when, uint32_t to, BrickScratch& x);
 
 }  // namespace
 
@@ -82,7 +83,9 @@ void drop_open_regions(Bricks& g, const Winding& wabs, double min_region_winding
       st.open_voxels += rcnt[size_t(r)];
     }
   }
-  sum_over_bricks(g, 1024, [&](uint64_t b, BrickScratch& x) { return drop_in_brick(g, R, b, drop, x); });
+  sum_over_bricks(g, 1024, [&](uint64_t b, BrickScratch& x) {
+    return move_components(g, R, b, InsideMask{g}, drop, 1, kOutside, x);  // the dropped regions out
+  });
 }
 
 uint64_t fill_enclosed_pockets(Bricks& g) {
@@ -90,8 +93,9 @@ uint64_t fill_enclosed_pockets(Bricks& g) {
   const uint64_t nodes = R.parent.size();
   std::vector<uint8_t> open(size_t(nodes), 0);
   sum_over_bricks(g, 1024, [&](uint64_t b, BrickScratch& x) { return mark_open_in_brick(g, R, b, open, x); });
-  return sum_over_bricks(g, 1024,
-                         [&](uint64_t b, BrickScratch& x) { return fill_pockets_in_brick(g, R, b, open, x); });
+  return sum_over_bricks(g, 1024, [&](uint64_t b, BrickScratch& x) {
+    return move_components(g, R, b, FreeMask{g}, open, 0, kInside, x);  // the regions not open in
+  });
 }
 
 namespace {
@@ -247,26 +251,6 @@ uint64_t add_region_stats(const Bricks& g, Regions& R, uint64_t b, const Winding
   return 0;
 }
 
-// Clears brick b's inside voxels that belong to a dropped region.
-uint64_t drop_in_brick(Bricks& g, Regions& R, uint64_t b, const std::vector<uint8_t>& drop, BrickScratch& x) {
-  std::vector<uint64_t>& comps = x.comps;
-  uint64_t* m = x.m;
-  const uint64_t nn = R.nodes(b);
-  if (nn == 0) return 0;
-  const int kind = InsideMask{g}(b, m);
-  if (kind == 1) {
-    if (drop[R.root(R.offset[b])]) g.top[size_t(b)] = kOutside;
-    return 0;
-  }
-  comps.clear();
-  components(m, comps);
-  uint64_t* in = &g.inside[size_t(g.top[size_t(b)] - kFirstSlot) * kWords];
-  for (uint64_t c = 0; c < nn; ++c)
-    if (drop[R.root(R.offset[b] + c)])
-      for (int r = 0; r < kWords; ++r) in[r] &= ~comps[c * kWords + size_t(r)];
-  return 0;
-}
-
 // Marks open the regions of the free components of brick b, on the grid's
 // border, that touch the border.
 uint64_t mark_open_in_brick(const Bricks& g, Regions& R, uint64_t b, std::vector<uint8_t>& open, BrickScratch& x) {
@@ -289,31 +273,39 @@ uint64_t mark_open_in_brick(const Bricks& g, Regions& R, uint64_t b, std::vector
   return 0;
 }
 
-// Makes brick b's free components that are not open inside; returns their voxels.
-uint64_t fill_pockets_in_brick(Bricks& g, Regions& R, uint64_t b, const std::vector<uint8_t>& open, BrickScratch& x) {
+// Moves brick b's components of `mask` whose region's flag is `when` to the
+// state `to`: into the inside (kInside) or out of it (kOutside). Returns
+// their voxels.
+template <class Mask>
+uint64_t move_components(Bricks& g, Regions& R, uint64_t b, const Mask& mask, const std::vector<uint8_t>& flag,
+                         uint8_t when, uint32_t to, BrickScratch& x) {
   std::vector<uint64_t>& comps = x.comps;
   uint64_t* m = x.m;
   const uint64_t nn = R.nodes(b);
   if (nn == 0) return 0;
-  uint64_t pockets = 0;
-  const int kind = FreeMask{g}(b, m);
+  uint64_t moved = 0;
+  const int kind = mask(b, m);
   if (kind == 1) {
-    if (!open[R.root(R.offset[b])]) {
+    if (flag[R.root(R.offset[b])] == when) {
       g.valid(b, m);
-      pockets += popcount(m);
-      g.top[size_t(b)] = kInside;
+      moved += popcount(m);
+      g.top[size_t(b)] = to;
     }
-    return pockets;
+    return moved;
   }
   comps.clear();
   components(m, comps);
   uint64_t* in = &g.inside[size_t(g.top[size_t(b)] - kFirstSlot) * kWords];
   for (uint64_t c = 0; c < nn; ++c)
-    if (!open[R.root(R.offset[b] + c)]) {
-      pockets += popcount(&comps[c * kWords]);
-      for (int r = 0; r < kWords; ++r) in[r] |= comps[c * kWords + size_t(r)];
+    if (flag[R.root(R.offset[b] + c)] == when) {
+      const uint64_t* cm = &comps[c * kWords];
+      moved += popcount(cm);
+      if (to == kInside)
+        for (int r = 0; r < kWords; ++r) in[r] |= cm[r];
+      else
+        for (int r = 0; r < kWords; ++r) in[r] &= ~cm[r];
     }
-  return pockets;
+  return moved;
 }
 
 }  // namespace
