@@ -81,7 +81,7 @@ struct Bricks {
 // The mesh in cell units and its grid, what every phase reads.
 struct CellMesh {
   const TriMesh& mesh;
-  std::vector<Vec3> u;        // vertices in cell units
+  std::vector<Vec3> u;         // vertices in cell units
   std::vector<uint32_t> good;  // the non-degenerate triangles
   int64_t L[3] = {0, 0, 0};    // the grid's lowest cell
 };
