@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 namespace graspmap::io {
 
@@ -48,6 +49,15 @@ EmbreeScene::EmbreeScene(const EmbreeSceneSpec& spec, const std::vector<Vec3>& v
   geom.reset();  // the scene holds it now
   rtcCommitScene(scene_.get());
   if (!error_->empty()) throw std::runtime_error(spec.refused + *error_);
+}
+
+// The old scene goes first, then its device, then the string it reports
+// into (the members' default order would free the string first).
+EmbreeScene& EmbreeScene::operator=(EmbreeScene&& o) noexcept {
+  scene_ = std::move(o.scene_);
+  device_ = std::move(o.device_);
+  error_ = std::move(o.error_);
+  return *this;
 }
 
 RTCRayHit embree_ray(const Vec3& o, const Vec3& dir, float tnear) {

@@ -33,7 +33,7 @@ class EmbreeScene {
   EmbreeScene(const EmbreeSceneSpec& spec, const std::vector<Vec3>& vertices,
               const std::vector<std::array<uint32_t, 3>>* triangles);
   EmbreeScene(EmbreeScene&&) noexcept = default;
-  EmbreeScene& operator=(EmbreeScene&&) noexcept = default;
+  EmbreeScene& operator=(EmbreeScene&& o) noexcept;
   EmbreeScene(const EmbreeScene&) = delete;
   EmbreeScene& operator=(const EmbreeScene&) = delete;
   ~EmbreeScene() = default;
