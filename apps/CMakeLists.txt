@@ -1,15 +1,11 @@
 file(GLOB GRASPMAP_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/graspmap/*.cpp)
 add_executable(graspmap ${GRASPMAP_APP_SOURCES})
-target_link_libraries(graspmap PRIVATE graspmap_engine graspmap_io graspmap_io_mesh)  # io_mesh: exact mesh depth images
+target_link_libraries(graspmap PRIVATE graspmap_plan graspmap_backend_mpi graspmap_io_mesh)  # io_mesh: exact mesh depth images
 if(TARGET CLI11::CLI11)
   target_link_libraries(graspmap PRIVATE CLI11::CLI11)
 endif()
 get_property(_plugins GLOBAL PROPERTY GRASPMAP_PLUGINS)
 if(_plugins)
   add_dependencies(graspmap ${_plugins})
-endif()
-if(MPI_CXX_FOUND)  # --backend mpi across ranks (graspmap/ranks.cpp)
-  target_link_libraries(graspmap PRIVATE MPI::MPI_CXX)
-  target_compile_definitions(graspmap PRIVATE GRASPMAP_HAVE_MPI=1)
 endif()
 install(TARGETS graspmap RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "graspmap/core/number_text.hpp"
 #include "png_tiny.hpp"
 
 using graspmap::bench::Canvas;
@@ -48,17 +49,6 @@ struct Panel {
 const Rgb kColours[] = {{31, 119, 180}, {214, 39, 40}, {44, 160, 44}, {148, 103, 189}, {255, 127, 14}, {23, 190, 207}};
 const Rgb kInk{30, 30, 30}, kGrid{220, 220, 220};
 
-std::string fmt_si(double v) {
-  char b[32];
-  if (v >= 1e6)
-    std::snprintf(b, sizeof b, "%gM", v / 1e6);
-  else if (v >= 1e3)
-    std::snprintf(b, sizeof b, "%gk", v / 1e3);
-  else
-    std::snprintf(b, sizeof b, "%g", v);
-  return b;
-}
-
 void frame(Canvas& c, const Panel& p, const std::string& title, const std::string& ylabel) {
   // Horizontal grid lines and labels.
   if (p.log) {
@@ -67,7 +57,7 @@ void frame(Canvas& c, const Panel& p, const std::string& title, const std::strin
       const double y = p.py(v);
       if (y < p.y0 - 1 || y > p.y1 + 1) continue;
       c.line(p.x0, y, p.x1, y, kGrid);
-      const std::string s = fmt_si(v);
+      const std::string s = graspmap::si_text(v, false);
       c.text(p.x0 - 8 - c.text_width(s), int(y) - 7, s, kInk);
     }
   } else {

@@ -2,30 +2,51 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
-#include <new>
 
+#include "graspmap/backends/mpi/ranks.hpp"
 #include "graspmap/core/cancel.hpp"
 #include "graspmap/io/atomic_file.hpp"
 #include "graspmap/sweep_device.hpp"
 #include "cli_values.hpp"
-#include "job.hpp"
+#include "error_text.hpp"
 #include "options.hpp"
-#include "ranks.hpp"
 #include "targets.hpp"
 
 using namespace graspmap::app;
+using graspmap::launcher_rank;
+using graspmap::mpi_active;
 
 namespace {
+
+// MPI for `plan` (ranks.hpp), and its note unless quiet.
+void start_ranks(const RunOptions& o) {
+  const std::string note = graspmap::ranks_start(o.backend);
+  if (!note.empty() && !o.quiet) std::fprintf(stderr, "graspmap: note: %s\n", note.c_str());
+}
+
+// What plan, local and info say of their --reader, --leaf and --gripper.
+struct TargetHelp {
+  const char* reader;
+  const char* leaf;
+  const char* gripper;
+};
+
+// The reader and layout flags, --reader, --leaf and --gripper.
+void add_target_options(CLI::App* c, RunOptions& o, const TargetHelp& help) {
+  add_reader_flags(c, o);
+  add_layout_flags(c, o.layout, o.max_memory);
+  c->add_option("--reader", o.reader, help.reader);
+  c->add_option("--leaf", o.leaf, help.leaf)->transform(real_number("--leaf", Sign::Positive, "metres"));
+  c->add_option("--gripper", o.gripper, help.gripper)->capture_default_str();
+}
 
 void add_run_options(CLI::App* c, RunOptions& o) {
   c->add_option("--target", o.targets,
                  "octree/mesh/cloud file or builtin:NAME (default builtin:satellite); repeat to merge views");
-  add_reader_flags(c, o);
-  add_layout_flags(c, o.layout, o.max_memory);
-  c->add_option("--reader", o.reader, "reader plugin (default: by prefix or extension)");
-  c->add_option("--leaf", o.leaf, "leaf size in metres, for readers that voxelise (builtin: 0.01)")
-      ->transform(real_number("--leaf", Sign::Positive, "metres"));
-  c->add_option("--gripper", o.gripper, "preset (simple, robotiq-2f85, yumi) or JSON file")->capture_default_str();
+  add_target_options(c, o,
+                     {"reader plugin (default: by prefix or extension)",
+                      "leaf size in metres, for readers that voxelise (builtin: 0.01)",
+                      "preset (simple, robotiq-2f85, yumi) or JSON file"});
   c->add_option("--metric", o.metric, "metric name or number, or a list: 1,5,7")->capture_default_str();
   c->add_option("--param", o.params, "metric parameter NAME=VALUE (repeatable)");
   c->add_option("--rolls", o.rolls, "rolls per voxel, 1..255")->transform(whole_number("--rolls", 1, 255))->capture_default_str();
@@ -80,12 +101,9 @@ int main(int argc, char** argv) {
   auto* grippers = app.add_subcommand("grippers", "list the gripper presets and their dimensions");
   auto* info = app.add_subcommand("info", "resolution, voxel counts, bounding box, memory of a plan");
   info->add_option("target", info_o.targets, "octree/mesh/cloud file(s) or builtin:NAME")->required();
-  add_reader_flags(info, info_o);
-  add_layout_flags(info, info_o.layout, info_o.max_memory);
-  info->add_option("--reader", info_o.reader, "reader plugin");
-  info->add_option("--leaf", info_o.leaf, "leaf size in metres, for readers that voxelise")
-      ->transform(real_number("--leaf", Sign::Positive, "metres"));
-  info->add_option("--gripper", info_o.gripper, "gripper whose margin and guard apply")->capture_default_str();
+  add_target_options(info, info_o,
+                     {"reader plugin", "leaf size in metres, for readers that voxelise",
+                      "gripper whose margin and guard apply"});
   info->add_option("--rolls", info_o.rolls, "rolls per voxel for the memory estimate")
       ->transform(whole_number("--rolls", 1, 255))
       ->capture_default_str();
@@ -152,14 +170,14 @@ int main(int argc, char** argv) {
   cmd[0] = "graspmap";
   // MPI (--backend mpi, ranks.hpp) is finalised on every way out of main.
   struct RanksGuard {
-    ~RanksGuard() { ranks_stop(); }
+    ~RanksGuard() { graspmap::ranks_stop(); }
   } ranks_guard;
   // A refusal before MPI runs happens alike on every rank a launcher started:
   // rank 0 alone prints it.
   auto speaks = [] { return mpi_active() || launcher_rank() <= 0; };
   try {
-    if (*plan) ranks_start(plan_o.backend, plan_o.quiet);
-    if (*local && local_o.backend != "mpi") ranks_start(local_o.backend, local_o.quiet);
+    if (*plan) start_ranks(plan_o);
+    if (*local && local_o.backend != "mpi") start_ranks(local_o);
     for (RunOptions* ro : {&plan_o, &local_o, &info_o, &vox_o})  // several --target: shown joined by ';'
       if (!ro->targets.empty()) {
         ro->target.clear();
@@ -177,11 +195,8 @@ int main(int argc, char** argv) {
     graspmap::io::remove_pending_temporaries();
     if (speaks()) std::fprintf(stderr, "graspmap: interrupted; no output was written\n");
     return 3;
-  } catch (const std::bad_alloc&) {
-    if (speaks()) std::fprintf(stderr, "graspmap: error: %s\n", out_of_memory_line());
-    return 1;
-  } catch (const std::exception& e) {
-    if (speaks()) std::fprintf(stderr, "graspmap: error: %s\n", e.what());
+  } catch (const std::exception& e) {  // std::bad_alloc too (error_line)
+    if (speaks()) std::fprintf(stderr, "graspmap: error: %s\n", error_line(e).c_str());
     return 1;
   }
   return 2;

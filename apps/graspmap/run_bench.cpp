@@ -20,18 +20,20 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
-#include "graspmap/io/gripper_file.hpp"
+#include "graspmap/core/number_text.hpp"
+#include "graspmap/plan/gripper_choice.hpp"
+#include "graspmap/plan/plan.hpp"
 #include "graspmap/pose.hpp"
 #include "graspmap/sweep.hpp"
-#include "graspmap/target.hpp"
-#include "job.hpp"
 #include "options.hpp"
+#include "request.hpp"
 #include "targets.hpp"
 
 namespace graspmap::app {
@@ -39,7 +41,6 @@ namespace graspmap::app {
 namespace {
 
 using nlohmann::json;
-using graspmap::io::resolve_gripper;
 
 // Heap bytes in use (glibc's mallinfo2, every arena): the small blocks
 // handed out plus the blocks mmapped on their own. The difference across a
@@ -181,281 +182,349 @@ struct FastRun {
   uint64_t peak_rss = 0, heap_held = 0;
 };
 
-json run_config(PluginRegistry& reg, const std::string& source, const std::string& gripper_name, int div,
-                const std::vector<SelectedMetric>& all_metrics, uint64_t fixed_rss, const Machine& mach,
-                bool& agree) {
-  json J;
-  const double W = resolve_gripper(gripper_name, 0.01).width;
-  const double leaf = W / div;
+// One configuration's prepared target and the candidates both paths score.
+struct Config {
+  std::unique_ptr<Planner> planner;  // prepared
+  uint64_t prepare_peak = 0;
+  std::vector<uint32_t> fast_voxels;  // the fast path's candidates' voxels
+  std::vector<uint32_t> pos;          // the reference sample: places in fast_voxels
+  std::vector<uint32_t> ref_voxels;   // and their voxels
+  uint64_t cand = 0;
+  const PreparedTarget& target() const { return planner->prepared().target; }
+  const Gripper& gripper() const { return planner->prepared().gripper; }
+};
+
+// What the memory table adds up over a configuration's metrics.
+struct ScoringMemory {
+  uint64_t peak = 0, heap = 0, map_bytes = 0;
+};
+
+// The target read at leaf W/div of the gripper and prepared through the plan
+// facade; the fast path's evenly spaced voxels and the reference's sample.
+Config prepare_config(const std::shared_ptr<const PluginRegistry>& reg, const std::string& source,
+                      const std::string& gripper_name, int div, json& J) {
+  const double leaf = GripperChoice(gripper_name).region().width / div;
   J["target"] = source;
   J["gripper"] = gripper_name;
   J["leaf_div"] = div;
   J["leaf"] = leaf;
   malloc_trim(0);
   reset_hwm();
-  double t0 = now_s();
-  TargetRequest req{source, "", {{"leaf", exact(leaf)}}};
-  std::string reader;
-  VoxelSet set = read_target(reg, req, &reader);
-  const double load_s = now_s() - t0;
-  Gripper gr = resolve_gripper(gripper_name, set.leaf);
-  PreparedTarget T = prepare_target(std::move(set), gr, 0, NormalParams{}, 0, parse_layout(g_opt.layout));
-  const uint64_t prepare_peak = hwm_bytes();
+  PlanRequest q;
+  q.target.sources = {source};
+  q.target.leaf = leaf;
+  q.gripper = gripper_name;
+  q.score = false;
+  q.layout = layout_option(g_opt.layout);
+  PlanHooks hooks;
+  hooks.plugins = reg;
+  Config c;
+  c.planner = std::make_unique<Planner>(std::move(q), std::move(hooks));
+  c.planner->prepare();
+  c.prepare_peak = hwm_bytes();
+  const PreparedTarget& T = c.target();
   const Surface& S = T.surface;
-  J["reader"] = reader;
+  J["reader"] = T.reader;
   J["occupied"] = T.occupied;
   J["surface_voxels"] = S.voxels.size();
-  J["seconds_load"] = load_s;
+  J["seconds_load"] = T.seconds_load;
   J["seconds_prepare"] = T.seconds_prepare;
   const GridShape& gs = T.grid.shape();
   J["grid"] = {gs.nx, gs.ny, gs.nz};
   J["layout"] = layout_name(T.grid.layout());
-  const std::vector<uint32_t> fast_voxels =
-      evenly(S.voxels.size(), g_opt.max_candidates ? (g_opt.max_candidates + g_opt.rolls - 1) / g_opt.rolls
-                                                   : S.voxels.size());
-  const uint64_t cand = uint64_t(fast_voxels.size()) * g_opt.rolls;
-  // The reference sample: evenly spaced voxels of the fast set, all rolls.
-  const std::vector<uint32_t> pos = evenly(fast_voxels.size(), (g_opt.sample + g_opt.rolls - 1) / g_opt.rolls);
-  std::vector<uint32_t> ref_voxels;
-  for (uint32_t p : pos) ref_voxels.push_back(fast_voxels[p]);
-  J["candidates"] = cand;
-  J["reference_sample"] = uint64_t(ref_voxels.size()) * g_opt.rolls;
+  c.fast_voxels = evenly(S.voxels.size(), g_opt.max_candidates ? (g_opt.max_candidates + g_opt.rolls - 1) / g_opt.rolls
+                                                               : S.voxels.size());
+  c.cand = uint64_t(c.fast_voxels.size()) * g_opt.rolls;
+  c.pos = evenly(c.fast_voxels.size(), (g_opt.sample + g_opt.rolls - 1) / g_opt.rolls);
+  for (uint32_t p : c.pos) c.ref_voxels.push_back(c.fast_voxels[p]);
+  J["candidates"] = c.cand;
+  J["reference_sample"] = uint64_t(c.ref_voxels.size()) * g_opt.rolls;
   if (!g_opt.quiet)
     std::fprintf(stderr, "bench: %s, %s, h = %s = %.6g m: %zu surface voxels, %" PRIu64 " candidates\n",
-                 source.c_str(), gripper_name.c_str(), div_name(div).c_str(), leaf, S.voxels.size(), cand);
-  uint64_t peak_scoring = 0, heap_scoring = 0, map_bytes = 0;
-  const uint64_t surface_bytes = S.voxels.size() * (sizeof(Index3) + sizeof(uint64_t) + sizeof(Vec3));
-  const BrickIndex bricks = T.grid.visit([](const auto& g) { return BrickIndex(g); });
-  json metrics = json::array();
-  for (const SelectedMetric& m : all_metrics) {
-    std::vector<SelectedMetric> one{m};
-    ProbeSetup setup = make_probe_setup(gr, T.leaf, metric_needs(one));
-    json M;
-    M["metric"] = m.name;
-    M["metric_id"] = m.id;
-    SweepOptions so;
-    so.rolls = g_opt.rolls;
-    // Fast path, every thread count, repeated. The thread counts take turns
-    // within each repetition, so that a slow minute of this shared machine
-    // hits both sides of a scaling ratio (scaling_paired_median).
-    std::vector<FastRun> runs(g_opt.threads.size());
-    for (size_t ti = 0; ti < runs.size(); ++ti) runs[ti].threads = g_opt.threads[ti];
-    SweepResult keep1;
-    bool identical = true;
-    for (int rep = 0; rep < std::max(1, g_opt.repeat); ++rep) {
-      for (FastRun& fr : runs) {
-        const int th = fr.threads;
-        malloc_trim(0);
-        reset_hwm();
-        so.backend = Backend::Cpu;
-        so.threads = th;
-        const uint64_t h0 = heap_in_use();
-        SweepResult r = run_sweep(T.grid, S, setup, one, fast_voxels, so);
-        const uint64_t h1 = heap_in_use();
-        fr.heap_held = h1 > h0 ? h1 - h0 : 0;
-        // The scoring peak of a plan run: the first sweep, before this
-        // harness keeps a result around to compare the others with.
-        if (keep1.voxels.empty()) peak_scoring = std::max(peak_scoring, hwm_bytes());
-        fr.peak_rss = std::max(fr.peak_rss, hwm_bytes());
-        fr.loop_s.push_back(r.seconds - r.seconds_setup);
-        fr.cpu_s.push_back(r.cpu_seconds);
-        fr.setup_s = r.seconds_setup;
-        map_bytes = r.voxels.size() * 4 + r.terms.size() * sizeof(ProbeTerms) +
-                    r.scores.size() * r.candidates() * sizeof(double);
-        if (keep1.voxels.empty()) {
-          keep1 = std::move(r);
-        } else if (r.scores[0] != keep1.scores[0] || !(r.terms == keep1.terms)) {
-          identical = false;
-        }
-        heap_scoring = std::max(heap_scoring, fr.heap_held);
+                 source.c_str(), gripper_name.c_str(), div_name(div).c_str(), leaf, S.voxels.size(), c.cand);
+  return c;
+}
+
+// The fast path, every thread count, repeated. The thread counts take turns
+// within each repetition, so that a slow minute of this shared machine hits
+// both sides of a scaling ratio (scaling_paired_median). `keep1` is the
+// first sweep; `identical` whether every other one gave its bits.
+struct FastSweeps {
+  std::vector<FastRun> runs;
+  SweepResult keep1;
+  bool identical = true;
+};
+
+FastSweeps fast_sweeps(const Config& c, const ProbeSetup& setup, const std::vector<SelectedMetric>& one,
+                       ScoringMemory& mem) {
+  FastSweeps f;
+  f.runs.resize(g_opt.threads.size());
+  for (size_t ti = 0; ti < f.runs.size(); ++ti) f.runs[ti].threads = g_opt.threads[ti];
+  SweepOptions so;
+  so.rolls = g_opt.rolls;
+  so.backend = Backend::Cpu;
+  for (int rep = 0; rep < std::max(1, g_opt.repeat); ++rep) {
+    for (FastRun& fr : f.runs) {
+      malloc_trim(0);
+      reset_hwm();
+      so.threads = fr.threads;
+      const uint64_t h0 = heap_in_use();
+      SweepResult r = run_sweep(c.target().grid, c.target().surface, setup, one, c.fast_voxels, so);
+      const uint64_t h1 = heap_in_use();
+      fr.heap_held = h1 > h0 ? h1 - h0 : 0;
+      // The scoring peak of a plan run: the first sweep, before this
+      // harness keeps a result around to compare the others with.
+      if (f.keep1.voxels.empty()) mem.peak = std::max(mem.peak, hwm_bytes());
+      fr.peak_rss = std::max(fr.peak_rss, hwm_bytes());
+      fr.loop_s.push_back(r.seconds - r.seconds_setup);
+      fr.cpu_s.push_back(r.cpu_seconds);
+      fr.setup_s = r.seconds_setup;
+      mem.map_bytes = r.voxels.size() * 4 + r.terms.size() * sizeof(ProbeTerms) +
+                      r.scores.size() * r.candidates() * sizeof(double);
+      if (f.keep1.voxels.empty()) {
+        f.keep1 = std::move(r);
+      } else if (r.scores[0] != f.keep1.scores[0] || !(r.terms == f.keep1.terms)) {
+        f.identical = false;
       }
+      mem.heap = std::max(mem.heap, fr.heap_held);
     }
-    // The fast path with every term counted (no score floor), one thread:
-    // what the floor saves, and every term checked against the reference.
-    malloc_trim(0);
-    so.backend = Backend::Cpu;
-    so.threads = 1;
-    so.exact_terms = true;
-    const SweepResult all_terms = run_sweep(T.grid, S, setup, one, fast_voxels, so);
-    so.exact_terms = false;
-    if (all_terms.scores[0] != keep1.scores[0]) identical = false;
-    // Without span templates (every box solved row by row), one thread:
-    // what the templates save on this target, whose normals may repeat
-    // less or more than another's.
-    malloc_trim(0);
-    so.span_templates = false;
-    const SweepResult solved = run_sweep(T.grid, S, setup, one, fast_voxels, so);
-    so.span_templates = true;
-    if (solved.scores[0] != keep1.scores[0]) identical = false;
-    uint64_t settled = 0;
-    for (uint8_t x : keep1.settled) settled += x;
-    // Reference path on the sample, one thread.
-    malloc_trim(0);
-    so.backend = Backend::Reference;
-    so.threads = 1;
-    SweepResult ref = run_sweep(T.grid, S, setup, one, ref_voxels, so);
-    const double ref_loop = ref.seconds - ref.seconds_setup;
-    double maxdiff = 0;
-    uint64_t term_mismatch = 0;
-    for (size_t q = 0; q < pos.size(); ++q)
-      for (uint32_t k = 0; k < g_opt.rolls; ++k) {
-        const size_t cf = size_t(pos[q]) * g_opt.rolls + k, cr = q * g_opt.rolls + k;
-        maxdiff = std::max(maxdiff, std::fabs(keep1.scores[0][cf] - ref.scores[0][cr]));
-        maxdiff = std::max(maxdiff, std::fabs(all_terms.scores[0][cf] - ref.scores[0][cr]));
-        if (!(all_terms.terms[cf] == ref.terms[cr])) ++term_mismatch;
-        // A settled candidate: the region's counts exact, the collisions a
-        // lower bound of the reference's; any other candidate: every term.
-        const ProbeTerms &a = keep1.terms[cf], &b = ref.terms[cr];
-        const bool ok = !keep1.settled.empty() && keep1.settled[cf]
-                            ? a.region_total == b.region_total && a.region_occupied == b.region_occupied &&
-                                  a.collisions <= b.collisions
-                            : a == b;
-        if (!ok) ++term_mismatch;
-      }
-    if (maxdiff != 0 || term_mismatch != 0 || !identical) agree = false;
-    const double ref_rate = double(ref.candidates()) / ref_loop;
-    const double ref_cpu_rate = double(ref.candidates()) / std::max(ref.cpu_seconds, 1e-9);
-    const double all_terms_cpu_rate = double(cand) / std::max(all_terms.cpu_seconds, 1e-9);
-    const double solved_cpu_rate = double(cand) / std::max(solved.cpu_seconds, 1e-9);
-    M["reference"] = {{"candidates", ref.candidates()},
-                      {"seconds", ref_loop},
-                      {"seconds_octree", ref.seconds_setup},
-                      {"cpu_seconds", ref.cpu_seconds},
-                      {"candidates_per_s_per_thread", ref_rate},
-                      {"candidates_per_cpu_s", ref_cpu_rate}};
-    json F = json::array();
-    double rate1 = 0, rate1_best = 0, rate1_cpu = 0;
-    for (const FastRun& fr : runs) {
-      const double best = *std::min_element(fr.loop_s.begin(), fr.loop_s.end());
-      const double med = median(fr.loop_s);
-      const double cpu = median(fr.cpu_s);
-      const double r_best = double(cand) / best / fr.threads, r_med = double(cand) / med / fr.threads;
-      if (fr.threads == 1) {
-        rate1 = r_med;
-        rate1_best = r_best;
-        rate1_cpu = double(cand) / cpu;
-      }
-      F.push_back({{"threads", fr.threads},
-                   {"seconds_best", best},
-                   {"seconds_median", med},
-                   {"cpu_seconds_median", cpu},
-                   {"seconds_brick_index", fr.setup_s},
-                   {"candidates_per_s_per_thread_best", r_best},
-                   {"candidates_per_s_per_thread_median", r_med},
-                   {"candidates_per_cpu_s", double(cand) / cpu},
-                   {"peak_rss_harness_bytes", fr.peak_rss},  // with the harness's kept copy of a result
-                   {"heap_bytes_held", fr.heap_held},
-                   {"repeats", fr.loop_s.size()}});
-    }
-    const FastRun* one_thread = nullptr;
-    for (const FastRun& fr : runs)
-      if (fr.threads == 1) one_thread = &fr;
-    for (size_t ti = 0; ti < F.size(); ++ti) {
-      json& f = F[ti];
-      // Throughput with n threads over one thread, repetition by repetition
-      // (the two sweeps ran back to back), then the median of those ratios.
-      if (one_thread) {
-        std::vector<double> ratio;
-        for (size_t rep = 0; rep < runs[ti].loop_s.size() && rep < one_thread->loop_s.size(); ++rep)
-          ratio.push_back(one_thread->loop_s[rep] / runs[ti].loop_s[rep]);
-        f["scaling_paired_median"] = median(ratio);
-      }
-      if (rate1_best > 0)
-        f["scaling_best"] = f["candidates_per_s_per_thread_best"].get<double>() * f["threads"].get<double>() / rate1_best;
-      // What the threads would give on free cores: per-thread CPU efficiency
-      // times the thread count (memory and cache sharing show here, time
-      // slicing by other processes does not).
-      if (rate1_cpu > 0)
-        f["scaling_cpu"] = f["candidates_per_cpu_s"].get<double>() * f["threads"].get<double>() / rate1_cpu;
-    }
-    M["fast"] = F;
-    M["speedup_median"] = rate1 > 0 ? rate1 / ref_rate : 0;
-    M["speedup_best"] = rate1_best > 0 ? rate1_best / ref_rate : 0;
-    // On CPU time (one thread each): what a shared machine's preemption cannot inflate.
-    M["speedup_cpu"] = rate1_cpu > 0 ? rate1_cpu / ref_cpu_rate : 0;
-    M["settled_share"] = double(settled) / double(std::max<uint64_t>(cand, 1));
-    M["all_terms"] = {{"candidates_per_cpu_s", all_terms_cpu_rate},
-                      {"cpu_seconds", all_terms.cpu_seconds},
-                      {"speedup_cpu", all_terms_cpu_rate / ref_cpu_rate}};
-    M["no_templates"] = {{"candidates_per_cpu_s", solved_cpu_rate},
-                         {"cpu_seconds", solved.cpu_seconds},
-                         {"speedup_cpu", solved_cpu_rate / ref_cpu_rate}};
-    M["templated_share"] = double(keep1.templated) / double(std::max<uint64_t>(cand, 1));
-    M["span_templates"] = keep1.templates;
-    M["max_score_difference"] = maxdiff;
-    M["term_mismatches"] = term_mismatch;
-    M["identical_across_threads"] = identical;
-    // What one candidate touches (fast path with its score floor, one
-    // thread, the sample).
-    ProbeStats st;
-    {
-      std::vector<gm_ray> rays(std::max<uint32_t>(setup.rays(), 1));
-      gm_probes p;
-      const ScoreFloor floor(one);
-      // The templates the sweep of every candidate plans (the sample's
-      // candidates take them where that sweep would).
-      SpanTemplates tpl(S, fast_voxels, setup.boxes, T.grid.shape(), g_opt.rolls, 0, kTemplateMinVoxels,
-                        kTemplateMaxRows);
-      for (size_t j = 0; j < tpl.jobs(); ++j) tpl.build(j, setup.boxes);
-      T.grid.visit([&](const auto& g) {
-        for (uint32_t v : ref_voxels)
-          for (uint32_t k = 0; k < g_opt.rolls; ++k) {
-            Frame f = candidate_frame(voxel_centre(S.voxels[v], T.leaf), S.normals[v], 0, k, g_opt.rolls);
-            probe_fast(g, S, setup, f, p, rays.data(), (setup.needs & GM_NEEDS_BODY) ? &bricks : nullptr, &st, 0,
-                       &floor, tpl.find(S.normals[v], k), S.voxels[v]);
-          }
-      });
-    }
-    const double n = double(std::max<uint64_t>(st.candidates, 1));
-    const double words = (double(st.span_words) + double(st.ray_cells)) / n;
-    M["per_candidate"] = {{"rows", double(st.rows) / n},
-                          {"row_intervals", double(st.box_rows) / n},
-                          {"membership_tests", double(st.tests) / n},
-                          {"span_words", double(st.span_words) / n},
-                          {"brick_queries", double(st.brick_queries) / n},
-                          {"ray_cells", double(st.ray_cells) / n},
-                          {"surface_lookups", double(st.surface_lookups) / n},
-                          {"templated", double(st.templated) / n},
-                          {"words", words}};
-    // If a candidate cost only its words at the machine's popcount rate:
-    const double limit = mach.popcount_words_per_s / std::max(words, 1.0);
-    M["word_limit_candidates_per_s"] = limit;
-    M["fraction_of_word_limit"] = rate1_cpu / limit;
-    if (!g_opt.quiet)
-      std::fprintf(stderr, "bench:   %-28s ref %8.0f c/s, fast %9.0f c/s/thread, x%.0f (every term x%.0f), max diff %g%s\n",
-                   m.name.c_str(), ref_rate, rate1_best, rate1_best / ref_rate, all_terms_cpu_rate / ref_cpu_rate,
-                   maxdiff, term_mismatch ? " TERMS DIFFER" : "");
-    metrics.push_back(M);
   }
+  return f;
+}
+
+// One thread, after malloc_trim: the variants of the fast path and the reference.
+SweepResult one_thread_sweep(const Config& c, const ProbeSetup& setup, const std::vector<SelectedMetric>& one,
+                             const std::vector<uint32_t>& voxels, Backend backend, bool exact_terms,
+                             bool span_templates) {
+  malloc_trim(0);
+  SweepOptions so;
+  so.rolls = g_opt.rolls;
+  so.threads = 1;
+  so.backend = backend;
+  so.exact_terms = exact_terms;
+  so.span_templates = span_templates;
+  return run_sweep(c.target().grid, c.target().surface, setup, one, voxels, so);
+}
+
+// The largest score difference and the term mismatches on the shared sample.
+struct Agreement {
+  double maxdiff = 0;
+  uint64_t term_mismatch = 0;
+};
+
+Agreement compare_with_reference(const Config& c, const SweepResult& keep1, const SweepResult& all_terms,
+                                 const SweepResult& ref) {
+  Agreement a;
+  for (size_t q = 0; q < c.pos.size(); ++q)
+    for (uint32_t k = 0; k < g_opt.rolls; ++k) {
+      const size_t cf = size_t(c.pos[q]) * g_opt.rolls + k, cr = q * g_opt.rolls + k;
+      a.maxdiff = std::max(a.maxdiff, std::fabs(keep1.scores[0][cf] - ref.scores[0][cr]));
+      a.maxdiff = std::max(a.maxdiff, std::fabs(all_terms.scores[0][cf] - ref.scores[0][cr]));
+      if (!(all_terms.terms[cf] == ref.terms[cr])) ++a.term_mismatch;
+      // A settled candidate: the region's counts exact, the collisions a
+      // lower bound of the reference's; any other candidate: every term.
+      const ProbeTerms &x = keep1.terms[cf], &y = ref.terms[cr];
+      const bool ok = !keep1.settled.empty() && keep1.settled[cf]
+                          ? x.region_total == y.region_total && x.region_occupied == y.region_occupied &&
+                                x.collisions <= y.collisions
+                          : x == y;
+      if (!ok) ++a.term_mismatch;
+    }
+  return a;
+}
+
+// The one-thread rates of the fast runs (median, best, per CPU second).
+struct OneThreadRates {
+  double median = 0, best = 0, cpu = 0;
+};
+
+json fast_json(const std::vector<FastRun>& runs, uint64_t cand, OneThreadRates& rate1) {
+  json F = json::array();
+  for (const FastRun& fr : runs) {
+    const double best = *std::min_element(fr.loop_s.begin(), fr.loop_s.end());
+    const double med = median(fr.loop_s);
+    const double cpu = median(fr.cpu_s);
+    const double r_best = double(cand) / best / fr.threads, r_med = double(cand) / med / fr.threads;
+    if (fr.threads == 1) rate1 = {r_med, r_best, double(cand) / cpu};
+    F.push_back({{"threads", fr.threads},
+                 {"seconds_best", best},
+                 {"seconds_median", med},
+                 {"cpu_seconds_median", cpu},
+                 {"seconds_brick_index", fr.setup_s},
+                 {"candidates_per_s_per_thread_best", r_best},
+                 {"candidates_per_s_per_thread_median", r_med},
+                 {"candidates_per_cpu_s", double(cand) / cpu},
+                 {"peak_rss_harness_bytes", fr.peak_rss},  // with the harness's kept copy of a result
+                 {"heap_bytes_held", fr.heap_held},
+                 {"repeats", fr.loop_s.size()}});
+  }
+  const FastRun* one_thread = nullptr;
+  for (const FastRun& fr : runs)
+    if (fr.threads == 1) one_thread = &fr;
+  for (size_t ti = 0; ti < F.size(); ++ti) {
+    json& f = F[ti];
+    // Throughput with n threads over one thread, repetition by repetition
+    // (the two sweeps ran back to back), then the median of those ratios.
+    if (one_thread) {
+      std::vector<double> ratio;
+      for (size_t rep = 0; rep < runs[ti].loop_s.size() && rep < one_thread->loop_s.size(); ++rep)
+        ratio.push_back(one_thread->loop_s[rep] / runs[ti].loop_s[rep]);
+      f["scaling_paired_median"] = median(ratio);
+    }
+    if (rate1.best > 0)
+      f["scaling_best"] = f["candidates_per_s_per_thread_best"].get<double>() * f["threads"].get<double>() / rate1.best;
+    // What the threads would give on free cores: per-thread CPU efficiency
+    // times the thread count (memory and cache sharing show here, time
+    // slicing by other processes does not).
+    if (rate1.cpu > 0)
+      f["scaling_cpu"] = f["candidates_per_cpu_s"].get<double>() * f["threads"].get<double>() / rate1.cpu;
+  }
+  return F;
+}
+
+// What one candidate touches (fast path with its score floor, one thread,
+// the sample): the counters and the words per candidate.
+ProbeStats per_candidate_stats(const Config& c, const ProbeSetup& setup, const std::vector<SelectedMetric>& one,
+                               const BrickIndex& bricks) {
+  const PreparedTarget& T = c.target();
+  const Surface& S = T.surface;
+  ProbeStats st;
+  std::vector<gm_ray> rays(std::max<uint32_t>(setup.rays(), 1));
+  gm_probes p;
+  const ScoreFloor floor(one);
+  // The templates the sweep of every candidate plans (the sample's
+  // candidates take them where that sweep would).
+  SpanTemplates tpl(S, c.fast_voxels, setup.boxes, T.grid.shape(), g_opt.rolls, 0, kTemplateMinVoxels,
+                    kTemplateMaxRows);
+  for (size_t j = 0; j < tpl.jobs(); ++j) tpl.build(j, setup.boxes);
+  T.grid.visit([&](const auto& g) {
+    for (uint32_t v : c.ref_voxels)
+      for (uint32_t k = 0; k < g_opt.rolls; ++k) {
+        Frame f = candidate_frame(voxel_centre(S.voxels[v], T.leaf), S.normals[v], 0, k, g_opt.rolls);
+        probe_fast(g, S, setup, f, p, rays.data(), (setup.needs & GM_NEEDS_BODY) ? &bricks : nullptr, &st, 0,
+                   &floor, tpl.find(S.normals[v], k), S.voxels[v]);
+      }
+  });
+  return st;
+}
+
+json per_candidate_json(const ProbeStats& st) {
+  const double n = double(std::max<uint64_t>(st.candidates, 1));
+  const double words = (double(st.span_words) + double(st.ray_cells)) / n;
+  return {{"rows", double(st.rows) / n},
+          {"row_intervals", double(st.box_rows) / n},
+          {"membership_tests", double(st.tests) / n},
+          {"span_words", double(st.span_words) / n},
+          {"brick_queries", double(st.brick_queries) / n},
+          {"ray_cells", double(st.ray_cells) / n},
+          {"surface_lookups", double(st.surface_lookups) / n},
+          {"templated", double(st.templated) / n},
+          {"words", words}};
+}
+
+// One metric of a configuration: every sweep, their agreement, the rates.
+json bench_metric(const Config& c, const SelectedMetric& m, const BrickIndex& bricks, const Machine& mach,
+                  ScoringMemory& mem, bool& agree) {
+  const std::vector<SelectedMetric> one{m};
+  const ProbeSetup setup = make_probe_setup(c.gripper(), c.target().leaf, metric_needs(one));
+  json M;
+  M["metric"] = m.name;
+  M["metric_id"] = m.id;
+  FastSweeps fast = fast_sweeps(c, setup, one, mem);
+  const SweepResult& keep1 = fast.keep1;
+  // The fast path with every term counted (no score floor), one thread:
+  // what the floor saves, and every term checked against the reference.
+  const SweepResult all_terms = one_thread_sweep(c, setup, one, c.fast_voxels, Backend::Cpu, true, true);
+  if (all_terms.scores[0] != keep1.scores[0]) fast.identical = false;
+  // Without span templates (every box solved row by row), one thread:
+  // what the templates save on this target, whose normals may repeat
+  // less or more than another's.
+  const SweepResult solved = one_thread_sweep(c, setup, one, c.fast_voxels, Backend::Cpu, false, false);
+  if (solved.scores[0] != keep1.scores[0]) fast.identical = false;
+  uint64_t settled = 0;
+  for (uint8_t x : keep1.settled) settled += x;
+  // Reference path on the sample, one thread.
+  const SweepResult ref = one_thread_sweep(c, setup, one, c.ref_voxels, Backend::Reference, false, true);
+  const double ref_loop = ref.seconds - ref.seconds_setup;
+  const Agreement a = compare_with_reference(c, keep1, all_terms, ref);
+  if (a.maxdiff != 0 || a.term_mismatch != 0 || !fast.identical) agree = false;
+  const double ref_rate = double(ref.candidates()) / ref_loop;
+  const double ref_cpu_rate = double(ref.candidates()) / std::max(ref.cpu_seconds, 1e-9);
+  const double all_terms_cpu_rate = double(c.cand) / std::max(all_terms.cpu_seconds, 1e-9);
+  const double solved_cpu_rate = double(c.cand) / std::max(solved.cpu_seconds, 1e-9);
+  M["reference"] = {{"candidates", ref.candidates()},
+                    {"seconds", ref_loop},
+                    {"seconds_octree", ref.seconds_setup},
+                    {"cpu_seconds", ref.cpu_seconds},
+                    {"candidates_per_s_per_thread", ref_rate},
+                    {"candidates_per_cpu_s", ref_cpu_rate}};
+  OneThreadRates rate1;
+  M["fast"] = fast_json(fast.runs, c.cand, rate1);
+  M["speedup_median"] = rate1.median > 0 ? rate1.median / ref_rate : 0;
+  M["speedup_best"] = rate1.best > 0 ? rate1.best / ref_rate : 0;
+  // On CPU time (one thread each): what a shared machine's preemption cannot inflate.
+  M["speedup_cpu"] = rate1.cpu > 0 ? rate1.cpu / ref_cpu_rate : 0;
+  M["settled_share"] = double(settled) / double(std::max<uint64_t>(c.cand, 1));
+  M["all_terms"] = {{"candidates_per_cpu_s", all_terms_cpu_rate},
+                    {"cpu_seconds", all_terms.cpu_seconds},
+                    {"speedup_cpu", all_terms_cpu_rate / ref_cpu_rate}};
+  M["no_templates"] = {{"candidates_per_cpu_s", solved_cpu_rate},
+                       {"cpu_seconds", solved.cpu_seconds},
+                       {"speedup_cpu", solved_cpu_rate / ref_cpu_rate}};
+  M["templated_share"] = double(keep1.templated) / double(std::max<uint64_t>(c.cand, 1));
+  M["span_templates"] = keep1.templates;
+  M["max_score_difference"] = a.maxdiff;
+  M["term_mismatches"] = a.term_mismatch;
+  M["identical_across_threads"] = fast.identical;
+  M["per_candidate"] = per_candidate_json(per_candidate_stats(c, setup, one, bricks));
+  // If a candidate cost only its words at the machine's popcount rate:
+  const double limit = mach.popcount_words_per_s / std::max(M["per_candidate"]["words"].get<double>(), 1.0);
+  M["word_limit_candidates_per_s"] = limit;
+  M["fraction_of_word_limit"] = rate1.cpu / limit;
+  if (!g_opt.quiet)
+    std::fprintf(stderr, "bench:   %-28s ref %8.0f c/s, fast %9.0f c/s/thread, x%.0f (every term x%.0f), max diff %g%s\n",
+                 m.name.c_str(), ref_rate, rate1.best, rate1.best / ref_rate, all_terms_cpu_rate / ref_cpu_rate,
+                 a.maxdiff, a.term_mismatch ? " TERMS DIFFER" : "");
+  return M;
+}
+
+json memory_json(const Config& c, const BrickIndex& bricks, const ScoringMemory& mem, uint64_t fixed_rss) {
+  const PreparedTarget& T = c.target();
+  const size_t ns = T.surface.voxels.size();
+  const uint64_t surface_bytes = ns * (sizeof(Index3) + sizeof(uint64_t) + sizeof(Vec3));
+  const uint64_t base = T.grid.bytes() + mem.map_bytes + surface_bytes + fixed_rss;
+  return {{"grid_bytes", T.grid.bytes()},
+          {"brick_index_bytes", bricks.bytes()},
+          {"surface_bytes", surface_bytes},
+          {"map_bytes", mem.map_bytes},
+          {"fixed_overhead_bytes", fixed_rss},
+          {"peak_rss_scoring_bytes", mem.peak},
+          {"peak_rss_prepare_bytes", c.prepare_peak},
+          {"budget_bytes", uint64_t(1.5 * double(base))},
+          {"ratio_to_grid_map_fixed", double(mem.peak) / double(base)},
+          {"within_budget", double(mem.peak) <= 1.5 * double(base)},
+          {"bytes_per_surface_voxel",
+           double(mem.peak > fixed_rss ? mem.peak - fixed_rss : 0) / double(std::max<size_t>(ns, 1))},
+          {"heap_bytes_held_per_sweep", mem.heap}};
+}
+
+// One configuration (target x gripper x leaf W/div), every metric.
+json run_config(const std::shared_ptr<const PluginRegistry>& reg, const std::string& source,
+                const std::string& gripper_name, int div, const std::vector<SelectedMetric>& all_metrics,
+                uint64_t fixed_rss, const Machine& mach, bool& agree) {
+  json J;
+  const Config c = prepare_config(reg, source, gripper_name, div, J);
+  const BrickIndex bricks = c.target().grid.visit([](const auto& g) { return BrickIndex(g); });
+  ScoringMemory mem;
+  json metrics = json::array();
+  for (const SelectedMetric& m : all_metrics) metrics.push_back(bench_metric(c, m, bricks, mach, mem, agree));
   J["metrics"] = metrics;
-  const uint64_t base = T.grid.bytes() + map_bytes + surface_bytes + fixed_rss;
-  J["memory"] = {{"grid_bytes", T.grid.bytes()},
-                 {"brick_index_bytes", bricks.bytes()},
-                 {"surface_bytes", surface_bytes},
-                 {"map_bytes", map_bytes},
-                 {"fixed_overhead_bytes", fixed_rss},
-                 {"peak_rss_scoring_bytes", peak_scoring},
-                 {"peak_rss_prepare_bytes", prepare_peak},
-                 {"budget_bytes", uint64_t(1.5 * double(base))},
-                 {"ratio_to_grid_map_fixed", double(peak_scoring) / double(base)},
-                 {"within_budget", double(peak_scoring) <= 1.5 * double(base)},
-                 {"bytes_per_surface_voxel",
-                  double(peak_scoring > fixed_rss ? peak_scoring - fixed_rss : 0) / double(std::max<size_t>(S.voxels.size(), 1))},
-                 {"heap_bytes_held_per_sweep", heap_scoring}};
+  J["memory"] = memory_json(c, bricks, mem, fixed_rss);
   return J;
 }
 
 // ---- printing ------------------------------------------------------------------
-std::string si(double v) {
-  char b[32];
-  if (v >= 1e6)
-    std::snprintf(b, sizeof b, "%.2fM", v / 1e6);
-  else if (v >= 1e3)
-    std::snprintf(b, sizeof b, "%.1fk", v / 1e3);
-  else
-    std::snprintf(b, sizeof b, "%.0f", v);
-  return b;
-}
+std::string si(double v) { return si_text(v, true); }
 
 void print_table(const json& doc) {
   const json& mc = doc["machine"];
@@ -594,11 +663,11 @@ int run_bench() {
     o.sample = std::min(o.sample, 240u);
     o.repeat = 1;
   }
-  set_memory_budget(o.max_memory);
-  PluginRegistry reg;
-  reg.discover(o.plugin_dirs);
-  report_plugin_notes(reg, o.quiet);
-  std::vector<SelectedMetric> metrics = select_metrics(reg, o.metrics, {});
+  set_memory_budget(o.max_memory, "--max-memory");
+  auto reg = std::make_shared<PluginRegistry>();
+  reg->discover(o.plugin_dirs);
+  report_plugin_notes(*reg, o.quiet);
+  std::vector<SelectedMetric> metrics = select_metrics(*reg, o.metrics, {});
   json doc;
   std::vector<std::string> targets = o.targets;
   std::vector<std::string> skipped;
@@ -608,7 +677,7 @@ int run_bench() {
     const std::string cassini = std::string(env ? env : "../shared/data") + "/cassini/Cassini_NASA_model.obj";
     if (!o.no_cassini && access(cassini.c_str(), R_OK) == 0) {
       try {
-        reg.reader_for(cassini, "");
+        reg->reader_for(cassini, "");
         targets.push_back(cassini);
       } catch (const std::exception&) {
         skipped.push_back(cassini);

@@ -25,12 +25,13 @@
 #include "graspmap/io/png_write.hpp"
 #include "graspmap/io/reader_options.hpp"
 #include "graspmap/io/voxel_raycast.hpp"
+#include "graspmap/core/number_text.hpp"
 #include "graspmap/surface.hpp"
 #include "graspmap/target.hpp"
 #include "graspmap/core/voxel_set.hpp"
 #include "export.hpp"
-#include "job.hpp"
 #include "options.hpp"
+#include "request.hpp"
 
 namespace graspmap::app {
 
@@ -123,9 +124,9 @@ int run_depthmap(const DepthOptions& o) {
   reg.discover(o.plugin_dirs);
   report_plugin_notes(reg, o.quiet);
   std::vector<std::pair<std::string, std::string>> geometry;
-  if (!std::isnan(o.leaf)) geometry.push_back({"leaf", exact(o.leaf)});
+  if (!std::isnan(o.leaf)) geometry.push_back({"leaf", exact_text(o.leaf)});
   if (!o.units.empty()) geometry.push_back({"units", o.units});
-  if (!std::isnan(o.scale)) geometry.push_back({"scale", exact(o.scale)});
+  if (!std::isnan(o.scale)) geometry.push_back({"scale", exact_text(o.scale)});
   if (!o.transform.empty()) geometry.push_back({"transform", o.transform});
   const std::string reader = reg.reader_for(o.target, o.reader).info->name;
   const bool exact_mesh = reader == std::string("mesh") && !o.from_voxels;
@@ -149,7 +150,7 @@ int run_depthmap(const DepthOptions& o) {
     Surface surf = extract_surface(grid);
     if (surf.voxels.empty()) throw std::runtime_error("the target '" + o.target + "' has no occupied voxel");
     voxel_scene = std::make_unique<io::VoxelScene>(surf.voxels, h);
-    surface_what = "leaf " + fmt(h) + " m, " + std::to_string(surf.voxels.size()) + " surface voxels";
+    surface_what = "leaf " + number_text(h) + " m, " + std::to_string(surf.voxels.size()) + " surface voxels";
   }
   // Cast one ray per pixel.
   std::vector<float> depth(size_t(W) * size_t(H), 0.0f);
@@ -212,8 +213,8 @@ int run_depthmap(const DepthOptions& o) {
   if (!o.quiet) {
     std::printf("target   %s (reader %s), %s\n", o.target.c_str(), reader.c_str(), surface_what.c_str());
     std::printf("camera   %s: %d x %d, fx %s fy %s cx %s cy %s; at (%s, %s, %s)\n", frame.c_str(), W, H,
-                fmt(fx).c_str(), fmt(fy).c_str(), fmt(cx).c_str(), fmt(cy).c_str(), fmt(eye.x).c_str(),
-                fmt(eye.y).c_str(), fmt(eye.z).c_str());
+                number_text(fx).c_str(), number_text(fy).c_str(), number_text(cx).c_str(), number_text(cy).c_str(), number_text(eye.x).c_str(),
+                number_text(eye.y).c_str(), number_text(eye.z).c_str());
     if (valid)
       std::printf("depth    %zu of %zu pixels see the surface, %.4f to %.4f m\n", valid, depth.size(), dmin, dmax);
     else

@@ -2,9 +2,11 @@
 #include <cstdio>
 
 #include "graspmap/core/gripper.hpp"
+#include "graspmap/core/number_text.hpp"
+#include "graspmap/plan/plan.hpp"
 #include "graspmap/probes.hpp"
 #include "graspmap/sweep.hpp"
-#include "job.hpp"
+#include "request.hpp"
 
 namespace graspmap::app {
 
@@ -33,7 +35,7 @@ int run_plugins(const std::vector<std::string>& dirs) {
                   p.info->version, needs_text(m->needs).c_str(),
                   gpu ? ("gpu M" + std::to_string(gpu)).c_str() : "cpu only", p.path.c_str());
       for (uint32_t i = 0; i < m->param_count; ++i)
-        std::printf(" %s=%s", m->params[i].name, fmt(m->params[i].default_value).c_str());
+        std::printf(" %s=%s", m->params[i].name, number_text(m->params[i].default_value).c_str());
       std::printf("\n");
     }
   std::printf("\nreaders:\n");
@@ -60,8 +62,8 @@ int run_grippers() {
   std::printf("presets (metres; `simple` and `yumi` bodies are one voxel of the target's leaf h):\n");
   for (const std::string& n : gripper_preset_names()) {
     Gripper g = gripper_preset(n, 0.01);
-    std::printf("  %-14s W %-7s D %-7s T %-7s %zu body boxes  %s\n", n.c_str(), fmt(g.width).c_str(),
-                fmt(g.depth).c_str(), fmt(g.thickness).c_str(), g.body.size(),
+    std::printf("  %-14s W %-7s D %-7s T %-7s %zu body boxes  %s\n", n.c_str(), number_text(g.width).c_str(),
+                number_text(g.depth).c_str(), number_text(g.thickness).c_str(), g.body.size(),
                 gripper_preset_summary(n).c_str());
   }
   std::printf("\nor a JSON file: {\"name\": ..., \"region\": {\"width\": W, \"depth\": D, \"thickness\": T},\n"
@@ -72,8 +74,12 @@ int run_grippers() {
 }
 
 int run_info(const RunOptions& o) {
-  auto job = prepare_job(o, false);
-  const PreparedTarget& t = job->target;
+  start_run(o);
+  CommandObserver observer(o.quiet);
+  Planner planner(plan_request(o, false), command_hooks(observer));
+  planner.prepare();
+  const PreparedPlan& job = planner.prepared();
+  const PreparedTarget& t = job.target;
   const double h = t.leaf;
   const GridShape& s = t.grid.shape();
   Index3 lo{INT32_MAX, INT32_MAX, INT32_MAX}, hi{INT32_MIN, INT32_MIN, INT32_MIN};
@@ -86,21 +92,21 @@ int run_info(const RunOptions& o) {
   const uint64_t surface_bytes = ns * (sizeof(Index3) + 8 + sizeof(Vec3));
   const uint64_t sweep_bytes = cands * (sizeof(ProbeTerms) + 8);
   std::printf("target        %s (reader %s)\n", t.source.c_str(), t.reader.c_str());
-  std::printf("resolution    %s m\n", exact(h).c_str());
+  std::printf("resolution    %s m\n", exact_text(h).c_str());
   std::printf("occupied      %llu voxels\n", (unsigned long long)t.occupied);
   std::printf("surface       %llu voxels\n", (unsigned long long)ns);
   std::printf("bounding box  index [%d %d %d] .. [%d %d %d]\n", lo.i, lo.j, lo.k, hi.i, hi.j, hi.k);
-  std::printf("              metres [%s %s %s] .. [%s %s %s]\n", fmt(lo.i * h).c_str(), fmt(lo.j * h).c_str(),
-              fmt(lo.k * h).c_str(), fmt((hi.i + 1) * h).c_str(), fmt((hi.j + 1) * h).c_str(),
-              fmt((hi.k + 1) * h).c_str());
-  const Gripper& gr = job->gripper;
-  std::printf("gripper       %s (W %s, D %s, T %s m), %zu body boxes%s\n", gr.name.c_str(), fmt(gr.width).c_str(),
-              fmt(gr.depth).c_str(), fmt(gr.thickness).c_str(), gr.body.size(),
-              job->gripper_model.empty() ? "" : ("; " + job->gripper_model).c_str());
+  std::printf("              metres [%s %s %s] .. [%s %s %s]\n", number_text(lo.i * h).c_str(), number_text(lo.j * h).c_str(),
+              number_text(lo.k * h).c_str(), number_text((hi.i + 1) * h).c_str(), number_text((hi.j + 1) * h).c_str(),
+              number_text((hi.k + 1) * h).c_str());
+  const Gripper& gr = job.gripper;
+  std::printf("gripper       %s (W %s, D %s, T %s m), %zu body boxes%s\n", gr.name.c_str(), number_text(gr.width).c_str(),
+              number_text(gr.depth).c_str(), number_text(gr.thickness).c_str(), gr.body.size(),
+              job.gripper_model.empty() ? "" : ("; " + job.gripper_model).c_str());
   const LayoutPlan& L = t.layout;
   std::printf("grid          %lld x %lld x %lld voxels with a %d-voxel margin for %s: %s %s\n",
-              (long long)s.nx, (long long)s.ny, (long long)s.nz, grid_margin(job->gripper, h, o.standoff),
-              job->gripper.name.c_str(), layout_name(t.grid.layout()), format_bytes(t.grid.bytes()).c_str());
+              (long long)s.nx, (long long)s.ny, (long long)s.nz, grid_margin(job.gripper, h, o.standoff),
+              job.gripper.name.c_str(), layout_name(t.grid.layout()), format_bytes(t.grid.bytes()).c_str());
   std::printf("layout        %s\n", describe_layout(L).c_str());
   std::printf("              dense grid %s, sparse grid %s (%llu bricks of 64x8x8 voxels)\n",
               format_bytes(L.dense_grid).c_str(), format_bytes(L.sparse_grid).c_str(), (unsigned long long)L.bricks);

@@ -9,8 +9,9 @@
 
 #include "graspmap/grid.hpp"
 #include "graspmap/io/octree_write.hpp"
-#include "job.hpp"
-#include "targets.hpp"
+#include "graspmap/core/number_text.hpp"
+#include "graspmap/plan/target_sources.hpp"
+#include "request.hpp"
 
 namespace graspmap::app {
 
@@ -23,7 +24,7 @@ int run_voxelize(const RunOptions& o) {
   PluginRegistry reg;
   reg.discover(o.plugin_dirs);
   report_plugin_notes(reg, o.quiet);
-  LoadedTargets lt = load_targets(reg, o, nullptr);
+  LoadedTargets lt = load_targets(reg, target_sources(o), nullptr);
   double read_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   uint64_t n = 0;
   for (const VoxelBox& b : lt.set.boxes) n += uint64_t(b.size[0]) * b.size[1] * b.size[2];
@@ -50,7 +51,7 @@ int run_voxelize(const RunOptions& o) {
   double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!o.quiet) {
     std::printf("input    %s (reader %s)\n", lt.source.c_str(), lt.reader.c_str());
-    std::printf("leaf     %s m\n", exact(lt.set.leaf).c_str());
+    std::printf("leaf     %s m\n", exact_text(lt.set.leaf).c_str());
     std::printf("voxels   %llu occupied", (unsigned long long)voxels.size());
     auto it = lt.set.info.find("shell_voxels");
     if (it != lt.set.info.end()) std::printf(", %s shell (surface passes through)", it->second.c_str());

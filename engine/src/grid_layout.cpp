@@ -16,11 +16,10 @@ const char* layout_name(GridLayout l) {
   return "?";
 }
 
-GridLayout parse_layout(const std::string& name) {
-  if (name == "auto") return GridLayout::Auto;
-  if (name == "dense") return GridLayout::Dense;
-  if (name == "sparse") return GridLayout::Sparse;
-  throw std::runtime_error("--layout '" + name + "' is not one of auto, dense, sparse");
+std::optional<GridLayout> layout_from_name(const std::string& name) {
+  for (GridLayout l : {GridLayout::Auto, GridLayout::Dense, GridLayout::Sparse})
+    if (name == layout_name(l)) return l;
+  return std::nullopt;
 }
 
 namespace {
@@ -48,10 +47,22 @@ std::string dims(const GridShape& s) {
 }
 
 std::string budget_text(uint64_t budget) {
-  return format_bytes(budget) + (memory_budget_is_set() ? " (--max-memory)" : " (the memory available now)");
+  if (!memory_budget_is_set()) return format_bytes(budget) + " (the memory available now)";
+  const std::string set_by = memory_budget_set_by();
+  return format_bytes(budget) + (set_by.empty() ? "" : " (" + set_by + ")");
+}
+
+std::string both_estimates(const LayoutPlan& p) {
+  return "the grid of " + dims(p.shape) + " needs " + format_bytes(p.dense_need) + " dense or " +
+         (p.bricks_counted ? "" : "at least ") + format_bytes(p.sparse_need) + " sparse" +
+         (p.bricks_counted ? " (" + std::to_string(p.bricks) + " bricks of 64x8x8 voxels)" : "") +
+         ", grid and surface mask at their peak, but the budget is " + budget_text(p.budget);
 }
 
 }  // namespace
+
+LayoutDoesNotFit::LayoutDoesNotFit(const LayoutPlan& plan)
+    : std::runtime_error(both_estimates(plan)), requested_(plan.requested), estimates_(both_estimates(plan)) {}
 
 LayoutPlan plan_layout(const VoxelSet& set, int32_t margin, GridLayout requested, uint64_t budget) {
   LayoutPlan p;
@@ -73,22 +84,17 @@ LayoutPlan plan_layout(const VoxelSet& set, int32_t margin, GridLayout requested
   p.sparse_grid = SparseGrid::bytes_for(p.shape, p.bricks);
   p.sparse_need = peak(p.sparse_grid, sparse_index);
   const bool dense_ok = fits(p.dense_need), sparse_ok = p.bricks_counted && fits(p.sparse_need);
-  const std::string both = "the grid of " + dims(p.shape) + " needs " + format_bytes(p.dense_need) + " dense or " +
-                           (p.bricks_counted ? "" : "at least ") + format_bytes(p.sparse_need) + " sparse" +
-                           (p.bricks_counted ? " (" + std::to_string(p.bricks) + " bricks of 64x8x8 voxels)" : "") +
-                           ", grid and surface mask at their peak, but the budget is " + budget_text(budget);
   switch (requested) {
     case GridLayout::Dense:
-      if (!dense_ok) throw std::runtime_error("--layout dense: " + both + "; use --layout auto or sparse, raise --max-memory, or use a coarser leaf size");
+      if (!dense_ok) throw LayoutDoesNotFit(p);
       p.chosen = GridLayout::Dense;
       break;
     case GridLayout::Sparse:
-      if (!sparse_ok) throw std::runtime_error("--layout sparse: " + both + "; raise --max-memory or use a coarser leaf size");
+      if (!sparse_ok) throw LayoutDoesNotFit(p);
       p.chosen = GridLayout::Sparse;
       break;
     case GridLayout::Auto:
-      if (!dense_ok && !sparse_ok)
-        throw std::runtime_error(both + "; raise --max-memory, use a coarser leaf size, or a machine with more memory");
+      if (!dense_ok && !sparse_ok) throw LayoutDoesNotFit(p);
       p.chosen = dense_ok ? GridLayout::Dense : GridLayout::Sparse;
       break;
   }

@@ -66,9 +66,11 @@ uint64_t free_disk_bytes(const std::string& folder) {
 std::string disk_space_error(uint64_t need, uint64_t free_bytes, const std::string& folder) {
   if (need <= free_bytes) return "";
   return "the outputs need about " + format_bytes(need) + " but only " + format_bytes(free_bytes) +
-         " is free on the disk of output folder '" + folder +
-         "'; free some space, write elsewhere (--out), or map fewer voxels (--roi, a coarser leaf)";
+         " is free on the disk of output folder '" + folder + "'";
 }
+
+DiskSpaceShort::DiskSpaceShort(uint64_t n, uint64_t f, std::string dir)
+    : std::runtime_error(disk_space_error(n, f, dir)), need(n), free_bytes(f), folder(std::move(dir)) {}
 
 void guard_plan_resources(uint64_t candidates, uint64_t map_voxels, uint32_t rolls, uint32_t top,
                           size_t metrics, const std::string& out_dir) {
@@ -79,8 +81,8 @@ void guard_plan_resources(uint64_t candidates, uint64_t map_voxels, uint32_t rol
   const uint64_t need = metrics != 0 && one > std::numeric_limits<uint64_t>::max() / metrics
                             ? std::numeric_limits<uint64_t>::max()
                             : one * metrics;
-  const std::string why = disk_space_error(need, free_disk_bytes(out_dir), out_dir);
-  if (!why.empty()) throw std::runtime_error(why);
+  const uint64_t free_bytes = free_disk_bytes(out_dir);
+  if (need > free_bytes) throw DiskSpaceShort(need, free_bytes, out_dir);
 }
 
 }  // namespace graspmap

@@ -183,11 +183,12 @@ TEST(GridLayout, AutoPicksSparseWhenDenseDoesNotFit) {
   try {
     plan_layout(set, 4, GridLayout::Auto, any.sparse_need - 1);
     FAIL() << "a budget neither layout fits was accepted";
-  } catch (const std::runtime_error& e) {
+  } catch (const LayoutDoesNotFit& e) {
     const std::string m = e.what();
+    EXPECT_EQ(e.requested(), GridLayout::Auto);
     EXPECT_NE(m.find(format_bytes(any.dense_need) + " dense"), std::string::npos) << m;
     EXPECT_NE(m.find(format_bytes(any.sparse_need) + " sparse"), std::string::npos) << m;
-    EXPECT_NE(m.find("--max-memory"), std::string::npos) << m;
+    EXPECT_EQ(m.find("--"), std::string::npos) << m;  // flags are the command's to name
   }
   Grid g = build_layout(set, p);
   EXPECT_EQ(g.layout(), GridLayout::Sparse);
@@ -204,6 +205,6 @@ TEST(GridLayout, ParsesBytesAndLayouts) {
   EXPECT_EQ(parse_bytes("3B"), 3u);
   for (const char* bad : {"", "G", "-1G", "4X", "4GG", "0", "1e30", "0x10", "1.2.3M", "4 G", "inf", "4iB"})
     EXPECT_THROW(parse_bytes(bad), std::invalid_argument) << bad;
-  EXPECT_EQ(parse_layout("sparse"), GridLayout::Sparse);
-  EXPECT_THROW(parse_layout("octree"), std::runtime_error);
+  EXPECT_EQ(layout_from_name("sparse"), GridLayout::Sparse);
+  EXPECT_FALSE(layout_from_name("octree"));
 }

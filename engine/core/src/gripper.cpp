@@ -37,27 +37,27 @@ static void add_pair(std::vector<Box>& body, double a, double b, double y0, doub
   body.push_back({{-b, y0, z0}, {-a, y1, z1}});
 }
 
-static Gripper shell_gripper(const std::string& name, double W, double D, double T, double h) {
-  Gripper g{name, "preset", W, D, T, {}};
-  add_pair(g.body, W / 2, W / 2 + h, 0, D, -T / 2, T / 2);            // jaws
-  g.body.push_back({{-W / 2 - h, -h, -T / 2}, {W / 2 + h, 0, T / 2}});  // palm
-  return g;
+Gripper gripper_preset_region(const std::string& name) {
+  if (name == "simple" || name == "robotiq-2f85") return {name, "preset", 0.0835, 0.0358, 0.0191, {}};
+  if (name == "yumi") return {name, "preset", 0.050, 0.030, 0.020, {}};
+  throw std::runtime_error("unknown gripper '" + name +
+                           "'; use one of simple, robotiq-2f85, yumi or a gripper JSON file "
+                           "(see `graspmap grippers`)");
 }
 
 Gripper gripper_preset(const std::string& name, double h) {
-  if (name == "simple") return shell_gripper(name, 0.0835, 0.0358, 0.0191, h);
-  if (name == "yumi") return shell_gripper(name, 0.050, 0.030, 0.020, h);
+  Gripper g = gripper_preset_region(name);
+  const double W = g.width, D = g.depth, T = g.thickness;
   if (name == "robotiq-2f85") {
-    const double W = 0.0835, D = 0.0358, T = 0.0191;
-    Gripper g{name, "preset", W, D, T, {}};
     add_pair(g.body, W / 2, W / 2 + 0.008, 0, D, -0.011, 0.011);       // jaw pads
     add_pair(g.body, W / 2, W / 2 + 0.016, -0.045, 0, -0.011, 0.011);  // finger links
     g.body.push_back({{-0.0675, -0.125, -0.0375}, {0.0675, -0.045, 0.0375}});  // base
     return g;
   }
-  throw std::runtime_error("unknown gripper '" + name +
-                           "'; use one of simple, robotiq-2f85, yumi or a gripper JSON file "
-                           "(see `graspmap grippers`)");
+  // simple and yumi: one-voxel shells.
+  add_pair(g.body, W / 2, W / 2 + h, 0, D, -T / 2, T / 2);            // jaws
+  g.body.push_back({{-W / 2 - h, -h, -T / 2}, {W / 2 + h, 0, T / 2}});  // palm
+  return g;
 }
 
 std::string gripper_preset_summary(const std::string& name) {

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <mutex>
 #include <stdexcept>
 
 namespace graspmap {
@@ -66,15 +67,26 @@ std::string format_bytes(uint64_t bytes) {
 }
 
 namespace {
-std::atomic<uint64_t> g_budget{0};  // --max-memory; 0: none set
-}
+std::atomic<uint64_t> g_budget{0};  // set_memory_budget's; 0: none set
+std::mutex g_set_by_mutex;
+std::string g_set_by;  // guarded by g_set_by_mutex
+}  // namespace
 
 uint64_t memory_budget_bytes() {
   const uint64_t b = g_budget.load(std::memory_order_relaxed);
   return b != 0 ? b : available_memory_bytes();
 }
 
-void set_memory_budget(uint64_t bytes) { g_budget.store(bytes, std::memory_order_relaxed); }
+void set_memory_budget(uint64_t bytes, const std::string& set_by) {
+  std::lock_guard<std::mutex> lock(g_set_by_mutex);
+  g_set_by = bytes != 0 ? set_by : "";
+  g_budget.store(bytes, std::memory_order_relaxed);
+}
+
+std::string memory_budget_set_by() {
+  std::lock_guard<std::mutex> lock(g_set_by_mutex);
+  return g_set_by;
+}
 
 bool memory_budget_is_set() { return g_budget.load(std::memory_order_relaxed) != 0; }
 
@@ -107,10 +119,13 @@ uint64_t parse_bytes(const std::string& text) {
 void require_memory(uint64_t bytes, const std::string& what) {
   const bool user = memory_budget_is_set();
   uint64_t avail = memory_budget_bytes();
-  if (avail != 0 && bytes > avail)
+  if (avail != 0 && bytes > avail) {
+    const std::string set_by = memory_budget_set_by();
     throw std::runtime_error(what + " needs " + format_bytes(bytes) + " but only " + format_bytes(avail) +
-                             (user ? " of memory is allowed (--max-memory)" : " of memory is available") +
+                             (user ? " of memory is allowed" + (set_by.empty() ? "" : " (" + set_by + ")")
+                                   : std::string(" of memory is available")) +
                              "; use a coarser leaf size, a region of interest, or a machine with more memory");
+  }
 }
 
 }  // namespace graspmap

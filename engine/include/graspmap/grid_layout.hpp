@@ -1,12 +1,13 @@
 // Which layout holds a target's occupancy: the dense grid (grid.hpp) or the
 // sparse bricks (sparse_grid.hpp), chosen against the memory budget before
-// anything is allocated (--layout auto|dense|sparse, --max-memory), and one
-// handle, Grid, for whichever was built. Both layouts give identical maps:
+// anything is allocated, and one handle, Grid, for whichever was built. Both layouts give identical maps:
 // every consumer (surface, normals, probes, sweep) is one template over the
 // grid type, visited once at its entry.
 #pragma once
 
 #include <cstdint>
+#include <optional>
+#include <stdexcept>
 #include <string>
 #include <variant>
 #include <vector>
@@ -20,8 +21,8 @@ namespace graspmap {
 
 enum class GridLayout { Auto, Dense, Sparse };
 const char* layout_name(GridLayout l);
-// "auto", "dense" or "sparse"; throws std::runtime_error otherwise.
-GridLayout parse_layout(const std::string& name);
+// "auto", "dense" or "sparse"; nothing for any other name.
+std::optional<GridLayout> layout_from_name(const std::string& name);
 
 // A built grid of either layout.
 class Grid {
@@ -67,9 +68,23 @@ struct LayoutPlan {
   std::vector<bool> brick_flags;  // the occupied bricks, for the sparse build
 };
 
+// The refusal of plan_layout: the requested layout (auto: neither) does not
+// fit the budget. what() is estimates(): one line with both layouts' needs
+// and the budget; a caller adds what its user can change.
+class LayoutDoesNotFit : public std::runtime_error {
+ public:
+  explicit LayoutDoesNotFit(const LayoutPlan& plan);
+  GridLayout requested() const { return requested_; }
+  const std::string& estimates() const { return estimates_; }
+
+ private:
+  GridLayout requested_;
+  std::string estimates_;
+};
+
 // Plans the grid of `set` with `margin` voxels around it (shape_with_margin):
-// auto takes dense when its need fits `budget`, else sparse. Throws one line
-// with both estimates when the requested layout (auto: neither) fits.
+// auto takes dense when its need fits `budget`, else sparse. Throws
+// LayoutDoesNotFit when the requested layout (auto: neither) fits.
 LayoutPlan plan_layout(const VoxelSet& set, int32_t margin, GridLayout requested, uint64_t budget);
 
 // Builds the planned layout (consumes plan.brick_flags).

@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 
 namespace graspmap {
@@ -24,12 +25,21 @@ uint64_t output_bytes_estimate(uint64_t map_voxels, uint32_t rolls, uint32_t top
 // UINT64_MAX when statvfs cannot tell.
 uint64_t free_disk_bytes(const std::string& folder);
 
-// The refusal text when `need` bytes do not fit in `free_bytes`, else "".
+// The refusal text when `need` bytes do not fit in `free_bytes`, else "":
+// the estimate, the free bytes and the folder.
 std::string disk_space_error(uint64_t need, uint64_t free_bytes, const std::string& folder);
 
+// The outputs do not fit the output folder's disk; what() is
+// disk_space_error's text, to which a caller adds what its user can change.
+struct DiskSpaceShort : std::runtime_error {
+  DiskSpaceShort(uint64_t need, uint64_t free_bytes, std::string folder);
+  uint64_t need, free_bytes;
+  std::string folder;
+};
+
 // Throws std::runtime_error (one line, with the estimates) when the sweep's
-// memory exceeds the memory available, or `metrics` sets of outputs exceed
-// the free space of `out_dir`'s disk.
+// memory exceeds the memory available (require_memory), DiskSpaceShort when
+// `metrics` sets of outputs exceed the free space of `out_dir`'s disk.
 void guard_plan_resources(uint64_t candidates, uint64_t map_voxels, uint32_t rolls, uint32_t top,
                           size_t metrics, const std::string& out_dir);
 

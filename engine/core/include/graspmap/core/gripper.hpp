@@ -32,6 +32,9 @@ const std::vector<std::string>& gripper_preset_names();
 bool is_gripper_preset(const std::string& name);
 // A preset at leaf size h (`simple` and `yumi` are one-voxel shells of h).
 Gripper gripper_preset(const std::string& name, double leaf);
+// A preset's name and region, without its body: what does not depend on the
+// leaf size (the default leaf rule reads it before the leaf is known).
+Gripper gripper_preset_region(const std::string& name);
 // One-line description of a preset's body for `graspmap grippers`.
 std::string gripper_preset_summary(const std::string& name);
 

@@ -12,13 +12,17 @@ namespace graspmap {
 // limit minus current usage where that is lower. 0 when unknown.
 uint64_t available_memory_bytes();
 
-// The memory budget every guard checks against: --max-memory when the
-// command set one (set_memory_budget, once, before the target is prepared:
-// a process-wide setting like the thread count), else what is available now.
-// 0 when unknown.
+// The memory budget every guard checks against: the one the caller set
+// (set_memory_budget, once, before the target is prepared: a process-wide
+// setting like the thread count), else what is available now. 0 when unknown.
 uint64_t memory_budget_bytes();
-void set_memory_budget(uint64_t bytes);  // 0: back to the memory available
+// 0: back to the memory available. `set_by` names what set it in the
+// caller's terms (a command-line flag, a keyword argument): refusals quote
+// it so that the user knows what to change; empty: they name nothing.
+void set_memory_budget(uint64_t bytes, const std::string& set_by = "");
 bool memory_budget_is_set();
+// The `set_by` of the budget in force; empty when none was set or named.
+std::string memory_budget_set_by();
 
 // Throws std::runtime_error naming the estimate when `bytes` would not fit
 // the memory budget.

@@ -1,7 +1,7 @@
 // `plan --backend mpi`: every MPI call of graspmap (ranks.hpp). Compiled with
-// GRASPMAP_HAVE_MPI when CMake found MPI (apps/CMakeLists.txt); without it the
-// same functions describe one rank.
-#include "ranks.hpp"
+// GRASPMAP_HAVE_MPI when CMake found MPI (engine/backends/mpi/CMakeLists.txt);
+// without it the same functions describe one rank.
+#include "graspmap/backends/mpi/ranks.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -15,14 +15,12 @@
 #include <time.h>
 
 #include "graspmap/core/cancel.hpp"
-#include "graspmap/io/atomic_file.hpp"
-#include "job.hpp"
 
 #if GRASPMAP_HAVE_MPI
 #include <mpi.h>
 #endif
 
-namespace graspmap::app {
+namespace graspmap {
 
 namespace {
 
@@ -100,33 +98,29 @@ std::vector<uint32_t> my_block(const std::vector<uint32_t>& voxels) {
   return std::vector<uint32_t>(voxels.begin() + b, voxels.begin() + e);
 }
 
-void ranks_start(const std::string& backend, bool quiet) {
+std::string ranks_start(const std::string& backend) {
   const int n = launcher_size();
   if (backend != "mpi") {
     if (n > 1)
       throw std::runtime_error("started by an MPI launcher as " + std::to_string(n) + " ranks with --backend " +
                                backend + ": every rank would score every candidate and write the same files; "
                                "add --backend mpi");
-    return;
+    return "";
   }
 #if GRASPMAP_HAVE_MPI
-  if (n <= 0) {
-    if (!quiet)
-      std::fprintf(stderr, "graspmap: note: --backend mpi outside an MPI launcher (mpirun): running as one rank\n");
-    return;
-  }
+  if (n <= 0) return "--backend mpi outside an MPI launcher (mpirun): running as one rank";
   int provided = 0;  // only the main thread calls MPI; OpenMP threads score
   MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
   g_ranks.active = true;
   MPI_Comm_rank(MPI_COMM_WORLD, &g_ranks.rank);
   MPI_Comm_size(MPI_COMM_WORLD, &g_ranks.size);
+  return "";
 #else
   if (n > 1)
     throw std::runtime_error("--backend mpi: this graspmap was built without MPI (install libopenmpi-dev, "
                              "then rebuild), so its " + std::to_string(n) +
                              " ranks cannot share the work");
-  if (!quiet)
-    std::fprintf(stderr, "graspmap: note: --backend mpi: this graspmap was built without MPI; running as one rank\n");
+  return "--backend mpi: this graspmap was built without MPI; running as one rank";
 #endif
 }
 
@@ -142,10 +136,11 @@ void ranks_stop() {
 #endif
 }
 
-int on_all_ranks(const std::function<void()>& phase) {
+PhaseOutcome on_all_ranks(const std::function<void()>& phase,
+                          const std::function<std::string(const std::exception&)>& error_line) {
   if (!g_ranks.active) {
     phase();
-    return -1;
+    return {};
   }
   enum { kOk = 0, kInterrupted = 1, kError = 2 };  // the worst one wins
   int outcome = kOk;
@@ -154,12 +149,9 @@ int on_all_ranks(const std::function<void()>& phase) {
     phase();
   } catch (const Interrupted&) {
     outcome = kInterrupted;
-  } catch (const std::bad_alloc&) {
-    outcome = kError;
-    message = out_of_memory_line();
   } catch (const std::exception& e) {
     outcome = kError;
-    message = e.what();
+    message = error_line(e);
   }
   g_ranks.block_end = Clock::now();
 #if GRASPMAP_HAVE_MPI
@@ -167,27 +159,21 @@ int on_all_ranks(const std::function<void()>& phase) {
   MPI_Request req;  // the ranks done first wait for the slowest block here
   MPI_Iallreduce(&outcome, &worst, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD, &req);
   wait_gently(req);
-  if (worst == kOk) return -1;
+  if (worst == kOk) return {};
   int mine = outcome == worst ? g_ranks.rank : g_ranks.size, first = 0;
   MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
-  io::remove_pending_temporaries();
-  if (worst == kInterrupted) {
-    if (g_ranks.rank == 0) std::fprintf(stderr, "graspmap: interrupted; no output was written\n");
-    return 3;
-  }
+  if (worst == kInterrupted) return {3, ""};
   int len = g_ranks.rank == first ? int(std::min<size_t>(message.size(), 4096)) : 0;
   MPI_Bcast(&len, 1, MPI_INT, first, MPI_COMM_WORLD);
   std::string text(size_t(len), '\0');
   if (g_ranks.rank == first) text = message.substr(0, size_t(len));
   MPI_Bcast(text.data(), len, MPI_CHAR, first, MPI_COMM_WORLD);
-  if (g_ranks.rank == 0) {
-    const std::string who =
-        first > 0 ? "rank " + std::to_string(first) + " of " + std::to_string(g_ranks.size) + ": " : "";
-    std::fprintf(stderr, "graspmap: error: %s%s\n", who.c_str(), text.c_str());
-  }
-  return 1;
+  PhaseOutcome failed{1, ""};
+  if (g_ranks.rank == 0)
+    failed.error = (first > 0 ? "rank " + std::to_string(first) + " of " + std::to_string(g_ranks.size) + ": " : "") + text;
+  return failed;
 #else
-  return outcome == kOk ? -1 : (outcome == kInterrupted ? 3 : 1);  // not reached: active needs MPI
+  return {outcome == kOk ? -1 : (outcome == kInterrupted ? 3 : 1), message};  // not reached: active needs MPI
 #endif
 }
 
@@ -272,4 +258,4 @@ std::string ranks_summary() {
   return buf;
 }
 
-}  // namespace graspmap::app
+}  // namespace graspmap

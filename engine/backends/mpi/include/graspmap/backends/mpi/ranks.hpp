@@ -1,8 +1,11 @@
 // `plan --backend mpi` (docs/cli.md, README "Across several machines"): the
 // ranks an MPI launcher started, the block of candidate voxels each scores,
 // the agreement on errors and the gather onto rank 0. All MPI calls live in
-// ranks.cpp, built with MPI only when CMake found it; without MPI, or
+// this library, built with MPI only when CMake found it; without MPI, or
 // outside a launcher, this is one rank and every call below is a no-op.
+// It wraps the single-process sweep: each rank runs run_sweep (sweep.hpp)
+// on its block, and the gather makes rank 0's SweepResult the one a single
+// process would have.
 //
 // Block rule: n candidate voxels (in voxel order, after --roi) over P ranks;
 // rank r scores the contiguous block [r*q + min(r, m), (r+1)*q + min(r+1, m))
@@ -13,6 +16,7 @@
 #pragma once
 
 #include <cstdint>
+#include <exception>
 #include <functional>
 #include <string>
 #include <utility>
@@ -20,20 +24,21 @@
 
 #include "graspmap/sweep.hpp"
 
-namespace graspmap::app {
+namespace graspmap {
 
 // A launcher's rank and size from its environment (Open MPI, MPICH/Hydra,
 // MVAPICH), before MPI is initialised; size 0 when no launcher started us.
 int launcher_rank();
 int launcher_size();
 
-// Called by main once the command line is parsed, for `plan`: initialises MPI
+// Called once the command line is parsed, for `plan`: initialises MPI
 // when `backend` is "mpi" and a launcher started this process. Throws (one
 // line) for a request that cannot be honoured: --backend mpi under a launcher
 // with several ranks in a build without MPI, or another backend under a
 // launcher with several ranks (every rank would write the same files).
-// Outside a launcher, --backend mpi runs as one rank (a note unless quiet).
-void ranks_start(const std::string& backend, bool quiet);
+// Outside a launcher, --backend mpi runs as one rank: the returned note
+// says so ("" when there is nothing to say).
+std::string ranks_start(const std::string& backend);
 // MPI_Finalize when ranks_start initialised MPI (main, on every exit path).
 void ranks_stop();
 
@@ -47,12 +52,21 @@ std::pair<uint64_t, uint64_t> block_of(uint64_t n, int r, int p);
 // This rank's block of `voxels`.
 std::vector<uint32_t> my_block(const std::vector<uint32_t>& voxels);
 
+// How a phase ended on every rank: `status` -1 when every rank succeeded,
+// else the exit status (1 error, 3 interrupted); `error`, on rank 0 for
+// status 1, is the line of the lowest rank that failed ("rank R of P: "
+// prefixed when R > 0).
+struct PhaseOutcome {
+  int status = -1;
+  std::string error;
+};
+
 // Runs `phase` on every rank. Without MPI: just runs it (exceptions pass).
 // With MPI, an exception on any rank ends every rank: the ranks agree on the
-// outcome (MPI_Allreduce), rank 0 prints one line, that of the lowest rank
-// that failed ("rank R of P: " prefixed when R > 0), and the exit status is
-// returned on every rank (1 error, 3 interrupted). -1: every rank succeeded.
-int on_all_ranks(const std::function<void()>& phase);
+// outcome (MPI_Allreduce) and every rank returns it. `error_line` words a
+// failure (an Interrupted is an interruption, not an error).
+PhaseOutcome on_all_ranks(const std::function<void()>& phase,
+                          const std::function<std::string(const std::exception&)>& error_line);
 
 // After a successful on_all_ranks(): rank 0 receives every block's terms and scores
 // in rank order, so `r` holds exactly the single-process arrays over `voxels`;
@@ -65,4 +79,4 @@ void gather_blocks(SweepResult& r, const std::vector<uint32_t>& voxels);
 // after gather_blocks(), for the summary; "" without MPI.
 std::string ranks_summary();
 
-}  // namespace graspmap::app
+}  // namespace graspmap

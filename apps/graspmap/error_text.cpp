@@ -1,0 +1,61 @@
+#include "error_text.hpp"
+
+#include <new>
+
+#include "graspmap/grid_layout.hpp"
+#include "graspmap/plan/plan_refused.hpp"
+#include "graspmap/resource_guard.hpp"
+
+namespace graspmap::app {
+
+namespace {
+
+std::string refusal_line(const PlanRefused& e) {
+  using R = PlanRefused::Reason;
+  const std::string& s = e.subject();
+  switch (e.reason()) {
+    case R::LeafAndVoxelCount: return "give --leaf or --voxels, not both";
+    case R::ScaleNotPositive: return "--scale must be a finite number > 0";
+    case R::ReaderNeedsLeaf: return "reader '" + s + "' needs a leaf size: give --leaf H or --voxels N";
+    case R::VoxelCountOfSeveralSources: return "--voxels with several targets would give each its own leaf; use --leaf";
+    case R::ReaderOptionNotKeyValue: return "--reader-option '" + s + "' must be KEY=VALUE";
+    case R::RegistrationNeedsTwoSources: return "--register needs at least two --target views";
+    case R::RegistrationNeedsClouds:
+      return "--register aligns point clouds: the targets must be read by the cloud reader, not '" + s + "'";
+    case R::NoSurfaceVoxel: return "the target has no surface voxel";
+    case R::NoSurfaceVoxelInRoi: return "no surface voxel lies inside --roi; widen it (see `graspmap info`)";
+  }
+  return e.what();
+}
+
+std::string layout_line(const LayoutDoesNotFit& e) {
+  switch (e.requested()) {
+    case GridLayout::Dense:
+      return "--layout dense: " + e.estimates() +
+             "; use --layout auto or sparse, raise --max-memory, or use a coarser leaf size";
+    case GridLayout::Sparse:
+      return "--layout sparse: " + e.estimates() + "; raise --max-memory or use a coarser leaf size";
+    case GridLayout::Auto: break;
+  }
+  return e.estimates() + "; raise --max-memory, use a coarser leaf size, or a machine with more memory";
+}
+
+}  // namespace
+
+// An allocation the guards did not foresee failed: --max-memory set to what
+// the machine can give makes them refuse up front instead.
+const char* out_of_memory_line() {
+  return "out of memory; set --max-memory to the memory this machine can give (the guards then refuse up front), "
+         "or use a coarser leaf size or a region of interest";
+}
+
+std::string error_line(const std::exception& e) {
+  if (dynamic_cast<const std::bad_alloc*>(&e)) return out_of_memory_line();
+  if (auto* r = dynamic_cast<const PlanRefused*>(&e)) return refusal_line(*r);
+  if (auto* l = dynamic_cast<const LayoutDoesNotFit*>(&e)) return layout_line(*l);
+  if (auto* d = dynamic_cast<const DiskSpaceShort*>(&e))
+    return std::string(d->what()) + "; free some space, write elsewhere (--out), or map fewer voxels (--roi, a coarser leaf)";
+  return e.what();
+}
+
+}  // namespace graspmap::app

@@ -1,0 +1,53 @@
+// From the command line's options to the plan facade's request
+// (graspmap/plan/plan.hpp), and what the command shows while it runs.
+#pragma once
+
+#include <atomic>
+
+#include "graspmap/plan/plan.hpp"
+#include "graspmap/plugin_host.hpp"
+#include "options.hpp"
+
+namespace graspmap::app {
+
+// Prints plugin refusals to stderr (one line each) unless quiet.
+void report_plugin_notes(const PluginRegistry& reg, bool quiet);
+
+// Validates the numeric options that CLI11 cannot (ranges); throws.
+void validate_options(const RunOptions& o);
+
+// What every command that prepares a target does first: validates, sets the
+// memory budget (--max-memory) and installs the SIGINT/SIGTERM handlers.
+void start_run(const RunOptions& o);
+
+// True once SIGINT or SIGTERM arrived (installed by start_run).
+const std::atomic<bool>& interrupted();
+
+// --target (or the positional targets) and the reader flags.
+TargetSources target_sources(const RunOptions& o);
+
+// --layout's value; throws for a name that is not a layout.
+GridLayout layout_option(const std::string& name);
+
+// The request of `plan`, `local` (RunOptions::at) or `info` (score false).
+PlanRequest plan_request(const RunOptions& o, bool score);
+
+// Prints what the facade reports while it prepares: plugin refusals and
+// resolution warnings on stderr, the default leaf and the layout on stdout;
+// nothing when quiet.
+class CommandObserver : public PlanObserver {
+ public:
+  explicit CommandObserver(bool quiet) : quiet_(quiet) {}
+  void plugin_refused(const PluginNote& n) override;
+  void default_leaf_chosen(const std::string& why) override;
+  void resolution_warning(const std::string& text) override;
+  void layout_planned(const LayoutPlan& plan) override;
+
+ private:
+  bool quiet_;
+};
+
+// The observer and the interrupt flag.
+PlanHooks command_hooks(CommandObserver& observer);
+
+}  // namespace graspmap::app

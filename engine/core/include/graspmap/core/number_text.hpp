@@ -1,0 +1,16 @@
+// Numbers as the outputs and messages write them.
+#pragma once
+
+#include <string>
+
+namespace graspmap {
+
+// `precision` significant digits, as an ostream prints them ("0.0835").
+std::string number_text(double v, int precision = 6);
+// The shortest decimal form that reads back to the same double.
+std::string exact_text(double v);
+// With an M (from 1e6) or k (from 1e3) suffix: fixed decimals (2 before M,
+// 1 before k, none without a suffix) for a table, else the shortest (%g).
+std::string si_text(double v, bool fixed);
+
+}  // namespace graspmap

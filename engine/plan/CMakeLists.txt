@@ -1,0 +1,7 @@
+# The plan facade (graspmap/plan/): a request in, a result out, above the
+# engine and io (gripper files, input hashes); the command and the tests
+# call it, and so will other front ends.
+file(GLOB GRASPMAP_PLAN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(graspmap_plan STATIC ${GRASPMAP_PLAN_SOURCES})
+target_include_directories(graspmap_plan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(graspmap_plan PUBLIC graspmap_engine graspmap_io)

@@ -1,0 +1,132 @@
+// The plan facade: one request value in, one result value out. Everything
+// between a request and its maps lives here (the target sources, the default
+// leaf rule, the gripper resolved once at the real leaf, the layout, the
+// backend, the region of interest, the W/2 suppression default, the map
+// reduction and the best grasps); callers parse their arguments into a
+// PlanRequest and print or export the PlanResult. Nothing here prints:
+// what a caller may want to show while it runs comes through PlanObserver.
+#pragma once
+
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "graspmap/core/geometry.hpp"
+#include "graspmap/core/gripper.hpp"
+#include "graspmap/grid_layout.hpp"
+#include "graspmap/metric_set.hpp"
+#include "graspmap/plan/target_sources.hpp"
+#include "graspmap/plugin_host.hpp"
+#include "graspmap/probes.hpp"
+#include "graspmap/sweep.hpp"
+#include "graspmap/target.hpp"
+
+namespace graspmap {
+
+// Where the candidates are scored. Mpi: this process's block through the
+// cpu sweep; the caller splits and gathers (graspmap/backends/mpi/ranks.hpp).
+enum class PlanBackend { Cpu, Reference, Cuda, Mpi };
+const char* plan_backend_name(PlanBackend b);
+std::optional<PlanBackend> plan_backend_from_name(const std::string& name);
+
+struct PlanRequest {
+  TargetSources target;
+  std::string gripper = "robotiq-2f85";  // preset or gripper file
+  bool score = true;                     // false: prepare the target only (no metric is selected)
+  std::string metrics = "7";             // names or numbers, comma separated
+  std::vector<std::string> params;       // metric parameters, NAME=VALUE each
+  uint32_t rolls = 4;
+  double standoff = 0;                   // metres the gripper backs away from the surface
+  uint32_t top = 10;                     // best grasps per metric
+  int threads = 0;                       // 0: all cores
+  std::optional<Box> roi;                // candidates only with their voxel centre inside (metres)
+  std::optional<Vec3> at;                // one voxel: the surface voxel at this point, every term counted
+  double nms_radius = NAN;               // best-grasp suppression radius; NaN: W/2 of the gripper
+  int normal_radius = 5;                 // normal estimator neighbourhood, voxels
+  GridLayout layout = GridLayout::Auto;
+  PlanBackend backend = PlanBackend::Cpu;
+  std::vector<std::string> plugin_dirs;  // searched first
+  // The process that holds every candidate checks their memory and, when
+  // `output_folder` is given, the outputs' size against its disk.
+  bool guard_resources = true;
+  std::string output_folder;
+};
+
+// What a caller may show while a plan is prepared, at the moment it happens.
+class PlanObserver {
+ public:
+  virtual ~PlanObserver() = default;
+  virtual void plugin_refused(const PluginNote&) {}
+  virtual void default_leaf_chosen(const std::string& /*why*/) {}
+  virtual void resolution_warning(const std::string& /*text*/) {}
+  virtual void layout_planned(const LayoutPlan&) {}
+};
+
+struct PlanHooks {
+  PlanObserver* observer = nullptr;
+  const std::atomic<bool>* cancel = nullptr;              // polled by the preparation and the sweep
+  std::function<void(uint64_t, uint64_t)> progress;       // (candidates done, total), from one thread
+  std::shared_ptr<const PluginRegistry> plugins;          // null: discovered from the request's folders
+};
+
+// A request prepared for scoring.
+struct PreparedPlan {
+  std::shared_ptr<const PluginRegistry> plugins;
+  std::vector<SelectedMetric> metrics;
+  Gripper gripper;
+  std::string gripper_model;     // what a voxel-model gripper reduced to; empty otherwise
+  PreparedTarget target;
+  std::string input_sha256;
+  std::vector<uint32_t> candidates;  // surface indices scored, ascending (roi applied, or the voxel at `at`)
+  ProbeSetup setup;              // when scoring
+  double nms_radius = 0;         // the request's, or W/2
+};
+
+struct RankedGrasp : Grasp {
+  uint32_t rank = 0;  // 1 is the best
+};
+
+struct MetricResult {
+  MapValues map;                    // per candidate voxel: the best roll's score and that roll
+  // A plan: the best grasps, best first. One voxel (`at`): every roll, in
+  // roll order, ranked by score (ties: the lower roll first).
+  std::vector<RankedGrasp> grasps;
+};
+
+struct PlanResult {
+  std::unique_ptr<PreparedPlan> prepared;
+  SweepResult sweep;                // over prepared->candidates
+  std::vector<MetricResult> metrics;  // in the order of prepared->metrics
+};
+
+// The phases of a plan, for a caller that runs them apart (several
+// processes each sweep a block of the candidates, one gathers them).
+class Planner {
+ public:
+  explicit Planner(PlanRequest request, PlanHooks hooks = {});
+  const PlanRequest& request() const { return request_; }
+  // Plugins, metrics, gripper, target, grid, surface, normals, candidates
+  // and resource guards; throws (Interrupted once the cancel flag is set).
+  void prepare();
+  const PreparedPlan& prepared() const { return *prepared_; }
+  // Scores `voxels` (the candidates, or a block of them) with the request's
+  // backend.
+  SweepResult sweep(const std::vector<uint32_t>& voxels) const;
+  // The maps and grasps of a sweep over every candidate; spends the planner.
+  PlanResult finish(SweepResult sweep) &&;
+
+ private:
+  PlanRequest request_;
+  PlanHooks hooks_;
+  std::unique_ptr<PreparedPlan> prepared_;
+};
+
+// prepare, sweep every candidate, finish. Throws Interrupted when cancelled.
+PlanResult run_plan_request(PlanRequest request, PlanHooks hooks = {});
+
+}  // namespace graspmap

@@ -1,0 +1,151 @@
+#include <chrono>
+#include <cmath>
+
+#include "graspmap/core/cancel.hpp"
+#include "graspmap/core/memory_budget.hpp"
+#include "graspmap/plan/gripper_choice.hpp"
+#include "graspmap/plan/plan.hpp"
+#include "graspmap/resource_guard.hpp"
+#include "plan_internal.hpp"
+
+namespace graspmap {
+
+namespace {
+
+std::shared_ptr<const PluginRegistry> discover_plugins(const PlanRequest& q, PlanObserver* observer) {
+  auto reg = std::make_shared<PluginRegistry>();
+  reg->discover(q.plugin_dirs);
+  if (observer)
+    for (const PluginNote& n : reg->notes()) observer->plugin_refused(n);
+  return reg;
+}
+
+Backend sweep_backend(PlanBackend b) {
+  switch (b) {
+    case PlanBackend::Reference: return Backend::Reference;
+    case PlanBackend::Cuda: return Backend::Cuda;
+    case PlanBackend::Cpu:
+    case PlanBackend::Mpi: break;
+  }
+  return Backend::Cpu;
+}
+
+// Plugins, metrics, the gripper (once, at the real leaf), the target read,
+// its layout planned against the budget, then built with its surface and normals.
+void load_and_prepare(PreparedPlan& p, const PlanRequest& q, const PlanHooks& hooks) {
+  PlanObserver* seen = hooks.observer;
+  p.plugins = hooks.plugins ? hooks.plugins : discover_plugins(q, seen);
+  if (q.score) p.metrics = select_metrics(*p.plugins, q.metrics, q.params);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  GripperChoice gripper(q.gripper);
+  LoadedTargets loaded = load_targets(*p.plugins, q.target, &gripper.region(), [seen](const std::string& why) {
+    if (seen) seen->default_leaf_chosen(why);
+  });
+  VoxelSet set = std::move(loaded.set);
+  throw_if_cancelled(hooks.cancel);
+  const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  p.input_sha256 = loaded.sha256;
+
+  p.gripper_model = gripper.model();
+  p.gripper = std::move(gripper).at_leaf(set.leaf);
+  for (const std::string& w : check_resolution(set.leaf, p.gripper))
+    if (seen) seen->resolution_warning(w);
+  // 32-bit probe counts, from the boxes and the leaf: refused before the
+  // grid is planned, let alone built.
+  if (q.score) check_probe_counts(p.gripper, set.leaf, metric_needs(p.metrics));
+  // The layout, against the budget, before anything is allocated.
+  LayoutPlan layout = plan_layout(set, grid_margin(p.gripper, set.leaf, q.standoff), q.layout, memory_budget_bytes());
+  if (seen) seen->layout_planned(layout);
+  NormalParams np;
+  np.radius = q.normal_radius;
+  np.cancel = hooks.cancel;
+  p.target = prepare_target(std::move(set), std::move(layout), np, q.threads, q.backend == PlanBackend::Cuda);
+  p.target.source = loaded.source;
+  p.target.reader = loaded.reader;
+  p.target.seconds_load = load_s;
+  p.nms_radius = std::isnan(q.nms_radius) ? p.gripper.width / 2 : q.nms_radius;
+}
+
+// The voxels to score (the region of interest, or the one at the point),
+// the guards of the process that holds them all, the probes' set-up.
+void choose_candidates(PreparedPlan& p, const PlanRequest& q) {
+  if (q.at) {
+    p.candidates = {plan_detail::surface_voxel_at(p.target, *q.at)};
+  } else {
+    p.candidates = plan_detail::voxels_in_roi(p.target, q.roi);
+    if (q.guard_resources)
+      guard_plan_resources(uint64_t(p.candidates.size()) * q.rolls, p.candidates.size(), q.rolls, q.top,
+                           p.metrics.size(), q.output_folder);
+  }
+  p.setup = make_probe_setup(p.gripper, p.target.leaf, metric_needs(p.metrics));
+}
+
+}  // namespace
+
+const char* plan_backend_name(PlanBackend b) {
+  switch (b) {
+    case PlanBackend::Cpu: return "cpu";
+    case PlanBackend::Reference: return "reference";
+    case PlanBackend::Cuda: return "cuda";
+    case PlanBackend::Mpi: return "mpi";
+  }
+  return "?";
+}
+
+std::optional<PlanBackend> plan_backend_from_name(const std::string& name) {
+  for (PlanBackend b : {PlanBackend::Cpu, PlanBackend::Reference, PlanBackend::Cuda, PlanBackend::Mpi})
+    if (name == plan_backend_name(b)) return b;
+  return std::nullopt;
+}
+
+Planner::Planner(PlanRequest request, PlanHooks hooks) : request_(std::move(request)), hooks_(std::move(hooks)) {}
+
+void Planner::prepare() {
+  auto p = std::make_unique<PreparedPlan>();
+  load_and_prepare(*p, request_, hooks_);
+  if (request_.score) choose_candidates(*p, request_);
+  prepared_ = std::move(p);
+}
+
+SweepResult Planner::sweep(const std::vector<uint32_t>& voxels) const {
+  const PlanRequest& q = request_;
+  const PreparedPlan& p = *prepared_;
+  SweepOptions so;
+  // One voxel: every roll's terms are shown, not only the best grasps' (which
+  // score above 0 and so are never settled by the score floor).
+  so.exact_terms = q.at.has_value();
+  so.rolls = q.rolls;
+  so.standoff = q.standoff;
+  so.threads = q.threads;
+  so.backend = sweep_backend(q.backend);
+  so.cancel = hooks_.cancel;
+  so.progress = hooks_.progress;
+  return run_sweep(p.target.grid, p.target.surface, p.setup, p.metrics, voxels, so);
+}
+
+PlanResult Planner::finish(SweepResult sweep) && {
+  PlanResult out;
+  out.sweep = std::move(sweep);
+  const SweepResult& r = out.sweep;
+  for (const std::vector<double>& scores : r.scores) {
+    MetricResult m;
+    m.map = reduce_map(scores, r.rolls);
+    m.grasps = request_.at ? plan_detail::ranked_rolls(*prepared_, r, scores, request_.standoff)
+                           : plan_detail::best_ranked(*prepared_, request_, r, scores);
+    out.metrics.push_back(std::move(m));
+  }
+  out.prepared = std::move(prepared_);
+  return out;
+}
+
+PlanResult run_plan_request(PlanRequest request, PlanHooks hooks) {
+  const std::atomic<bool>* cancel = hooks.cancel;
+  Planner planner(std::move(request), std::move(hooks));
+  planner.prepare();
+  SweepResult r = planner.sweep(planner.prepared().candidates);
+  if (r.cancelled || cancelled(cancel)) throw Interrupted();
+  return std::move(planner).finish(std::move(r));
+}
+
+}  // namespace graspmap
