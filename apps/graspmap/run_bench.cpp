@@ -20,7 +20,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -29,7 +28,8 @@
 
 #include "graspmap/core/number_text.hpp"
 #include "graspmap/plan/gripper_choice.hpp"
-#include "graspmap/plan/plan.hpp"
+#include "graspmap/plan/target_sources.hpp"
+#include "graspmap/target.hpp"
 #include "graspmap/pose.hpp"
 #include "graspmap/sweep.hpp"
 #include "options.hpp"
@@ -184,14 +184,13 @@ struct FastRun {
 
 // One configuration's prepared target and the candidates both paths score.
 struct Config {
-  std::unique_ptr<Planner> planner;  // prepared
+  Gripper gripper;
+  PreparedTarget target;
   uint64_t prepare_peak = 0;
   std::vector<uint32_t> fast_voxels;  // the fast path's candidates' voxels
   std::vector<uint32_t> pos;          // the reference sample: places in fast_voxels
   std::vector<uint32_t> ref_voxels;   // and their voxels
   uint64_t cand = 0;
-  const PreparedTarget& target() const { return planner->prepared().target; }
-  const Gripper& gripper() const { return planner->prepared().gripper; }
 };
 
 // What the memory table adds up over a configuration's metrics.
@@ -199,35 +198,36 @@ struct ScoringMemory {
   uint64_t peak = 0, heap = 0, map_bytes = 0;
 };
 
-// The target read at leaf W/div of the gripper and prepared through the plan
-// facade; the fast path's evenly spaced voxels and the reference's sample.
-Config prepare_config(const std::shared_ptr<const PluginRegistry>& reg, const std::string& source,
-                      const std::string& gripper_name, int div, json& J) {
-  const double leaf = GripperChoice(gripper_name).region().width / div;
+// The target read at leaf W/div of the gripper (the plan facade's target
+// loading and gripper, shaped once at that leaf), prepared without the
+// plan's resolution check: any W/div is measured; the fast path's evenly
+// spaced voxels and the reference's sample.
+Config prepare_config(const PluginRegistry& reg, const std::string& source, const std::string& gripper_name, int div,
+                      json& J) {
+  GripperChoice gripper(gripper_name);
+  const double leaf = gripper.region().width / div;
   J["target"] = source;
   J["gripper"] = gripper_name;
   J["leaf_div"] = div;
   J["leaf"] = leaf;
   malloc_trim(0);
   reset_hwm();
-  PlanRequest q;
-  q.target.sources = {source};
-  q.target.leaf = leaf;
-  q.gripper = gripper_name;
-  q.score = false;
-  q.layout = layout_option(g_opt.layout);
-  PlanHooks hooks;
-  hooks.plugins = reg;
+  const double t0 = now_s();
+  TargetSources sources;
+  sources.sources = {source};
+  sources.leaf = leaf;
+  LoadedTargets loaded = load_targets(reg, sources, nullptr);
+  const double load_s = now_s() - t0;
   Config c;
-  c.planner = std::make_unique<Planner>(std::move(q), std::move(hooks));
-  c.planner->prepare();
+  c.gripper = std::move(gripper).at_leaf(loaded.set.leaf);
+  c.target = prepare_target(std::move(loaded.set), c.gripper, 0, NormalParams{}, 0, layout_option(g_opt.layout));
   c.prepare_peak = hwm_bytes();
-  const PreparedTarget& T = c.target();
+  const PreparedTarget& T = c.target;
   const Surface& S = T.surface;
-  J["reader"] = T.reader;
+  J["reader"] = loaded.reader;
   J["occupied"] = T.occupied;
   J["surface_voxels"] = S.voxels.size();
-  J["seconds_load"] = T.seconds_load;
+  J["seconds_load"] = load_s;
   J["seconds_prepare"] = T.seconds_prepare;
   const GridShape& gs = T.grid.shape();
   J["grid"] = {gs.nx, gs.ny, gs.nz};
@@ -269,7 +269,7 @@ FastSweeps fast_sweeps(const Config& c, const ProbeSetup& setup, const std::vect
       reset_hwm();
       so.threads = fr.threads;
       const uint64_t h0 = heap_in_use();
-      SweepResult r = run_sweep(c.target().grid, c.target().surface, setup, one, c.fast_voxels, so);
+      SweepResult r = run_sweep(c.target.grid, c.target.surface, setup, one, c.fast_voxels, so);
       const uint64_t h1 = heap_in_use();
       fr.heap_held = h1 > h0 ? h1 - h0 : 0;
       // The scoring peak of a plan run: the first sweep, before this
@@ -303,7 +303,7 @@ SweepResult one_thread_sweep(const Config& c, const ProbeSetup& setup, const std
   so.backend = backend;
   so.exact_terms = exact_terms;
   so.span_templates = span_templates;
-  return run_sweep(c.target().grid, c.target().surface, setup, one, voxels, so);
+  return run_sweep(c.target.grid, c.target.surface, setup, one, voxels, so);
 }
 
 // The largest score difference and the term mismatches on the shared sample.
@@ -386,7 +386,7 @@ json fast_json(const std::vector<FastRun>& runs, uint64_t cand, OneThreadRates& 
 // the sample): the counters and the words per candidate.
 ProbeStats per_candidate_stats(const Config& c, const ProbeSetup& setup, const std::vector<SelectedMetric>& one,
                                const BrickIndex& bricks) {
-  const PreparedTarget& T = c.target();
+  const PreparedTarget& T = c.target;
   const Surface& S = T.surface;
   ProbeStats st;
   std::vector<gm_ray> rays(std::max<uint32_t>(setup.rays(), 1));
@@ -426,7 +426,7 @@ json per_candidate_json(const ProbeStats& st) {
 json bench_metric(const Config& c, const SelectedMetric& m, const BrickIndex& bricks, const Machine& mach,
                   ScoringMemory& mem, bool& agree) {
   const std::vector<SelectedMetric> one{m};
-  const ProbeSetup setup = make_probe_setup(c.gripper(), c.target().leaf, metric_needs(one));
+  const ProbeSetup setup = make_probe_setup(c.gripper, c.target.leaf, metric_needs(one));
   json M;
   M["metric"] = m.name;
   M["metric_id"] = m.id;
@@ -489,7 +489,7 @@ json bench_metric(const Config& c, const SelectedMetric& m, const BrickIndex& br
 }
 
 json memory_json(const Config& c, const BrickIndex& bricks, const ScoringMemory& mem, uint64_t fixed_rss) {
-  const PreparedTarget& T = c.target();
+  const PreparedTarget& T = c.target;
   const size_t ns = T.surface.voxels.size();
   const uint64_t surface_bytes = ns * (sizeof(Index3) + sizeof(uint64_t) + sizeof(Vec3));
   const uint64_t base = T.grid.bytes() + mem.map_bytes + surface_bytes + fixed_rss;
@@ -509,12 +509,12 @@ json memory_json(const Config& c, const BrickIndex& bricks, const ScoringMemory&
 }
 
 // One configuration (target x gripper x leaf W/div), every metric.
-json run_config(const std::shared_ptr<const PluginRegistry>& reg, const std::string& source,
+json run_config(const PluginRegistry& reg, const std::string& source,
                 const std::string& gripper_name, int div, const std::vector<SelectedMetric>& all_metrics,
                 uint64_t fixed_rss, const Machine& mach, bool& agree) {
   json J;
   const Config c = prepare_config(reg, source, gripper_name, div, J);
-  const BrickIndex bricks = c.target().grid.visit([](const auto& g) { return BrickIndex(g); });
+  const BrickIndex bricks = c.target.grid.visit([](const auto& g) { return BrickIndex(g); });
   ScoringMemory mem;
   json metrics = json::array();
   for (const SelectedMetric& m : all_metrics) metrics.push_back(bench_metric(c, m, bricks, mach, mem, agree));
@@ -664,10 +664,10 @@ int run_bench() {
     o.repeat = 1;
   }
   set_memory_budget(o.max_memory, "--max-memory");
-  auto reg = std::make_shared<PluginRegistry>();
-  reg->discover(o.plugin_dirs);
-  report_plugin_notes(*reg, o.quiet);
-  std::vector<SelectedMetric> metrics = select_metrics(*reg, o.metrics, {});
+  PluginRegistry reg;
+  reg.discover(o.plugin_dirs);
+  report_plugin_notes(reg, o.quiet);
+  std::vector<SelectedMetric> metrics = select_metrics(reg, o.metrics, {});
   json doc;
   std::vector<std::string> targets = o.targets;
   std::vector<std::string> skipped;
@@ -677,7 +677,7 @@ int run_bench() {
     const std::string cassini = std::string(env ? env : "../shared/data") + "/cassini/Cassini_NASA_model.obj";
     if (!o.no_cassini && access(cassini.c_str(), R_OK) == 0) {
       try {
-        reg->reader_for(cassini, "");
+        reg.reader_for(cassini, "");
         targets.push_back(cassini);
       } catch (const std::exception&) {
         skipped.push_back(cassini);

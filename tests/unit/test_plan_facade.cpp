@@ -63,9 +63,13 @@ TEST(PlanFacade, GraspsKeepTheDefaultDistanceInsideTheRegionOfInterest) {
     EXPECT_EQ(g[a].rank, a + 1);
     EXPECT_GT(g[a].score, 0);
     EXPECT_LT(g[a].roll, 3u);
-    if (a > 0) EXPECT_GE(g[a - 1].score, g[a].score);
+    if (a > 0) {
+      EXPECT_GE(g[a - 1].score, g[a].score);
+    }
     // Every kept grasp lies farther than W/2 from every other.
-    for (size_t b = 0; b < a; ++b) EXPECT_GT(norm(g[a].frame.o - g[b].frame.o), p.gripper.width / 2);
+    for (size_t b = 0; b < a; ++b) {
+      EXPECT_GT(norm(g[a].frame.o - g[b].frame.o), p.gripper.width / 2);
+    }
   }
 }
 
