@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "graspmap/plan/plan.hpp"
+#include "graspmap/plan/plan_refused.hpp"
 #include "run_cli.hpp"
 
 namespace graspmap {
@@ -70,6 +71,26 @@ TEST(PlanFacade, GraspsKeepTheDefaultDistanceInsideTheRegionOfInterest) {
     for (size_t b = 0; b < a; ++b) {
       EXPECT_GT(norm(g[a].frame.o - g[b].frame.o), p.gripper.width / 2);
     }
+  }
+}
+
+TEST(PlanFacade, RefusalsAreTypedAndNameNoFlag) {
+  PlanRequest q = box_request();
+  q.roi = Box{{5, 5, 5}, {6, 6, 6}};
+  try {
+    run_plan_request(q);
+    FAIL() << "an roi without a surface voxel was accepted";
+  } catch (const PlanRefused& e) {
+    EXPECT_EQ(e.reason(), PlanRefused::Reason::NoSurfaceVoxelInRoi);
+    EXPECT_EQ(std::string(e.what()).find("--"), std::string::npos) << e.what();
+  }
+  q = box_request();
+  q.target.voxels = 10;  // and a leaf
+  try {
+    run_plan_request(q);
+    FAIL() << "a leaf and a voxel count were accepted together";
+  } catch (const PlanRefused& e) {
+    EXPECT_EQ(e.reason(), PlanRefused::Reason::LeafAndVoxelCount);
   }
 }
 

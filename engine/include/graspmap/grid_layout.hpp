@@ -1,8 +1,9 @@
 // Which layout holds a target's occupancy: the dense grid (grid.hpp) or the
 // sparse bricks (sparse_grid.hpp), chosen against the memory budget before
-// anything is allocated, and one handle, Grid, for whichever was built. Both layouts give identical maps:
-// every consumer (surface, normals, probes, sweep) is one template over the
-// grid type, visited once at its entry.
+// anything is allocated, and one handle, Grid, for whichever was built.
+// Both layouts give identical maps: every consumer (surface, normals,
+// probes, sweep) is one template over the grid type, visited once at its
+// entry.
 #pragma once
 
 #include <cstdint>
