@@ -1,6 +1,6 @@
 // What choosing metrics, parameters, readers and output formats refuses, in
 // the engine's own terms: the value given, the names known. The engine knows
-// no command line; apps/graspmap/engine_messages.cpp words each of these for
+// no command line; apps/graspmap/error_text.cpp words each of these for
 // the flag it came from. what() is the engine's wording, without a flag.
 #pragma once
 
