@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "graspmap/core/number_text.hpp"
+#include "graspmap/core/text.hpp"
 #include "png_tiny.hpp"
 
 using graspmap::bench::Canvas;

@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-#include "graspmap/core/number_text.hpp"
+#include "graspmap/core/text.hpp"
 #include "graspmap/plan/gripper_choice.hpp"
 #include "graspmap/plan/target_sources.hpp"
 #include "graspmap/target.hpp"

@@ -25,7 +25,7 @@
 #include "graspmap/io/png_write.hpp"
 #include "graspmap/io/reader_options.hpp"
 #include "graspmap/io/voxel_raycast.hpp"
-#include "graspmap/core/number_text.hpp"
+#include "graspmap/core/text.hpp"
 #include "graspmap/surface.hpp"
 #include "graspmap/target.hpp"
 #include "graspmap/core/voxel_set.hpp"

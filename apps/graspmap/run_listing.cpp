@@ -2,7 +2,7 @@
 #include <cstdio>
 
 #include "graspmap/core/gripper.hpp"
-#include "graspmap/core/number_text.hpp"
+#include "graspmap/core/text.hpp"
 #include "graspmap/plan/plan.hpp"
 #include "graspmap/probes.hpp"
 #include "graspmap/sweep.hpp"

@@ -12,7 +12,7 @@
 #include "graspmap/core/cancel.hpp"
 #include "graspmap/io/grasps_json.hpp"
 #include "graspmap/io/map_ply.hpp"
-#include "graspmap/core/number_text.hpp"
+#include "graspmap/core/text.hpp"
 #include "graspmap/plan/plan.hpp"
 #include "graspmap/plan/plan_refused.hpp"
 #include "graspmap/pose.hpp"

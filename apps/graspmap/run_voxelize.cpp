@@ -9,7 +9,7 @@
 
 #include "graspmap/grid.hpp"
 #include "graspmap/io/octree_write.hpp"
-#include "graspmap/core/number_text.hpp"
+#include "graspmap/core/text.hpp"
 #include "graspmap/plan/target_sources.hpp"
 #include "request.hpp"
 

@@ -38,11 +38,11 @@ std::string param_range_error(const gm_param_info& p, double v) {
   if ((p.flags & GM_PARAM_INTEGER) && v != std::floor(v)) return "must be an integer";
   if (p.flags & GM_PARAM_HAS_MIN) {
     if ((p.flags & GM_PARAM_MIN_EXCLUSIVE) ? !(v > p.min_value) : !(v >= p.min_value))
-      return std::string("must be ") + ((p.flags & GM_PARAM_MIN_EXCLUSIVE) ? "> " : ">= ") + format_number(p.min_value, 17);
+      return std::string("must be ") + ((p.flags & GM_PARAM_MIN_EXCLUSIVE) ? "> " : ">= ") + number_text(p.min_value, 17);
   }
   if (p.flags & GM_PARAM_HAS_MAX) {
     if ((p.flags & GM_PARAM_MAX_EXCLUSIVE) ? !(v < p.max_value) : !(v <= p.max_value))
-      return std::string("must be ") + ((p.flags & GM_PARAM_MAX_EXCLUSIVE) ? "< " : "<= ") + format_number(p.max_value, 17);
+      return std::string("must be ") + ((p.flags & GM_PARAM_MAX_EXCLUSIVE) ? "< " : "<= ") + number_text(p.max_value, 17);
   }
   return "";
 }

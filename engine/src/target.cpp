@@ -90,7 +90,7 @@ VoxelSet read_target(const PluginRegistry& reg, const TargetRequest& req, std::s
   return set;
 }
 
-static std::string num(double v) { return format_number(v, 6); }
+static std::string num(double v) { return number_text(v, 6); }
 
 std::vector<std::string> check_resolution(double h, const Gripper& g) {
   if (h > g.width / 2)

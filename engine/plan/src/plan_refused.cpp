@@ -1,6 +1,6 @@
 #include "graspmap/plan/plan_refused.hpp"
 
-#include "graspmap/core/number_text.hpp"
+#include "graspmap/core/text.hpp"
 
 namespace graspmap {
 

@@ -4,7 +4,7 @@
 #include <stdexcept>
 
 #include "graspmap/io/sha256.hpp"
-#include "graspmap/core/number_text.hpp"
+#include "graspmap/core/text.hpp"
 #include "graspmap/plan/plan_refused.hpp"
 #include "graspmap/target.hpp"
 
