@@ -15,6 +15,7 @@ PACKAGES=(
   libassimp-dev        # mesh reader: OBJ/STL/PLY/OFF/glTF loading
   libembree-dev        # mesh voxeliser: Embree 3 parity rays for inside/outside
   libpcl-dev           # cloud reader: PCD/PLY, outlier removal, ICP
+  libmujoco-dev        # capture trials (engine/sim): MuJoCo 2.2
   libopenmpi-dev openmpi-bin  # plan --backend mpi: the surface voxels split across ranks and machines
 )
 
