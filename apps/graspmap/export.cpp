@@ -76,6 +76,7 @@ struct ViewStorage {
   std::vector<gm_grasp_view> grasps;
   std::vector<gm_option> props;
   std::vector<const char*> label_names;
+  std::vector<uint8_t> grasp_fragile;
 };
 
 void build_view(ViewStorage& st, const io::GraspsDocument& d, const io::MapPlyData& m,
@@ -159,6 +160,10 @@ void build_view(ViewStorage& st, const io::GraspsDocument& d, const io::MapPlyDa
   v.label_count = st.label_names.size();
   v.label_names = st.label_names.empty() ? nullptr : st.label_names.data();
   v.voxel_label = m.label.empty() ? nullptr : m.label.data();
+  v.voxel_fragile = m.fragile.empty() ? nullptr : m.fragile.data();
+  for (const io::GraspRecord& r : d.grasps)
+    if (r.fragile >= 0) st.grasp_fragile.push_back(uint8_t(r.fragile));
+  v.grasp_fragile = v.voxel_fragile && st.grasp_fragile.size() == d.grasps.size() ? st.grasp_fragile.data() : nullptr;
   v.output_folder = dir.c_str();
 }
 

@@ -59,6 +59,9 @@ void add_run_options(CLI::App* c, RunOptions& o) {
       ->capture_default_str();
   c->add_option("--out", o.out, "output folder")->capture_default_str();
   c->add_option("--roi", o.roi, "candidates only inside XMIN YMIN ZMIN XMAX YMAX ZMAX (metres)")->expected(6);
+  c->add_option("--fragile", o.fragile,
+                "zones no grasp may touch: material patterns 'foil_*,dish_*', a label CSV (i,j,k[,...]) or "
+                "box:X0,Y0,Z0,X1,Y1,Z1 (metres); repeatable");
   c->add_option("--nms-radius", o.nms_radius, "best-grasp suppression radius in metres (default W/2)")
       ->transform(real_number("--nms-radius", Sign::NonNegative, "metres"));
   c->add_option("--normal-radius", o.normal_radius, "normal estimator neighbourhood in voxels")

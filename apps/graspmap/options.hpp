@@ -21,6 +21,7 @@ struct RunOptions {
   std::string out = "graspmap-out";
   std::string backend = "cpu";      // cpu | reference | cuda | mpi (plan only, ranks.hpp)
   bool quiet = false;
+  std::vector<std::string> fragile;  // --fragile values (repeatable)
   std::vector<double> roi;          // xmin ymin zmin xmax ymax zmax
   double nms_radius = NAN;          // default W/2
   int normal_radius = 5;             // NormalParams{}.radius

@@ -94,6 +94,7 @@ PlanRequest plan_request(const RunOptions& o, bool score) {
   q.threads = o.threads;
   if (!o.roi.empty()) q.roi = Box{{o.roi[0], o.roi[1], o.roi[2]}, {o.roi[3], o.roi[4], o.roi[5]}};
   if (!o.at.empty()) q.at = Vec3{o.at[0], o.at[1], o.at[2]};
+  for (const std::string& f : o.fragile) add_fragile_spec(q.fragile, f);
   q.nms_radius = o.nms_radius;
   q.normal_radius = o.normal_radius;
   q.layout = layout_option(o.layout);
@@ -115,6 +116,20 @@ void CommandObserver::default_leaf_chosen(const std::string& why) {
 
 void CommandObserver::resolution_warning(const std::string& text) {
   if (!quiet_) std::fprintf(stderr, "graspmap: warning: %s\n", text.c_str());
+}
+
+void CommandObserver::fragile_pattern_unmatched(const std::string& pattern, const std::vector<std::string>& labels) {
+  if (quiet_) return;
+  std::string found;
+  for (const std::string& l : labels) found += (found.empty() ? "" : ", ") + l;
+  std::fprintf(stderr, "graspmap: warning: --fragile pattern '%s' matches no material; %s\n", pattern.c_str(),
+               labels.empty() ? "the target has no materials" : ("the materials found: " + found).c_str());
+}
+
+void CommandObserver::fragile_box_empty(const std::string& box) {
+  if (!quiet_)
+    std::fprintf(stderr, "graspmap: warning: --fragile %s holds no voxel of the target; it marks nothing\n",
+                 box.c_str());
 }
 
 void CommandObserver::layout_planned(const LayoutPlan& plan) {

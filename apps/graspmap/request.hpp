@@ -42,6 +42,8 @@ class CommandObserver : public PlanObserver {
   void default_leaf_chosen(const std::string& why) override;
   void resolution_warning(const std::string& text) override;
   void layout_planned(const LayoutPlan& plan) override;
+  void fragile_pattern_unmatched(const std::string& pattern, const std::vector<std::string>& labels) override;
+  void fragile_box_empty(const std::string& box) override;
 
  private:
   bool quiet_;

@@ -66,7 +66,7 @@ GraspsDocument base_document(const PreparedPlan& job, const RunOptions& o, const
 }
 
 GraspRecord record_of(const PreparedPlan& job, const SweepResult& r, const std::vector<double>& scores,
-                      const RankedGrasp& best) {
+                      const std::vector<uint8_t>& fragile, const RankedGrasp& best) {
   const uint64_t c = best.candidate;
   GraspRecord g;
   g.rank = best.rank;
@@ -77,6 +77,7 @@ GraspRecord record_of(const PreparedPlan& job, const SweepResult& r, const std::
   g.roll_index = uint32_t(c % r.rolls);
   g.roll_deg = roll_degrees(g.roll_index, r.rolls);
   g.terms = r.terms[c];
+  if (!fragile.empty()) g.fragile = fragile[c];
   return g;
 }
 
@@ -206,10 +207,11 @@ int run_plan(const RunOptions& o) {
     doc.computed_terms = computed_terms(job.setup);
     std::vector<uint32_t> grasp_map_index;
     for (const RankedGrasp& g : result.metrics[m].grasps) {
-      doc.grasps.push_back(record_of(job, result.sweep, scores, g));
+      doc.grasps.push_back(record_of(job, result.sweep, scores, result.fragile, g));
       grasp_map_index.push_back(uint32_t(g.candidate / result.sweep.rolls));
     }
     MapPlyData ply = map_data(job, o, met, result.sweep, scores, result.metrics[m].map);
+    ply.fragile = result.fragile_voxel;
     run_exporters(exporters, doc, ply, grasp_map_index, dir, pending);
     if (!o.quiet) {
       size_t positive = 0;
@@ -308,7 +310,7 @@ int run_local(const RunOptions& o) {
     doc.local = true;
     doc.at = {o.at[0], o.at[1], o.at[2]};
     for (const RankedGrasp& g : result.metrics[m].grasps)
-      doc.grasps.push_back(record_of(job, result.sweep, result.sweep.scores[m], g));
+      doc.grasps.push_back(record_of(job, result.sweep, result.sweep.scores[m], result.fragile, g));
     write_grasps_json(dir + "/grasps.json", doc);
     if (!o.quiet) print_local(doc, v, met.name, dir);
   }

@@ -60,6 +60,7 @@ std::string encode_grasps_json(const GraspsDocument& d) {
                   {"roll_index", g.roll_index},
                   {"roll_deg", g.roll_deg},
                   {"terms", terms_json(g.terms, d.computed_terms)}});
+    if (g.fragile >= 0) gs.back()["terms"]["fragile"] = g.fragile == 1;
     if (!g.material.empty()) gs.back()["material"] = g.material;
   }
   j["grasps"] = gs;

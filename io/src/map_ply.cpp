@@ -1,5 +1,6 @@
 #include "graspmap/io/map_ply.hpp"
 
+#include <array>
 #include <cstring>
 #include <stdexcept>
 
@@ -26,6 +27,8 @@ std::string encode_map_ply(const MapPlyData& d) {
   const bool labelled = !d.label_names.empty();
   if (labelled && (d.label.size() != n || d.label_names.size() > 65535))
     throw std::logic_error("map.ply: inconsistent labels");
+  const bool fragile = !d.fragile.empty();
+  if (fragile && d.fragile.size() != n) throw std::logic_error("map.ply: inconsistent fragile flags");
   std::string h = "ply\nformat binary_little_endian 1.0\n";
   for (const auto& kv : d.comments) {
     std::string k = kv.first, v = kv.second;
@@ -46,6 +49,7 @@ std::string encode_map_ply(const MapPlyData& d) {
   for (uint32_t k = 0; k < d.rolls; ++k) h += "property double score_r" + std::to_string(k) + "\n";
   h += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
   if (labelled) h += "property ushort material\n";
+  if (fragile) h += "property uchar fragile\n";
   h += "end_header\n";
   std::string out = h;
   out.reserve(h.size() + n * (12 + 24 + 8 + 1 + 8 * d.rolls + 3));
@@ -56,9 +60,11 @@ std::string encode_map_ply(const MapPlyData& d) {
     put(out, d.value[v]);
     put(out, d.best_roll[v]);
     for (uint32_t k = 0; k < d.rolls; ++k) put(out, d.roll_scores[v * d.rolls + k]);
-    auto rgb = viridis(d.value[v]);
+    const bool grey = fragile && d.fragile[v];
+    auto rgb = grey ? std::array<uint8_t, 3>{kFragileGrey, kFragileGrey, kFragileGrey} : viridis(d.value[v]);
     put(out, rgb[0]), put(out, rgb[1]), put(out, rgb[2]);
     if (labelled) put(out, uint16_t(d.label[v] < d.label_names.size() ? d.label[v] : 65535u));
+    if (fragile) put(out, uint8_t(d.fragile[v]));
   }
   return out;
 }

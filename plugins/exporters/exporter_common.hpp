@@ -71,6 +71,17 @@ inline uint32_t terms_computed(const gm_run_view* v) {
                                                                                               : uint32_t(GM_TERMS_ALL);
 }
 
+// The fragile flags of the map's voxels and of the grasps, or null: a run
+// without fragile zones, or a host whose view ends before them.
+inline const uint8_t* voxel_fragile(const gm_run_view* v) {
+  return v->struct_size >= offsetof(gm_run_view, voxel_fragile) + sizeof(v->voxel_fragile) ? v->voxel_fragile
+                                                                                            : nullptr;
+}
+inline const uint8_t* grasp_fragile(const gm_run_view* v) {
+  return v->struct_size >= offsetof(gm_run_view, grasp_fragile) + sizeof(v->grasp_fragile) ? v->grasp_fragile
+                                                                                            : nullptr;
+}
+
 // A grasp view's terms as the io/ codecs keep them.
 inline ProbeTerms terms_of_view(const gm_grasp_view& g) {
   const gm_probes& t = g.terms;
@@ -94,6 +105,7 @@ inline io::MapPlyData map_of(const gm_run_view* v) {
     d.label_names.assign(v->label_names, v->label_names + v->label_count);
     d.label.assign(v->voxel_label, v->voxel_label + v->voxel_count);
   }
+  if (const uint8_t* f = voxel_fragile(v)) d.fragile.assign(f, f + v->voxel_count);
   return d;
 }
 
@@ -149,6 +161,7 @@ inline io::GraspsDocument document_of(const gm_run_view* v) {
     r.terms = terms_of_view(g);
     if (has_labels(v) && g.map_index < v->voxel_count && v->voxel_label[g.map_index] < v->label_count)
       r.material = v->label_names[v->voxel_label[g.map_index]];
+    if (const uint8_t* f = grasp_fragile(v)) r.fragile = f[i];
     d.grasps.push_back(r);
   }
   return d;

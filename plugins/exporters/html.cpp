@@ -78,6 +78,9 @@ int export_html(const gm_run_view* v, const gm_output_sink* out, char* err, size
     d["value"] = b64(value.data(), value.size() * sizeof(float));
     d["roll_scores"] = b64(rolls.data(), rolls.size() * sizeof(float));
     d["best_roll"] = b64(v->best_roll, n);
+    const uint8_t* fragile = graspmap::exporters::voxel_fragile(v);
+    if (fragile) d["fragile"] = b64(fragile, n);  // shown grey: only in runs with fragile zones
+    const uint8_t* grasp_fragile = graspmap::exporters::grasp_fragile(v);
     const uint32_t computed = graspmap::exporters::terms_computed(v);
     ordered_json gs = ordered_json::array();
     for (size_t i = 0; i < v->grasp_count; ++i) {
@@ -88,6 +91,7 @@ int export_html(const gm_run_view* v, const gm_output_sink* out, char* err, size
       ordered_json terms = ordered_json::object();
       for (const graspmap::TermField& t : graspmap::term_fields(graspmap::exporters::terms_of_view(g)))
         if (computed & t.bit) terms[t.name] = t.value;
+      if (grasp_fragile) terms["fragile"] = grasp_fragile[i] == 1;
       gs.push_back({{"rank", g.rank},
                     {"score", g.score},
                     {"map_index", g.map_index},

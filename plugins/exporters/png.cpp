@@ -178,13 +178,16 @@ std::string render(const gm_run_view* v, const VoxelScene& scene, const View& vi
   if (!scene.empty()) {
     const Camera cam = fit(v, scene, view.towards_eye, view.up);
     const double zc[3] = {cam.z.x, cam.z.y, cam.z.z};
+    const uint8_t* fragile = graspmap::exporters::voxel_fragile(v);  // grey, outside the score colours
 #pragma omp parallel for schedule(dynamic, 8)
     for (int y = 0; y < kRenderH; ++y)
       for (int x = 0; x < kRenderW; ++x) {
         RayHit hit = scene.cast(cam.origin(x + 0.5, y + 0.5), cam.z);
         if (!hit.hit) continue;
         zbuf[size_t(y) * kRenderW + size_t(x)] = hit.t;
-        RGB c = graspmap::io::viridis(v->value[hit.index]);
+        RGB c = fragile && fragile[hit.index]
+                    ? RGB{graspmap::io::kFragileGrey, graspmap::io::kFragileGrey, graspmap::io::kFragileGrey}
+                    : graspmap::io::viridis(v->value[hit.index]);
         double shade = 0.4 + 0.6 * std::fabs(zc[hit.axis]);
         RGB s{uint8_t(std::lround(c[0] * shade)), uint8_t(std::lround(c[1] * shade)),
               uint8_t(std::lround(c[2] * shade))};

@@ -24,4 +24,13 @@ std::vector<RankedGrasp> ranked_rolls(const PreparedPlan& p, const SweepResult& 
 std::vector<RankedGrasp> best_ranked(const PreparedPlan& p, const PlanRequest& q, const SweepResult& r,
                                      const std::vector<double>& scores);
 
+// The fragile grid of the request's specification over the prepared
+// target; patterns matching no label and boxes holding no voxel are
+// reported to `seen`. Throws one line for an unreadable label file.
+Grid fragile_target_grid(const PreparedTarget& t, const FragileSpec& spec, PlanObserver* seen);
+
+// The fragile candidates of out.sweep (out.fragile, out.fragile_voxel),
+// each scored 0 under every metric.
+void mark_fragile(const PreparedPlan& p, const PlanRequest& q, PlanResult& out);
+
 }  // namespace graspmap::plan_detail

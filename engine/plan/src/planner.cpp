@@ -105,6 +105,8 @@ void Planner::prepare() {
   auto p = std::make_unique<PreparedPlan>();
   load_and_prepare(*p, request_, hooks_);
   if (request_.score) choose_candidates(*p, request_);
+  if (request_.score && !request_.fragile.empty())
+    p->fragile = plan_detail::fragile_target_grid(p->target, request_.fragile, hooks_.observer);
   prepared_ = std::move(p);
 }
 
@@ -127,6 +129,7 @@ SweepResult Planner::sweep(const std::vector<uint32_t>& voxels) const {
 PlanResult Planner::finish(SweepResult sweep) && {
   PlanResult out;
   out.sweep = std::move(sweep);
+  if (prepared_->fragile) plan_detail::mark_fragile(*prepared_, request_, out);
   const SweepResult& r = out.sweep;
   for (const std::vector<double>& scores : r.scores) {
     MetricResult m;

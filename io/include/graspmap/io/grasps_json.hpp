@@ -25,6 +25,7 @@ struct GraspRecord {
   double roll_deg = 0;
   ProbeTerms terms;
   std::string material;  // the voxel's reader label (OBJ material); "" = none, not written
+  int fragile = -1;      // terms.fragile: 1 or 0 in a run with fragile zones; -1 = none, not written
 };
 
 struct GraspsDocument {

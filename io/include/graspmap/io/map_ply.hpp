@@ -27,7 +27,15 @@ struct MapPlyData {
   // "graspmap material_N=NAME" per name. Empty: neither is written.
   std::vector<std::string> label_names;
   std::vector<uint32_t> label;     // per voxel, index into label_names or 0xffffffff
+  // In a run with fragile zones: 1 per fragile voxel, written as a trailing
+  // `property uchar fragile`, its colour grey (kFragileGrey) rather than the
+  // score's. Empty: not written.
+  std::vector<uint8_t> fragile;
 };
+
+// The colour of a fragile voxel in the map and the pictures: a neutral grey,
+// outside viridis.
+constexpr uint8_t kFragileGrey = 128;
 
 std::string encode_map_ply(const MapPlyData& d);
 void write_map_ply(const std::string& path, const MapPlyData& d);

@@ -112,6 +112,12 @@ typedef struct gm_run_view {
    * field in gm_grasp_view.terms is 0 without meaning: leave it out of the
    * output rather than writing that 0 (outputs.md). */
   uint32_t terms_computed;
+  /* fragile zones (present when struct_size covers them; NULL in a run
+   * without them, which must then say nothing of fragility): voxel_fragile[v]
+   * is 1 for a fragile map voxel, grasp_fragile[g] 1 for a grasp whose region
+   * or body holds a fragile voxel (scored 0 under every metric). */
+  const uint8_t* voxel_fragile;
+  const uint8_t* grasp_fragile;
 } gm_run_view;
 
 #define GM_NO_LABEL 0xffffffffu

@@ -20,6 +20,7 @@
 #include "graspmap/core/gripper.hpp"
 #include "graspmap/grid_layout.hpp"
 #include "graspmap/metric_set.hpp"
+#include "graspmap/plan/fragile_spec.hpp"
 #include "graspmap/plan/target_sources.hpp"
 #include "graspmap/plugin_host.hpp"
 #include "graspmap/probes.hpp"
@@ -48,6 +49,7 @@ struct PlanRequest {
   std::optional<Vec3> at;                // one voxel: the surface voxel at this point, every term counted
   double nms_radius = NAN;               // best-grasp suppression radius; NaN: W/2 of the gripper
   int normal_radius = 5;                 // normal estimator neighbourhood, voxels
+  FragileSpec fragile;                   // voxels no grasp may touch; empty: none
   GridLayout layout = GridLayout::Auto;
   PlanBackend backend = PlanBackend::Cpu;
   std::vector<std::string> plugin_dirs;  // searched first
@@ -65,6 +67,10 @@ class PlanObserver {
   virtual void default_leaf_chosen(const std::string& /*why*/) {}
   virtual void resolution_warning(const std::string& /*text*/) {}
   virtual void layout_planned(const LayoutPlan&) {}
+  // A fragile pattern that matches none of the target's label names (all given).
+  virtual void fragile_pattern_unmatched(const std::string& /*pattern*/, const std::vector<std::string>& /*labels*/) {}
+  // A fragile box (as given) that holds no voxel of the target.
+  virtual void fragile_box_empty(const std::string& /*box*/) {}
 };
 
 struct PlanHooks {
@@ -85,6 +91,7 @@ struct PreparedPlan {
   std::vector<uint32_t> candidates;  // surface indices scored, ascending (roi applied, or the voxel at `at`)
   ProbeSetup setup;              // when scoring
   double nms_radius = 0;         // the request's, or W/2
+  std::optional<Grid> fragile;   // with a fragile specification: its voxels (graspmap/fragile.hpp)
 };
 
 struct RankedGrasp : Grasp {
@@ -102,6 +109,11 @@ struct PlanResult {
   std::unique_ptr<PreparedPlan> prepared;
   SweepResult sweep;                // over prepared->candidates
   std::vector<MetricResult> metrics;  // in the order of prepared->metrics
+  // With a fragile specification (empty otherwise): 1 per fragile
+  // candidate (the sweep's indexing; every score of it is 0), and 1 per
+  // swept voxel that is itself fragile.
+  std::vector<uint8_t> fragile;
+  std::vector<uint8_t> fragile_voxel;
 };
 
 // The phases of a plan, for a caller that runs them apart (several
