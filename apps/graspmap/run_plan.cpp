@@ -161,6 +161,15 @@ void print_plan_summary(const PreparedPlan& job, const SweepResult& r, const Run
   if (std::string ranks = ranks_summary(); !ranks.empty()) std::printf("%s\n", ranks.c_str());
 }
 
+// Only in runs with --fragile: what it marked and what it ruled out.
+void print_fragile_summary(const Grid& fragile, const PlanResult& result) {
+  uint64_t ruled_out = 0;
+  for (uint8_t f : result.fragile) ruled_out += f;
+  std::printf("fragile  %llu voxels; %llu of %llu candidates touch them and score 0\n",
+              (unsigned long long)fragile.count_all(), (unsigned long long)ruled_out,
+              (unsigned long long)result.fragile.size());
+}
+
 }  // namespace
 
 int run_plan(const RunOptions& o) {
@@ -196,6 +205,7 @@ int run_plan(const RunOptions& o) {
   const PlanResult result = std::move(*planner).finish(std::move(r));
   const PreparedPlan& job = *result.prepared;
   if (!o.quiet) print_plan_summary(job, result.sweep, o);
+  if (!o.quiet && job.fragile) print_fragile_summary(*job.fragile, result);
   std::vector<const LoadedPlugin*> exporters = select_exporters(*job.plugins, o.formats);
   PendingOutputs pending;
   for (size_t m = 0; m < job.metrics.size(); ++m) {
