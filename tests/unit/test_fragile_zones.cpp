@@ -268,6 +268,27 @@ TEST(FragileZones, TheCommandWritesFragileOnlyWhenAsked) {
   EXPECT_EQ(test::count_lines(r.err), 1u) << r.err;
 }
 
+// The cuda backend (its emulated device here) scores on the device and
+// flags on the host: the same map as the cpu backend's, bit for bit.
+TEST(FragileZones, TheCudaBackendGivesTheCpuMap) {
+  const std::string d = test::temp_dir();
+  std::vector<std::string> args{"plan",      "--target", kTarget,   "--leaf",    "0.005",   "--metric",
+                                "1,7",       "--threads", "2",      "--fragile", kFaceBox,  "--formats",
+                                "ply,json",  "--quiet",   "--out"};
+  auto cpu = args, cuda = args;
+  cpu.push_back(d + "/cpu");
+  cuda.push_back(d + "/cuda");
+  cuda.insert(cuda.end(), {"--backend", "cuda"});
+  ASSERT_EQ(test::run_cli(cpu).status, 0);
+  const auto r = test::run_cli(cuda, "GRASPMAP_CUDA_EMULATE=1");
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* m : {"superimposition", "superimposition+coplanarity"}) {
+    const std::string a = test::slurp(d + "/cpu/" + m + "/map.ply");
+    ASSERT_NE(a.find("property uchar fragile"), std::string::npos);
+    EXPECT_EQ(a, test::slurp(d + "/cuda/" + m + "/map.ply")) << m;
+  }
+}
+
 // Cassini, its gold foil marked fragile: no best grasp lies on foil.
 TEST(FragileZones, CassiniWithFoilFragileHasNoBestGraspOnFoil) {
   REQUIRE_SHARED("cassini/Cassini_NASA_model.obj");
