@@ -150,11 +150,12 @@ TEST(FragileZones, ABoxOutsideTheTargetIsReportedAndMarksNothing) {
   PlanRequest q = face_request("7", GridLayout::Dense);
   q.fragile = FragileSpec{};
   add_fragile_spec(q.fragile, "box:5,5,5,6,6,6");
+  add_fragile_spec(q.fragile, "box:-1e300,-1e300,-1e300,-1e299,-1e299,-1e299");  // no index overflows
   Warnings w;
   PlanHooks h;
   h.observer = &w;
   const PlanResult r = run_plan_request(q, h);
-  ASSERT_EQ(w.boxes, std::vector<std::string>{"box:5,5,5,6,6,6"});
+  ASSERT_EQ(w.boxes, (std::vector<std::string>{"box:5,5,5,6,6,6", "box:-1e300,-1e300,-1e300,-1e299,-1e299,-1e299"}));
   for (uint8_t f : r.fragile) ASSERT_EQ(f, 0);
 }
 

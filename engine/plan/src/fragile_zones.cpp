@@ -67,10 +67,10 @@ void add_box_voxels(const PreparedTarget& t, const FragileBox& fb, PlanObserver*
   const double bl[3] = {fb.box.lo.x, fb.box.lo.y, fb.box.lo.z}, bh[3] = {fb.box.hi.x, fb.box.hi.y, fb.box.hi.z};
   const int64_t gl[3] = {sh.min.i, sh.min.j, sh.min.k}, gn[3] = {sh.nx, sh.ny, sh.nz};
   for (int a = 0; a < 3; ++a) {
-    // Centres (i + 1/2) h in [bl, bh], clamped to the grid first (a box far
-    // outside must not overflow an index).
-    const double first = std::max(std::ceil(bl[a] / h - 0.5), double(gl[a]));
-    const double last = std::min(std::floor(bh[a] / h - 0.5), double(gl[a] + gn[a] - 1));
+    // Centres (i + 1/2) h in [bl, bh], clamped to the grid (one past it when
+    // the box lies beyond: a box far outside must not overflow an index).
+    const double first = std::clamp(std::ceil(bl[a] / h - 0.5), double(gl[a]), double(gl[a] + gn[a]));
+    const double last = std::clamp(std::floor(bh[a] / h - 0.5), double(gl[a] - 1), double(gl[a] + gn[a] - 1));
     lo[a] = int64_t(first), hi[a] = int64_t(last);
   }
   const size_t before = out.size();
