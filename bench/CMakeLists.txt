@@ -7,7 +7,7 @@ target_link_libraries(graspmap_micro PRIVATE graspmap_engine graspmap_io benchma
 
 # bench_plot: the PNG of the scaling curves from `graspmap bench --json-out`
 # files (drawn on a tiny canvas, encoded by graspmap_io's libpng writer).
-add_executable(graspmap_bench_plot ${CMAKE_CURRENT_SOURCE_DIR}/bench_plot.cpp ${CMAKE_CURRENT_SOURCE_DIR}/png_tiny.cpp)
+add_executable(graspmap_bench_plot ${CMAKE_CURRENT_SOURCE_DIR}/bench_plot.cpp)
 set_target_properties(graspmap_bench_plot PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
 target_link_libraries(graspmap_bench_plot PRIVATE graspmap_io nlohmann_json::nlohmann_json)
 

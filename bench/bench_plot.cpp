@@ -17,10 +17,10 @@
 #include <vector>
 
 #include "graspmap/core/number_text.hpp"
-#include "png_tiny.hpp"
+#include "graspmap/io/png_canvas.hpp"
 
-using graspmap::bench::Canvas;
-using graspmap::bench::Rgb;
+using graspmap::io::Canvas;
+using graspmap::io::Rgb;
 using nlohmann::json;
 
 namespace {

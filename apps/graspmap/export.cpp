@@ -76,7 +76,28 @@ struct ViewStorage {
   std::vector<gm_grasp_view> grasps;
   std::vector<gm_option> props;
   std::vector<const char*> label_names;
+  gm_mass_properties mass{};
+  std::vector<double> com_distance;
 };
+
+void put_mass_properties(ViewStorage& st, const io::GraspsDocument& d) {
+  if (!d.mass_properties) return;
+  const io::TargetMassRecord& r = *d.mass_properties;
+  gm_mass_properties& m = st.mass;
+  m.volume = r.volume, m.mass = r.mass, m.density = r.density;
+  m.centre_of_mass[0] = r.centre_of_mass.x, m.centre_of_mass[1] = r.centre_of_mass.y;
+  m.centre_of_mass[2] = r.centre_of_mass.z;
+  for (size_t i = 0; i < 9; ++i) m.inertia[i] = r.inertia[i];
+  for (size_t a = 0; a < 3; ++a) {
+    m.principal_moments[a] = r.principal_moments[a];
+    m.principal_axes[3 * a] = r.principal_axes[a].x;
+    m.principal_axes[3 * a + 1] = r.principal_axes[a].y;
+    m.principal_axes[3 * a + 2] = r.principal_axes[a].z;
+  }
+  for (const io::GraspRecord& g : d.grasps) st.com_distance.push_back(g.com_distance);
+  st.v.mass_properties = &st.mass;
+  st.v.grasp_com_distance = st.com_distance.data();
+}
 
 void build_view(ViewStorage& st, const io::GraspsDocument& d, const io::MapPlyData& m,
                 const std::vector<uint32_t>& grasp_map_index, const std::string& dir) {
@@ -160,6 +181,7 @@ void build_view(ViewStorage& st, const io::GraspsDocument& d, const io::MapPlyDa
   v.label_names = st.label_names.empty() ? nullptr : st.label_names.data();
   v.voxel_label = m.label.empty() ? nullptr : m.label.data();
   v.output_folder = dir.c_str();
+  put_mass_properties(st, d);
 }
 
 }  // namespace

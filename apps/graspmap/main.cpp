@@ -40,6 +40,15 @@ void add_target_options(CLI::App* c, RunOptions& o, const TargetHelp& help) {
   c->add_option("--gripper", o.gripper, help.gripper)->capture_default_str();
 }
 
+// --mass and --density: the target's mass (mass_properties.hpp).
+void add_mass_options(CLI::App* c, RunOptions& o) {
+  c->add_option("--mass", o.mass, "target mass in kg (default: --density x the occupied volume)")
+      ->transform(real_number("--mass", Sign::Positive, "kg"));
+  c->add_option("--density", o.density, "target density in kg/m^3")
+      ->transform(real_number("--density", Sign::Positive, "kg/m^3"))
+      ->capture_default_str();
+}
+
 void add_run_options(CLI::App* c, RunOptions& o) {
   c->add_option("--target", o.targets,
                  "octree/mesh/cloud file or builtin:NAME (default builtin:satellite); repeat to merge views");
@@ -87,15 +96,23 @@ int main(int argc, char** argv) {
 #endif
                                         (graspmap::cuda_built() ? ", cuda (architectures " GRASPMAP_CUDA_ARCHS ")"
                                                       : ", cuda (not built: no nvcc at configure time)"));
-  RunOptions plan_o, local_o, info_o;
+  RunOptions plan_o, local_o, info_o, sim_o;
   std::vector<std::string> plugin_dirs;
   auto* plan = app.add_subcommand("plan", "map every surface voxel and roll, write the best grasps");
   add_run_options(plan, plan_o);
+  add_mass_options(plan, plan_o);
   plan->add_option("--formats", plan_o.formats,
                    "output formats, comma separated: ply,ot,json,csv,png,html (default: every exporter found)");
   auto* local = app.add_subcommand("local", "score every roll of the voxel at one point");
   add_run_options(local, local_o);
   local->add_option("--at", local_o.at, "X Y Z of the point (metres)")->expected(3)->required();
+  auto* simulate = app.add_subcommand("simulate", "capture trials in MuJoCo: how well each score predicts success");
+  add_run_options(simulate, sim_o);
+  add_mass_options(simulate, sim_o);
+  simulate->add_option("--candidates", sim_o.candidates, "best, sample:N or a file (grasps.json, or CSV rows i,j,k,roll)")
+      ->capture_default_str();
+  simulate->add_option("--seed", sim_o.seed, "seed of sample:N")->capture_default_str();
+  simulate->add_option("--trial-param", sim_o.trial_params, "trial protocol parameter NAME=VALUE (repeatable)");
   auto* plugins = app.add_subcommand("plugins", "list the metric, reader and exporter plugins found, and where");
   plugins->add_option("--plugin-dir", plugin_dirs, "extra plugin folder, searched first (repeatable)");
   auto* grippers = app.add_subcommand("grippers", "list the gripper presets and their dimensions");
@@ -109,6 +126,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   info->add_option("--plugin-dir", info_o.plugin_dirs, "extra plugin folder (repeatable)");
   info->add_flag("--quiet", info_o.quiet, "no warnings");
+  add_mass_options(info, info_o);
   auto* bench = add_bench_command(app);
   RunOptions vox_o;  // `graspmap voxelize` (run_voxelize.cpp)
   auto* vox = app.add_subcommand("voxelize", "mesh or point cloud in, OctoMap .bt out (binvox + binvox2bt in one)");
@@ -178,7 +196,8 @@ int main(int argc, char** argv) {
   try {
     if (*plan) start_ranks(plan_o);
     if (*local && local_o.backend != "mpi") start_ranks(local_o);
-    for (RunOptions* ro : {&plan_o, &local_o, &info_o, &vox_o})  // several --target: shown joined by ';'
+    if (*simulate && sim_o.backend != "mpi") start_ranks(sim_o);
+    for (RunOptions* ro : {&plan_o, &local_o, &info_o, &vox_o, &sim_o})  // several --target: shown joined by ';'
       if (!ro->targets.empty()) {
         ro->target.clear();
         for (const std::string& t : ro->targets) ro->target += (ro->target.empty() ? "" : ";") + t;
@@ -186,6 +205,7 @@ int main(int argc, char** argv) {
     if (*vox) return vox_o.command = cmd, run_voxelize(vox_o);
     if (*plan) return plan_o.command = cmd, run_plan(plan_o);
     if (*local) return local_o.command = cmd, run_local(local_o);
+    if (*simulate) return sim_o.command = cmd, run_simulate(sim_o);
     if (*plugins) return run_plugins(plugin_dirs);
     if (*grippers) return run_grippers();
     if (*info) return info_o.command = cmd, run_info(info_o);

@@ -40,6 +40,12 @@ struct RunOptions {
   std::vector<double> at;           // local only
   std::string formats;              // plan only: exporter formats, "" = all found
   std::vector<std::string> command; // argv, for the outputs
+  double mass = NAN;                // --mass kg; NaN: --density x the occupied volume
+  double density = 200;             // --density kg/m^3
+  // simulate only (run_simulate.cpp)
+  std::string candidates = "best";  // --candidates best|sample:N|FILE
+  uint64_t seed = 1;                // --seed
+  std::vector<std::string> trial_params;  // --trial-param NAME=VALUE
 };
 
 // `graspmap depthmap` (run_depthmap.cpp).
@@ -65,6 +71,7 @@ int run_depthmap(const DepthOptions& o);
 std::string depth_presets_help();
 
 int run_plan(const RunOptions& o);
+int run_simulate(const RunOptions& o);
 int run_voxelize(const RunOptions& o);
 int run_local(const RunOptions& o);
 int run_info(const RunOptions& o);

@@ -1,3 +1,4 @@
+#include <cmath>
 #include "request.hpp"
 
 #include <csignal>
@@ -102,6 +103,8 @@ PlanRequest plan_request(const RunOptions& o, bool score) {
   q.backend = *backend;
   q.plugin_dirs = o.plugin_dirs;
   q.output_folder = o.out;
+  if (!std::isnan(o.mass)) q.mass = o.mass;
+  q.density = o.density;
   return q;
 }
 

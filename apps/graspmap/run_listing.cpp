@@ -1,8 +1,10 @@
 // `graspmap plugins`, `graspmap grippers`, `graspmap info`.
+#include <cmath>
 #include <cstdio>
 
 #include "graspmap/core/gripper.hpp"
 #include "graspmap/core/number_text.hpp"
+#include "graspmap/plan/mass_summary.hpp"
 #include "graspmap/plan/plan.hpp"
 #include "graspmap/probes.hpp"
 #include "graspmap/sweep.hpp"
@@ -73,6 +75,31 @@ int run_grippers() {
   return 0;
 }
 
+namespace {
+
+std::string vec_text(const Vec3& v) {
+  return "(" + number_text(v.x) + ", " + number_text(v.y) + ", " + number_text(v.z) + ")";
+}
+
+// The occupied voxels as a rigid body (mass_properties.hpp, mass_summary.hpp).
+void print_mass_properties(const MassProperties& m, const RunOptions& o) {
+  const double density = std::isnan(o.mass) ? o.density : m.mass / m.volume;
+  std::printf("volume        %s m^3\n", number_text(m.volume).c_str());
+  std::printf("mass          %s kg (density %s kg/m^3%s)\n", number_text(m.mass).c_str(), number_text(density).c_str(),
+              std::isnan(o.mass) ? "" : ", from --mass");
+  std::printf("centre of mass %s m\n", vec_text(m.centre_of_mass).c_str());
+  for (int r = 0; r < 3; ++r)
+    std::printf("%s [%s %s %s]%s\n", r == 0 ? "inertia      " : "             ", number_text(m.inertia[r][0]).c_str(),
+                number_text(m.inertia[r][1]).c_str(), number_text(m.inertia[r][2]).c_str(),
+                r == 0 ? " kg m^2 about the centre of mass" : "");
+  const PrincipalInertia p = principal_inertia(m);
+  for (int a = 0; a < 3; ++a)
+    std::printf("%s %s kg m^2 about %s\n", a == 0 ? "principal    " : "             ",
+                number_text(p.moments[size_t(a)]).c_str(), vec_text(p.axes[size_t(a)]).c_str());
+}
+
+}  // namespace
+
 int run_info(const RunOptions& o) {
   start_run(o);
   CommandObserver observer(o.quiet);
@@ -99,6 +126,7 @@ int run_info(const RunOptions& o) {
   std::printf("              metres [%s %s %s] .. [%s %s %s]\n", number_text(lo.i * h).c_str(), number_text(lo.j * h).c_str(),
               number_text(lo.k * h).c_str(), number_text((hi.i + 1) * h).c_str(), number_text((hi.j + 1) * h).c_str(),
               number_text((hi.k + 1) * h).c_str());
+  print_mass_properties(job.mass, o);
   const Gripper& gr = job.gripper;
   std::printf("gripper       %s (W %s, D %s, T %s m), %zu body boxes%s\n", gr.name.c_str(), number_text(gr.width).c_str(),
               number_text(gr.depth).c_str(), number_text(gr.thickness).c_str(), gr.body.size(),

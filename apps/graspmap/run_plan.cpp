@@ -13,6 +13,7 @@
 #include "graspmap/io/grasps_json.hpp"
 #include "graspmap/io/map_ply.hpp"
 #include "graspmap/core/number_text.hpp"
+#include "graspmap/plan/mass_summary.hpp"
 #include "graspmap/plan/plan.hpp"
 #include "graspmap/plan/plan_refused.hpp"
 #include "graspmap/pose.hpp"
@@ -26,6 +27,19 @@ namespace graspmap::app {
 using namespace graspmap::io;
 
 namespace {
+
+TargetMassRecord mass_record(const MassProperties& m, const RunOptions& o) {
+  TargetMassRecord r;
+  r.volume = m.volume;
+  r.mass = m.mass;
+  r.density = std::isnan(o.mass) ? o.density : m.mass / m.volume;
+  r.centre_of_mass = m.centre_of_mass;
+  for (size_t i = 0; i < 9; ++i) r.inertia[i] = m.inertia[i / 3][i % 3];
+  const PrincipalInertia p = principal_inertia(m);
+  r.principal_moments = p.moments;
+  r.principal_axes = p.axes;
+  return r;
+}
 
 GraspsDocument base_document(const PreparedPlan& job, const RunOptions& o, const SelectedMetric& m,
                              const SweepResult& r) {
@@ -62,6 +76,7 @@ GraspsDocument base_document(const PreparedPlan& job, const RunOptions& o, const
   d.s_load = job.target.seconds_load;
   d.s_prepare = job.target.seconds_prepare;
   d.s_score = r.seconds;
+  d.mass_properties = mass_record(job.mass, o);
   return d;
 }
 
@@ -77,6 +92,7 @@ GraspRecord record_of(const PreparedPlan& job, const SweepResult& r, const std::
   g.roll_index = uint32_t(c % r.rolls);
   g.roll_deg = roll_degrees(g.roll_index, r.rolls);
   g.terms = r.terms[c];
+  g.com_distance = closing_line_distance(job.mass.centre_of_mass, best.frame, job.gripper);
   return g;
 }
 

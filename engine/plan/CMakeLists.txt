@@ -5,3 +5,13 @@ file(GLOB GRASPMAP_PLAN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sr
 add_library(graspmap_plan STATIC ${GRASPMAP_PLAN_SOURCES})
 target_include_directories(graspmap_plan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(graspmap_plan PUBLIC graspmap_engine graspmap_io)
+
+# Capture trials through the facade (graspmap/plan/simulate.hpp): only where
+# engine/sim found MuJoCo; GRASPMAP_HAVE_MUJOCO tells the callers.
+if(TARGET graspmap_sim)
+  file(GLOB GRASPMAP_SIMULATE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/simulate/src/*.cpp)
+  target_sources(graspmap_plan PRIVATE ${GRASPMAP_SIMULATE_SOURCES})
+  target_include_directories(graspmap_plan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/simulate/include)
+  target_link_libraries(graspmap_plan PUBLIC graspmap_sim)
+  target_compile_definitions(graspmap_plan PUBLIC GRASPMAP_HAVE_MUJOCO=1)
+endif()

@@ -17,6 +17,18 @@ static ojson terms_json(const ProbeTerms& t, uint32_t computed) {
   return o;
 }
 
+static ojson mass_json(const TargetMassRecord& m) {
+  ojson axes = ojson::array();
+  for (const Vec3& a : m.principal_axes) axes.push_back(vec(a));
+  return {{"volume", m.volume},
+          {"mass", m.mass},
+          {"density", m.density},
+          {"centre_of_mass", vec(m.centre_of_mass)},
+          {"inertia", m.inertia},
+          {"principal_moments", m.principal_moments},
+          {"principal_axes", axes}};
+}
+
 std::string encode_grasps_json(const GraspsDocument& d) {
   ojson j;
   j["format_version"] = 1;
@@ -30,6 +42,7 @@ std::string encode_grasps_json(const GraspsDocument& d) {
   j["run"] = {{"command", d.command}, {"input_sha256", d.input_sha256}};
   j["target"] = {{"source", d.source},     {"reader", d.reader},           {"resolution", d.leaf},
                  {"occupied_voxels", d.occupied}, {"surface_voxels", d.surface}};
+  if (d.mass_properties) j["target"]["mass_properties"] = mass_json(*d.mass_properties);
   ojson np = ojson::object();
   for (const auto& kv : d.normal_params) np[kv.first] = kv.second;
   j["normals"] = {{"estimator", d.normal_estimator}, {"params", np}};
@@ -61,6 +74,7 @@ std::string encode_grasps_json(const GraspsDocument& d) {
                   {"roll_deg", g.roll_deg},
                   {"terms", terms_json(g.terms, d.computed_terms)}});
     if (!g.material.empty()) gs.back()["material"] = g.material;
+    if (d.mass_properties) gs.back()["com_distance"] = g.com_distance;
   }
   j["grasps"] = gs;
   return j.dump(2) + "\n";

@@ -71,6 +71,24 @@ inline uint32_t terms_computed(const gm_run_view* v) {
                                                                                               : uint32_t(GM_TERMS_ALL);
 }
 
+// True when the host's view carries the target's mass properties.
+inline bool has_mass_properties(const gm_run_view* v) {
+  return v->struct_size >= offsetof(gm_run_view, grasp_com_distance) + sizeof(v->grasp_com_distance) &&
+         v->mass_properties && v->grasp_com_distance;
+}
+
+inline io::TargetMassRecord mass_record_of(const gm_mass_properties& m) {
+  io::TargetMassRecord r;
+  r.volume = m.volume, r.mass = m.mass, r.density = m.density;
+  r.centre_of_mass = vec_of(m.centre_of_mass);
+  for (size_t i = 0; i < 9; ++i) r.inertia[i] = m.inertia[i];
+  for (size_t a = 0; a < 3; ++a) {
+    r.principal_moments[a] = m.principal_moments[a];
+    r.principal_axes[a] = vec_of(m.principal_axes + 3 * a);
+  }
+  return r;
+}
+
 // A grasp view's terms as the io/ codecs keep them.
 inline ProbeTerms terms_of_view(const gm_grasp_view& g) {
   const gm_probes& t = g.terms;
@@ -136,6 +154,8 @@ inline io::GraspsDocument document_of(const gm_run_view* v) {
   d.s_load = v->seconds_load, d.s_prepare = v->seconds_prepare, d.s_score = v->seconds_score;
   d.s_write = v->seconds_write;
   d.computed_terms = terms_computed(v);
+  const bool mass = has_mass_properties(v);
+  if (mass) d.mass_properties = mass_record_of(*v->mass_properties);
   for (size_t i = 0; i < v->grasp_count; ++i) {
     const gm_grasp_view& g = v->grasps[i];
     io::GraspRecord r;
@@ -149,6 +169,7 @@ inline io::GraspsDocument document_of(const gm_run_view* v) {
     r.terms = terms_of_view(g);
     if (has_labels(v) && g.map_index < v->voxel_count && v->voxel_label[g.map_index] < v->label_count)
       r.material = v->label_names[v->voxel_label[g.map_index]];
+    if (mass) r.com_distance = v->grasp_com_distance[i];
     d.grasps.push_back(r);
   }
   return d;

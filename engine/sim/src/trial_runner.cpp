@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <memory>
+#include <utility>
 
 #include "graspmap/core/cancel.hpp"
 #include "graspmap/core/parallel_error.hpp"
@@ -28,12 +29,15 @@ int reserved_boxes(const std::vector<TrialGeometry>& geometry) {
 }  // namespace trial_runner_internal
 
 TrialRunner::TrialRunner(const VoxelSet& target, const Gripper& gripper, const TrialProtocol& protocol)
-    : leaf_(target.leaf),
+    : TrialRunner(VoxelRuns(target), target.leaf, gripper, protocol) {}
+
+TrialRunner::TrialRunner(VoxelRuns voxels, double leaf, const Gripper& gripper, const TrialProtocol& protocol)
+    : leaf_(leaf),
       gripper_((validate_gripper(gripper), gripper)),
       parts_(split_gripper(gripper)),
       protocol_(protocol),
-      voxels_(target),
-      mass_(graspmap::mass_properties(voxels_, target.leaf, protocol.mass, protocol.density)),
+      voxels_(std::move(voxels)),
+      mass_(graspmap::mass_properties(voxels_, leaf, protocol.mass, protocol.density)),
       crop_radius_(protocol.crop * gripper.reach()) {}
 
 std::vector<TrialResult> TrialRunner::run(const std::vector<Frame>& candidates,

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <map>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -25,6 +26,16 @@ struct GraspRecord {
   double roll_deg = 0;
   ProbeTerms terms;
   std::string material;  // the voxel's reader label (OBJ material); "" = none, not written
+  double com_distance = 0;  // m, centre of mass to the closing line; written with the document's mass properties
+};
+
+// target.mass_properties (outputs.md): the occupied voxels as a rigid body.
+struct TargetMassRecord {
+  double volume = 0, mass = 0, density = 0;     // m^3, kg, kg/m^3
+  Vec3 centre_of_mass;
+  std::array<double, 9> inertia{};              // kg m^2, row-major, about the centre of mass
+  std::array<double, 3> principal_moments{};    // ascending
+  std::array<Vec3, 3> principal_axes{};         // unit
 };
 
 struct GraspsDocument {
@@ -51,6 +62,7 @@ struct GraspsDocument {
   uint64_t candidates = 0;
   double s_load = 0, s_prepare = 0, s_score = 0, s_write = 0;
   std::vector<GraspRecord> grasps;
+  std::optional<TargetMassRecord> mass_properties;  // none: not written (a host that does not give them)
   // GM_TERM_* bits (plugin_abi.h): the terms the run computed. The others
   // are left out of `terms`, never written as 0 (outputs.md).
   uint32_t computed_terms = GM_TERMS_ALL;

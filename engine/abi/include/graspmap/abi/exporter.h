@@ -38,6 +38,18 @@ typedef struct gm_grasp_view {
   gm_probes terms;            /* ray == NULL; the terms of gm_run_view.terms_computed */
 } gm_grasp_view;
 
+/* The target's occupied voxels as a rigid body (grasps.json's
+ * target.mass_properties): m^3, kg, kg/m^3, metres; the inertia tensor about
+ * the centre of mass row-major in kg m^2, its principal moments ascending
+ * and their unit axes, 3 numbers each. */
+typedef struct gm_mass_properties {
+  double volume, mass, density;
+  double centre_of_mass[3];
+  double inertia[9];
+  double principal_moments[3];
+  double principal_axes[9];
+} gm_mass_properties;
+
 typedef struct gm_run_view {
   uint32_t struct_size;       /* sizeof(gm_run_view) of the host; later fields may follow */
   /* engine and run provenance */
@@ -112,6 +124,11 @@ typedef struct gm_run_view {
    * field in gm_grasp_view.terms is 0 without meaning: leave it out of the
    * output rather than writing that 0 (outputs.md). */
   uint32_t terms_computed;
+  /* the target's mass properties and, per grasp, the distance in metres from
+   * its centre of mass to the grasp's closing line (present when struct_size
+   * covers them; NULL when the host has none) */
+  const gm_mass_properties* mass_properties;
+  const double* grasp_com_distance; /* grasp_count entries */
 } gm_run_view;
 
 #define GM_NO_LABEL 0xffffffffu

@@ -18,6 +18,8 @@
 
 #include "graspmap/core/geometry.hpp"
 #include "graspmap/core/gripper.hpp"
+#include "graspmap/core/mass_properties.hpp"
+#include "graspmap/core/voxel_runs.hpp"
 #include "graspmap/grid_layout.hpp"
 #include "graspmap/metric_set.hpp"
 #include "graspmap/plan/target_sources.hpp"
@@ -55,6 +57,10 @@ struct PlanRequest {
   // `output_folder` is given, the outputs' size against its disk.
   bool guard_resources = true;
   std::string output_folder;
+  // The target's mass: `mass` kg when given, else `density` kg/m^3 x its
+  // occupied volume (mass_properties.hpp).
+  std::optional<double> mass;
+  double density = 200;
 };
 
 // What a caller may show while a plan is prepared, at the moment it happens.
@@ -85,6 +91,10 @@ struct PreparedPlan {
   std::vector<uint32_t> candidates;  // surface indices scored, ascending (roi applied, or the voxel at `at`)
   ProbeSetup setup;              // when scoring
   double nms_radius = 0;         // the request's, or W/2
+  // The occupied voxels, kept from the read set that the grid consumes: what
+  // the mass properties and a capture trial's collision geometry are made of.
+  std::shared_ptr<const VoxelRuns> voxels;
+  MassProperties mass;
 };
 
 struct RankedGrasp : Grasp {

@@ -31,6 +31,8 @@ class TrialRunner {
   // Throws std::runtime_error (one line) for a target without voxels, a
   // mass that is not positive, an invalid gripper or one without jaw boxes.
   TrialRunner(const VoxelSet& target, const Gripper& gripper, const TrialProtocol& protocol);
+  // The same from the target's voxels already as runs (a prepared plan's).
+  TrialRunner(VoxelRuns voxels, double leaf, const Gripper& gripper, const TrialProtocol& protocol);
 
   const MassProperties& mass_properties() const { return mass_; }
   // The crop's radius: crop x the gripper's reach.

@@ -1,4 +1,4 @@
-#include "png_tiny.hpp"
+#include "graspmap/io/png_canvas.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -7,7 +7,7 @@
 
 #include "graspmap/io/png_write.hpp"
 
-namespace graspmap::bench {
+namespace graspmap::io {
 
 namespace {
 
@@ -97,11 +97,12 @@ void Canvas::text(int x, int y, const std::string& s, Rgb c, int scale) {
   }
 }
 
+std::string Canvas::png() const { return encode_png_rgb(uint32_t(w_), uint32_t(h_), px_); }
+
 bool Canvas::write_png(const std::string& path) const {
-  // The project's own encoder (io/src/png_write.cpp, libpng, compressed).
   std::string bytes;
   try {
-    bytes = graspmap::io::encode_png_rgb(uint32_t(w_), uint32_t(h_), px_);
+    bytes = png();
   } catch (const std::exception&) {
     return false;
   }
@@ -112,4 +113,4 @@ bool Canvas::write_png(const std::string& path) const {
   return ok;
 }
 
-}  // namespace graspmap::bench
+}  // namespace graspmap::io

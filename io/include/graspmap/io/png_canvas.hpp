@@ -1,12 +1,13 @@
-// A tiny RGB canvas for the benchmark plots (lines, rectangles, a 5x7 font),
-// written as PNG through graspmap_io's libpng encoder.
+// A tiny RGB canvas for line charts (the benchmark plots, simulate's
+// calibration.png): lines, rectangles, a 5x7 font, encoded as PNG through
+// png_write.hpp.
 #pragma once
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
-namespace graspmap::bench {
+namespace graspmap::io {
 
 struct Rgb {
   uint8_t r = 255, g = 255, b = 255;
@@ -23,7 +24,9 @@ class Canvas {
   // 5x7 bitmap text (upper case; lower case is drawn as upper case), scale s.
   void text(int x, int y, const std::string& s, Rgb c, int scale = 2);
   int text_width(const std::string& s, int scale = 2) const { return int(s.size()) * 6 * scale; }
-  // Writes the canvas as an 8-bit RGB PNG; false on an I/O error.
+  // The canvas as an 8-bit RGB PNG.
+  std::string png() const;
+  // Writes png() to `path`; false on an I/O error.
   bool write_png(const std::string& path) const;
 
  private:
@@ -31,4 +34,4 @@ class Canvas {
   std::vector<uint8_t> px_;
 };
 
-}  // namespace graspmap::bench
+}  // namespace graspmap::io
