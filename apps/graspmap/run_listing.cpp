@@ -89,8 +89,8 @@ void print_mass_properties(const MassProperties& m, const RunOptions& o) {
               std::isnan(o.mass) ? "" : ", from --mass");
   std::printf("centre of mass %s m\n", vec_text(m.centre_of_mass).c_str());
   for (int r = 0; r < 3; ++r)
-    std::printf("%s [%s %s %s]%s\n", r == 0 ? "inertia      " : "             ", number_text(m.inertia[r][0]).c_str(),
-                number_text(m.inertia[r][1]).c_str(), number_text(m.inertia[r][2]).c_str(),
+    std::printf("%s [%s %s %s]%s\n", r == 0 ? "inertia      " : "             ", number_text(m.inertia[r][0] + 0.0).c_str(),
+                number_text(m.inertia[r][1] + 0.0).c_str(), number_text(m.inertia[r][2] + 0.0).c_str(),
                 r == 0 ? " kg m^2 about the centre of mass" : "");
   const PrincipalInertia p = principal_inertia(m);
   for (int a = 0; a < 3; ++a)

@@ -34,7 +34,7 @@ TargetMassRecord mass_record(const MassProperties& m, const RunOptions& o) {
   r.mass = m.mass;
   r.density = std::isnan(o.mass) ? o.density : m.mass / m.volume;
   r.centre_of_mass = m.centre_of_mass;
-  for (size_t i = 0; i < 9; ++i) r.inertia[i] = m.inertia[i / 3][i % 3];
+  for (size_t i = 0; i < 9; ++i) r.inertia[i] = m.inertia[i / 3][i % 3] + 0.0;  // + 0.0: a zero product of inertia is 0, not -0
   const PrincipalInertia p = principal_inertia(m);
   r.principal_moments = p.moments;
   r.principal_axes = p.axes;

@@ -72,8 +72,10 @@ int run_simulate(const RunOptions& o) {
   std::optional<ProgressBar> sweep_bar, trial_bar;
   SimulateHooks hooks;
   hooks.plan = command_hooks(observer);
-  sweep_bar.emplace(!o.quiet && isatty(2));
-  hooks.plan.progress = [&](uint64_t done, uint64_t total) { sweep_bar->update(done, total); };
+  hooks.plan.progress = [&](uint64_t done, uint64_t total) {
+    if (!sweep_bar) sweep_bar.emplace(!o.quiet && isatty(2));
+    sweep_bar->update(done, total);
+  };
   hooks.trial_progress = [&](size_t done, size_t total) {
     if (!trial_bar) trial_bar.emplace(!o.quiet && isatty(2), "trials");
     trial_bar->update(done, total);

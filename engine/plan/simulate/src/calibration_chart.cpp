@@ -58,7 +58,7 @@ void metric_line(Canvas& c, const Plot& p, const std::vector<sim::ScoreBin>& bin
 std::string encode_calibration_png(const SimulateResult& s) {
   using namespace calibration_chart_internal;
   const std::vector<SelectedMetric>& metrics = s.plan.prepared->metrics;
-  Canvas c(800, 420);
+  Canvas c(880, 420);
   const Plot p;
   axes(c, p);
   std::vector<bool> success;

@@ -37,7 +37,7 @@ ojson target_json(const PreparedPlan& job) {
   const MassProperties& m = job.mass;
   ojson inertia = ojson::array();
   for (const auto& row : m.inertia)
-    for (double v : row) inertia.push_back(v);
+    for (double v : row) inertia.push_back(v + 0.0);  // a zero product of inertia is 0, not -0
   return {{"source", job.target.source},
           {"reader", job.target.reader},
           {"resolution", job.target.leaf},
