@@ -53,7 +53,8 @@ TEST(MassOutputsCli, GraspsJsonCarriesTheBoxsClosedForm) {
 
 TEST(MassOutputsCli, MassGivenOutrightSetsTheDensity) {
   ScratchDir dir;
-  const json& m = planned_box(dir, {"--mass", "3"})["target"]["mass_properties"];
+  const json g = planned_box(dir, {"--mass", "3"});
+  const json& m = g["target"]["mass_properties"];
   EXPECT_EQ(m["mass"].get<double>(), 3.0);
   EXPECT_NEAR(m["density"].get<double>(), 3 / (kA * kB * kC), 1e-9);
 }

@@ -24,22 +24,20 @@ const std::string kRod = "builtin:box:0.03x0.03x0.3";  // 3 x 3 x 30 cm along z,
 
 #ifdef GRASPMAP_HAVE_MUJOCO
 
-// The positive grasp of the rod nearest its middle whose closing axis is
-// across the rod: i, j, k, roll.
+// The roll of the surface voxel in the middle of the rod's -y face whose
+// closing axis is across the rod (x): i, j, k, roll, from `local`.
 std::vector<int> middle_grasp(const ScratchDir& dir) {
-  const CliResult plan = run_cli({"plan", "--target", kRod, "--metric", "7", "--top", "1000", "--nms-radius", "0",
-                                  "--formats", "json", "--quiet", "--out", dir.str() + "/plan"});
-  EXPECT_EQ(plan.status, 0) << plan.err;
-  const json g = json::parse(slurp(dir.str() + "/plan/grasps.json"));
-  const json* best = nullptr;
+  const CliResult local = run_cli({"local", "--target", kRod, "--metric", "7", "--at", "0.005", "-0.015", "0.005",
+                                   "--quiet", "--out", dir.str() + "/local"});
+  EXPECT_EQ(local.status, 0) << local.err;
+  const json g = json::parse(slurp(dir.str() + "/local/grasps.json"));
   for (const json& x : g["grasps"])
-    if (std::abs(x["closing"][2].get<double>()) < 1e-6 &&
-        (!best || std::abs(x["position"][2].get<double>()) < std::abs((*best)["position"][2].get<double>())))
-      best = &x;
-  EXPECT_NE(best, nullptr);
-  if (!best) return {0, 0, 0, 0};
-  const json& v = (*best)["voxel"];
-  return {v[0].get<int>(), v[1].get<int>(), v[2].get<int>(), (*best)["roll_index"].get<int>()};
+    if (std::abs(x["closing"][0].get<double>()) > 0.999 && x["score"].get<double>() > 0) {
+      const json& v = x["voxel"];
+      return {v[0].get<int>(), v[1].get<int>(), v[2].get<int>(), x["roll_index"].get<int>()};
+    }
+  ADD_FAILURE() << "no roll closes along x: " << g["grasps"].dump();
+  return {0, 0, 0, 0};
 }
 
 std::string csv_row(const std::vector<int>& c) {
@@ -119,8 +117,9 @@ TEST(SimulateCli, SummaryAgreesWithABruteForceRecountOfTheTrials) {
   ASSERT_EQ(r.status, 0) << r.err;
   const json t = json::parse(slurp(out + "/trials.json")), s = json::parse(slurp(out + "/summary.json"));
   ASSERT_EQ(s["trials"].get<size_t>(), t["trials"].size());
-  for (const char* metric : {"height", "collision-free"}) {
-    if (!s["metrics"].contains(metric)) continue;
+  ASSERT_EQ(s["metrics"].size(), 2u);
+  for (const auto& item : s["metrics"].items()) {
+    const std::string metric = item.key();
     std::vector<double> score, held;
     std::vector<bool> ok;
     size_t successes = 0;
