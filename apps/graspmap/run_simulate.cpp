@@ -48,7 +48,7 @@ SimulateRequest simulate_request(const RunOptions& o) {
   // --mass and --density are the protocol's mass and density; a trial
   // parameter of either stands where the flag is not given.
   if (std::isnan(o.mass) && q.protocol.mass) q.plan.mass = q.protocol.mass;
-  if (o.density == 200) q.plan.density = q.protocol.density;
+  if (o.density == PlanRequest{}.density) q.plan.density = q.protocol.density;
   return q;
 }
 

@@ -15,7 +15,10 @@ namespace calibration_chart_internal {
 using io::Canvas;
 using io::Rgb;
 
-const Rgb kColours[] = {{31, 119, 180}, {214, 39, 40}, {44, 160, 44}, {148, 103, 189}, {255, 127, 14}, {23, 190, 207}};
+// One colour for each of the seven built-in metrics and one more.
+const Rgb kColours[] = {{31, 119, 180}, {214, 39, 40},   {44, 160, 44},  {148, 103, 189},
+                        {255, 127, 14}, {23, 190, 207},  {140, 86, 75},  {127, 127, 127}};
+constexpr size_t kColourCount = sizeof(kColours) / sizeof(kColours[0]);
 const Rgb kInk{30, 30, 30}, kGrid{220, 220, 220};
 
 struct Plot {
@@ -66,7 +69,7 @@ std::string encode_calibration_png(const SimulateResult& s) {
   for (size_t m = 0; m < metrics.size(); ++m) {
     std::vector<double> scores;
     for (const SimulatedTrial& t : s.trials) scores.push_back(t.scores[m]);
-    const Rgb colour = kColours[m % 6];
+    const Rgb colour = kColours[m % kColourCount];
     metric_line(c, p, sim::score_bins(scores, success), colour);
     c.rect(p.x1 + 20, p.y0 + 20 * int(m), p.x1 + 32, p.y0 + 20 * int(m) + 8, colour);
     c.text(p.x1 + 38, p.y0 + 20 * int(m), metrics[m].name, kInk, 1);
