@@ -77,7 +77,28 @@ struct ViewStorage {
   std::vector<gm_option> props;
   std::vector<const char*> label_names;
   std::vector<uint8_t> grasp_fragile;
+  gm_mass_properties mass{};
+  std::vector<double> com_distance;
 };
+
+void put_mass_properties(ViewStorage& st, const io::GraspsDocument& d) {
+  if (!d.mass_properties) return;
+  const io::TargetMassRecord& r = *d.mass_properties;
+  gm_mass_properties& m = st.mass;
+  m.volume = r.volume, m.mass = r.mass, m.density = r.density;
+  m.centre_of_mass[0] = r.centre_of_mass.x, m.centre_of_mass[1] = r.centre_of_mass.y;
+  m.centre_of_mass[2] = r.centre_of_mass.z;
+  for (size_t i = 0; i < 9; ++i) m.inertia[i] = r.inertia[i];
+  for (size_t a = 0; a < 3; ++a) {
+    m.principal_moments[a] = r.principal_moments[a];
+    m.principal_axes[3 * a] = r.principal_axes[a].x;
+    m.principal_axes[3 * a + 1] = r.principal_axes[a].y;
+    m.principal_axes[3 * a + 2] = r.principal_axes[a].z;
+  }
+  for (const io::GraspRecord& g : d.grasps) st.com_distance.push_back(g.com_distance);
+  st.v.mass_properties = &st.mass;
+  st.v.grasp_com_distance = st.com_distance.data();
+}
 
 void build_view(ViewStorage& st, const io::GraspsDocument& d, const io::MapPlyData& m,
                 const std::vector<uint32_t>& grasp_map_index, const std::string& dir) {
@@ -165,6 +186,7 @@ void build_view(ViewStorage& st, const io::GraspsDocument& d, const io::MapPlyDa
     if (r.fragile >= 0) st.grasp_fragile.push_back(uint8_t(r.fragile));
   v.grasp_fragile = v.voxel_fragile && st.grasp_fragile.size() == d.grasps.size() ? st.grasp_fragile.data() : nullptr;
   v.output_folder = dir.c_str();
+  put_mass_properties(st, d);
 }
 
 }  // namespace
