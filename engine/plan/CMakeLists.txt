@@ -4,4 +4,4 @@
 file(GLOB GRASPMAP_PLAN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(graspmap_plan STATIC ${GRASPMAP_PLAN_SOURCES})
 target_include_directories(graspmap_plan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(graspmap_plan PUBLIC graspmap_engine graspmap_io)
+target_link_libraries(graspmap_plan PUBLIC graspmap_engine graspmap_io graspmap_calibration)
