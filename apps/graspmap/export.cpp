@@ -76,6 +76,7 @@ struct ViewStorage {
   std::vector<gm_grasp_view> grasps;
   std::vector<gm_option> props;
   std::vector<const char*> label_names;
+  std::vector<double> grasp_p_success;
 };
 
 void build_view(ViewStorage& st, const io::GraspsDocument& d, const io::MapPlyData& m,
@@ -160,6 +161,11 @@ void build_view(ViewStorage& st, const io::GraspsDocument& d, const io::MapPlyDa
   v.label_names = st.label_names.empty() ? nullptr : st.label_names.data();
   v.voxel_label = m.label.empty() ? nullptr : m.label.data();
   v.output_folder = dir.c_str();
+  if (!m.p_success.empty()) {
+    for (const io::GraspRecord& r : d.grasps) st.grasp_p_success.push_back(r.p_success);
+    v.p_success = m.p_success.data();
+    v.grasp_p_success = st.grasp_p_success.data();
+  }
 }
 
 }  // namespace

@@ -93,6 +93,8 @@ int main(int argc, char** argv) {
   add_run_options(plan, plan_o);
   plan->add_option("--formats", plan_o.formats,
                    "output formats, comma separated: ply,ot,json,csv,png,html (default: every exporter found)");
+  plan->add_option("--calibration", plan_o.calibration,
+                   "cal.json of `graspmap calibrate`: adds p_success (of the best roll's score) to the outputs");
   auto* local = app.add_subcommand("local", "score every roll of the voxel at one point");
   add_run_options(local, local_o);
   local->add_option("--at", local_o.at, "X Y Z of the point (metres)")->expected(3)->required();
@@ -110,6 +112,7 @@ int main(int argc, char** argv) {
   info->add_option("--plugin-dir", info_o.plugin_dirs, "extra plugin folder (repeatable)");
   info->add_flag("--quiet", info_o.quiet, "no warnings");
   auto* bench = add_bench_command(app);
+  auto* calibrate = add_calibrate_command(app);
   RunOptions vox_o;  // `graspmap voxelize` (run_voxelize.cpp)
   auto* vox = app.add_subcommand("voxelize", "mesh or point cloud in, OctoMap .bt out (binvox + binvox2bt in one)");
   vox->add_option("input", vox_o.targets, "mesh or cloud file(s); several are merged")->required();
@@ -190,6 +193,7 @@ int main(int argc, char** argv) {
     if (*grippers) return run_grippers();
     if (*info) return info_o.command = cmd, run_info(info_o);
     if (*bench) return run_bench();
+    if (*calibrate) return run_calibrate();
     if (*depth) return run_depthmap(depth_o);
   } catch (const graspmap::Interrupted&) {  // SIGINT/SIGTERM during the preparation
     graspmap::io::remove_pending_temporaries();

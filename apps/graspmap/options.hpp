@@ -39,6 +39,7 @@ struct RunOptions {
   std::vector<std::string> plugin_dirs;
   std::vector<double> at;           // local only
   std::string formats;              // plan only: exporter formats, "" = all found
+  std::string calibration;          // plan only: --calibration cal.json, "" = none
   std::vector<std::string> command; // argv, for the outputs
 };
 
@@ -82,5 +83,9 @@ namespace graspmap::app {
 // `graspmap bench` (run_bench.cpp): registers its options; runs it once parsed.
 CLI::App* add_bench_command(CLI::App& app);
 int run_bench();
+
+// `graspmap calibrate` (run_calibrate.cpp): the same pattern.
+CLI::App* add_calibrate_command(CLI::App& app);
+int run_calibrate();
 
 }  // namespace graspmap::app

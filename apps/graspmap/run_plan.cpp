@@ -13,6 +13,7 @@
 #include "graspmap/io/grasps_json.hpp"
 #include "graspmap/io/map_ply.hpp"
 #include "graspmap/core/number_text.hpp"
+#include "graspmap/plan/calibration.hpp"
 #include "graspmap/plan/plan.hpp"
 #include "graspmap/plan/plan_refused.hpp"
 #include "graspmap/pose.hpp"
@@ -160,6 +161,16 @@ void print_plan_summary(const PreparedPlan& job, const SweepResult& r, const Run
   if (std::string ranks = ranks_summary(); !ranks.empty()) std::printf("%s\n", ranks.c_str());
 }
 
+// --calibration: each metric's curve under the run's gripper, refused before
+// the sweep when the file lacks one; empty without the flag.
+std::vector<const CalibrationCurve*> calibration_curves(const std::optional<Calibration>& cal, const RunOptions& o,
+                                                        const PreparedPlan& job) {
+  std::vector<const CalibrationCurve*> curves;
+  if (cal)
+    for (const SelectedMetric& m : job.metrics) curves.push_back(&require_curve(*cal, o.calibration, m.name, job.gripper.name));
+  return curves;
+}
+
 }  // namespace
 
 int run_plan(const RunOptions& o) {
@@ -173,14 +184,18 @@ int run_plan(const RunOptions& o) {
   std::optional<ProgressBar> bar;
   std::unique_ptr<Planner> planner;
   SweepResult r;
+  std::optional<Calibration> cal;
+  std::vector<const CalibrationCurve*> curves;
   int status = on_every_rank([&] {
     start_run(ro);
+    if (!ro.calibration.empty()) cal = read_calibration(ro.calibration);
     PlanRequest request = plan_request(ro, true);
     request.guard_resources = mpi_root();  // rank 0 holds every candidate and writes every file
     PlanHooks hooks = command_hooks(observer);
     hooks.progress = progress_to(bar);
     planner = std::make_unique<Planner>(std::move(request), std::move(hooks));
     planner->prepare();
+    curves = calibration_curves(cal, ro, planner->prepared());
   });
   if (status < 0)
     status = on_every_rank([&] {
@@ -210,6 +225,10 @@ int run_plan(const RunOptions& o) {
       grasp_map_index.push_back(uint32_t(g.candidate / result.sweep.rolls));
     }
     MapPlyData ply = map_data(job, o, met, result.sweep, scores, result.metrics[m].map);
+    if (!curves.empty()) {
+      ply.p_success = success_probabilities(*curves[m], ply.value);
+      for (GraspRecord& g : doc.grasps) g.p_success = sim::calibrated_probability(curves[m]->steps, g.score);
+    }
     run_exporters(exporters, doc, ply, grasp_map_index, dir, pending);
     if (!o.quiet) {
       size_t positive = 0;
@@ -218,8 +237,9 @@ int run_plan(const RunOptions& o) {
                   met.id, positive, ply.value.size());
       std::printf("  rank  score     position (m)                        roll\n");
       for (const GraspRecord& g : doc.grasps)
-        std::printf("  %4u  %.6f  (%9.4f, %9.4f, %9.4f)  %6.1f deg\n", g.rank, g.score, g.frame.o.x,
-                    g.frame.o.y, g.frame.o.z, g.roll_deg);
+        std::printf("  %4u  %.6f  (%9.4f, %9.4f, %9.4f)  %6.1f deg%s\n", g.rank, g.score, g.frame.o.x,
+                    g.frame.o.y, g.frame.o.z, g.roll_deg,
+                    g.p_success >= 0 ? ("  p_success " + number_text(g.p_success)).c_str() : "");
       if (doc.grasps.empty()) std::printf("  (no candidate scored above 0)\n");
     }
   }

@@ -61,6 +61,7 @@ std::string encode_grasps_json(const GraspsDocument& d) {
                   {"roll_deg", g.roll_deg},
                   {"terms", terms_json(g.terms, d.computed_terms)}});
     if (!g.material.empty()) gs.back()["material"] = g.material;
+    if (g.p_success >= 0) gs.back()["p_success"] = g.p_success;
   }
   j["grasps"] = gs;
   return j.dump(2) + "\n";

@@ -26,6 +26,8 @@ std::string encode_map_ply(const MapPlyData& d) {
   const bool labelled = !d.label_names.empty();
   if (labelled && (d.label.size() != n || d.label_names.size() > 65535))
     throw std::logic_error("map.ply: inconsistent labels");
+  const bool calibrated = !d.p_success.empty();
+  if (calibrated && d.p_success.size() != n) throw std::logic_error("map.ply: inconsistent p_success");
   std::string h = "ply\nformat binary_little_endian 1.0\n";
   for (const auto& kv : d.comments) {
     std::string k = kv.first, v = kv.second;
@@ -46,6 +48,7 @@ std::string encode_map_ply(const MapPlyData& d) {
   for (uint32_t k = 0; k < d.rolls; ++k) h += "property double score_r" + std::to_string(k) + "\n";
   h += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
   if (labelled) h += "property ushort material\n";
+  if (calibrated) h += "property double p_success\n";
   h += "end_header\n";
   std::string out = h;
   out.reserve(h.size() + n * (12 + 24 + 8 + 1 + 8 * d.rolls + 3));
@@ -59,6 +62,7 @@ std::string encode_map_ply(const MapPlyData& d) {
     auto rgb = viridis(d.value[v]);
     put(out, rgb[0]), put(out, rgb[1]), put(out, rgb[2]);
     if (labelled) put(out, uint16_t(d.label[v] < d.label_names.size() ? d.label[v] : 65535u));
+    if (calibrated) put(out, d.p_success[v]);
   }
   return out;
 }

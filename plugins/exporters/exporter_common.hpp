@@ -71,6 +71,12 @@ inline uint32_t terms_computed(const gm_run_view* v) {
                                                                                               : uint32_t(GM_TERMS_ALL);
 }
 
+// True when the host's view carries calibrated probabilities.
+inline bool has_p_success(const gm_run_view* v) {
+  return v->struct_size >= offsetof(gm_run_view, grasp_p_success) + sizeof(v->grasp_p_success) && v->p_success &&
+         v->grasp_p_success;
+}
+
 // A grasp view's terms as the io/ codecs keep them.
 inline ProbeTerms terms_of_view(const gm_grasp_view& g) {
   const gm_probes& t = g.terms;
@@ -94,6 +100,7 @@ inline io::MapPlyData map_of(const gm_run_view* v) {
     d.label_names.assign(v->label_names, v->label_names + v->label_count);
     d.label.assign(v->voxel_label, v->voxel_label + v->voxel_count);
   }
+  if (has_p_success(v)) d.p_success.assign(v->p_success, v->p_success + v->voxel_count);
   return d;
 }
 
@@ -149,6 +156,7 @@ inline io::GraspsDocument document_of(const gm_run_view* v) {
     r.terms = terms_of_view(g);
     if (has_labels(v) && g.map_index < v->voxel_count && v->voxel_label[g.map_index] < v->label_count)
       r.material = v->label_names[v->voxel_label[g.map_index]];
+    if (has_p_success(v)) r.p_success = v->grasp_p_success[i];
     d.grasps.push_back(r);
   }
   return d;

@@ -1,7 +1,8 @@
 // Exporter: map.html, one self-contained page that opens offline in any
 // browser: the mapped voxels coloured by score (three.js, inlined), orbit
 // and zoom, a threshold slider, the best grasps listed and drawn (the probe
-// terms of the one clicked), per-roll scores of a clicked voxel. three.js
+// terms of the one clicked), per-roll scores of a clicked voxel; with plan
+// --calibration also p_success on hover and click, and a colouring by it. three.js
 // comes from the npm registry at configure time (plugins/CMakeLists.txt) and
 // is compiled into this module together with the page template
 // (viewer.html), so nothing is read at run time and nothing is fetched when
@@ -78,6 +79,11 @@ int export_html(const gm_run_view* v, const gm_output_sink* out, char* err, size
     d["value"] = b64(value.data(), value.size() * sizeof(float));
     d["roll_scores"] = b64(rolls.data(), rolls.size() * sizeof(float));
     d["best_roll"] = b64(v->best_roll, n);
+    const bool calibrated = graspmap::exporters::has_p_success(v);
+    if (calibrated) {  // plan --calibration: the page can show and colour by it
+      std::vector<float> p(v->p_success, v->p_success + n);
+      d["p_success"] = b64(p.data(), p.size() * sizeof(float));
+    }
     const uint32_t computed = graspmap::exporters::terms_computed(v);
     ordered_json gs = ordered_json::array();
     for (size_t i = 0; i < v->grasp_count; ++i) {
@@ -98,6 +104,7 @@ int export_html(const gm_run_view* v, const gm_output_sink* out, char* err, size
                     {"binormal", a3(g.binormal)},
                     {"roll_deg", g.roll_deg},
                     {"terms", terms}});
+      if (calibrated) gs.back()["p_success"] = v->grasp_p_success[i];
     }
     d["grasps"] = gs;
     std::string data = d.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);

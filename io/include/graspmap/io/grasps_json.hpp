@@ -25,6 +25,7 @@ struct GraspRecord {
   double roll_deg = 0;
   ProbeTerms terms;
   std::string material;  // the voxel's reader label (OBJ material); "" = none, not written
+  double p_success = -1;  // calibrated success probability (plan --calibration); < 0 = none, not written
 };
 
 struct GraspsDocument {

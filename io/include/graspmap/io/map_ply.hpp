@@ -2,7 +2,8 @@
 // surface voxel in voxel order: float x y z (centre), double nx ny nz (inward
 // normal), double score, uchar best_roll, double score_r0..score_r{R-1},
 // uchar red green blue (viridis), then ushort material where the target has
-// labels. Header comments "graspmap key=value".
+// labels, then double p_success where the run was calibrated (plan
+// --calibration). Header comments "graspmap key=value".
 #pragma once
 
 #include <string>
@@ -27,6 +28,9 @@ struct MapPlyData {
   // "graspmap material_N=NAME" per name. Empty: neither is written.
   std::vector<std::string> label_names;
   std::vector<uint32_t> label;     // per voxel, index into label_names or 0xffffffff
+  // Per voxel, the calibrated success probability of the map value (plan
+  // --calibration); empty: the property is not written.
+  std::vector<double> p_success;
 };
 
 std::string encode_map_ply(const MapPlyData& d);

@@ -112,6 +112,13 @@ typedef struct gm_run_view {
    * field in gm_grasp_view.terms is 0 without meaning: leave it out of the
    * output rather than writing that 0 (outputs.md). */
   uint32_t terms_computed;
+  /* calibrated success probabilities (plan --calibration, docs/outputs.md;
+   * present when struct_size covers them): p_success[v] of voxel v's map
+   * value, grasp_p_success[g] of grasp g's score, both looked up in the
+   * step function of the run's metric and gripper. NULL when the run was
+   * not calibrated: write no p_success then. */
+  const double* p_success;
+  const double* grasp_p_success;
 } gm_run_view;
 
 #define GM_NO_LABEL 0xffffffffu
