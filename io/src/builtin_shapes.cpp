@@ -54,6 +54,11 @@ bool inside_local(const Solid& s, double x, double y, double z) {
       double half = 0.5 * s.d, slope = s.b - s.a;
       return dr * dr * (s.c * s.c) <= half * half * (s.c * s.c + slope * slope);
     }
+    case SolidKind::Horn: {
+      if (z < 0 || z > s.c) return false;
+      double u = 1 - z / s.c, r = s.b + (s.a - s.b) * (u * u);
+      return x * x + y * y <= r * r;
+    }
   }
   return false;
 }
@@ -76,6 +81,10 @@ Aabb local_bounds(const Solid& s) {
     case SolidKind::FrustumShell: {
       double slope = (s.b - s.a) / s.c;
       double r = std::max(s.a, s.b) + 0.5 * s.d * std::sqrt(1 + slope * slope);
+      return {{-r, -r, 0}, {r, r, s.c}};
+    }
+    case SolidKind::Horn: {
+      double r = std::max(s.a, s.b);
       return {{-r, -r, 0}, {r, r, s.c}};
     }
   }
@@ -200,6 +209,13 @@ Aabb bounds_of(const Solid& s) {
     w.hi = {std::max(w.hi.x, q.x), std::max(w.hi.y, q.y), std::max(w.hi.z, q.z)};
   }
   return w;
+}
+
+Solid make_horn(double r_base, double r_tip, double length, Pose pose) {
+  require_positive(r_base, "horn base radius");
+  require_positive(r_tip, "horn tip radius");
+  require_positive(length, "horn length");
+  return {SolidKind::Horn, r_base, r_tip, length, 0, pose};
 }
 
 double voxelize_work(const Shape& shape, double leaf) {
@@ -350,6 +366,16 @@ Shape satellite() {
   return s;
 }
 
+Shape pyramid() {
+  Shape s;
+  s.name = "pyramid";
+  s.description =
+      "adversarial pyramid (thesis chapter 6): horn along +z, 0.5 m long, diameter 0.2 m at z = 0 to 0.02 m at "
+      "z = 0.5, radius 0.01 + 0.09 (1 - z/0.5)^2";
+  s.parts.push_back({"horn", make_horn(0.1, 0.01, 0.5)});
+  return s;
+}
+
 Shape boom_array(double length, double span, double height) {
   // Metres: a small bus at the origin, a long thin boom along +x and a wide,
   // thin solar array across its far end (the y-z plane). The bounding box,
@@ -368,7 +394,7 @@ Shape boom_array(double length, double span, double height) {
 }
 
 const char* builtin_forms() {
-  return "builtin:satellite, builtin:box[:AxBxC], builtin:cylinder[:R:L], builtin:sphere[:R], "
+  return "builtin:satellite, builtin:pyramid, builtin:box[:AxBxC], builtin:cylinder[:R:L], builtin:sphere[:R], "
          "builtin:boom-array[:L:W:H] (metres, finite and > 0)";
 }
 
@@ -414,6 +440,10 @@ Shape builtin_shape(const std::string& source) {
   if (name == "satellite") {
     if (has_args) malformed(source, "builtin:satellite takes no sizes");
     return satellite();
+  }
+  if (name == "pyramid") {
+    if (has_args) malformed(source, "builtin:pyramid takes no sizes");
+    return pyramid();
   }
   // The sizes after the name, separated by `sep`, into v[0..n) (defaults
   // kept when there are none).

@@ -51,6 +51,6 @@ int read_builtin(const char* source, const gm_option* options, size_t option_cou
 }  // namespace
 
 GM_DEFINE_READER("builtin", "1", "", "builtin:",
-                 "procedural targets: builtin:satellite, builtin:box[:AxBxC], "
+                 "procedural targets: builtin:satellite, builtin:pyramid, builtin:box[:AxBxC], "
                  "builtin:cylinder[:R:L], builtin:sphere[:R], builtin:boom-array[:L:W:H]; option leaf=METRES (default 0.01)",
                  &read_builtin)

@@ -29,7 +29,7 @@ struct Pose {
 // World axes get exact frames (no rounding), so axis-aligned parts stay exact.
 Pose pose_along(Vec3 origin, Vec3 axis);
 
-enum class SolidKind { Box, Cylinder, Tube, Sphere, Dish, FrustumShell };
+enum class SolidKind { Box, Cylinder, Tube, Sphere, Dish, FrustumShell, Horn };
 
 // One primitive in its local frame; see the make_* functions for the meaning
 // of a, b, c, d per kind.
@@ -58,6 +58,11 @@ Solid make_dish(double aperture_radius, double focal_length, double thickness, P
 // Cone frustum shell: wall of `thickness` (along the normal) centred on the
 // cone of radius r0 at z = 0 and r1 at z = length; open at both ends.
 Solid make_frustum_shell(double r0, double r1, double length, double thickness, Pose pose = {});
+
+// Solid horn along local z: z in [0, length], radius r(z) = r_tip +
+// (r_base - r_tip) (1 - z / length)^2, r_base at z = 0, r_tip at z = length
+// (a parabola whose vertex is the tip: flat there, steepest at the base).
+Solid make_horn(double r_base, double r_tip, double length, Pose pose = {});
 
 // Closed membership of world point p.
 bool contains(const Solid& s, Vec3 p);
@@ -107,7 +112,11 @@ Shape satellite();
 // target whose bounding box (length x span x height) is almost all empty.
 Shape boom_array(double length, double span, double height);
 
-// Parses a source string: "builtin:satellite", "builtin:box[:AxBxC]",
+// The thesis's adversarial pyramid (chapter 6; docs/targets.md): a 0.5 m
+// horn along +z, diameter 0.2 m at its base (z = 0) to 0.02 m at its tip.
+Shape pyramid();
+
+// Parses a source string: "builtin:satellite", "builtin:pyramid", "builtin:box[:AxBxC]",
 // "builtin:cylinder[:R:L]", "builtin:sphere[:R]", "builtin:boom-array[:L:W:H]"
 // (metres). Throws std::invalid_argument with one line listing the accepted
 // forms.
