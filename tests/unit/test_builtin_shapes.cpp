@@ -262,3 +262,25 @@ TEST(BuiltinPlugin, ReadsThroughTheAbiAndRefusesCleanly) {
 }
 
 }  // namespace
+
+// builtin:pyramid against its analytic solid, every centre of its bounding
+// box tested one by one with the profile of docs/targets.md.
+TEST(BuiltinShapes, PyramidCountMatchesTheAnalyticSolid) {
+  for (double h : {0.01, 0.0047}) {
+    uint64_t expected = 0;
+    const int64_t lo = int64_t(std::floor(-0.1 / h)) - 1, hi = int64_t(std::floor(0.1 / h)) + 1;
+    for (int64_t k = -1; k <= int64_t(0.5 / h) + 1; ++k)
+      for (int64_t j = lo; j <= hi; ++j)
+        for (int64_t i = lo; i <= hi; ++i) {
+          const double x = (double(i) + 0.5) * h, y = (double(j) + 0.5) * h, z = (double(k) + 0.5) * h;
+          const double u = 1 - z / 0.5, r = 0.01 + 0.09 * (u * u);
+          expected += z >= 0 && z <= 0.5 && x * x + y * y <= r * r;
+        }
+    EXPECT_EQ(count_voxels(gio::voxelize(gio::builtin_shape("builtin:pyramid"), h)), expected) << h;
+  }
+  // Its volume: pi * integral of r(z)^2 over [0, 0.5].
+  const double volume = M_PI * 0.5 * (0.01 * 0.01 + 2 * 0.01 * 0.09 / 3 + 0.09 * 0.09 / 5);
+  EXPECT_NEAR(double(count_voxels(gio::voxelize(gio::builtin_shape("builtin:pyramid"), 0.005))) * 1.25e-7, volume,
+              0.03 * volume);
+  EXPECT_THROW(gio::builtin_shape("builtin:pyramid:0.5"), std::invalid_argument);
+}

@@ -1,7 +1,8 @@
 #!/bin/sh
 # map.html in headless Chromium: the page of the built-in target's map loads
 # offline, shows the right numbers of voxels and grasps, the threshold slider
-# and a voxel pick work, and a screenshot is not blank.
+# and a voxel pick work, and a screenshot is not blank; then a calibrated
+# run's page shows p_success and colours by it.
 # Usage: test_viewer.sh GRASPMAP_EXE PLAYWRIGHT_PREFIX
 # Exits 77 (skipped) when chromium, node or playwright-core is missing.
 set -eu
@@ -27,3 +28,12 @@ trap 'rm -rf "$out"' EXIT
   --out "$out" --quiet
 NODE_PATH="$pw/node_modules" CHROMIUM="$chrome" node "$here/viewer_check.js" "$out/map.html" "$out/map.ply" \
   "$out/grasps.json" "${GRASPMAP_VIEWER_SHOT:-$out/screenshot.png}"
+# The same checks on a calibrated run (plan --calibration), from two trials.
+printf '%s' '{"format_version": 1, "gripper": {"name": "simple"}, "protocol": {}, "trials": [
+  {"scores": {"superimposition+coplanarity": 0.2}, "success": false},
+  {"scores": {"superimposition+coplanarity": 0.7}, "success": true}]}' >"$out/trials.json"
+"$exe" calibrate "$out/trials.json" -o "$out/cal.json" --quiet
+"$exe" plan --target builtin:box --gripper simple --threads 2 --formats ply,json,html --calibration "$out/cal.json" \
+  --out "$out/cal" --quiet
+NODE_PATH="$pw/node_modules" CHROMIUM="$chrome" node "$here/viewer_check.js" "$out/cal/map.html" "$out/cal/map.ply" \
+  "$out/cal/grasps.json" "$out/cal/screenshot.png"

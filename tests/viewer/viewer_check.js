@@ -67,6 +67,26 @@ const rolls = Number(/comment graspmap rolls=(\d+)/.exec(header)[1]);
     for (const [k, v] of Object.entries(want))
       if (!termsText.includes(k + ' ' + v)) fail(`the grasp's terms show "${termsText}", grasps.json has ${k} ${v}`);
     if (Object.keys(want).length === 8 && termsText.includes('not computed')) fail(`all terms computed, yet: ${termsText}`);
+    // plan --calibration: p_success on the picked voxel and the grasp, and a
+    // colouring by it; neither without.
+    const calibrated = graspList.length > 0 && 'p_success' in graspList[0];
+    const cal = await page.evaluate(() => {
+      const row = document.getElementById('colour-by-row');
+      const out = {flag: window.graspmap.calibrated, shown: !row.hidden,
+                   picked: document.getElementById('picked').textContent,
+                   terms: document.getElementById('grasp-terms').textContent};
+      if (out.shown) {
+        const s = document.getElementById('colour-by');
+        s.value = 'p_success';
+        s.dispatchEvent(new Event('change'));
+        out.label = document.getElementById('colour-label').textContent;
+      }
+      return out;
+    });
+    if (cal.flag !== calibrated || cal.shown !== calibrated) fail(`calibrated ${calibrated}, the page says ${cal.flag}/${cal.shown}`);
+    if (calibrated && !(cal.picked.includes('p_success') && cal.terms.includes('p_success') && cal.label.includes('p_success')))
+      fail(`a calibrated page shows no p_success: "${cal.picked}" / "${cal.terms}" / "${cal.label}"`);
+    if (!calibrated && cal.picked.includes('p_success')) fail(`an uncalibrated page shows p_success: "${cal.picked}"`);
     // Back to the whole view, then a screenshot that must not be blank.
     await page.reload();
     await page.waitForFunction(() => window.graspmap && window.graspmap.rendered, null, {timeout: 90000});
