@@ -29,6 +29,8 @@ graspmap_fuzzer(fuzz_params fuzz_params.cpp
                 ${CMAKE_SOURCE_DIR}/plugins/metrics/thesis.cpp)
 graspmap_fuzzer(fuzz_builtin_spec fuzz_builtin_spec.cpp)
 graspmap_fuzzer(fuzz_binvox fuzz_binvox.cpp)
+graspmap_fuzzer(fuzz_calibration fuzz_calibration.cpp)
+target_link_libraries(fuzz_calibration PRIVATE graspmap_plan)
 
 # Mesh files through assimp (the mesh reader's io/mesh library), one target
 # per format so that each corpus stays in its format.

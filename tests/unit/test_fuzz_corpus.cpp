@@ -22,6 +22,7 @@
 #include "graspmap/io/octree_stream.hpp"
 #include "graspmap/io/octree_write.hpp"
 #include "graspmap/metric_set.hpp"
+#include "graspmap/plan/calibration.hpp"
 #include "run_cli.hpp"
 
 using namespace graspmap;
@@ -143,6 +144,11 @@ std::map<std::string, std::map<std::string, std::string>> seeds() {
   s["fuzz_cloud_ply"]["points.ply"] =
       "ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty float z\n"
       "end_header\n0 0 0\n0.01 0 0\n0 0.01 0\n0 0 0.01\n0.02 0.02 0.02\n";
+  s["fuzz_builtin_spec"]["pyramid.txt"] = "builtin:pyramid\n0.05";
+  s["fuzz_calibration"]["two_steps.json"] =
+      "{\"format_version\": 1, \"protocol\": {\"force_max\": 20}, \"inputs\": [{\"path\": \"t.json\", \"sha256\": "
+      "\"00\"}], \"curves\": [{\"metric\": \"m\", \"gripper\": \"g\", \"trials\": 3, \"successes\": 2, \"steps\": "
+      "[[0.1, 0.2, 0.5, 2, 1], [0.4, 0.6, 1.0, 1, 1]]}]}\n";
   s["fuzz_binvox"]["full.binvox"] = std::string("#binvox 1\ndim 3 3 3\ndata\n") + std::string("\x01\x1b", 2);
   return s;
 }
@@ -169,6 +175,8 @@ void accept(const std::string& target, const std::string& name, const std::strin
     io::Shape s;
     EXPECT_NO_THROW(s = io::builtin_shape(bytes.substr(0, nl)));
     EXPECT_NO_THROW(io::check_leaf(s, std::stod(bytes.substr(nl + 1))));
+  } else if (target == "fuzz_calibration") {
+    EXPECT_NO_THROW(parse_calibration(bytes, name));
   } else if (target == "fuzz_binvox") {
     struct Sink {
       static int res(void*, double) { return GM_OK; }

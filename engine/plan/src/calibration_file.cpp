@@ -72,12 +72,16 @@ std::string encode_calibration(const Calibration& c) {
 }
 
 Calibration read_calibration(const std::string& path) {
-  using namespace calibration_internal;
   std::ifstream in(path, std::ios::binary);
-  if (!in) bad(path, "cannot read the file");
+  if (!in) calibration_internal::bad(path, "cannot read the file");
   std::ostringstream bytes;
   bytes << in.rdbuf();
-  const ojson j = ojson::parse(bytes.str(), nullptr, false);
+  return parse_calibration(bytes.str(), path);
+}
+
+Calibration parse_calibration(const std::string& text, const std::string& path) {
+  using namespace calibration_internal;
+  const ojson j = ojson::parse(text, nullptr, false);
   if (j.is_discarded()) bad(path, "not valid JSON");
   if (!j.is_object() || !j.contains("format_version") || j["format_version"] != 1)
     bad(path, "not a cal.json of format_version 1 (write one with `graspmap calibrate`)");

@@ -38,9 +38,11 @@ struct Calibration {
 // malformed trials file, files of different protocols, or no trials at all.
 Calibration fit_calibration(const std::vector<std::string>& trials_paths);
 
-// cal.json's bytes (format_version 1); read_calibration parses and checks
-// them, throwing std::runtime_error with one line naming the file.
+// cal.json's bytes (format_version 1); parse_calibration checks them,
+// throwing std::runtime_error with one line naming `path`; read_calibration
+// reads the file first.
 std::string encode_calibration(const Calibration& c);
+Calibration parse_calibration(const std::string& text, const std::string& path);
 Calibration read_calibration(const std::string& path);
 
 // The curve of a metric and gripper, or nullptr.
