@@ -43,7 +43,7 @@ int run_calibrate() {
   for (const CalibrationCurve& k : cal.curves) {
     size_t trials = 0, successes = 0;
     for (const sim::CalibrationStep& s : k.steps) trials += s.trials, successes += s.successes;
-    std::printf("  %-24s %-16s %6zu trials, %6zu successes, %3zu steps, p %.3f .. %.3f\n", k.metric.c_str(),
+    std::printf("  %-28s %-14s %6zu trials, %6zu successes, %3zu steps, p %.3f .. %.3f\n", k.metric.c_str(),
                 k.gripper.c_str(), trials, successes, k.steps.size(), k.steps.front().probability(),
                 k.steps.back().probability());
   }

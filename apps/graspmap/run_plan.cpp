@@ -167,7 +167,8 @@ std::vector<const CalibrationCurve*> calibration_curves(const std::optional<Cali
                                                         const PreparedPlan& job) {
   std::vector<const CalibrationCurve*> curves;
   if (cal)
-    for (const SelectedMetric& m : job.metrics) curves.push_back(&require_curve(*cal, o.calibration, m.name, job.gripper.name));
+    for (const SelectedMetric& m : job.metrics)
+      curves.push_back(&require_curve(*cal, o.calibration, m.name, job.gripper.name));
   return curves;
 }
 

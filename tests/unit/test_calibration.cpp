@@ -140,7 +140,8 @@ TEST(Calibration, FitsPerMetricAndGripperAndRoundTrips) {
                                                                              {{{"m1", 0.6}, {"m7", 0.1}}, false},
                                                                              {{{"m1", 0.6}, {"m7", 0.5}}, true}})
                                                                .dump());
-  const std::string b = write_file(d + "/b.json", trials_doc("yumi", {{{{"m1", 0.3}}, false}, {{{"m1", 0.8}}, true}}).dump());
+  const std::string b =
+      write_file(d + "/b.json", trials_doc("yumi", {{{{"m1", 0.3}}, false}, {{{"m1", 0.8}}, true}}).dump());
   const Calibration c = fit_calibration({a, b});
   ASSERT_EQ(c.curves.size(), 3u);  // ascending (gripper, metric)
   EXPECT_EQ(c.curves[0].metric, "m1");
@@ -207,6 +208,7 @@ TEST(Calibration, BadCalibrationFilesAreRefusedInOneLine) {
   std::vector<std::pair<std::string, std::function<void(json&)>>> breaks = {
       {"version", [](json& j) { j["format_version"] = 2; }},
       {"no curves", [](json& j) { j.erase("curves"); }},
+      {"no inputs", [](json& j) { j["inputs"] = json::object(); }},
       {"p", [](json& j) { j["curves"][0]["steps"][0][2] = 0.4; }},
       {"overlap", [](json& j) { j["curves"][0]["steps"][1][0] = 0.2; }},
       {"falls", [](json& j) { j["curves"][0]["steps"][1] = json::parse("[0.4, 0.6, 0.0, 1, 0]"); }},

@@ -47,28 +47,34 @@ std::string text_at(const ojson& j, const char* key, const std::string& path, co
 
 }  // namespace calibration_internal
 
+// Written by hand rather than with dump(2), which would spread every step
+// over seven lines: one line per input and per step.
 std::string encode_calibration(const Calibration& c) {
   using calibration_internal::ojson;
-  ojson j;
-  j["format_version"] = 1;
-  j["protocol"] = ojson::parse(c.protocol_json);
-  j["inputs"] = ojson::array();
-  for (const CalibrationInput& in : c.inputs) j["inputs"].push_back({{"path", in.path}, {"sha256", in.sha256}});
-  j["curves"] = ojson::array();
-  for (const CalibrationCurve& k : c.curves) {
-    ojson steps = ojson::array();
+  std::string o = "{\n  \"format_version\": 1,\n  \"protocol\": " + ojson::parse(c.protocol_json).dump() +
+                  ",\n  \"inputs\": [";
+  for (size_t i = 0; i < c.inputs.size(); ++i)
+    o += std::string(i ? "," : "") + "\n    " +
+         ojson{{"path", c.inputs[i].path}, {"sha256", c.inputs[i].sha256}}.dump(-1, ' ', false,
+                                                                               ojson::error_handler_t::replace);
+  o += std::string(c.inputs.empty() ? "" : "\n  ") + "],\n  \"curves\": [";
+  for (size_t k = 0; k < c.curves.size(); ++k) {
+    const CalibrationCurve& curve = c.curves[k];
     size_t trials = 0, successes = 0;
-    for (const sim::CalibrationStep& s : k.steps) {
-      steps.push_back({s.score_lo, s.score_hi, s.probability(), s.trials, s.successes});
-      trials += s.trials, successes += s.successes;
+    for (const sim::CalibrationStep& s : curve.steps) trials += s.trials, successes += s.successes;
+    o += std::string(k ? "," : "") + "\n    {\"metric\": " +
+         ojson(curve.metric).dump(-1, ' ', false, ojson::error_handler_t::replace) +
+         ", \"gripper\": " + ojson(curve.gripper).dump(-1, ' ', false, ojson::error_handler_t::replace) +
+         ", \"trials\": " + std::to_string(trials) + ", \"successes\": " + std::to_string(successes) +
+         ", \"steps\": [";
+    for (size_t s = 0; s < curve.steps.size(); ++s) {
+      const sim::CalibrationStep& st = curve.steps[s];
+      o += std::string(s ? "," : "") + "\n      " +
+           ojson{st.score_lo, st.score_hi, st.probability(), st.trials, st.successes}.dump();
     }
-    j["curves"].push_back({{"metric", k.metric},
-                           {"gripper", k.gripper},
-                           {"trials", trials},
-                           {"successes", successes},
-                           {"steps", steps}});
+    o += "\n    ]}";
   }
-  return j.dump(2) + "\n";
+  return o + std::string(c.curves.empty() ? "" : "\n  ") + "]\n}\n";
 }
 
 Calibration read_calibration(const std::string& path) {
@@ -89,9 +95,11 @@ Calibration parse_calibration(const std::string& text, const std::string& path) 
   if (!j.contains("curves") || !j["curves"].is_array()) bad(path, "\"curves\" must be an array");
   Calibration c;
   c.protocol_json = j["protocol"].dump();
-  if (j.contains("inputs") && j["inputs"].is_array())
-    for (const ojson& i : j["inputs"])
-      if (i.is_object()) c.inputs.push_back({text_at(i, "path", path, "an input"), text_at(i, "sha256", path, "an input")});
+  if (!j.contains("inputs") || !j["inputs"].is_array()) bad(path, "\"inputs\" must be an array");
+  for (const ojson& i : j["inputs"]) {
+    if (!i.is_object()) bad(path, "an input must be an object {\"path\", \"sha256\"}");
+    c.inputs.push_back({text_at(i, "path", path, "an input"), text_at(i, "sha256", path, "an input")});
+  }
   for (size_t n = 0; n < j["curves"].size(); ++n) {
     const ojson& k = j["curves"][n];
     const std::string where = "curve " + std::to_string(n);
