@@ -79,6 +79,7 @@ struct ViewStorage {
   std::vector<uint8_t> grasp_fragile;
   gm_mass_properties mass{};
   std::vector<double> com_distance;
+  std::vector<double> grasp_p_success;
 };
 
 void put_mass_properties(ViewStorage& st, const io::GraspsDocument& d) {
@@ -187,6 +188,11 @@ void build_view(ViewStorage& st, const io::GraspsDocument& d, const io::MapPlyDa
   v.grasp_fragile = v.voxel_fragile && st.grasp_fragile.size() == d.grasps.size() ? st.grasp_fragile.data() : nullptr;
   v.output_folder = dir.c_str();
   put_mass_properties(st, d);
+  if (!m.p_success.empty()) {
+    for (const io::GraspRecord& r : d.grasps) st.grasp_p_success.push_back(r.p_success);
+    v.p_success = m.p_success.data();
+    v.grasp_p_success = st.grasp_p_success.data();
+  }
 }
 
 }  // namespace

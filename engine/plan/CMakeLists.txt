@@ -4,7 +4,7 @@
 file(GLOB GRASPMAP_PLAN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(graspmap_plan STATIC ${GRASPMAP_PLAN_SOURCES})
 target_include_directories(graspmap_plan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(graspmap_plan PUBLIC graspmap_engine graspmap_io)
+target_link_libraries(graspmap_plan PUBLIC graspmap_engine graspmap_io graspmap_calibration)
 
 # Capture trials through the facade (graspmap/plan/simulate.hpp): only where
 # engine/sim found MuJoCo; GRASPMAP_HAVE_MUJOCO tells the callers.

@@ -76,6 +76,7 @@ std::string encode_grasps_json(const GraspsDocument& d) {
     if (g.fragile >= 0) gs.back()["terms"]["fragile"] = g.fragile == 1;
     if (!g.material.empty()) gs.back()["material"] = g.material;
     if (d.mass_properties) gs.back()["com_distance"] = g.com_distance;
+    if (g.p_success >= 0) gs.back()["p_success"] = g.p_success;
   }
   j["grasps"] = gs;
   return j.dump(2) + "\n";

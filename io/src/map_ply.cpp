@@ -29,6 +29,8 @@ std::string encode_map_ply(const MapPlyData& d) {
     throw std::logic_error("map.ply: inconsistent labels");
   const bool fragile = !d.fragile.empty();
   if (fragile && d.fragile.size() != n) throw std::logic_error("map.ply: inconsistent fragile flags");
+  const bool calibrated = !d.p_success.empty();
+  if (calibrated && d.p_success.size() != n) throw std::logic_error("map.ply: inconsistent p_success");
   std::string h = "ply\nformat binary_little_endian 1.0\n";
   for (const auto& kv : d.comments) {
     std::string k = kv.first, v = kv.second;
@@ -50,6 +52,7 @@ std::string encode_map_ply(const MapPlyData& d) {
   h += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
   if (labelled) h += "property ushort material\n";
   if (fragile) h += "property uchar fragile\n";
+  if (calibrated) h += "property double p_success\n";
   h += "end_header\n";
   std::string out = h;
   out.reserve(h.size() + n * (12 + 24 + 8 + 1 + 8 * d.rolls + 3));
@@ -65,6 +68,7 @@ std::string encode_map_ply(const MapPlyData& d) {
     put(out, rgb[0]), put(out, rgb[1]), put(out, rgb[2]);
     if (labelled) put(out, uint16_t(d.label[v] < d.label_names.size() ? d.label[v] : 65535u));
     if (fragile) put(out, uint8_t(d.fragile[v]));
+    if (calibrated) put(out, d.p_success[v]);
   }
   return out;
 }

@@ -100,6 +100,12 @@ inline io::TargetMassRecord mass_record_of(const gm_mass_properties& m) {
   return r;
 }
 
+// True when the host's view carries calibrated probabilities.
+inline bool has_p_success(const gm_run_view* v) {
+  return v->struct_size >= offsetof(gm_run_view, grasp_p_success) + sizeof(v->grasp_p_success) && v->p_success &&
+         v->grasp_p_success;
+}
+
 // A grasp view's terms as the io/ codecs keep them.
 inline ProbeTerms terms_of_view(const gm_grasp_view& g) {
   const gm_probes& t = g.terms;
@@ -124,6 +130,7 @@ inline io::MapPlyData map_of(const gm_run_view* v) {
     d.label.assign(v->voxel_label, v->voxel_label + v->voxel_count);
   }
   if (const uint8_t* f = voxel_fragile(v)) d.fragile.assign(f, f + v->voxel_count);
+  if (has_p_success(v)) d.p_success.assign(v->p_success, v->p_success + v->voxel_count);
   return d;
 }
 
@@ -183,6 +190,7 @@ inline io::GraspsDocument document_of(const gm_run_view* v) {
       r.material = v->label_names[v->voxel_label[g.map_index]];
     if (const uint8_t* f = grasp_fragile(v)) r.fragile = f[i];
     if (mass) r.com_distance = v->grasp_com_distance[i];
+    if (has_p_success(v)) r.p_success = v->grasp_p_success[i];
     d.grasps.push_back(r);
   }
   return d;

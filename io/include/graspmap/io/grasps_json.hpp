@@ -28,6 +28,7 @@ struct GraspRecord {
   std::string material;  // the voxel's reader label (OBJ material); "" = none, not written
   int fragile = -1;      // terms.fragile: 1 or 0 in a run with fragile zones; -1 = none, not written
   double com_distance = 0;  // m, centre of mass to the closing line; written with the document's mass properties
+  double p_success = -1;  // calibrated success probability (plan --calibration); < 0 = none, not written
 };
 
 // target.mass_properties (outputs.md): the occupied voxels as a rigid body.

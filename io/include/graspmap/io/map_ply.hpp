@@ -2,7 +2,8 @@
 // surface voxel in voxel order: float x y z (centre), double nx ny nz (inward
 // normal), double score, uchar best_roll, double score_r0..score_r{R-1},
 // uchar red green blue (viridis), then ushort material where the target has
-// labels. Header comments "graspmap key=value".
+// labels, then double p_success where the run was calibrated (plan
+// --calibration). Header comments "graspmap key=value".
 #pragma once
 
 #include <string>
@@ -31,6 +32,9 @@ struct MapPlyData {
   // `property uchar fragile`, its colour grey (kFragileGrey) rather than the
   // score's. Empty: not written.
   std::vector<uint8_t> fragile;
+  // Per voxel, the calibrated success probability of the map value (plan
+  // --calibration); empty: the property is not written.
+  std::vector<double> p_success;
 };
 
 // The colour of a fragile voxel in the map and the pictures: a neutral grey,
