@@ -9,7 +9,9 @@
 #   scripts/compare-outputs.sh OLD_GRASPMAP NEW_GRASPMAP [WORKDIR]
 #
 # Exits 0 when every output is identical, 1 (naming the differing files)
-# otherwise.
+# otherwise. COMPARE_IGNORE names further grasps.json keys that a change adds
+# on purpose, comma separated, dotted for nested ones; a key under "grasps."
+# is dropped from every grasp (e.g. target.mass_properties,grasps.com_distance).
 set -euo pipefail
 old=$1
 new=$2
@@ -34,7 +36,13 @@ strip_json() {  # grasps.json without the run's own description
   python3 -c 'import json,sys
 d=json.load(open(sys.argv[1]))
 for k in ("engine","run","seconds"): d.pop(k,None)
-print(json.dumps(d,sort_keys=True))' "$1"
+for key in filter(None, sys.argv[2].split(",")):
+    head, _, rest = key.partition(".")
+    if head == "grasps" and rest:
+        for g in d.get("grasps", []): g.pop(rest, None)
+    elif rest: d.get(head, {}).pop(rest, None)
+    else: d.pop(head, None)
+print(json.dumps(d,sort_keys=True))' "$1" "${COMPARE_IGNORE:-}"
 }
 
 status=0
