@@ -57,7 +57,7 @@ void print_summary(const SimulateResult& s) {
   size_t successes = 0;
   for (const SimulatedTrial& t : s.trials) successes += t.result.success;
   std::printf("target   %s (reader %s), leaf %s m, mass %s kg\n", job.target.source.c_str(),
-              job.target.reader.c_str(), exact_text(job.target.leaf).c_str(), exact_text(job.mass.mass).c_str());
+              job.target.reader.c_str(), number_text(job.target.leaf).c_str(), number_text(job.mass.mass).c_str());
   std::printf("trials   %zu on %d threads in %.3f s: %.2f trials/s (%.2f per thread); %zu succeeded\n",
               s.trials.size(), s.threads, s.seconds, s.seconds > 0 ? double(s.trials.size()) / s.seconds : 0.0,
               s.seconds > 0 ? double(s.trials.size()) / s.seconds / s.threads : 0.0, successes);
