@@ -57,8 +57,11 @@ void load_and_prepare(PreparedPlan& p, const PlanRequest& q, const PlanHooks& ho
   // The layout, against the budget, before anything is allocated.
   LayoutPlan layout = plan_layout(set, grid_margin(p.gripper, set.leaf, q.standoff), q.layout, memory_budget_bytes());
   if (seen) seen->layout_planned(layout);
-  p.voxels = std::make_shared<const VoxelRuns>(set);
-  if (!p.voxels->empty()) p.mass = mass_properties(*p.voxels, set.leaf, q.mass, q.density);
+  {
+    auto voxels = std::make_shared<const VoxelRuns>(set);
+    if (!voxels->empty()) p.mass = mass_properties(*voxels, set.leaf, q.mass, q.density);
+    if (q.keep_voxels) p.voxels = std::move(voxels);
+  }
   NormalParams np;
   np.radius = q.normal_radius;
   np.cancel = hooks.cancel;

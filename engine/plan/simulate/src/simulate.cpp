@@ -35,6 +35,7 @@ SimulateResult run_simulate_request(SimulateRequest request, SimulateHooks hooks
   using namespace simulate_internal;
   request.protocol.mass = request.plan.mass;
   request.protocol.density = request.plan.density;
+  request.plan.keep_voxels = true;
   const std::atomic<bool>* cancel = hooks.plan.cancel;
   const double standoff = request.plan.standoff;
   const int threads = request.plan.threads;

@@ -58,6 +58,9 @@ struct PlanRequest {
   // The process that holds every candidate checks their memory and, when
   // `output_folder` is given, the outputs' size against its disk.
   bool guard_resources = true;
+  // Keep the occupied voxels (PreparedPlan::voxels) after the grid is built:
+  // what capture trials are made of. Off, only the mass properties are kept.
+  bool keep_voxels = false;
   std::string output_folder;
   // The target's mass: `mass` kg when given, else `density` kg/m^3 x its
   // occupied volume (mass_properties.hpp).
@@ -98,8 +101,9 @@ struct PreparedPlan {
   ProbeSetup setup;              // when scoring
   double nms_radius = 0;         // the request's, or W/2
   std::optional<Grid> fragile;   // with a fragile specification: its voxels (graspmap/fragile.hpp)
-  // The occupied voxels, kept from the read set that the grid consumes: what
-  // the mass properties and a capture trial's collision geometry are made of.
+  // The occupied voxels, from the read set that the grid consumes, when the
+  // request keeps them (keep_voxels: a capture trial's collision geometry);
+  // the mass properties are made of them either way.
   std::shared_ptr<const VoxelRuns> voxels;
   MassProperties mass;
 };
