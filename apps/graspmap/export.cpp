@@ -80,6 +80,7 @@ struct ViewStorage {
   gm_mass_properties mass{};
   std::vector<double> com_distance;
   std::vector<double> grasp_p_success;
+  std::vector<double> grasp_standoff;
 };
 
 void put_mass_properties(ViewStorage& st, const io::GraspsDocument& d) {
@@ -99,6 +100,17 @@ void put_mass_properties(ViewStorage& st, const io::GraspsDocument& d) {
   for (const io::GraspRecord& g : d.grasps) st.com_distance.push_back(g.com_distance);
   st.v.mass_properties = &st.mass;
   st.v.grasp_com_distance = st.com_distance.data();
+}
+
+// --depths: the list, each voxel's best depth and each grasp's standoff;
+// nothing in a run at one standoff.
+void put_depths(ViewStorage& st, const io::GraspsDocument& d, const io::MapPlyData& m) {
+  if (d.depths.empty()) return;
+  for (const io::GraspRecord& r : d.grasps) st.grasp_standoff.push_back(r.standoff);
+  st.v.depth_count = d.depths.size();
+  st.v.depths = d.depths.data();
+  st.v.voxel_best_depth = m.best_depth.data();
+  st.v.grasp_standoff = st.grasp_standoff.data();
 }
 
 void build_view(ViewStorage& st, const io::GraspsDocument& d, const io::MapPlyData& m,
@@ -188,6 +200,7 @@ void build_view(ViewStorage& st, const io::GraspsDocument& d, const io::MapPlyDa
   v.grasp_fragile = v.voxel_fragile && st.grasp_fragile.size() == d.grasps.size() ? st.grasp_fragile.data() : nullptr;
   v.output_folder = dir.c_str();
   put_mass_properties(st, d);
+  put_depths(st, d, m);
   if (!m.p_success.empty()) {
     for (const io::GraspRecord& r : d.grasps) st.grasp_p_success.push_back(r.p_success);
     v.p_success = m.p_success.data();

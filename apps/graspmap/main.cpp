@@ -61,7 +61,15 @@ void add_run_options(CLI::App* c, RunOptions& o) {
   c->add_option("--rolls", o.rolls, "rolls per voxel, 1..255")->transform(whole_number("--rolls", 1, 255))->capture_default_str();
   c->add_option("--standoff", o.standoff, "metres the gripper backs away from the surface")
       ->transform(real_number("--standoff", Sign::Any, "metres"))
+      ->each([&o](const std::string&) { o.standoff_given = true; })
       ->capture_default_str();
+  c->add_option_function<std::string>(
+      "--depths",
+      [&o](const std::string& v) {
+        o.depths = v;
+        o.depths_given = true;
+      },
+      "standoffs in metres, comma separated (negative = deeper): every candidate is scored at each, the best kept");
   c->add_option("--top", o.top, "best grasps to report")->transform(whole_number("--top", 1, UINT32_MAX))->capture_default_str();
   c->add_option("--threads", o.threads, "worker threads (0 = all cores)")
       ->transform(whole_number("--threads", 0, INT32_MAX))

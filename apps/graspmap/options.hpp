@@ -16,6 +16,9 @@ struct RunOptions {
   std::vector<std::string> params;
   unsigned rolls = 4;
   double standoff = 0;
+  bool standoff_given = false;      // --standoff appeared (it excludes --depths)
+  std::string depths;               // --depths D1,D2,... as given
+  bool depths_given = false;
   unsigned top = 10;
   int threads = 0;
   std::string out = "graspmap-out";

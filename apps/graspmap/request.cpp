@@ -2,11 +2,14 @@
 #include "request.hpp"
 
 #include <csignal>
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 #include <unistd.h>
 
 #include "graspmap/core/memory_budget.hpp"
+#include "graspmap/plan/depths.hpp"
 #include "graspmap/io/atomic_file.hpp"
 
 namespace graspmap::app {
@@ -38,11 +41,41 @@ void report_plugin_notes(const PluginRegistry& reg, bool quiet) {
   for (const PluginNote& n : reg.notes()) print_plugin_note(n);
 }
 
+std::vector<double> depth_list(const RunOptions& o) {
+  if (!o.depths_given) return {};
+  const std::string quoted = "--depths '" + o.depths + "'";
+  const std::string how = "; give standoffs in metres separated by commas, e.g. --depths 0,-0.02,-0.04";
+  if (o.standoff_given)
+    throw std::runtime_error("--standoff and --depths both given: --depths lists every standoff; use --depths " +
+                             o.depths + " alone, or --standoff alone");
+  std::vector<double> out;
+  size_t start = 0;
+  for (;;) {
+    const size_t end = std::min(o.depths.find(',', start), o.depths.size());
+    std::string item = o.depths.substr(start, end - start);
+    item.erase(0, item.find_first_not_of(" \t"));
+    item.erase(item.find_last_not_of(" \t") + 1);
+    const std::string nth = "item " + std::to_string(out.size() + 1);
+    if (item.empty()) throw std::runtime_error(quoted + ": " + nth + " is empty" + how);
+    char* stop = nullptr;
+    const double d = std::strtod(item.c_str(), &stop);
+    if (stop != item.c_str() + item.size() || !std::isfinite(d))
+      throw std::runtime_error(quoted + ": " + nth + " '" + item + "' is not a finite number of metres" + how);
+    out.push_back(d);
+    if (end == o.depths.size()) break;
+    start = end + 1;
+  }
+  const std::string problem = depths_problem(out);
+  if (!problem.empty()) throw std::runtime_error(quoted + ": " + problem);
+  return out;
+}
+
 void validate_options(const RunOptions& o) {
   if (o.rolls < 1 || o.rolls > 255) throw std::runtime_error("--rolls " + std::to_string(o.rolls) + " is out of range: use 1 to 255");
   if (o.top < 1) throw std::runtime_error("--top must be at least 1");
   if (o.threads < 0) throw std::runtime_error("--threads must be >= 0 (0 = all cores)");
   if (!std::isfinite(o.standoff)) throw std::runtime_error("--standoff must be a finite number of metres");
+  (void)depth_list(o);
   if (!std::isnan(o.nms_radius) && !(o.nms_radius >= 0 && std::isfinite(o.nms_radius)))
     throw std::runtime_error("--nms-radius must be a finite number >= 0 (metres)");
   if (o.normal_radius < 2 || o.normal_radius > 8) throw std::runtime_error("--normal-radius must be 2 to 8 voxels");
@@ -91,6 +124,7 @@ PlanRequest plan_request(const RunOptions& o, bool score) {
   q.params = o.params;
   q.rolls = o.rolls;
   q.standoff = o.standoff;
+  q.depths = depth_list(o);
   q.top = o.top;
   q.threads = o.threads;
   if (!o.roi.empty()) q.roi = Box{{o.roi[0], o.roi[1], o.roi[2]}, {o.roi[3], o.roi[4], o.roi[5]}};

@@ -13,6 +13,10 @@ namespace graspmap::app {
 // Prints plugin refusals to stderr (one line each) unless quiet.
 void report_plugin_notes(const PluginRegistry& reg, bool quiet);
 
+// --depths as numbers (empty when not given); throws one line for an empty
+// item, a non-number, a repeat, more than 255, or --standoff given too.
+std::vector<double> depth_list(const RunOptions& o);
+
 // Validates the numeric options that CLI11 cannot (ranges); throws.
 void validate_options(const RunOptions& o);
 

@@ -71,6 +71,7 @@ GraspsDocument base_document(const PreparedPlan& job, const RunOptions& o, const
   d.params = m.params();
   d.rolls = o.rolls;
   d.standoff = o.standoff;
+  d.depths = r.depths;
   d.nms_radius = job.nms_radius;
   d.top_k = o.top;
   d.candidates = r.candidates();
@@ -81,25 +82,28 @@ GraspsDocument base_document(const PreparedPlan& job, const RunOptions& o, const
   return d;
 }
 
-GraspRecord record_of(const PreparedPlan& job, const SweepResult& r, const std::vector<double>& scores,
-                      const std::vector<uint8_t>& fragile, const RankedGrasp& best) {
+GraspRecord record_of(const PlanResult& result, size_t m, const RankedGrasp& best) {
+  const PreparedPlan& job = *result.prepared;
+  const SweepResult& r = result.sweep;
   const uint64_t c = best.candidate;
   GraspRecord g;
   g.rank = best.rank;
-  g.score = scores[c];
+  g.score = r.scores[m][c];
   g.voxel = job.target.surface.voxels[r.voxels[c / r.rolls]];
   g.frame = best.frame;
   g.quaternion_wxyz = frame_quaternion(best.frame);
   g.roll_index = uint32_t(c % r.rolls);
   g.roll_deg = roll_degrees(g.roll_index, r.rolls);
-  g.terms = r.terms[c];
-  if (!fragile.empty()) g.fragile = fragile[c];
+  g.terms = r.terms_of(m, c);
+  if (!result.fragile.empty()) g.fragile = result.fragile_at(m, c);
+  if (!r.depths.empty()) g.standoff = best.standoff;
   g.com_distance = closing_line_distance(job.mass.centre_of_mass, best.frame, job.gripper);
   return g;
 }
 
-MapPlyData map_data(const PreparedPlan& job, const RunOptions& o, const SelectedMetric& m,
-                    const SweepResult& r, const std::vector<double>& scores, const MapValues& mv) {
+MapPlyData map_data(const PreparedPlan& job, const RunOptions& o, size_t metric, const SweepResult& r,
+                    const MapValues& mv) {
+  const SelectedMetric& m = job.metrics[metric];
   MapPlyData d;
   d.leaf = job.target.leaf;
   d.rolls = r.rolls;
@@ -113,7 +117,9 @@ MapPlyData map_data(const PreparedPlan& job, const RunOptions& o, const Selected
   }
   d.value = mv.value;
   d.best_roll = mv.best_roll;
-  d.roll_scores = scores;
+  d.roll_scores = r.scores[metric];
+  if (!r.depths.empty())
+    for (size_t v = 0; v < mv.value.size(); ++v) d.best_depth.push_back(r.standoff_of(metric, v * r.rolls + mv.best_roll[v]));
   auto& c = d.comments;
   c.push_back({"metric", m.name});
   c.push_back({"metric_id", std::to_string(m.id)});
@@ -125,6 +131,11 @@ MapPlyData map_data(const PreparedPlan& job, const RunOptions& o, const Selected
   c.push_back({"gripper_thickness", exact_text(job.gripper.thickness)});
   c.push_back({"rolls", std::to_string(r.rolls)});
   c.push_back({"standoff", exact_text(o.standoff)});
+  if (!r.depths.empty()) {
+    std::string list;
+    for (double s : r.depths) list += (list.empty() ? "" : ",") + exact_text(s);
+    c.push_back({"depths", list});
+  }
   c.push_back({"nms_radius", exact_text(job.nms_radius)});
   c.push_back({"normal_estimator", normal_estimator_name()});
   NormalParams np;
@@ -171,10 +182,14 @@ void print_plan_summary(const PreparedPlan& job, const SweepResult& r, const Run
               number_text(job.gripper.width).c_str(), number_text(job.gripper.depth).c_str(),
               number_text(job.gripper.thickness).c_str(), o.rolls,
               job.gripper_model.empty() ? "" : ("; " + job.gripper_model).c_str());
-  std::printf("scored   %llu candidates in %.3f s on %d threads: %.0f candidates/s (%.0f per thread)\n",
-              (unsigned long long)r.candidates(), r.seconds, r.threads,
-              r.seconds > 0 ? double(r.candidates()) / r.seconds : 0.0,
-              r.seconds > 0 ? double(r.candidates()) / r.seconds / r.threads : 0.0);
+  // With --depths each candidate is posed and scored once per depth.
+  const uint64_t poses = r.candidates() * r.depth_blocks();
+  const std::string at_depths =
+      r.depths.empty() ? "" : " at " + std::to_string(r.depths.size()) + " depths (" + std::to_string(poses) + " poses)";
+  std::printf("scored   %llu candidates%s in %.3f s on %d threads: %.0f %s/s (%.0f per thread)\n",
+              (unsigned long long)r.candidates(), at_depths.c_str(), r.seconds, r.threads,
+              r.seconds > 0 ? double(poses) / r.seconds : 0.0, r.depths.empty() ? "candidates" : "poses",
+              r.seconds > 0 ? double(poses) / r.seconds / r.threads : 0.0);
   if (std::string ranks = ranks_summary(); !ranks.empty()) std::printf("%s\n", ranks.c_str());
 }
 
@@ -242,17 +257,16 @@ int run_plan(const RunOptions& o) {
   PendingOutputs pending;
   for (size_t m = 0; m < job.metrics.size(); ++m) {
     const SelectedMetric& met = job.metrics[m];
-    const std::vector<double>& scores = result.sweep.scores[m];
     const std::string dir = job.metrics.size() > 1 ? o.out + "/" + met.name : o.out;
     make_output_dirs(dir);
     GraspsDocument doc = base_document(job, o, met, result.sweep);
     doc.computed_terms = computed_terms(job.setup);
     std::vector<uint32_t> grasp_map_index;
     for (const RankedGrasp& g : result.metrics[m].grasps) {
-      doc.grasps.push_back(record_of(job, result.sweep, scores, result.fragile, g));
+      doc.grasps.push_back(record_of(result, m, g));
       grasp_map_index.push_back(uint32_t(g.candidate / result.sweep.rolls));
     }
-    MapPlyData ply = map_data(job, o, met, result.sweep, scores, result.metrics[m].map);
+    MapPlyData ply = map_data(job, o, m, result.sweep, result.metrics[m].map);
     ply.fragile = result.fragile_voxel;
     if (!curves.empty()) {
       ply.p_success = success_probabilities(*curves[m], ply.value);
@@ -266,8 +280,9 @@ int run_plan(const RunOptions& o) {
                   met.id, positive, ply.value.size());
       std::printf("  rank  score     position (m)                        roll\n");
       for (const GraspRecord& g : doc.grasps)
-        std::printf("  %4u  %.6f  (%9.4f, %9.4f, %9.4f)  %6.1f deg%s\n", g.rank, g.score, g.frame.o.x,
+        std::printf("  %4u  %.6f  (%9.4f, %9.4f, %9.4f)  %6.1f deg%s%s\n", g.rank, g.score, g.frame.o.x,
                     g.frame.o.y, g.frame.o.z, g.roll_deg,
+                    std::isnan(g.standoff) ? "" : ("  standoff " + number_text(g.standoff) + " m").c_str(),
                     g.p_success >= 0 ? ("  p_success " + number_text(g.p_success)).c_str() : "");
       if (doc.grasps.empty()) std::printf("  (no candidate scored above 0)\n");
     }
@@ -312,13 +327,14 @@ void print_local(const GraspsDocument& doc, const Index3& v, const std::string& 
   // A term the run did not compute is "-", never 0.
   auto term = [&](uint32_t bit, uint32_t value) { return doc.computed_terms & bit ? std::to_string(value) : "-"; };
   for (const GraspRecord& g : doc.grasps)
-    std::printf("  %5.1f  %.6f  %4u  %6s/%-6s  %10s  %4s/%-4s %6s\n", g.roll_deg, g.score, g.rank,
+    std::printf("  %5.1f  %.6f  %4u  %6s/%-6s  %10s  %4s/%-4s %6s%s\n", g.roll_deg, g.score, g.rank,
                 term(GM_TERM_REGION_OCCUPIED, g.terms.region_occupied).c_str(),
                 term(GM_TERM_REGION_TOTAL, g.terms.region_total).c_str(),
                 term(GM_TERM_COLLISIONS, g.terms.collisions).c_str(),
                 term(GM_TERM_HITS_LEFT, g.terms.hits_left).c_str(),
                 term(GM_TERM_HITS_RIGHT, g.terms.hits_right).c_str(),
-                term(GM_TERM_HITS_WITH_NORMAL, g.terms.hits_with_normal).c_str());
+                term(GM_TERM_HITS_WITH_NORMAL, g.terms.hits_with_normal).c_str(),
+                std::isnan(g.standoff) ? "" : ("  standoff " + number_text(g.standoff) + " m").c_str());
   std::printf("  wrote %s/grasps.json\n", dir.c_str());
 }
 
@@ -357,7 +373,7 @@ int run_local(const RunOptions& o) {
     doc.local = true;
     doc.at = {o.at[0], o.at[1], o.at[2]};
     for (const RankedGrasp& g : result.metrics[m].grasps)
-      doc.grasps.push_back(record_of(job, result.sweep, result.sweep.scores[m], result.fragile, g));
+      doc.grasps.push_back(record_of(result, m, g));
     write_grasps_json(dir + "/grasps.json", doc);
     if (!o.quiet) print_local(doc, v, met.name, dir);
   }

@@ -40,6 +40,9 @@ namespace {
 SimulateRequest simulate_request(const RunOptions& o) {
   if (o.backend == "mpi")
     throw std::runtime_error("--backend mpi is for plan: simulate runs its trials in one process; use --backend cpu");
+  if (o.depths_given)
+    throw std::runtime_error("--depths is for plan and local: a capture trial tests one pose under every metric, "
+                             "whose best depths differ; give simulate one --standoff");
   SimulateRequest q;
   q.plan = plan_request(o, true);
   q.candidates = o.candidates;

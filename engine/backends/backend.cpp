@@ -19,6 +19,7 @@ const char* backend_name(Backend b) { return sweep_backend(b).name(); }
 SweepResult run_sweep(const Grid& g, const Surface& s, const ProbeSetup& setup,
                       const std::vector<SelectedMetric>& metrics, const std::vector<uint32_t>& voxels,
                       const SweepOptions& opt) {
+  if (!opt.depths.empty()) return run_depth_sweep(g, s, setup, metrics, voxels, opt);
   const SweepInput in{g, s, setup, metrics, voxels, opt, std::chrono::steady_clock::now()};
   SweepResult r = sized_sweep_result(voxels, metrics.size(), opt);
   sweep_backend(opt.backend).sweep(in, r);

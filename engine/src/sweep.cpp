@@ -35,6 +35,7 @@ SweepResult sized_sweep_result(const std::vector<uint32_t>& voxels, size_t metri
   SweepResult r;
   r.voxels = voxels;
   r.rolls = opt.rolls;
+  r.standoff = opt.standoff;
   r.threads = resolve_threads(opt.threads);
   const uint64_t c = uint64_t(voxels.size()) * opt.rolls;
   reserve_touched(r.terms, c, r.threads);
@@ -94,7 +95,7 @@ MapValues reduce_map(const std::vector<double>& scores, uint32_t R) {
 
 std::vector<Grasp> best_grasps(const SweepResult& r, const std::vector<double>& scores,
                                const Surface& s, double h, double standoff, uint32_t top_k,
-                               double nms_radius) {
+                               double nms_radius, size_t metric) {
   std::vector<uint64_t> order;
   for (uint64_t c = 0; c < scores.size(); ++c)
     if (scores[c] > 0) order.push_back(c);
@@ -113,8 +114,9 @@ std::vector<Grasp> best_grasps(const SweepResult& r, const std::vector<double>& 
     gsp.surface_index = r.voxels[c / r.rolls];
     gsp.roll = uint32_t(c % r.rolls);
     gsp.score = scores[c];
+    gsp.standoff = r.best_depth.empty() ? standoff : r.standoff_of(metric, c);
     gsp.frame = candidate_frame(voxel_centre(s.voxels[gsp.surface_index], h),
-                                s.normals[gsp.surface_index], standoff, gsp.roll, r.rolls);
+                                s.normals[gsp.surface_index], gsp.standoff, gsp.roll, r.rolls);
     bool near = false;
     for (const Grasp& k : kept)
       if (norm(gsp.frame.o - k.frame.o) <= radius) {

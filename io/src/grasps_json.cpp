@@ -55,6 +55,7 @@ std::string encode_grasps_json(const GraspsDocument& d) {
   j["metric"] = {{"name", d.metric}, {"id", d.metric_id}, {"params", params}};
   j["rolls"] = d.rolls;
   j["standoff"] = d.standoff;
+  if (!d.depths.empty()) j["depths"] = d.depths;
   j["nms_radius"] = d.nms_radius;
   j["top_k"] = d.top_k;
   j["candidates_evaluated"] = d.candidates;
@@ -77,6 +78,7 @@ std::string encode_grasps_json(const GraspsDocument& d) {
     if (!g.material.empty()) gs.back()["material"] = g.material;
     if (d.mass_properties) gs.back()["com_distance"] = g.com_distance;
     if (g.p_success >= 0) gs.back()["p_success"] = g.p_success;
+    if (!std::isnan(g.standoff)) gs.back()["standoff"] = g.standoff;
   }
   j["grasps"] = gs;
   return j.dump(2) + "\n";

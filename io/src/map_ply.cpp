@@ -31,6 +31,8 @@ std::string encode_map_ply(const MapPlyData& d) {
   if (fragile && d.fragile.size() != n) throw std::logic_error("map.ply: inconsistent fragile flags");
   const bool calibrated = !d.p_success.empty();
   if (calibrated && d.p_success.size() != n) throw std::logic_error("map.ply: inconsistent p_success");
+  const bool depths = !d.best_depth.empty();
+  if (depths && d.best_depth.size() != n) throw std::logic_error("map.ply: inconsistent best_depth");
   std::string h = "ply\nformat binary_little_endian 1.0\n";
   for (const auto& kv : d.comments) {
     std::string k = kv.first, v = kv.second;
@@ -53,6 +55,7 @@ std::string encode_map_ply(const MapPlyData& d) {
   if (labelled) h += "property ushort material\n";
   if (fragile) h += "property uchar fragile\n";
   if (calibrated) h += "property double p_success\n";
+  if (depths) h += "property double best_depth\n";
   h += "end_header\n";
   std::string out = h;
   out.reserve(h.size() + n * (12 + 24 + 8 + 1 + 8 * d.rolls + 3));
@@ -69,6 +72,7 @@ std::string encode_map_ply(const MapPlyData& d) {
     if (labelled) put(out, uint16_t(d.label[v] < d.label_names.size() ? d.label[v] : 65535u));
     if (fragile) put(out, uint8_t(d.fragile[v]));
     if (calibrated) put(out, d.p_success[v]);
+    if (depths) put(out, d.best_depth[v]);
   }
   return out;
 }

@@ -11,7 +11,10 @@ int export_csv(const gm_run_view* v, const gm_output_sink* out, char* err, size_
     std::string s =
         "rank,score,voxel_i,voxel_j,voxel_k,x,y,z,approach_x,approach_y,approach_z,closing_x,closing_y,closing_z,"
         "binormal_x,binormal_y,binormal_z,qw,qx,qy,qz,roll_index,roll_deg,region_total,region_occupied,"
-        "collisions,rays,hits,hits_left,hits_right,hits_with_normal\n";
+        "collisions,rays,hits,hits_left,hits_right,hits_with_normal";
+    // --depths: each grasp's own standoff, as a last column.
+    const bool depths = graspmap::exporters::has_depths(v);
+    s += depths ? ",standoff\n" : "\n";
     for (size_t i = 0; i < v->grasp_count; ++i) {
       const gm_grasp_view& g = v->grasps[i];
       s += std::to_string(g.rank) + "," + exact(g.score);
@@ -23,6 +26,7 @@ int export_csv(const gm_run_view* v, const gm_output_sink* out, char* err, size_
       // A term the run did not compute is an empty field, never 0.
       for (const graspmap::TermField& t : graspmap::term_fields(graspmap::exporters::terms_of_view(g)))
         s += "," + (computed & t.bit ? std::to_string(t.value) : std::string());
+      if (depths) s += "," + exact(v->grasp_standoff[i]);
       s += "\n";
     }
     graspmap::exporters::write_output(out, "grasps.csv", s);

@@ -113,6 +113,12 @@ inline ProbeTerms terms_of_view(const gm_grasp_view& g) {
           t.hits_with_normal};
 }
 
+// True when the host's view carries --depths.
+inline bool has_depths(const gm_run_view* v) {
+  return v->struct_size >= offsetof(gm_run_view, grasp_standoff) + sizeof(v->grasp_standoff) && v->depth_count &&
+         v->depths && v->voxel_best_depth && v->grasp_standoff;
+}
+
 inline io::MapPlyData map_of(const gm_run_view* v) {
   io::MapPlyData d;
   d.leaf = v->leaf;
@@ -131,6 +137,7 @@ inline io::MapPlyData map_of(const gm_run_view* v) {
   }
   if (const uint8_t* f = voxel_fragile(v)) d.fragile.assign(f, f + v->voxel_count);
   if (has_p_success(v)) d.p_success.assign(v->p_success, v->p_success + v->voxel_count);
+  if (has_depths(v)) d.best_depth.assign(v->voxel_best_depth, v->voxel_best_depth + v->voxel_count);
   return d;
 }
 
@@ -167,6 +174,7 @@ inline io::GraspsDocument document_of(const gm_run_view* v) {
   for (size_t i = 0; i < v->metric_param_count; ++i) d.params.push_back({v->metric_params[i].name, v->metric_params[i].value});
   d.rolls = v->rolls;
   d.standoff = v->standoff;
+  if (has_depths(v)) d.depths.assign(v->depths, v->depths + v->depth_count);
   d.nms_radius = v->nms_radius;
   d.top_k = v->top_k;
   d.candidates = v->candidates_evaluated;
@@ -191,6 +199,7 @@ inline io::GraspsDocument document_of(const gm_run_view* v) {
     if (const uint8_t* f = grasp_fragile(v)) r.fragile = f[i];
     if (mass) r.com_distance = v->grasp_com_distance[i];
     if (has_p_success(v)) r.p_success = v->grasp_p_success[i];
+    if (has_depths(v)) r.standoff = v->grasp_standoff[i];
     d.grasps.push_back(r);
   }
   return d;

@@ -119,3 +119,30 @@ TEST(Mpi, AnErrorOnAnyRankEndsEveryRankWithOneLine) {
   EXPECT_NE(r.err.find("add --backend mpi"), std::string::npos) << r.err;
 #endif
 }
+
+// --depths: every rank sweeps its block at each depth, and each depth's
+// block of terms and scores is gathered into its place.
+TEST(Mpi, DepthsGatherEveryDepthOfEveryBlock) {
+#ifndef GRASPMAP_MPIEXEC
+  GTEST_SKIP() << "built without MPI";
+#else
+  const std::string d = graspmap::test::temp_dir();
+  auto with_depths = [](std::vector<std::string> a) {
+    a.insert(a.end(), {"--depths", "0.01,0,-0.005"});
+    return a;
+  };
+  auto base = graspmap::test::run_cli(with_depths(plan_args(d + "/single", "cpu")));
+  ASSERT_EQ(base.status, 0) << base.err;
+  auto r = graspmap::test::run_cli(with_depths(plan_args(d + "/np3", "mpi")), mpirun(3));
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* metric : {"superimposition", "superimposition+coplanarity"}) {
+    const std::string a = d + "/single/" + metric, b = d + "/np3/" + metric;
+    const std::string ply = graspmap::test::slurp(a + "/map.ply");
+    ASSERT_NE(ply.find("property double best_depth"), std::string::npos) << a;
+    EXPECT_EQ(ply, graspmap::test::slurp(b + "/map.ply")) << metric;
+    EXPECT_EQ(without_run_fields(json::parse(graspmap::test::slurp(a + "/grasps.json"))),
+              without_run_fields(json::parse(graspmap::test::slurp(b + "/grasps.json"))))
+        << metric;
+  }
+#endif
+}

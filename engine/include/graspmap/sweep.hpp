@@ -29,6 +29,9 @@ struct SweepOptions {
   Backend backend = Backend::Cpu;
   uint32_t rolls = 4;
   double standoff = 0;
+  // Standoffs scored for every candidate (--depths), in the order given;
+  // empty: `standoff` alone. run_sweep then sweeps once per depth.
+  std::vector<double> depths;
   int threads = 0;                   // 0: all cores
   const std::atomic<bool>* cancel = nullptr;
   uint64_t device_batch_voxels = 0;  // cuda: voxels per device batch (0: sized to the free memory)
@@ -51,7 +54,16 @@ using TermsVector = std::vector<ProbeTerms, HugePageAllocator<ProbeTerms>>;
 struct SweepResult {
   std::vector<uint32_t> voxels;      // surface indices scored, ascending
   uint32_t rolls = 0;
-  TermsVector terms;                 // voxels.size() * rolls, candidate c = v*rolls + k
+  double standoff = 0;               // SweepOptions::standoff, of a sweep at one depth
+  // With SweepOptions::depths: those standoffs. terms and settled then hold
+  // one block of candidates() per depth (depth d's candidate c at
+  // d * candidates() + c), and so does each metric's scores until
+  // keep_best_depths leaves every candidate its best depth's score.
+  std::vector<double> depths;
+  // After keep_best_depths: per metric, per candidate, the index into
+  // `depths` of its score. Empty for a sweep at one depth.
+  std::vector<std::vector<uint8_t>> best_depth;
+  TermsVector terms;                 // voxels.size() * rolls (per depth), candidate c = v*rolls + k
   // cpu without exact_terms: 1 for a candidate settled by the score floor
   // (every selected score +0; its collisions only counted up to the cap,
   // its rays not walked), same indexing; empty when no candidate can be.
@@ -68,6 +80,12 @@ struct SweepResult {
   std::string device;                // cuda: the device that scored
   std::vector<std::string> notes;    // one line each, for stderr (e.g. a CPU-only metric on cuda)
   uint64_t candidates() const { return uint64_t(voxels.size()) * rolls; }
+  uint32_t depth_blocks() const { return depths.empty() ? 1u : uint32_t(depths.size()); }
+  // The depth whose score metric `m` kept for candidate c, its standoff and
+  // its terms (a sweep at one depth: 0, `standoff`, terms[c]).
+  uint32_t depth_of(size_t m, uint64_t c) const { return best_depth.empty() ? 0u : best_depth[m][c]; }
+  double standoff_of(size_t m, uint64_t c) const { return depths.empty() ? standoff : depths[depth_of(m, c)]; }
+  const ProbeTerms& terms_of(size_t m, uint64_t c) const { return terms[depth_of(m, c) * candidates() + c]; }
 };
 
 // Scores the R candidates of one voxel with metric m through its plugin:
@@ -94,6 +112,17 @@ SweepResult run_sweep(const Grid& g, const Surface& s, const ProbeSetup& setup,
                       const std::vector<SelectedMetric>& metrics, const std::vector<uint32_t>& voxels,
                       const SweepOptions& opt);
 
+// A sweep with SweepOptions::depths: every candidate scored at each depth
+// (the backend's sweep once per depth), the blocks one after the other.
+SweepResult run_depth_sweep(const Grid& g, const Surface& s, const ProbeSetup& setup,
+                            const std::vector<SelectedMetric>& metrics, const std::vector<uint32_t>& voxels,
+                            const SweepOptions& opt);
+
+// Per metric and candidate, the best of its depths' scores (the first
+// listed depth on ties) and that depth (best_depth); nothing for a sweep at
+// one depth. What the maps and best grasps are made of.
+void keep_best_depths(SweepResult& r);
+
 // The map value of each scored voxel: max over rolls, lowest roll on ties.
 struct MapValues {
   std::vector<double> value;
@@ -108,10 +137,13 @@ struct Grasp {
   uint32_t surface_index = 0;
   uint32_t roll = 0;
   double score = 0;
+  double standoff = 0;      // the depth its frame was posed at
   Frame frame;
 };
+// `metric` picks the depth of each candidate after keep_best_depths;
+// `standoff` poses a sweep at one depth.
 std::vector<Grasp> best_grasps(const SweepResult& r, const std::vector<double>& scores,
                                const Surface& s, double leaf, double standoff, uint32_t top_k,
-                               double nms_radius);
+                               double nms_radius, size_t metric = 0);
 
 }  // namespace graspmap

@@ -96,8 +96,15 @@ Grid fragile_target_grid(const PreparedTarget& t, const FragileSpec& spec, PlanO
 void mark_fragile(const PreparedPlan& p, const PlanRequest& q, PlanResult& out) {
   const SweepResult& r = out.sweep;
   const FragileCount how = q.backend == PlanBackend::Reference ? FragileCount::BruteForce : FragileCount::Spans;
-  out.fragile = fragile_candidates(*p.fragile, p.target.surface, p.gripper, r.voxels, r.rolls, q.standoff,
-                                   q.threads, how);
+  // Each depth's poses have their own boxes: one block of flags per depth,
+  // as the sweep's scores, before each candidate keeps its best depth.
+  out.fragile.clear();
+  for (uint32_t d = 0; d < r.depth_blocks(); ++d) {
+    const double standoff = r.depths.empty() ? q.standoff : r.depths[d];
+    const std::vector<uint8_t> block =
+        fragile_candidates(*p.fragile, p.target.surface, p.gripper, r.voxels, r.rolls, standoff, q.threads, how);
+    out.fragile.insert(out.fragile.end(), block.begin(), block.end());
+  }
   out.fragile_voxel.resize(r.voxels.size());
   p.fragile->visit([&](const auto& g) {
     for (size_t v = 0; v < r.voxels.size(); ++v) {

@@ -7,8 +7,8 @@ namespace graspmap::plan_detail {
 
 // Every roll of the one voxel, in roll order, ranked by score (ties: the
 // lower roll first).
-std::vector<RankedGrasp> ranked_rolls(const PreparedPlan& p, const SweepResult& r, const std::vector<double>& scores,
-                                      double standoff) {
+std::vector<RankedGrasp> ranked_rolls(const PreparedPlan& p, const SweepResult& r, size_t m) {
+  const std::vector<double>& scores = r.scores[m];
   std::vector<uint32_t> order(r.rolls);
   for (uint32_t k = 0; k < r.rolls; ++k) order[k] = k;
   std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
@@ -23,15 +23,16 @@ std::vector<RankedGrasp> ranked_rolls(const PreparedPlan& p, const SweepResult& 
     g[k].surface_index = si;
     g[k].roll = k;
     g[k].score = scores[k];
-    g[k].frame = candidate_frame(c, p.target.surface.normals[si], standoff, k, r.rolls);
+    g[k].standoff = r.standoff_of(m, k);
+    g[k].frame = candidate_frame(c, p.target.surface.normals[si], g[k].standoff, k, r.rolls);
   }
   return g;
 }
 
-std::vector<RankedGrasp> best_ranked(const PreparedPlan& p, const PlanRequest& q, const SweepResult& r,
-                                     const std::vector<double>& scores) {
+std::vector<RankedGrasp> best_ranked(const PreparedPlan& p, const PlanRequest& q, const SweepResult& r, size_t m) {
   std::vector<RankedGrasp> out;
-  for (const Grasp& g : best_grasps(r, scores, p.target.surface, p.target.leaf, q.standoff, q.top, p.nms_radius)) {
+  for (const Grasp& g :
+       best_grasps(r, r.scores[m], p.target.surface, p.target.leaf, q.standoff, q.top, p.nms_radius, m)) {
     RankedGrasp x;
     static_cast<Grasp&>(x) = g;
     x.rank = uint32_t(out.size() + 1);

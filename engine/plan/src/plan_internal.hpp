@@ -16,13 +16,16 @@ std::vector<uint32_t> voxels_in_roi(const PreparedTarget& t, const std::optional
 // The surface voxel at point `p`; throws PointOutsideGrid or PointNotOnSurface.
 uint32_t surface_voxel_at(const PreparedTarget& t, const Vec3& p);
 
-// Every roll of a one-voxel sweep, in roll order, ranked by score.
-std::vector<RankedGrasp> ranked_rolls(const PreparedPlan& p, const SweepResult& r, const std::vector<double>& scores,
-                                      double standoff);
+// Every roll of a one-voxel sweep, in roll order, ranked by metric m's score,
+// each posed at its depth.
+std::vector<RankedGrasp> ranked_rolls(const PreparedPlan& p, const SweepResult& r, size_t m);
 
-// The best grasps of a sweep, best first, suppressed within p.nms_radius.
-std::vector<RankedGrasp> best_ranked(const PreparedPlan& p, const PlanRequest& q, const SweepResult& r,
-                                     const std::vector<double>& scores);
+// Metric m's best grasps of a sweep, best first, suppressed within p.nms_radius.
+std::vector<RankedGrasp> best_ranked(const PreparedPlan& p, const PlanRequest& q, const SweepResult& r, size_t m);
+
+// Throws std::runtime_error (one line) unless `depths` (PlanRequest::depths) are
+// at most 255 finite standoffs, each listed once.
+void check_depths(const std::vector<double>& depths);
 
 // The fragile grid of the request's specification over the prepared
 // target; patterns matching no label and boxes holding no voxel are

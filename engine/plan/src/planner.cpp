@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -30,12 +31,22 @@ Backend sweep_backend(PlanBackend b) {
   return Backend::Cpu;
 }
 
+// The standoff farthest from the surface, either way: what the grid's
+// margin must hold.
+double farthest_standoff(const PlanRequest& q) {
+  double s = q.standoff;
+  for (double d : q.depths)
+    if (std::fabs(d) > std::fabs(s)) s = d;
+  return s;
+}
+
 // Plugins, metrics, the gripper (once, at the real leaf), the target read,
 // its layout planned against the budget, then built with its surface and normals.
 void load_and_prepare(PreparedPlan& p, const PlanRequest& q, const PlanHooks& hooks) {
   PlanObserver* seen = hooks.observer;
   p.plugins = hooks.plugins ? hooks.plugins : discover_plugins(q, seen);
   if (q.score) p.metrics = select_metrics(*p.plugins, q.metrics, q.params);
+  plan_detail::check_depths(q.depths);
 
   const auto t0 = std::chrono::steady_clock::now();
   GripperChoice gripper(q.gripper);
@@ -55,7 +66,7 @@ void load_and_prepare(PreparedPlan& p, const PlanRequest& q, const PlanHooks& ho
   // grid is planned, let alone built.
   if (q.score) check_probe_counts(p.gripper, set.leaf, metric_needs(p.metrics));
   // The layout, against the budget, before anything is allocated.
-  LayoutPlan layout = plan_layout(set, grid_margin(p.gripper, set.leaf, q.standoff), q.layout, memory_budget_bytes());
+  LayoutPlan layout = plan_layout(set, grid_margin(p.gripper, set.leaf, farthest_standoff(q)), q.layout, memory_budget_bytes());
   if (seen) seen->layout_planned(layout);
   {
     auto voxels = std::make_shared<const VoxelRuns>(set);
@@ -80,7 +91,8 @@ void choose_candidates(PreparedPlan& p, const PlanRequest& q) {
   } else {
     p.candidates = plan_detail::voxels_in_roi(p.target, q.roi);
     if (q.guard_resources)
-      guard_plan_resources(uint64_t(p.candidates.size()) * q.rolls, p.candidates.size(), q.rolls, q.top,
+      guard_plan_resources(uint64_t(p.candidates.size()) * q.rolls * std::max<size_t>(1, q.depths.size()),
+                           p.candidates.size(), q.rolls, q.top,
                            p.metrics.size(), q.output_folder);
   }
   p.setup = make_probe_setup(p.gripper, p.target.leaf, metric_needs(p.metrics));
@@ -124,6 +136,7 @@ SweepResult Planner::sweep(const std::vector<uint32_t>& voxels) const {
   so.exact_terms = q.at.has_value();
   so.rolls = q.rolls;
   so.standoff = q.standoff;
+  so.depths = q.depths;
   so.threads = q.threads;
   so.backend = sweep_backend(q.backend);
   so.cancel = hooks_.cancel;
@@ -135,12 +148,13 @@ PlanResult Planner::finish(SweepResult sweep) && {
   PlanResult out;
   out.sweep = std::move(sweep);
   if (prepared_->fragile) plan_detail::mark_fragile(*prepared_, request_, out);
+  keep_best_depths(out.sweep);
   const SweepResult& r = out.sweep;
-  for (const std::vector<double>& scores : r.scores) {
+  for (size_t i = 0; i < r.scores.size(); ++i) {
     MetricResult m;
-    m.map = reduce_map(scores, r.rolls);
-    m.grasps = request_.at ? plan_detail::ranked_rolls(*prepared_, r, scores, request_.standoff)
-                           : plan_detail::best_ranked(*prepared_, request_, r, scores);
+    m.map = reduce_map(r.scores[i], r.rolls);
+    m.grasps = request_.at ? plan_detail::ranked_rolls(*prepared_, r, i)
+                           : plan_detail::best_ranked(*prepared_, request_, r, i);
     out.metrics.push_back(std::move(m));
   }
   out.prepared = std::move(prepared_);

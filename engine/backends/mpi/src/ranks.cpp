@@ -197,14 +197,20 @@ void gather_blocks(SweepResult& r, const std::vector<uint32_t>& voxels) {
   MPI_Type_commit(&terms_t);
   MPI_Type_commit(&scores_t);
   const int mine = counts[size_t(g_ranks.rank)];
-  TermsVector terms(root ? voxels.size() * R : 0);
-  MPI_Gatherv(r.terms.data(), mine, terms_t, terms.data(), counts.data(), displs.data(), terms_t, 0,
-              MPI_COMM_WORLD);
+  // With --depths every array holds one block per depth (SweepResult):
+  // each block is gathered into its own block of the whole.
+  const uint32_t D = r.depth_blocks();
+  const size_t block = size_t(mine) * R, whole = voxels.size() * R;
+  TermsVector terms(root ? whole * D : 0);
+  for (uint32_t d = 0; d < D; ++d)
+    MPI_Gatherv(r.terms.data() + d * block, mine, terms_t, terms.data() + (root ? d * whole : 0), counts.data(),
+                displs.data(), terms_t, 0, MPI_COMM_WORLD);
   std::vector<std::vector<double>> scores(r.scores.size());
   for (size_t m = 0; m < r.scores.size(); ++m) {
-    scores[m].resize(root ? voxels.size() * R : 0);
-    MPI_Gatherv(r.scores[m].data(), mine, scores_t, scores[m].data(), counts.data(), displs.data(), scores_t, 0,
-                MPI_COMM_WORLD);
+    scores[m].resize(root ? whole * D : 0);
+    for (uint32_t d = 0; d < D; ++d)
+      MPI_Gatherv(r.scores[m].data() + d * block, mine, scores_t, scores[m].data() + (root ? d * whole : 0),
+                  counts.data(), displs.data(), scores_t, 0, MPI_COMM_WORLD);
   }
   MPI_Type_free(&terms_t);
   MPI_Type_free(&scores_t);

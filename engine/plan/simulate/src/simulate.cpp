@@ -33,6 +33,9 @@ SimulatedTrial trial_of(const PlanResult& plan, const TrialCandidate& c, double 
 
 SimulateResult run_simulate_request(SimulateRequest request, SimulateHooks hooks) {
   using namespace simulate_internal;
+  if (!request.plan.depths.empty())
+    throw std::runtime_error("simulate: a capture trial tests one pose under every metric, whose best depths differ; "
+                             "request one standoff, no depths");
   request.protocol.mass = request.plan.mass;
   request.protocol.density = request.plan.density;
   request.plan.keep_voxels = true;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <map>
 #include <optional>
 #include <string>
@@ -29,6 +30,7 @@ struct GraspRecord {
   int fragile = -1;      // terms.fragile: 1 or 0 in a run with fragile zones; -1 = none, not written
   double com_distance = 0;  // m, centre of mass to the closing line; written with the document's mass properties
   double p_success = -1;  // calibrated success probability (plan --calibration); < 0 = none, not written
+  double standoff = NAN;  // the depth its frame was posed at (--depths); NaN = not written
 };
 
 // target.mass_properties (outputs.md): the occupied voxels as a rigid body.
@@ -60,6 +62,7 @@ struct GraspsDocument {
   std::vector<std::pair<std::string, double>> params;
   uint32_t rolls = 0;
   double standoff = 0, nms_radius = 0;
+  std::vector<double> depths;  // --depths as swept; empty = not written
   uint32_t top_k = 0;
   uint64_t candidates = 0;
   double s_load = 0, s_prepare = 0, s_score = 0, s_write = 0;

@@ -3,7 +3,8 @@
 // normal), double score, uchar best_roll, double score_r0..score_r{R-1},
 // uchar red green blue (viridis), then ushort material where the target has
 // labels, then double p_success where the run was calibrated (plan
-// --calibration). Header comments "graspmap key=value".
+// --calibration), then double best_depth where it swept --depths. Header
+// comments "graspmap key=value".
 #pragma once
 
 #include <string>
@@ -35,6 +36,9 @@ struct MapPlyData {
   // Per voxel, the calibrated success probability of the map value (plan
   // --calibration); empty: the property is not written.
   std::vector<double> p_success;
+  // Per voxel, the standoff of the map value's candidate (plan --depths);
+  // empty: the property is not written.
+  std::vector<double> best_depth;
 };
 
 // The colour of a fragile voxel in the map and the pictures: a neutral grey,

@@ -142,6 +142,15 @@ typedef struct gm_run_view {
    * not calibrated: write no p_success then. */
   const double* p_success;
   const double* grasp_p_success;
+  /* --depths (present when struct_size covers them; NULL with depth_count 0
+   * in a run at one standoff, which must then write none of them): the
+   * standoffs every candidate was scored at, in metres in the order given;
+   * voxel_best_depth[v] the standoff of voxel v's map value, grasp_standoff[g]
+   * the one grasp g is posed at. */
+  size_t depth_count;
+  const double* depths;
+  const double* voxel_best_depth;
+  const double* grasp_standoff;
 } gm_run_view;
 
 #define GM_NO_LABEL 0xffffffffu

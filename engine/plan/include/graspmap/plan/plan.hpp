@@ -45,6 +45,10 @@ struct PlanRequest {
   std::vector<std::string> params;       // metric parameters, NAME=VALUE each
   uint32_t rolls = 4;
   double standoff = 0;                   // metres the gripper backs away from the surface
+  // Standoffs every candidate is scored at (--depths), the best kept per
+  // metric, voxel and roll (the first listed on ties); empty: `standoff`
+  // alone. At most 255, each finite and listed once.
+  std::vector<double> depths;
   uint32_t top = 10;                     // best grasps per metric
   int threads = 0;                       // 0: all cores
   std::optional<Box> roi;                // candidates only with their voxel centre inside (metres)
@@ -124,10 +128,14 @@ struct PlanResult {
   SweepResult sweep;                // over prepared->candidates
   std::vector<MetricResult> metrics;  // in the order of prepared->metrics
   // With a fragile specification (empty otherwise): 1 per fragile
-  // candidate (the sweep's indexing; every score of it is 0), and 1 per
-  // swept voxel that is itself fragile.
+  // candidate (the sweep's indexing, one block per depth as its terms;
+  // every score of it is 0), and 1 per swept voxel that is itself fragile.
   std::vector<uint8_t> fragile;
   std::vector<uint8_t> fragile_voxel;
+  // Whether metric m's candidate c, at the depth it kept, is fragile.
+  bool fragile_at(size_t m, uint64_t c) const {
+    return !fragile.empty() && fragile[sweep.depth_of(m, c) * sweep.candidates() + c];
+  }
 };
 
 // The phases of a plan, for a caller that runs them apart (several
