@@ -154,6 +154,32 @@ TEST(Depths, EveryProbeTermAtEveryDepthAgreesWithTheReferenceBackend) {
   }
 }
 
+TEST(Depths, FragileZonesAreCountedOnEachDepthsOwnPoses) {
+  // The rod's upper quarter is fragile; each depth's flags and zeroed
+  // scores must be those of a plan at that one standoff.
+  PlanRequest q = rod_request("7", {0.0, 0.012});
+  add_fragile_spec(q.fragile, "box:-1,-1,0.03,1,1,1");
+  const PlanResult out = run_plan_request(q);
+  const uint64_t C = out.sweep.candidates();
+  ASSERT_EQ(out.fragile.size(), 2 * C);
+  std::vector<PlanResult> one;
+  for (double d : q.depths) {
+    PlanRequest single = q;
+    single.depths.clear();
+    single.standoff = d;
+    one.push_back(run_plan_request(single));
+  }
+  uint64_t differ = 0;
+  for (uint64_t c = 0; c < C; ++c) {
+    for (size_t d = 0; d < 2; ++d) ASSERT_EQ(out.fragile[d * C + c], one[d].fragile[c]) << d << " " << c;
+    differ += one[0].fragile[c] != one[1].fragile[c];
+    ASSERT_EQ(out.sweep.scores[0][c], std::max(one[0].sweep.scores[0][c], one[1].sweep.scores[0][c]));
+  }
+  EXPECT_GT(differ, 0u);  // backing away moves the boxes: other candidates touch the zone
+  ASSERT_FALSE(out.metrics[0].grasps.empty());
+  for (const RankedGrasp& g : out.metrics[0].grasps) EXPECT_FALSE(out.fragile_at(0, g.candidate));
+}
+
 // ---- the command line --------------------------------------------------------
 
 std::vector<std::string> rod_args(const std::string& out, const std::vector<std::string>& more,
