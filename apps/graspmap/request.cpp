@@ -44,7 +44,7 @@ void report_plugin_notes(const PluginRegistry& reg, bool quiet) {
 std::vector<double> depth_list(const RunOptions& o) {
   if (!o.depths_given) return {};
   const std::string quoted = "--depths '" + o.depths + "'";
-  const std::string how = "; give standoffs in metres separated by commas, e.g. --depths 0,-0.02,-0.04";
+  const std::string how = "; give standoffs in metres separated by commas, e.g. --depths 0,0.005,0.01";
   if (o.standoff_given)
     throw std::runtime_error("--standoff and --depths both given: --depths lists every standoff; use --depths " +
                              o.depths + " alone, or --standoff alone");
