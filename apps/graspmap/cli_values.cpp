@@ -20,12 +20,6 @@ void refuse(std::string& value, const std::string& why, const char* placeholder)
   value = placeholder;
 }
 
-std::string join(const std::vector<std::string>& v) {
-  std::string s;
-  for (size_t i = 0; i < v.size(); ++i) s += (i == 0 ? "" : (i + 1 == v.size() ? " or " : ", ")) + v[i];
-  return s;
-}
-
 // The whole of `text` as a double (strtod, as CLI11 reads it).
 bool read_real(const std::string& text, double& v) {
   if (text.empty()) return false;
@@ -43,16 +37,16 @@ CLI::Validator one_of(const std::string& option, const std::vector<std::string>&
       [option, choices](std::string& v) {
         for (const std::string& c : choices)
           if (v == c) return std::string();
-        refuse(v, option + " '" + v + "' is not one of " + join(choices), choices.front().c_str());
+        refuse(v, choice_refusal(option, v, choices), choices.front().c_str());
         return std::string();
       },
-      join(choices));
+      choice_list(choices));
 }
 
 CLI::Validator whole_number(const std::string& option, int64_t lo, int64_t hi) {
   const std::string range = std::to_string(lo) + " to " + std::to_string(hi);
   return CLI::Validator(
-      [option, lo, hi, range](std::string& v) {
+      [option, lo, hi](std::string& v) {
         char* end = nullptr;
         errno = 0;
         const long long n = v.empty() ? 0 : std::strtoll(v.c_str(), &end, 0);
@@ -60,7 +54,7 @@ CLI::Validator whole_number(const std::string& option, int64_t lo, int64_t hi) {
         if (whole && errno == 0 && n >= lo && n <= hi) return std::string();
         double r;
         if (!whole && !read_real(v, r)) return std::string();  // no number: CLI11's exit 2
-        refuse(v, option + " " + v + " is out of range: give a whole number from " + range, "0");
+        refuse(v, whole_refusal({option.c_str(), lo, hi}, v), "0");
         return std::string();
       },
       "INT in [" + range + "]");
@@ -71,14 +65,17 @@ CLI::Validator real_number(const std::string& option, Sign sign, const std::stri
       [option, sign, unit](std::string& v) {
         double r;
         if (!read_real(v, r)) return std::string();  // no number: CLI11's exit 2
-        const bool ok = std::isfinite(r) && (sign == Sign::Any || (sign == Sign::Positive ? r > 0 : r >= 0));
-        if (ok) return std::string();
-        const char* need = sign == Sign::Positive ? "a finite number > 0" : (sign == Sign::NonNegative ? "a finite number >= 0" : "a finite number");
-        refuse(v, option + " " + v + " is out of range: give " + need + (unit.empty() ? "" : " (" + unit + ")"), "1");
+        const RealRange range{option.c_str(), sign, unit.c_str()};
+        if (in_range(range, r)) return std::string();
+        refuse(v, real_refusal(range, v), "1");
         return std::string();
       },
       "NUMBER");
 }
+
+CLI::Validator whole_number(const WholeRange& range) { return whole_number(range.option, range.lo, range.hi); }
+
+CLI::Validator real_number(const RealRange& range) { return real_number(range.option, range.sign, range.unit); }
 
 CLI::Validator byte_size(const std::string& option) {
   return CLI::Validator(

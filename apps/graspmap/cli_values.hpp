@@ -18,6 +18,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "graspmap/plan/request_checks.hpp"
+
 namespace graspmap::app {
 
 // The first out-of-range complaint of this parse, "" when none.
@@ -30,13 +32,15 @@ CLI::Validator one_of(const std::string& option, const std::vector<std::string>&
 // A number that is not one (2.5, -3 for an unsigned option, 1e12) is out of
 // range; text that is no number at all is left to CLI11 (exit 2).
 CLI::Validator whole_number(const std::string& option, int64_t lo, int64_t hi);
+CLI::Validator whole_number(const WholeRange& range);
 
 // A finite real number; with `positive`, > 0; with `non_negative`, >= 0.
 // NaN, inf and 1e999 are numbers CLI11 reads, and out of range here: an
 // option whose "not given" is NaN (--leaf, --scale, --nms-radius) would
 // otherwise take "nan" for "not given".
-enum class Sign { Any, NonNegative, Positive };
+using Sign = NumberSign;
 CLI::Validator real_number(const std::string& option, Sign sign, const std::string& unit = "");
+CLI::Validator real_number(const RealRange& range);
 
 // --max-memory: a size that parse_bytes reads; a well-formed size of 0 (or
 // beyond 2^63 bytes) is out of range.

@@ -8,7 +8,7 @@
 #include "graspmap/io/atomic_file.hpp"
 #include "backends/cuda/cuda_backend.hpp"
 #include "cli_values.hpp"
-#include "error_text.hpp"
+#include "graspmap/plan/error_text.hpp"
 #include "options.hpp"
 #include "targets.hpp"
 
@@ -36,16 +36,16 @@ void add_target_options(CLI::App* c, RunOptions& o, const TargetHelp& help) {
   add_reader_flags(c, o);
   add_layout_flags(c, o.layout, o.max_memory);
   c->add_option("--reader", o.reader, help.reader);
-  c->add_option("--leaf", o.leaf, help.leaf)->transform(real_number("--leaf", Sign::Positive, "metres"));
+  c->add_option("--leaf", o.leaf, help.leaf)->transform(real_number(graspmap::request_limits::leaf));
   c->add_option("--gripper", o.gripper, help.gripper)->capture_default_str();
 }
 
 // --mass and --density: the target's mass (mass_properties.hpp).
 void add_mass_options(CLI::App* c, RunOptions& o) {
   c->add_option("--mass", o.mass, "target mass in kg (default: --density x the occupied volume)")
-      ->transform(real_number("--mass", Sign::Positive, "kg"));
+      ->transform(real_number(graspmap::request_limits::mass));
   c->add_option("--density", o.density, "target density in kg/m^3")
-      ->transform(real_number("--density", Sign::Positive, "kg/m^3"))
+      ->transform(real_number(graspmap::request_limits::density))
       ->capture_default_str();
 }
 
@@ -58,13 +58,13 @@ void add_run_options(CLI::App* c, RunOptions& o) {
                       "preset (simple, robotiq-2f85, yumi) or JSON file"});
   c->add_option("--metric", o.metric, "metric name or number, or a list: 1,5,7")->capture_default_str();
   c->add_option("--param", o.params, "metric parameter NAME=VALUE (repeatable)");
-  c->add_option("--rolls", o.rolls, "rolls per voxel, 1..255")->transform(whole_number("--rolls", 1, 255))->capture_default_str();
+  c->add_option("--rolls", o.rolls, "rolls per voxel, 1..255")->transform(whole_number(graspmap::request_limits::rolls))->capture_default_str();
   c->add_option("--standoff", o.standoff, "metres the gripper backs away from the surface")
-      ->transform(real_number("--standoff", Sign::Any, "metres"))
+      ->transform(real_number(graspmap::request_limits::standoff))
       ->capture_default_str();
-  c->add_option("--top", o.top, "best grasps to report")->transform(whole_number("--top", 1, UINT32_MAX))->capture_default_str();
+  c->add_option("--top", o.top, "best grasps to report")->transform(whole_number(graspmap::request_limits::top))->capture_default_str();
   c->add_option("--threads", o.threads, "worker threads (0 = all cores)")
-      ->transform(whole_number("--threads", 0, INT32_MAX))
+      ->transform(whole_number(graspmap::request_limits::threads))
       ->capture_default_str();
   c->add_option("--out", o.out, "output folder")->capture_default_str();
   c->add_option("--roi", o.roi, "candidates only inside XMIN YMIN ZMIN XMAX YMAX ZMAX (metres)")->expected(6);
@@ -72,15 +72,15 @@ void add_run_options(CLI::App* c, RunOptions& o) {
                 "zones no grasp may touch: material patterns 'foil_*,dish_*', a label CSV (i,j,k[,...]) or "
                 "box:X0,Y0,Z0,X1,Y1,Z1 (metres); repeatable");
   c->add_option("--nms-radius", o.nms_radius, "best-grasp suppression radius in metres (default W/2)")
-      ->transform(real_number("--nms-radius", Sign::NonNegative, "metres"));
+      ->transform(real_number(graspmap::request_limits::nms_radius));
   c->add_option("--normal-radius", o.normal_radius, "normal estimator neighbourhood in voxels")
-      ->transform(whole_number("--normal-radius", 2, 8))
+      ->transform(whole_number(graspmap::request_limits::normal_radius))
       ->capture_default_str();
   c->add_option("--plugin-dir", o.plugin_dirs, "extra plugin folder, searched first (repeatable)");
   c->add_option("--backend", o.backend,
                  "cpu (row spans on the grid), reference (plain octree walk), cuda (surface, probes and "
                  "metric formulas on the GPU) or mpi (plan under mpirun: the surface voxels split across ranks)")
-      ->transform(one_of("--backend", {"cpu", "reference", "cuda", "mpi"}))
+      ->transform(one_of("--backend", graspmap::backend_choices()))
       ->capture_default_str();
   c->add_flag("--quiet", o.quiet, "no progress bar and no summary");
 }
@@ -223,7 +223,7 @@ int main(int argc, char** argv) {
     if (speaks()) std::fprintf(stderr, "graspmap: interrupted; no output was written\n");
     return 3;
   } catch (const std::exception& e) {  // std::bad_alloc too (error_line)
-    if (speaks()) std::fprintf(stderr, "graspmap: error: %s\n", error_line(e).c_str());
+    if (speaks()) std::fprintf(stderr, "graspmap: error: %s\n", graspmap::error_line(e).c_str());
     return 1;
   }
   return 2;

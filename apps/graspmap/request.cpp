@@ -1,5 +1,6 @@
-#include <cmath>
 #include "request.hpp"
+
+#include <cmath>
 
 #include <csignal>
 #include <cstdio>
@@ -8,6 +9,7 @@
 
 #include "graspmap/core/memory_budget.hpp"
 #include "graspmap/io/atomic_file.hpp"
+#include "graspmap/plan/request_checks.hpp"
 
 namespace graspmap::app {
 
@@ -39,20 +41,19 @@ void report_plugin_notes(const PluginRegistry& reg, bool quiet) {
 }
 
 void validate_options(const RunOptions& o) {
-  if (o.rolls < 1 || o.rolls > 255) throw std::runtime_error("--rolls " + std::to_string(o.rolls) + " is out of range: use 1 to 255");
-  if (o.top < 1) throw std::runtime_error("--top must be at least 1");
-  if (o.threads < 0) throw std::runtime_error("--threads must be >= 0 (0 = all cores)");
-  if (!std::isfinite(o.standoff)) throw std::runtime_error("--standoff must be a finite number of metres");
-  if (!std::isnan(o.nms_radius) && !(o.nms_radius >= 0 && std::isfinite(o.nms_radius)))
-    throw std::runtime_error("--nms-radius must be a finite number >= 0 (metres)");
-  if (o.normal_radius < 2 || o.normal_radius > 8) throw std::runtime_error("--normal-radius must be 2 to 8 voxels");
-  if (!std::isnan(o.leaf) && !(o.leaf > 0 && std::isfinite(o.leaf))) throw std::runtime_error("--leaf must be a finite number > 0 (metres)");
-  if (!o.roi.empty()) {
-    for (double v : o.roi)
-      if (!std::isfinite(v)) throw std::runtime_error("--roi values must be finite");
-    if (o.roi[0] > o.roi[3] || o.roi[1] > o.roi[4] || o.roi[2] > o.roi[5])
-      throw std::runtime_error("--roi XMIN YMIN ZMIN XMAX YMAX ZMAX needs each min <= max");
-  }
+  RequestNumbers n;
+  n.rolls = o.rolls;
+  n.top = o.top;
+  n.threads = o.threads;
+  n.standoff = o.standoff;
+  n.nms_radius = o.nms_radius;
+  n.normal_radius = o.normal_radius;
+  n.leaf = o.leaf;
+  n.roi = o.roi;
+  if (!std::isnan(o.mass)) n.mass = o.mass;
+  n.density = o.density;
+  if (o.at.size() == 3) n.at = Vec3{o.at[0], o.at[1], o.at[2]};
+  check_request_numbers(n);
 }
 
 void start_run(const RunOptions& o) {
@@ -76,11 +77,7 @@ TargetSources target_sources(const RunOptions& o) {
   return t;
 }
 
-GridLayout layout_option(const std::string& name) {
-  const std::optional<GridLayout> layout = layout_from_name(name);
-  if (!layout) throw std::runtime_error("--layout '" + name + "' is not one of auto, dense, sparse");
-  return *layout;
-}
+GridLayout layout_option(const std::string& name) { return layout_named(name); }
 
 PlanRequest plan_request(const RunOptions& o, bool score) {
   PlanRequest q;
@@ -99,9 +96,7 @@ PlanRequest plan_request(const RunOptions& o, bool score) {
   q.nms_radius = o.nms_radius;
   q.normal_radius = o.normal_radius;
   q.layout = layout_option(o.layout);
-  const std::optional<PlanBackend> backend = plan_backend_from_name(o.backend);
-  if (!backend) throw std::runtime_error("--backend '" + o.backend + "' is not one of cpu, reference, cuda, mpi");
-  q.backend = *backend;
+  q.backend = backend_named(o.backend);
   q.plugin_dirs = o.plugin_dirs;
   q.output_folder = o.out;
   if (!std::isnan(o.mass)) q.mass = o.mass;

@@ -29,7 +29,7 @@
 #include "graspmap/surface.hpp"
 #include "graspmap/target.hpp"
 #include "graspmap/core/voxel_set.hpp"
-#include "export.hpp"
+#include "graspmap/plan/exporters.hpp"
 #include "options.hpp"
 #include "request.hpp"
 

@@ -16,10 +16,10 @@
 #include "graspmap/plan/mass_summary.hpp"
 #include "graspmap/plan/calibration.hpp"
 #include "graspmap/plan/plan.hpp"
+#include "graspmap/plan/plan_outputs.hpp"
 #include "graspmap/plan/plan_refused.hpp"
 #include "graspmap/pose.hpp"
-#include "error_text.hpp"
-#include "export.hpp"
+#include "graspmap/plan/error_text.hpp"
 #include "progress.hpp"
 #include "request.hpp"
 
@@ -28,112 +28,6 @@ namespace graspmap::app {
 using namespace graspmap::io;
 
 namespace {
-
-TargetMassRecord mass_record(const MassProperties& m, const RunOptions& o) {
-  TargetMassRecord r;
-  r.volume = m.volume;
-  r.mass = m.mass;
-  r.density = std::isnan(o.mass) ? o.density : m.mass / m.volume;
-  r.centre_of_mass = m.centre_of_mass;
-  for (size_t i = 0; i < 9; ++i) r.inertia[i] = m.inertia[i / 3][i % 3] + 0.0;  // + 0.0: a zero product of inertia is 0, not -0
-  const PrincipalInertia p = principal_inertia(m);
-  r.principal_moments = p.moments;
-  r.principal_axes = p.axes;
-  return r;
-}
-
-GraspsDocument base_document(const PreparedPlan& job, const RunOptions& o, const SelectedMetric& m,
-                             const SweepResult& r) {
-  GraspsDocument d;
-  d.version = GRASPMAP_VERSION;
-  d.threads = r.threads;
-  d.backend = o.backend;
-  const LayoutPlan& L = job.target.layout;
-  d.grid_layout = layout_name(job.target.grid.layout());
-  d.grid_bytes = job.target.grid.bytes();
-  d.dense_need = L.dense_need;
-  d.sparse_need = L.sparse_need;
-  d.budget = L.budget;
-  d.command = o.command;
-  d.input_sha256 = job.input_sha256;
-  d.source = job.target.source;
-  d.reader = job.target.reader;
-  d.leaf = job.target.leaf;
-  d.occupied = job.target.occupied;
-  d.surface = job.target.surface.voxels.size();
-  d.normal_estimator = normal_estimator_name();
-  NormalParams np;
-  np.radius = o.normal_radius;
-  d.normal_params = normal_estimator_params(np);
-  d.gripper = job.gripper;
-  d.metric = m.name;
-  d.metric_id = m.id;
-  d.params = m.params();
-  d.rolls = o.rolls;
-  d.standoff = o.standoff;
-  d.nms_radius = job.nms_radius;
-  d.top_k = o.top;
-  d.candidates = r.candidates();
-  d.s_load = job.target.seconds_load;
-  d.s_prepare = job.target.seconds_prepare;
-  d.s_score = r.seconds;
-  d.mass_properties = mass_record(job.mass, o);
-  return d;
-}
-
-GraspRecord record_of(const PreparedPlan& job, const SweepResult& r, const std::vector<double>& scores,
-                      const std::vector<uint8_t>& fragile, const RankedGrasp& best) {
-  const uint64_t c = best.candidate;
-  GraspRecord g;
-  g.rank = best.rank;
-  g.score = scores[c];
-  g.voxel = job.target.surface.voxels[r.voxels[c / r.rolls]];
-  g.frame = best.frame;
-  g.quaternion_wxyz = frame_quaternion(best.frame);
-  g.roll_index = uint32_t(c % r.rolls);
-  g.roll_deg = roll_degrees(g.roll_index, r.rolls);
-  g.terms = r.terms[c];
-  if (!fragile.empty()) g.fragile = fragile[c];
-  g.com_distance = closing_line_distance(job.mass.centre_of_mass, best.frame, job.gripper);
-  return g;
-}
-
-MapPlyData map_data(const PreparedPlan& job, const RunOptions& o, const SelectedMetric& m,
-                    const SweepResult& r, const std::vector<double>& scores, const MapValues& mv) {
-  MapPlyData d;
-  d.leaf = job.target.leaf;
-  d.rolls = r.rolls;
-  for (uint32_t si : r.voxels) {
-    d.voxels.push_back(job.target.surface.voxels[si]);
-    d.normals.push_back(job.target.surface.normals[si]);
-  }
-  if (!job.target.surface_label.empty()) {
-    d.label_names = job.target.label_names;
-    for (uint32_t si : r.voxels) d.label.push_back(job.target.surface_label[si]);
-  }
-  d.value = mv.value;
-  d.best_roll = mv.best_roll;
-  d.roll_scores = scores;
-  auto& c = d.comments;
-  c.push_back({"metric", m.name});
-  c.push_back({"metric_id", std::to_string(m.id)});
-  c.push_back({"resolution", exact_text(job.target.leaf)});
-  for (const auto& kv : m.params()) c.push_back({kv.first, exact_text(kv.second)});
-  c.push_back({"gripper", job.gripper.name});
-  c.push_back({"gripper_width", exact_text(job.gripper.width)});
-  c.push_back({"gripper_depth", exact_text(job.gripper.depth)});
-  c.push_back({"gripper_thickness", exact_text(job.gripper.thickness)});
-  c.push_back({"rolls", std::to_string(r.rolls)});
-  c.push_back({"standoff", exact_text(o.standoff)});
-  c.push_back({"nms_radius", exact_text(job.nms_radius)});
-  c.push_back({"normal_estimator", normal_estimator_name()});
-  NormalParams np;
-  np.radius = o.normal_radius;
-  for (const auto& kv : normal_estimator_params(np)) c.push_back({"normal_" + kv.first, exact_text(kv.second)});
-  c.push_back({"source", job.target.source});
-  c.push_back({"colormap", "viridis"});
-  return d;
-}
 
 void print_sweep_notes(const SweepResult& r, bool quiet) {
   if (quiet) return;
@@ -234,43 +128,29 @@ int run_plan(const RunOptions& o) {
   if (status >= 0) return status;
   gather_blocks(r, planner->prepared().candidates);
   if (!mpi_root()) return 0;
+  const PlanRequest planner_request = planner->request();
   const PlanResult result = std::move(*planner).finish(std::move(r));
   const PreparedPlan& job = *result.prepared;
   if (!o.quiet) print_plan_summary(job, result.sweep, o);
   if (!o.quiet && job.fragile) print_fragile_summary(*job.fragile, result);
   std::vector<const LoadedPlugin*> exporters = select_exporters(*job.plugins, o.formats);
   PendingOutputs pending;
-  for (size_t m = 0; m < job.metrics.size(); ++m) {
+  const std::vector<GraspsDocument> docs =
+      export_plan(result, planner_request, PlanOutputContext{o.command, curves}, exporters, o.out, pending);
+  for (size_t m = 0; m < job.metrics.size() && !o.quiet; ++m) {
     const SelectedMetric& met = job.metrics[m];
-    const std::vector<double>& scores = result.sweep.scores[m];
-    const std::string dir = job.metrics.size() > 1 ? o.out + "/" + met.name : o.out;
-    make_output_dirs(dir);
-    GraspsDocument doc = base_document(job, o, met, result.sweep);
-    doc.computed_terms = computed_terms(job.setup);
-    std::vector<uint32_t> grasp_map_index;
-    for (const RankedGrasp& g : result.metrics[m].grasps) {
-      doc.grasps.push_back(record_of(job, result.sweep, scores, result.fragile, g));
-      grasp_map_index.push_back(uint32_t(g.candidate / result.sweep.rolls));
-    }
-    MapPlyData ply = map_data(job, o, met, result.sweep, scores, result.metrics[m].map);
-    ply.fragile = result.fragile_voxel;
-    if (!curves.empty()) {
-      ply.p_success = success_probabilities(*curves[m], ply.value);
-      for (GraspRecord& g : doc.grasps) g.p_success = sim::calibrated_probability(curves[m]->steps, g.score);
-    }
-    run_exporters(exporters, doc, ply, grasp_map_index, dir, pending);
-    if (!o.quiet) {
-      size_t positive = 0;
-      for (double v : ply.value) positive += v > 0;
-      std::printf("\nmetric   %s (%d): %zu of %zu mapped voxels score above 0; best grasps\n", met.name.c_str(),
-                  met.id, positive, ply.value.size());
-      std::printf("  rank  score     position (m)                        roll\n");
-      for (const GraspRecord& g : doc.grasps)
-        std::printf("  %4u  %.6f  (%9.4f, %9.4f, %9.4f)  %6.1f deg%s\n", g.rank, g.score, g.frame.o.x,
-                    g.frame.o.y, g.frame.o.z, g.roll_deg,
-                    g.p_success >= 0 ? ("  p_success " + number_text(g.p_success)).c_str() : "");
-      if (doc.grasps.empty()) std::printf("  (no candidate scored above 0)\n");
-    }
+    const GraspsDocument& doc = docs[m];
+    const std::vector<double>& value = result.metrics[m].map.value;
+    size_t positive = 0;
+    for (double v : value) positive += v > 0;
+    std::printf("\nmetric   %s (%d): %zu of %zu mapped voxels score above 0; best grasps\n", met.name.c_str(),
+                met.id, positive, value.size());
+    std::printf("  rank  score     position (m)                        roll\n");
+    for (const GraspRecord& g : doc.grasps)
+      std::printf("  %4u  %.6f  (%9.4f, %9.4f, %9.4f)  %6.1f deg%s\n", g.rank, g.score, g.frame.o.x,
+                  g.frame.o.y, g.frame.o.z, g.roll_deg,
+                  g.p_success >= 0 ? ("  p_success " + number_text(g.p_success)).c_str() : "");
+    if (doc.grasps.empty()) std::printf("  (no candidate scored above 0)\n");
   }
   // Every file of every exporter and metric at once: an exporter's failure or
   // an interrupt before this point leaves all the old files in place.
@@ -289,20 +169,13 @@ int run_plan(const RunOptions& o) {
 namespace {
 
 // The facade's refusals of the point, worded with the command's --at.
-void prepare_at_point(Planner& planner, const RunOptions& o, const std::string& at_text) {
+void prepare_at_point(Planner& planner) {
   try {
     planner.prepare();
   } catch (const PointOutsideGrid& e) {
-    throw std::runtime_error("local: " + at_text + " lies outside the target's grid [" + number_text(e.lo.x) + ", " +
-                             number_text(e.hi.x) + "] x [" + number_text(e.lo.y) + ", " + number_text(e.hi.y) +
-                             "] x [" + number_text(e.lo.z) + ", " + number_text(e.hi.z) +
-                             "] m (its occupied voxels grown by the gripper's margin); give a point on or near "
-                             "the target (see `graspmap info`)");
+    throw std::runtime_error(point_line(e, *planner.request().at));
   } catch (const PointNotOnSurface& e) {
-    const Vec3& c = e.nearest;
-    throw std::runtime_error("the point (" + number_text(o.at[0]) + ", " + number_text(o.at[1]) + ", " +
-                             number_text(o.at[2]) + ") is not in a surface voxel; the nearest surface voxel's centre is (" +
-                             exact_text(c.x) + ", " + exact_text(c.y) + ", " + exact_text(c.z) + ")");
+    throw std::runtime_error(point_line(e, *planner.request().at));
   }
 }
 
@@ -327,17 +200,13 @@ void print_local(const GraspsDocument& doc, const Index3& v, const std::string& 
 int run_local(const RunOptions& o) {
   if (o.backend == "mpi")
     throw std::runtime_error("--backend mpi is for plan: local scores the rolls of one voxel; use --backend cpu");
-  const std::string at_text = "--at " + number_text(o.at[0]) + " " + number_text(o.at[1]) + " " + number_text(o.at[2]);
-  for (double x : o.at)
-    if (!std::isfinite(x))
-      throw std::runtime_error("local: " + at_text + " is not a finite point; give X Y Z in metres, on or near the target");
   start_run(o);
   CommandObserver observer(o.quiet);
   std::optional<ProgressBar> bar;
   PlanHooks hooks = command_hooks(observer);
   hooks.progress = progress_to(bar);
   Planner planner(plan_request(o, true), std::move(hooks));
-  prepare_at_point(planner, o, at_text);
+  prepare_at_point(planner);
   bar.emplace(!o.quiet && isatty(2));
   SweepResult r = planner.sweep(planner.prepared().candidates);
   print_sweep_notes(r, o.quiet);
@@ -345,22 +214,13 @@ int run_local(const RunOptions& o) {
     std::fprintf(stderr, "graspmap: interrupted; no output was written\n");
     return 3;
   }
+  const PlanRequest request = planner.request();
   const PlanResult result = std::move(planner).finish(std::move(r));
   const PreparedPlan& job = *result.prepared;
   const Index3 v = job.target.surface.voxels[job.candidates.at(0)];
-  for (size_t m = 0; m < job.metrics.size(); ++m) {
-    const SelectedMetric& met = job.metrics[m];
-    const std::string dir = job.metrics.size() > 1 ? o.out + "/" + met.name : o.out;
-    make_output_dirs(dir);
-    GraspsDocument doc = base_document(job, o, met, result.sweep);
-    doc.computed_terms = computed_terms(job.setup);
-    doc.local = true;
-    doc.at = {o.at[0], o.at[1], o.at[2]};
-    for (const RankedGrasp& g : result.metrics[m].grasps)
-      doc.grasps.push_back(record_of(job, result.sweep, result.sweep.scores[m], result.fragile, g));
-    write_grasps_json(dir + "/grasps.json", doc);
-    if (!o.quiet) print_local(doc, v, met.name, dir);
-  }
+  const std::vector<GraspsDocument> docs = write_local_outputs(result, request, PlanOutputContext{o.command, {}}, o.out);
+  for (size_t m = 0; m < job.metrics.size() && !o.quiet; ++m)
+    print_local(docs[m], v, job.metrics[m].name, metric_folder(result, o.out, m));
   return 0;
 }
 

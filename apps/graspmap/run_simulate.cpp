@@ -14,8 +14,6 @@
 
 #include "graspmap/core/cancel.hpp"
 #include "graspmap/core/text.hpp"
-#include "graspmap/io/atomic_file.hpp"
-#include "export.hpp"
 #include "options.hpp"
 #include "progress.hpp"
 #include "request.hpp"
@@ -40,16 +38,7 @@ namespace {
 SimulateRequest simulate_request(const RunOptions& o) {
   if (o.backend == "mpi")
     throw std::runtime_error("--backend mpi is for plan: simulate runs its trials in one process; use --backend cpu");
-  SimulateRequest q;
-  q.plan = plan_request(o, true);
-  q.candidates = o.candidates;
-  q.seed = o.seed;
-  for (const std::string& a : o.trial_params) q.protocol.set_assignment(a);
-  // --mass and --density are the protocol's mass and density; a trial
-  // parameter of either stands where the flag is not given.
-  if (std::isnan(o.mass) && q.protocol.mass) q.plan.mass = q.protocol.mass;
-  if (o.density == PlanRequest{}.density) q.plan.density = q.protocol.density;
-  return q;
+  return simulate_request_of(plan_request(o, true), o.trial_params, o.candidates, o.seed);
 }
 
 void print_summary(const SimulateResult& s) {
@@ -86,22 +75,11 @@ int run_simulate(const RunOptions& o) {
   run.version = GRASPMAP_VERSION;
   run.command = o.command;
   run.top = o.top;
-  make_output_dirs(o.out);
-  std::vector<std::unique_ptr<io::AtomicFile>> files;
-  auto add = [&](const std::string& name, const std::string& bytes) {
-    files.push_back(std::make_unique<io::AtomicFile>(o.out + "/" + name));
-    files.back()->write(bytes.data(), bytes.size());
-  };
-  add("trials.json", encode_trials_json(result, run));
-  add("trials.csv", encode_trials_csv(result));
-  add("summary.json", encode_summary_json(result, run));
-  add("calibration.png", encode_calibration_png(result));
-  if (interrupted()) throw Interrupted();
-  for (auto& f : files) f->commit();
+  const std::vector<std::string> paths = write_trial_outputs(result, run, o.out, &interrupted());
   if (!o.quiet) {
     print_summary(result);
     std::printf("\nwrote\n");
-    for (auto& f : files) std::printf("  %s\n", f->destination().c_str());
+    for (const std::string& p : paths) std::printf("  %s\n", p.c_str());
   }
   return 0;
 }

@@ -24,7 +24,7 @@ void add_layout_flags(CLI::App* c, std::string& layout, uint64_t& max_memory) {
   c->add_option("--layout", layout,
                 "grid layout: dense (bit-packed box), sparse (only the 64x8x8 bricks holding voxels) or auto "
                 "(dense when it fits --max-memory, else sparse); the maps are identical")
-      ->transform(one_of("--layout", {"auto", "dense", "sparse"}))
+      ->transform(one_of("--layout", layout_choices()))
       ->capture_default_str();
   c->add_option_function<std::string>(
        "--max-memory", [&max_memory](const std::string& v) { max_memory = parse_bytes(v); },

@@ -76,7 +76,8 @@ void sweep_on_host(const SweepInput& in, SweepResult& r, int64_t cpu_ns_before, 
     uint64_t my_templated = 0;
 #pragma omp for schedule(dynamic, 1)
     for (int64_t j = 0; j < jobs; ++j) {
-      if (error.skips(j)) continue;
+      // Cancelled: the voxel loop below skips every voxel, so no job is needed.
+      if (error.skips(j) || (opt.cancel && opt.cancel->load(std::memory_order_relaxed))) continue;
       error.run(j, [&] { job(j); });
     }
 #pragma omp for schedule(dynamic, 16) nowait

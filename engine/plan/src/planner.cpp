@@ -38,7 +38,7 @@ void load_and_prepare(PreparedPlan& p, const PlanRequest& q, const PlanHooks& ho
   if (q.score) p.metrics = select_metrics(*p.plugins, q.metrics, q.params);
 
   const auto t0 = std::chrono::steady_clock::now();
-  GripperChoice gripper(q.gripper);
+  GripperChoice gripper = q.gripper_given ? GripperChoice(*q.gripper_given) : GripperChoice(q.gripper);
   LoadedTargets loaded = load_targets(*p.plugins, q.target, &gripper.region(), [seen](const std::string& why) {
     if (seen) seen->default_leaf_chosen(why);
   });

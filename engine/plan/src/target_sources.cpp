@@ -61,6 +61,16 @@ void read_and_merge(const PluginRegistry& reg, const TargetSources& t,
   if (sources.size() > 1) out.set.info["views"] = std::to_string(sources.size()) + " merged (shared frame)";
 }
 
+// A hash of the voxels themselves (leaf and boxes, in order): what stands for
+// the input file's hash when the voxels came in memory.
+std::string voxels_sha256(const VoxelSet& set) {
+  std::string bytes = exact_text(set.leaf) + "\n";
+  for (const VoxelBox& b : set.boxes)
+    bytes += std::to_string(b.min.i) + " " + std::to_string(b.min.j) + " " + std::to_string(b.min.k) + " " +
+             std::to_string(b.size[0]) + " " + std::to_string(b.size[1]) + " " + std::to_string(b.size[2]) + "\n";
+  return io::string_sha256(bytes);
+}
+
 }  // namespace
 
 bool reader_voxelises(const std::string& name) { return name == "mesh" || name == "cloud"; }
@@ -82,6 +92,14 @@ LoadedTargets load_targets(const PluginRegistry& reg, const TargetSources& t, co
                            const std::function<void(const std::string& why)>& chose_leaf) {
   using R = PlanRefused::Reason;
   const std::vector<std::string>& sources = t.sources;
+  if (t.given_voxels) {
+    LoadedTargets given;
+    given.set = *t.given_voxels;
+    given.reader = "memory";
+    given.source = t.source_name;
+    given.sha256 = voxels_sha256(given.set);
+    return given;
+  }
   if (!std::isnan(t.leaf) && t.voxels > 0) throw PlanRefused(R::LeafAndVoxelCount);
   if (!std::isnan(t.scale) && !(t.scale > 0 && std::isfinite(t.scale))) throw PlanRefused(R::ScaleNotPositive);
   LoadedTargets out;
@@ -107,6 +125,7 @@ LoadedTargets load_targets(const PluginRegistry& reg, const TargetSources& t, co
     read_and_merge(reg, t, opts, out);
   }
   out.sha256 = source_sha256(sources);
+  if (!t.source_name.empty()) out.source = t.source_name;
   return out;
 }
 

@@ -14,6 +14,8 @@ class GripperChoice {
  public:
   // A preset name or a gripper file; throws for an unknown name or a bad file.
   explicit GripperChoice(const std::string& preset_or_file);
+  // A gripper given in metres (validated, as a file's).
+  explicit GripperChoice(Gripper given);
   // The name and region (a file's body too): enough for default_leaf.
   const Gripper& region() const { return gripper_; }
   // The gripper at leaf size `leaf`; the choice is spent.

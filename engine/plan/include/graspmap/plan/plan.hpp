@@ -40,6 +40,7 @@ std::optional<PlanBackend> plan_backend_from_name(const std::string& name);
 struct PlanRequest {
   TargetSources target;
   std::string gripper = "robotiq-2f85";  // preset or gripper file
+  std::optional<Gripper> gripper_given;  // a box gripper in metres instead of `gripper`
   bool score = true;                     // false: prepare the target only (no metric is selected)
   std::string metrics = "7";             // names or numbers, comma separated
   std::vector<std::string> params;       // metric parameters, NAME=VALUE each

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,10 @@ struct TargetSources {
   std::string transform;        // affine map after units and scale: 3, 12 or 16 numbers
   bool register_views = false;  // align several cloud views to the first (ICP)
   std::vector<std::string> options;  // extra reader options, "KEY=VALUE" each
+  std::string source_name;      // what the outputs call the sources; empty: the sources, ';'-joined
+  // Voxels handed over in memory (a caller's array) instead of reading the
+  // sources: no reader runs, the leaf is theirs.
+  std::shared_ptr<const VoxelSet> given_voxels;
 };
 
 // Readers that voxelise continuous geometry and so take a leaf size (the

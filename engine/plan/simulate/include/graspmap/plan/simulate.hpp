@@ -49,6 +49,13 @@ struct SimulateHooks {
   std::function<void(size_t, size_t)> trial_progress;  // (trials done, total), from one thread
 };
 
+// A simulate request over a plan's: the trial parameters (NAME=VALUE, spec
+// section 2) set on the protocol, whose mass and density stand where the
+// plan's request gives none (no mass; the default density). Throws for a bad
+// assignment.
+SimulateRequest simulate_request_of(PlanRequest plan, const std::vector<std::string>& trial_params,
+                                    std::string candidates, uint64_t seed);
+
 // The candidates of spec section 3 from a finished plan, in trial order:
 // `best` the top grasps of each metric in metric then rank order, repeats
 // dropped; `sample:N` stratified by the first metric's map score, each voxel

@@ -4,6 +4,7 @@
 // run, seconds and trials_per_second.
 #pragma once
 
+#include <atomic>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,12 @@ struct TrialsRun {
   std::vector<std::string> command;   // argv
   uint32_t top = 10;                  // K of success_rate_top_k
 };
+
+// trials.json, trials.csv, summary.json and calibration.png in `folder`,
+// made first; all renamed into place only once every one is written and
+// `cancel` (may be null) is not set (else Interrupted). Returns their paths.
+std::vector<std::string> write_trial_outputs(const SimulateResult& s, const TrialsRun& run, const std::string& folder,
+                                             const std::atomic<bool>* cancel);
 
 std::string encode_trials_json(const SimulateResult& s, const TrialsRun& run);
 std::string encode_trials_csv(const SimulateResult& s);

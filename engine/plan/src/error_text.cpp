@@ -1,13 +1,14 @@
-#include "error_text.hpp"
+#include "graspmap/plan/error_text.hpp"
 
 #include <new>
 
+#include "graspmap/core/text.hpp"
 #include "graspmap/grid_layout.hpp"
 #include "graspmap/plan/plan_refused.hpp"
 #include "graspmap/plugin_errors.hpp"
 #include "graspmap/resource_guard.hpp"
 
-namespace graspmap::app {
+namespace graspmap {
 
 namespace {
 
@@ -85,4 +86,20 @@ std::string error_line(const std::exception& e) {
   return plugin_line(e);
 }
 
-}  // namespace graspmap::app
+std::string point_line(const PointOutsideGrid& e, const Vec3& at) {
+  return "local: --at " + number_text(at.x) + " " + number_text(at.y) + " " + number_text(at.z) +
+         " lies outside the target's grid [" + number_text(e.lo.x) + ", " + number_text(e.hi.x) + "] x [" +
+         number_text(e.lo.y) + ", " + number_text(e.hi.y) + "] x [" + number_text(e.lo.z) + ", " +
+         number_text(e.hi.z) +
+         "] m (its occupied voxels grown by the gripper's margin); give a point on or near the target (see "
+         "`graspmap info`)";
+}
+
+std::string point_line(const PointNotOnSurface& e, const Vec3& at) {
+  const Vec3& c = e.nearest;
+  return "the point (" + number_text(at.x) + ", " + number_text(at.y) + ", " + number_text(at.z) +
+         ") is not in a surface voxel; the nearest surface voxel's centre is (" + exact_text(c.x) + ", " +
+         exact_text(c.y) + ", " + exact_text(c.z) + ")";
+}
+
+}  // namespace graspmap

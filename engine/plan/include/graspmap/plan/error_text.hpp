@@ -5,7 +5,10 @@
 #include <exception>
 #include <string>
 
-namespace graspmap::app {
+#include "graspmap/core/geometry.hpp"
+#include "graspmap/plan/plan_refused.hpp"
+
+namespace graspmap {
 
 // The line after "graspmap: error: " for any exception that reached a command.
 std::string error_line(const std::exception& e);
@@ -13,4 +16,9 @@ std::string error_line(const std::exception& e);
 // The line for a std::bad_alloc that reached a command (every rank's).
 const char* out_of_memory_line();
 
-}  // namespace graspmap::app
+// The refusals of a one-voxel request's point `at` (PlanRequest::at), worded
+// with the command's --at.
+std::string point_line(const PointOutsideGrid& e, const Vec3& at);
+std::string point_line(const PointNotOnSurface& e, const Vec3& at);
+
+}  // namespace graspmap

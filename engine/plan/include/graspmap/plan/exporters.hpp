@@ -12,7 +12,7 @@
 #include "graspmap/io/map_ply.hpp"
 #include "graspmap/plugin_host.hpp"
 
-namespace graspmap::app {
+namespace graspmap {
 
 // The exporters of a --formats list ("" or "all": every format found, in the
 // order ply, ot, csv, png, html, others, json last). Throws for an unknown
@@ -51,4 +51,4 @@ void run_exporters(const std::vector<const LoadedPlugin*>& exporters, io::Grasps
                    const io::MapPlyData& map, const std::vector<uint32_t>& grasp_map_index,
                    const std::string& dir, PendingOutputs& pending);
 
-}  // namespace graspmap::app
+}  // namespace graspmap

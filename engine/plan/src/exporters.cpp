@@ -1,4 +1,4 @@
-#include "export.hpp"
+#include "graspmap/plan/exporters.hpp"
 
 #include <sys/stat.h>
 
@@ -10,7 +10,7 @@
 
 #include "graspmap/io/atomic_file.hpp"
 
-namespace graspmap::app {
+namespace graspmap {
 
 namespace {
 
@@ -280,4 +280,4 @@ void run_exporters(const std::vector<const LoadedPlugin*>& exporters, io::Grasps
   }
 }
 
-}  // namespace graspmap::app
+}  // namespace graspmap
