@@ -30,6 +30,13 @@ PACKAGES+=(
 # already installed (NodeSource's nodejs bundles npm and conflicts with Debian's).
 command -v npm >/dev/null 2>&1 || PACKAGES+=(nodejs npm)
 
+# The Python module (python/, docs/python.md) and its tests and example:
+PACKAGES+=(
+  python3-dev pybind11-dev python3-numpy  # the module: headers, bindings, arrays
+  python3-pytest python3-matplotlib       # its tests (ctest python_module) and docs/examples/plan_satellite.py
+  python3-setuptools python3-pip python3-venv  # pip install --no-build-isolation . into a venv
+)
+
 # Fuzzing and sanitizers (tests/fuzz, scripts/fuzz.sh, scripts/sanitize.sh):
 PACKAGES+=(
   clang                # the libFuzzer targets are built with clang (14 on Debian 12)
