@@ -104,11 +104,11 @@ add_subdirectory(engine/plan)          # above the engine and io
 add_subdirectory(engine/backends/mpi)
 add_subdirectory(plugins)
 add_subdirectory(apps)
-add_subdirectory(python)               # optional: pybind11, Python headers, numpy
 if(GRASPMAP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+add_subdirectory(python)               # optional: pybind11, Python headers, numpy; after enable_testing for its test
 if(GRASPMAP_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
