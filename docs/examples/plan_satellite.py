@@ -34,15 +34,16 @@ positive = res.scores[res.scores > 0]
 ax.hist(positive, bins=40, color="#3b528b")
 ax.set_xlabel("score (all rolls, > 0)")
 ax.set_ylabel("candidates")
-ax.set_title(f"{res.metrics[0].name}: {len(positive)} of {res.scores.size} candidates above 0")
+ax.set_title(f"{res.metrics[0].name}: {len(positive)} of {res.scores.size} above 0", fontsize=10)
 
 ax = fig.add_subplot(1, 2, 2, projection="3d")
 c = res.centres
-ax.scatter(c[:, 0], c[:, 1], c[:, 2], c=res.map, cmap="viridis", s=2, alpha=0.4)
-for pose, score in zip(g.pose, g.score):
+ax.scatter(c[:, 0], c[:, 1], c[:, 2], c=res.map, cmap="viridis", s=1, alpha=0.08)
+for pose in g.pose:  # an arrow along the approach (column 1) ending at the grasp's origin (column 3)
     o, approach = pose[:3, 3], pose[:3, 1]
-    ax.quiver(*(o - 0.1 * approach), *(0.1 * approach), color="crimson", linewidth=1.5)
-ax.set_title(f"the {len(g)} best grasps (approach arrows)")
+    ax.quiver(*(o - 0.5 * approach), *(0.5 * approach), color="crimson", linewidth=2)
+ax.scatter(g.pose[:, 0, 3], g.pose[:, 1, 3], g.pose[:, 2, 3], color="crimson", s=30, depthshade=False)
+ax.set_title(f"the {len(g)} best grasps (approach arrows) over the map", fontsize=10)
 ax.set_xlabel("x (m)")
 ax.set_ylabel("y (m)")
 ax.set_zlabel("z (m)")
