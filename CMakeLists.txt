@@ -108,6 +108,7 @@ if(GRASPMAP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+add_subdirectory(python)               # optional: pybind11, Python headers, numpy; after enable_testing for its test
 if(GRASPMAP_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

@@ -49,7 +49,7 @@ void load_and_prepare(PreparedPlan& p, const PlanRequest& q, const PlanHooks& ho
   plan_detail::check_depths(q.depths);
 
   const auto t0 = std::chrono::steady_clock::now();
-  GripperChoice gripper(q.gripper);
+  GripperChoice gripper = q.gripper_given ? GripperChoice(*q.gripper_given) : GripperChoice(q.gripper);
   LoadedTargets loaded = load_targets(*p.plugins, q.target, &gripper.region(), [seen](const std::string& why) {
     if (seen) seen->default_leaf_chosen(why);
   });
