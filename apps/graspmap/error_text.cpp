@@ -25,6 +25,8 @@ std::string refusal_line(const PlanRefused& e) {
       return "--register aligns point clouds: the targets must be read by the cloud reader, not '" + s + "'";
     case R::NoSurfaceVoxel: return "the target has no surface voxel";
     case R::NoSurfaceVoxelInRoi: return "no surface voxel lies inside --roi; widen it (see `graspmap info`)";
+    case R::NoCandidateAfterFilters:
+      return "--approach-cone and --reach leave no candidate; widen the cone's angle or the reach radius";
   }
   return e.what();
 }

@@ -80,7 +80,28 @@ struct ViewStorage {
   gm_mass_properties mass{};
   std::vector<double> com_distance;
   std::vector<double> grasp_p_success;
+  std::vector<uint32_t> grasp_corridor;
 };
+
+void put_corridor_and_filters(ViewStorage& st, const io::GraspsDocument& d) {
+  gm_run_view& v = st.v;
+  if (d.approach_clearance > 0) {
+    v.approach_clearance = d.approach_clearance;
+    v.corridor_candidates_failed = d.corridor_failed;
+    for (const io::GraspRecord& r : d.grasps) st.grasp_corridor.push_back(uint32_t(r.corridor_collisions));
+    v.grasp_corridor_collisions = st.grasp_corridor.data();
+  }
+  const io::CandidateFiltersRecord& f = d.filters;
+  v.has_approach_cone = f.cone;
+  for (int a = 0; a < 3; ++a) v.approach_cone_axis[a] = f.cone_axis[a], v.reach_centre[a] = f.reach_centre[a];
+  v.approach_cone_deg = f.cone_deg;
+  v.approach_cone_filtered = f.cone_filtered;
+  v.has_reach = f.reach;
+  v.reach_radius = f.reach_radius;
+  v.reach_filtered = f.reach_filtered;
+  v.candidates_filtered = f.filtered;
+  v.grasps_are_route = d.grasps_are_route;
+}
 
 void put_mass_properties(ViewStorage& st, const io::GraspsDocument& d) {
   if (!d.mass_properties) return;
@@ -188,6 +209,7 @@ void build_view(ViewStorage& st, const io::GraspsDocument& d, const io::MapPlyDa
   v.grasp_fragile = v.voxel_fragile && st.grasp_fragile.size() == d.grasps.size() ? st.grasp_fragile.data() : nullptr;
   v.output_folder = dir.c_str();
   put_mass_properties(st, d);
+  put_corridor_and_filters(st, d);
   if (!m.p_success.empty()) {
     for (const io::GraspRecord& r : d.grasps) st.grasp_p_success.push_back(r.p_success);
     v.p_success = m.p_success.data();

@@ -71,6 +71,10 @@ void add_run_options(CLI::App* c, RunOptions& o) {
   c->add_option("--fragile", o.fragile,
                 "zones no grasp may touch: material patterns 'foil_*,dish_*', a label CSV (i,j,k[,...]) or "
                 "box:X0,Y0,Z0,X1,Y1,Z1 (metres); repeatable");
+  c->add_option("--approach-clearance", o.approach_clearance,
+                "metres every body box must sweep back along -approach through free voxels (0: off)")
+      ->transform(real_number("--approach-clearance", Sign::NonNegative, "metres"))
+      ->capture_default_str();
   c->add_option("--nms-radius", o.nms_radius, "best-grasp suppression radius in metres (default W/2)")
       ->transform(real_number("--nms-radius", Sign::NonNegative, "metres"));
   c->add_option("--normal-radius", o.normal_radius, "normal estimator neighbourhood in voxels")
@@ -108,6 +112,11 @@ int main(int argc, char** argv) {
                    "output formats, comma separated: ply,ot,json,csv,png,html (default: every exporter found)");
   plan->add_option("--calibration", plan_o.calibration,
                    "cal.json of `graspmap calibrate`: adds p_success (of the best roll's score) to the outputs");
+  plan->add_option("--approach-cone", plan_o.approach_cone,
+                   "AX AY AZ DEG: only candidates whose approach lies within DEG degrees of the direction")
+      ->expected(4);
+  plan->add_option("--reach", plan_o.reach, "X Y Z R: only candidates whose origin lies within R m of the point")
+      ->expected(4);
   auto* local = app.add_subcommand("local", "score every roll of the voxel at one point");
   add_run_options(local, local_o);
   local->add_option("--at", local_o.at, "X Y Z of the point (metres)")->expected(3)->required();
@@ -134,6 +143,7 @@ int main(int argc, char** argv) {
   add_mass_options(info, info_o);
   auto* bench = add_bench_command(app);
   auto* calibrate = add_calibrate_command(app);
+  auto* route = add_route_command(app);
   RunOptions vox_o;  // `graspmap voxelize` (run_voxelize.cpp)
   auto* vox = app.add_subcommand("voxelize", "mesh or point cloud in, OctoMap .bt out (binvox + binvox2bt in one)");
   vox->add_option("input", vox_o.targets, "mesh or cloud file(s); several are merged")->required();
@@ -217,6 +227,7 @@ int main(int argc, char** argv) {
     if (*info) return info_o.command = cmd, run_info(info_o);
     if (*bench) return run_bench();
     if (*calibrate) return run_calibrate();
+    if (*route) return run_route();
     if (*depth) return run_depthmap(depth_o);
   } catch (const graspmap::Interrupted&) {  // SIGINT/SIGTERM during the preparation
     graspmap::io::remove_pending_temporaries();

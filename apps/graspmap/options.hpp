@@ -22,6 +22,9 @@ struct RunOptions {
   std::string backend = "cpu";      // cpu | reference | cuda | mpi (plan only, ranks.hpp)
   bool quiet = false;
   std::vector<std::string> fragile;  // --fragile values (repeatable)
+  double approach_clearance = 0;    // --approach-clearance L, metres; 0: no corridor
+  std::vector<double> approach_cone;  // plan only: --approach-cone AX AY AZ DEG
+  std::vector<double> reach;          // plan only: --reach X Y Z R
   std::vector<double> roi;          // xmin ymin zmin xmax ymax zmax
   double nms_radius = NAN;          // default W/2
   int normal_radius = 5;             // NormalParams{}.radius
@@ -95,5 +98,9 @@ int run_bench();
 // `graspmap calibrate` (run_calibrate.cpp): the same pattern.
 CLI::App* add_calibrate_command(CLI::App& app);
 int run_calibrate();
+
+// `graspmap route` (run_route.cpp): the same pattern.
+CLI::App* add_route_command(CLI::App& app);
+int run_route();
 
 }  // namespace graspmap::app

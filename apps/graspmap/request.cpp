@@ -82,6 +82,36 @@ GridLayout layout_option(const std::string& name) {
   return *layout;
 }
 
+namespace {
+
+// --approach-cone AX AY AZ DEG and --reach X Y Z R, each refused in one line
+// when it does not describe a cone or a sphere.
+CandidateFilters candidate_filters(const RunOptions& o) {
+  CandidateFilters f;
+  auto finite = [](const std::vector<double>& v) {
+    for (double x : v)
+      if (!std::isfinite(x)) return false;
+    return true;
+  };
+  if (!o.approach_cone.empty()) {
+    const std::vector<double>& c = o.approach_cone;
+    const Vec3 axis{c[0], c[1], c[2]};
+    if (!finite(c) || !(norm(axis) > 0) || c[3] < 0 || c[3] > 180)
+      throw std::runtime_error("--approach-cone needs a direction AX AY AZ other than 0 0 0 and an angle DEG in "
+                               "[0, 180] degrees, all finite");
+    f.cone = ApproachCone{axis, c[3]};
+  }
+  if (!o.reach.empty()) {
+    const std::vector<double>& r = o.reach;
+    if (!finite(r) || r[3] < 0)
+      throw std::runtime_error("--reach needs a finite point X Y Z and a radius R >= 0 in metres");
+    f.reach = ReachSphere{{r[0], r[1], r[2]}, r[3]};
+  }
+  return f;
+}
+
+}  // namespace
+
 PlanRequest plan_request(const RunOptions& o, bool score) {
   PlanRequest q;
   q.target = target_sources(o);
@@ -96,6 +126,8 @@ PlanRequest plan_request(const RunOptions& o, bool score) {
   if (!o.roi.empty()) q.roi = Box{{o.roi[0], o.roi[1], o.roi[2]}, {o.roi[3], o.roi[4], o.roi[5]}};
   if (!o.at.empty()) q.at = Vec3{o.at[0], o.at[1], o.at[2]};
   for (const std::string& f : o.fragile) add_fragile_spec(q.fragile, f);
+  q.approach_clearance = o.approach_clearance;
+  q.filters = candidate_filters(o);
   q.nms_radius = o.nms_radius;
   q.normal_radius = o.normal_radius;
   q.layout = layout_option(o.layout);

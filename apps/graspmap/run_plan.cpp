@@ -82,7 +82,8 @@ GraspsDocument base_document(const PreparedPlan& job, const RunOptions& o, const
 }
 
 GraspRecord record_of(const PreparedPlan& job, const SweepResult& r, const std::vector<double>& scores,
-                      const std::vector<uint8_t>& fragile, const RankedGrasp& best) {
+                      const PlanResult& result, const RankedGrasp& best) {
+  const std::vector<uint8_t>& fragile = result.fragile;
   const uint64_t c = best.candidate;
   GraspRecord g;
   g.rank = best.rank;
@@ -94,8 +95,32 @@ GraspRecord record_of(const PreparedPlan& job, const SweepResult& r, const std::
   g.roll_deg = roll_degrees(g.roll_index, r.rolls);
   g.terms = r.terms[c];
   if (!fragile.empty()) g.fragile = fragile[c];
+  if (!result.corridor.empty()) g.corridor_collisions = result.corridor[c];
   g.com_distance = closing_line_distance(job.mass.centre_of_mass, best.frame, job.gripper);
   return g;
+}
+
+// The corridor's clearance and failures, and the filters with their counts.
+void put_corridor_and_filters(GraspsDocument& d, const RunOptions& o, const PlanResult& result) {
+  if (!result.corridor.empty()) {
+    d.approach_clearance = o.approach_clearance;
+    for (uint32_t n : result.corridor) d.corridor_failed += n > 0;
+  }
+  const FilterCounts& n = result.prepared->filtered;
+  CandidateFiltersRecord& f = d.filters;
+  if (!o.approach_cone.empty()) {
+    f.cone = true;
+    f.cone_axis = {o.approach_cone[0], o.approach_cone[1], o.approach_cone[2]};
+    f.cone_deg = o.approach_cone[3];
+    f.cone_filtered = n.cone;
+  }
+  if (!o.reach.empty()) {
+    f.reach = true;
+    f.reach_centre = {o.reach[0], o.reach[1], o.reach[2]};
+    f.reach_radius = o.reach[3];
+    f.reach_filtered = n.reach;
+  }
+  f.filtered = n.either;
 }
 
 MapPlyData map_data(const PreparedPlan& job, const RunOptions& o, const SelectedMetric& m,
@@ -187,6 +212,21 @@ void print_fragile_summary(const Grid& fragile, const PlanResult& result) {
               (unsigned long long)result.fragile.size());
 }
 
+// Only in runs with a corridor or a filter: what they ruled out.
+void print_corridor_and_filters(const PlanResult& result, const RunOptions& o) {
+  if (!result.corridor.empty()) {
+    uint64_t blocked = 0;
+    for (uint32_t n : result.corridor) blocked += n > 0;
+    std::printf("corridor %s m behind the body; %llu of %llu candidates blocked and score 0\n",
+                number_text(o.approach_clearance).c_str(), (unsigned long long)blocked,
+                (unsigned long long)result.corridor.size());
+  }
+  const FilterCounts& f = result.prepared->filtered;
+  if (!o.approach_cone.empty() || !o.reach.empty())
+    std::printf("filters  %llu candidates not scored (outside the approach cone %llu, out of reach %llu)\n",
+                (unsigned long long)f.either, (unsigned long long)f.cone, (unsigned long long)f.reach);
+}
+
 // --calibration: each metric's curve under the run's gripper, refused before
 // the sweep when the file lacks one; empty without the flag.
 std::vector<const CalibrationCurve*> calibration_curves(const std::optional<Calibration>& cal, const RunOptions& o,
@@ -238,6 +278,7 @@ int run_plan(const RunOptions& o) {
   const PreparedPlan& job = *result.prepared;
   if (!o.quiet) print_plan_summary(job, result.sweep, o);
   if (!o.quiet && job.fragile) print_fragile_summary(*job.fragile, result);
+  if (!o.quiet) print_corridor_and_filters(result, o);
   std::vector<const LoadedPlugin*> exporters = select_exporters(*job.plugins, o.formats);
   PendingOutputs pending;
   for (size_t m = 0; m < job.metrics.size(); ++m) {
@@ -247,9 +288,10 @@ int run_plan(const RunOptions& o) {
     make_output_dirs(dir);
     GraspsDocument doc = base_document(job, o, met, result.sweep);
     doc.computed_terms = computed_terms(job.setup);
+    put_corridor_and_filters(doc, o, result);
     std::vector<uint32_t> grasp_map_index;
     for (const RankedGrasp& g : result.metrics[m].grasps) {
-      doc.grasps.push_back(record_of(job, result.sweep, scores, result.fragile, g));
+      doc.grasps.push_back(record_of(job, result.sweep, scores, result, g));
       grasp_map_index.push_back(uint32_t(g.candidate / result.sweep.rolls));
     }
     MapPlyData ply = map_data(job, o, met, result.sweep, scores, result.metrics[m].map);
@@ -354,10 +396,11 @@ int run_local(const RunOptions& o) {
     make_output_dirs(dir);
     GraspsDocument doc = base_document(job, o, met, result.sweep);
     doc.computed_terms = computed_terms(job.setup);
+    put_corridor_and_filters(doc, o, result);
     doc.local = true;
     doc.at = {o.at[0], o.at[1], o.at[2]};
     for (const RankedGrasp& g : result.metrics[m].grasps)
-      doc.grasps.push_back(record_of(job, result.sweep, result.sweep.scores[m], result.fragile, g));
+      doc.grasps.push_back(record_of(job, result.sweep, result.sweep.scores[m], result, g));
     write_grasps_json(dir + "/grasps.json", doc);
     if (!o.quiet) print_local(doc, v, met.name, dir);
   }

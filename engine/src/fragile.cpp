@@ -1,7 +1,6 @@
 #include "graspmap/fragile.hpp"
 
-#include <omp.h>
-
+#include "graspmap/candidate_frames.hpp"
 #include "graspmap/pose.hpp"
 #include "graspmap/probes.hpp"
 #include "graspmap/sweep.hpp"
@@ -39,26 +38,19 @@ bool touches_brute_force(const G& fragile, const ProbeSetup& setup, const Frame&
 template <class G>
 void mark(const G& fragile, const Surface& s, const ProbeSetup& setup, const std::vector<uint32_t>& voxels,
           uint32_t R, double standoff, int threads, FragileCount how, std::vector<uint8_t>& out) {
-  const double h = fragile.leaf();
   const BrickIndex bricks(fragile);
   const FastProbeOptions opt(&bricks);
-#pragma omp parallel for num_threads(threads) schedule(dynamic, 16)
-  for (int64_t v = 0; v < int64_t(voxels.size()); ++v) {
-    const uint32_t si = voxels[size_t(v)];
-    const Vec3 c = voxel_centre(s.voxels[si], h);
-    for (uint32_t k = 0; k < R; ++k) {
-      const Frame f = candidate_frame(c, s.normals[si], standoff, k, R);
-      bool hit;
-      if (how == FragileCount::BruteForce) {
-        hit = touches_brute_force(fragile, setup, f);
-      } else {
-        gm_probes p{};
-        probe_fast(fragile, s, setup, f, p, nullptr, opt);
-        hit = p.region_occupied + p.collisions > 0;
-      }
-      out[size_t(v) * R + k] = hit ? 1 : 0;
+  for_each_candidate_frame(s, fragile.leaf(), voxels, R, standoff, threads, [&](size_t c, const Frame& f) {
+    bool hit;
+    if (how == FragileCount::BruteForce) {
+      hit = touches_brute_force(fragile, setup, f);
+    } else {
+      gm_probes p{};
+      probe_fast(fragile, s, setup, f, p, nullptr, opt);
+      hit = p.region_occupied + p.collisions > 0;
     }
-  }
+    out[c] = hit ? 1 : 0;
+  });
 }
 
 }  // namespace fragile_internal

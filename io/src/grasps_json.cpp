@@ -58,6 +58,18 @@ std::string encode_grasps_json(const GraspsDocument& d) {
   j["nms_radius"] = d.nms_radius;
   j["top_k"] = d.top_k;
   j["candidates_evaluated"] = d.candidates;
+  if (d.approach_clearance > 0)
+    j["approach_corridor"] = {{"clearance", d.approach_clearance}, {"candidates_failed", d.corridor_failed}};
+  if (d.filters.cone || d.filters.reach) {
+    const CandidateFiltersRecord& f = d.filters;
+    ojson o = ojson::object();
+    if (f.cone)
+      o["approach_cone"] = {{"axis", vec(f.cone_axis)}, {"degrees", f.cone_deg}, {"candidates_filtered", f.cone_filtered}};
+    if (f.reach)
+      o["reach"] = {{"centre", vec(f.reach_centre)}, {"radius", f.reach_radius}, {"candidates_filtered", f.reach_filtered}};
+    o["candidates_filtered"] = f.filtered;
+    j["candidate_filters"] = o;
+  }
   if (d.local) j["local"] = {{"at", vec(d.at)}};
   j["seconds"] = {{"load", d.s_load}, {"prepare", d.s_prepare}, {"score", d.s_score}, {"write", d.s_write}};
   ojson gs = ojson::array();
@@ -74,6 +86,7 @@ std::string encode_grasps_json(const GraspsDocument& d) {
                   {"roll_deg", g.roll_deg},
                   {"terms", terms_json(g.terms, d.computed_terms)}});
     if (g.fragile >= 0) gs.back()["terms"]["fragile"] = g.fragile == 1;
+    if (g.corridor_collisions >= 0) gs.back()["terms"]["corridor_collisions"] = g.corridor_collisions;
     if (!g.material.empty()) gs.back()["material"] = g.material;
     if (d.mass_properties) gs.back()["com_distance"] = g.com_distance;
     if (g.p_success >= 0) gs.back()["p_success"] = g.p_success;

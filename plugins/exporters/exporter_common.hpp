@@ -106,6 +106,42 @@ inline bool has_p_success(const gm_run_view* v) {
          v->grasp_p_success;
 }
 
+// Whether the host's view reaches `field` (a member appended to gm_run_view).
+#define GM_VIEW_COVERS(v, field) ((v)->struct_size >= offsetof(gm_run_view, field) + sizeof((v)->field))
+
+// Whether the run checked an approach corridor (false too for a host whose
+// view ends before it).
+inline bool has_corridor(const gm_run_view* v) {
+  return GM_VIEW_COVERS(v, grasp_corridor_collisions) && v->approach_clearance > 0;
+}
+
+// The corridor count of each grasp, or null: a run without a corridor, or one without grasps.
+inline const uint32_t* grasp_corridor(const gm_run_view* v) {
+  return has_corridor(v) ? v->grasp_corridor_collisions : nullptr;
+}
+
+// The corridor and the candidate filters of the view, into d.
+inline void put_corridor_and_filters(const gm_run_view* v, io::GraspsDocument& d) {
+  if (has_corridor(v)) {
+    d.approach_clearance = v->approach_clearance;
+    d.corridor_failed = v->corridor_candidates_failed;
+  }
+  if (!GM_VIEW_COVERS(v, candidates_filtered)) return;
+  io::CandidateFiltersRecord& f = d.filters;
+  f.cone = v->has_approach_cone != 0;
+  f.cone_axis = vec_of(v->approach_cone_axis);
+  f.cone_deg = v->approach_cone_deg;
+  f.cone_filtered = v->approach_cone_filtered;
+  f.reach = v->has_reach != 0;
+  f.reach_centre = vec_of(v->reach_centre);
+  f.reach_radius = v->reach_radius;
+  f.reach_filtered = v->reach_filtered;
+  f.filtered = v->candidates_filtered;
+}
+
+// Whether the view's grasps are a route's steps (graspmap route).
+inline bool grasps_are_route(const gm_run_view* v) { return GM_VIEW_COVERS(v, grasps_are_route) && v->grasps_are_route; }
+
 // A grasp view's terms as the io/ codecs keep them.
 inline ProbeTerms terms_of_view(const gm_grasp_view& g) {
   const gm_probes& t = g.terms;
@@ -175,6 +211,7 @@ inline io::GraspsDocument document_of(const gm_run_view* v) {
   d.computed_terms = terms_computed(v);
   const bool mass = has_mass_properties(v);
   if (mass) d.mass_properties = mass_record_of(*v->mass_properties);
+  put_corridor_and_filters(v, d);
   for (size_t i = 0; i < v->grasp_count; ++i) {
     const gm_grasp_view& g = v->grasps[i];
     io::GraspRecord r;
@@ -191,6 +228,7 @@ inline io::GraspsDocument document_of(const gm_run_view* v) {
     if (const uint8_t* f = grasp_fragile(v)) r.fragile = f[i];
     if (mass) r.com_distance = v->grasp_com_distance[i];
     if (has_p_success(v)) r.p_success = v->grasp_p_success[i];
+    if (const uint32_t* c = grasp_corridor(v)) r.corridor_collisions = c[i];
     d.grasps.push_back(r);
   }
   return d;

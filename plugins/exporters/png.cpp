@@ -7,6 +7,8 @@
 // with its scale, and a title line with target, gripper, metric and
 // resolution. Text is drawn with FreeType from DejaVu Sans (GRASPMAP_FONT
 // names another .ttf); without a font the pictures are written without text.
+// A view whose grasps are a re-grasp route (graspmap route) gives route.png
+// alone: the isometric picture with the route's grasps joined in order.
 #include <ft2build.h>
 #include FT_FREETYPE_H
 
@@ -196,6 +198,15 @@ std::string render(const gm_run_view* v, const VoxelScene& scene, const View& vi
       }
     // The best grasps, last rank first so that rank 1 is on top.
     const double W = v->gripper_width, D = v->gripper_depth, slack = 2 * v->leaf;
+    const bool route = graspmap::exporters::grasps_are_route(v);
+    // A route's steps: its grasps' origins joined in order, under the outlines.
+    for (size_t g = 1; route && g < v->grasp_count; ++g) {
+      double u0, v0, t0, u1, v1, t1;
+      cam.project(graspmap::exporters::vec_of(v->grasps[g - 1].position), &u0, &v0, &t0);
+      cam.project(graspmap::exporters::vec_of(v->grasps[g].position), &u1, &v1, &t1);
+      line(cv, zbuf, u0, v0, t0, u1, v1, t1, 3.4, {20, 20, 20}, slack);
+      line(cv, zbuf, u0, v0, t0, u1, v1, t1, 2.2, {231, 41, 138}, slack);
+    }
     for (size_t g = v->grasp_count; g-- > 0;) {
       const gm_grasp_view& gr = v->grasps[g];
       Vec3 o = graspmap::exporters::vec_of(gr.position), ax = graspmap::exporters::vec_of(gr.closing),
@@ -247,9 +258,12 @@ std::string render(const gm_run_view* v, const VoxelScene& scene, const View& vi
   std::string metric = v->metric_name + std::string(v->metric_id ? " (" + std::to_string(v->metric_id) + ")" : "");
   std::string line1 = std::string(v->source) + "  |  gripper " + v->gripper_name + "  |  metric " + metric +
                       "  |  leaf " + fmt(v->leaf) + " m";
+  const std::string drawn =
+      graspmap::exporters::grasps_are_route(v)
+          ? "route of " + std::to_string(v->grasp_count) + " grasps joined in magenta (1: the start, red)"
+          : "best " + std::to_string(v->grasp_count) + " grasps drawn (rank 1 red; dimmed where hidden)";
   std::string line2 = std::string(view.label) + " view  |  " + std::to_string(v->voxel_count) + " surface voxels, " +
-                      std::to_string(v->rolls) + " rolls  |  best " + std::to_string(v->grasp_count) +
-                      " grasps drawn (rank 1 red; dimmed where hidden)";
+                      std::to_string(v->rolls) + " rolls  |  " + drawn;
   text.draw(&cv, 16, 27, line1, 19, {20, 20, 20});
   text.draw(&cv, 16, 50, line2, 14, {80, 80, 80});
   for (int x = 0; x < kWidth; ++x) cv.set(x, kTitle - 1, {210, 210, 210});
@@ -269,12 +283,17 @@ int export_png(const gm_run_view* v, const gm_output_sink* out, char* err, size_
         {"map_side.png", "side (from +x)", {1, 0, 0}, {0, 0, 1}},
         {"map_top.png", "top (from +z)", {0, 0, 1}, {0, 1, 0}},
     };
+    if (graspmap::exporters::grasps_are_route(v)) {
+      const View route{"route.png", "isometric", views[0].towards_eye, views[0].up};
+      graspmap::exporters::write_output(out, route.file, render(v, scene, route, text));
+      return;
+    }
     for (const View& view : views) graspmap::exporters::write_output(out, view.file, render(v, scene, view, text));
   });
 }
 
 }  // namespace
 
-GM_DEFINE_EXPORTER("export-png", "png", "map.png, map_front.png, map_side.png, map_top.png",
+GM_DEFINE_EXPORTER("export-png", "png", "map.png, map_front.png, map_side.png, map_top.png (a route: route.png)",
                    "pictures of the map rendered headless: viridis surface, best grasps, colour bar, title",
                    export_png)

@@ -33,4 +33,12 @@ Grid fragile_target_grid(const PreparedTarget& t, const FragileSpec& spec, PlanO
 // each scored 0 under every metric.
 void mark_fragile(const PreparedPlan& p, const PlanRequest& q, PlanResult& out);
 
+// The corridor count of every candidate of out.sweep (out.corridor), each
+// one with a count above 0 scored 0 under every metric.
+void mark_corridor(const PreparedPlan& p, const PlanRequest& q, PlanResult& out);
+
+// The candidate voxels that pass the request's approach cone and reach
+// sphere, and how many candidates each filter removed (p.filtered).
+void apply_candidate_filters(PreparedPlan& p, const PlanRequest& q);
+
 }  // namespace graspmap::plan_detail

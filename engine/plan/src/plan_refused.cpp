@@ -17,6 +17,7 @@ const char* const kReasonText[] = {
     "registration aligns point clouds, which the first source's reader does not read",
     "the target has no surface voxel",
     "no surface voxel lies inside the region of interest",
+    "the approach cone and the reach sphere leave no candidate",
 };
 
 std::string reason_text(PlanRefused::Reason r, const std::string& subject) {

@@ -3,6 +3,8 @@
 
 #include "graspmap/core/cancel.hpp"
 #include "graspmap/core/memory_budget.hpp"
+#include "graspmap/core/text.hpp"
+#include "graspmap/corridor.hpp"
 #include "graspmap/plan/gripper_choice.hpp"
 #include "graspmap/plan/plan.hpp"
 #include "graspmap/resource_guard.hpp"
@@ -79,11 +81,21 @@ void choose_candidates(PreparedPlan& p, const PlanRequest& q) {
     p.candidates = {plan_detail::surface_voxel_at(p.target, *q.at)};
   } else {
     p.candidates = plan_detail::voxels_in_roi(p.target, q.roi);
+    plan_detail::apply_candidate_filters(p, q);
     if (q.guard_resources)
       guard_plan_resources(uint64_t(p.candidates.size()) * q.rolls, p.candidates.size(), q.rolls, q.top,
                            p.metrics.size(), q.output_folder);
   }
   p.setup = make_probe_setup(p.gripper, p.target.leaf, metric_needs(p.metrics));
+  // The swept boxes' counts, refused before the sweep rather than after it.
+  if (q.approach_clearance > 0) {
+    try {
+      check_probe_counts(swept_back_gripper(p.gripper, q.approach_clearance), p.target.leaf,
+                         GM_NEEDS_REGION | GM_NEEDS_BODY);
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error("the approach corridor of " + number_text(q.approach_clearance) + " m: " + e.what());
+    }
+  }
 }
 
 }  // namespace
@@ -135,6 +147,7 @@ PlanResult Planner::finish(SweepResult sweep) && {
   PlanResult out;
   out.sweep = std::move(sweep);
   if (prepared_->fragile) plan_detail::mark_fragile(*prepared_, request_, out);
+  if (request_.approach_clearance > 0) plan_detail::mark_corridor(*prepared_, request_, out);
   const SweepResult& r = out.sweep;
   for (const std::vector<double>& scores : r.scores) {
     MetricResult m;

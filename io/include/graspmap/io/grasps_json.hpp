@@ -29,6 +29,20 @@ struct GraspRecord {
   int fragile = -1;      // terms.fragile: 1 or 0 in a run with fragile zones; -1 = none, not written
   double com_distance = 0;  // m, centre of mass to the closing line; written with the document's mass properties
   double p_success = -1;  // calibrated success probability (plan --calibration); < 0 = none, not written
+  int64_t corridor_collisions = -1;  // terms.corridor_collisions with --approach-clearance; -1 = none, not written
+};
+
+// Candidate filters of a plan (grasps.json candidate_filters): each given
+// filter with the candidates it removed before scoring.
+struct CandidateFiltersRecord {
+  bool cone = false, reach = false;
+  Vec3 cone_axis;
+  double cone_deg = 0;
+  uint64_t cone_filtered = 0;
+  Vec3 reach_centre;
+  double reach_radius = 0;
+  uint64_t reach_filtered = 0;
+  uint64_t filtered = 0;  // by either
 };
 
 // target.mass_properties (outputs.md): the occupied voxels as a rigid body.
@@ -68,6 +82,12 @@ struct GraspsDocument {
   // GM_TERM_* bits (plugin_abi.h): the terms the run computed. The others
   // are left out of `terms`, never written as 0 (outputs.md).
   uint32_t computed_terms = GM_TERMS_ALL;
+  // --approach-clearance (approach_corridor; 0: none, not written) and the
+  // candidates whose corridor held an occupied voxel.
+  double approach_clearance = 0;
+  uint64_t corridor_failed = 0;
+  CandidateFiltersRecord filters;  // written when a filter was given
+  bool grasps_are_route = false;   // the grasps are a route's steps (graspmap route's picture)
   // Local analysis only: the queried point.
   bool local = false;
   Vec3 at;

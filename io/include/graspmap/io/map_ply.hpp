@@ -44,4 +44,11 @@ constexpr uint8_t kFragileGrey = 128;
 std::string encode_map_ply(const MapPlyData& d);
 void write_map_ply(const std::string& path, const MapPlyData& d);
 
+// A map.ply written by encode_map_ply, read back: voxels (from the centres
+// and the `resolution` comment), normals, value, best_roll, roll_scores and
+// the comments; the labels, fragile flags and p_success are not read.
+// Throws one line naming the file for anything else (another format, a
+// missing property or comment, a body of the wrong length).
+MapPlyData read_map_ply(const std::string& path);
+
 }  // namespace graspmap::io

@@ -142,6 +142,31 @@ typedef struct gm_run_view {
    * not calibrated: write no p_success then. */
   const double* p_success;
   const double* grasp_p_success;
+  /* the approach corridor (plan --approach-clearance; present when
+   * struct_size covers them): the clearance in metres, 0 when no corridor
+   * was checked (then nothing below is set and nothing may be said of
+   * corridors); the candidates whose corridor holds an occupied voxel
+   * (scored 0 under every metric); per grasp, its corridor count. */
+  double approach_clearance;
+  uint64_t corridor_candidates_failed;
+  const uint32_t* grasp_corridor_collisions;
+  /* the candidate filters (plan --approach-cone, --reach; present when
+   * struct_size covers them): a filter not given has its has_ flag 0. The
+   * candidates (voxel x roll) each removed before scoring, and those
+   * removed by either (absent from the map, never scored). */
+  int32_t has_approach_cone;
+  double approach_cone_axis[3];
+  double approach_cone_deg;
+  uint64_t approach_cone_filtered;
+  int32_t has_reach;
+  double reach_centre[3];
+  double reach_radius;
+  uint64_t reach_filtered;
+  uint64_t candidates_filtered;
+  /* 1 when the grasps are the steps of a re-grasp route, in route order
+   * (graspmap route), rather than the best grasps: the png exporter then
+   * draws route.png, the steps joined (present when struct_size covers it). */
+  int32_t grasps_are_route;
 } gm_run_view;
 
 #define GM_NO_LABEL 0xffffffffu

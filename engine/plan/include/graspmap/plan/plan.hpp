@@ -22,6 +22,7 @@
 #include "graspmap/core/voxel_runs.hpp"
 #include "graspmap/grid_layout.hpp"
 #include "graspmap/metric_set.hpp"
+#include "graspmap/plan/candidate_filters.hpp"
 #include "graspmap/plan/fragile_spec.hpp"
 #include "graspmap/plan/target_sources.hpp"
 #include "graspmap/plugin_host.hpp"
@@ -52,6 +53,10 @@ struct PlanRequest {
   double nms_radius = NAN;               // best-grasp suppression radius; NaN: W/2 of the gripper
   int normal_radius = 5;                 // normal estimator neighbourhood, voxels
   FragileSpec fragile;                   // voxels no grasp may touch; empty: none
+  // Metres every body box must sweep back along -approach through free
+  // voxels (graspmap/corridor.hpp); 0: no corridor is checked.
+  double approach_clearance = 0;
+  CandidateFilters filters;              // plans only (not `at`): cone and reach
   GridLayout layout = GridLayout::Auto;
   PlanBackend backend = PlanBackend::Cpu;
   std::vector<std::string> plugin_dirs;  // searched first
@@ -101,6 +106,7 @@ struct PreparedPlan {
   ProbeSetup setup;              // when scoring
   double nms_radius = 0;         // the request's, or W/2
   std::optional<Grid> fragile;   // with a fragile specification: its voxels (graspmap/fragile.hpp)
+  FilterCounts filtered;         // candidates the request's filters removed before the sweep
   // The occupied voxels, from the read set that the grid consumes, when the
   // request keeps them (keep_voxels: a capture trial's collision geometry);
   // the mass properties are made of them either way.
@@ -128,6 +134,9 @@ struct PlanResult {
   // swept voxel that is itself fragile.
   std::vector<uint8_t> fragile;
   std::vector<uint8_t> fragile_voxel;
+  // With an approach clearance (empty otherwise): each candidate's corridor
+  // count (graspmap/corridor.hpp; above 0: every score of it is 0).
+  std::vector<uint32_t> corridor;
 };
 
 // The phases of a plan, for a caller that runs them apart (several

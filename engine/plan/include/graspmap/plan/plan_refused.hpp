@@ -23,6 +23,7 @@ class PlanRefused : public std::runtime_error {
     RegistrationNeedsClouds,       // subject: the reader of the first source
     NoSurfaceVoxel,                // the target has none
     NoSurfaceVoxelInRoi,           // none lies inside the region of interest
+    NoCandidateAfterFilters,       // the approach cone and reach sphere leave no candidate
   };
   PlanRefused(Reason reason, std::string subject = "");
   Reason reason() const { return reason_; }
