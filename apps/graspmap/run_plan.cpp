@@ -85,6 +85,21 @@ void print_fragile_summary(const Grid& fragile, const PlanResult& result) {
               (unsigned long long)result.fragile.size());
 }
 
+// Only in runs with a corridor or a filter: what they ruled out.
+void print_corridor_and_filters(const PlanResult& result, const RunOptions& o) {
+  if (!result.corridor.empty()) {
+    uint64_t blocked = 0;
+    for (uint32_t n : result.corridor) blocked += n > 0;
+    std::printf("corridor %s m behind the body; %llu of %llu candidates blocked and score 0\n",
+                number_text(o.approach_clearance).c_str(), (unsigned long long)blocked,
+                (unsigned long long)result.corridor.size());
+  }
+  const FilterCounts& f = result.prepared->filtered;
+  if (!o.approach_cone.empty() || !o.reach.empty())
+    std::printf("filters  %llu candidates not scored (outside the approach cone %llu, out of reach %llu)\n",
+                (unsigned long long)f.either, (unsigned long long)f.cone, (unsigned long long)f.reach);
+}
+
 // --calibration: each metric's curve under the run's gripper, refused before
 // the sweep when the file lacks one; empty without the flag.
 std::vector<const CalibrationCurve*> calibration_curves(const std::optional<Calibration>& cal, const RunOptions& o,
@@ -137,6 +152,7 @@ int run_plan(const RunOptions& o) {
   const PreparedPlan& job = *result.prepared;
   if (!o.quiet) print_plan_summary(job, result.sweep, o);
   if (!o.quiet && job.fragile) print_fragile_summary(*job.fragile, result);
+  if (!o.quiet) print_corridor_and_filters(result, o);
   std::vector<const LoadedPlugin*> exporters = select_exporters(*job.plugins, o.formats);
   PendingOutputs pending;
   const std::vector<GraspsDocument> docs =

@@ -28,6 +28,29 @@ TargetMassRecord mass_record(const MassProperties& m, const PlanRequest& q) {
 
 }  // namespace
 
+// The corridor's clearance and failures, and the filters with their counts.
+void put_corridor_and_filters(GraspsDocument& d, const PlanRequest& q, const PlanResult& result) {
+  if (!result.corridor.empty()) {
+    d.approach_clearance = q.approach_clearance;
+    for (uint32_t n : result.corridor) d.corridor_failed += n > 0;
+  }
+  const FilterCounts& n = result.prepared->filtered;
+  CandidateFiltersRecord& f = d.filters;
+  if (q.filters.cone) {
+    f.cone = true;
+    f.cone_axis = q.filters.cone->axis;
+    f.cone_deg = q.filters.cone->degrees;
+    f.cone_filtered = n.cone;
+  }
+  if (q.filters.reach) {
+    f.reach = true;
+    f.reach_centre = q.filters.reach->centre;
+    f.reach_radius = q.filters.reach->radius;
+    f.reach_filtered = n.reach;
+  }
+  f.filtered = n.either;
+}
+
 GraspsDocument plan_document(const PlanResult& result, const PlanRequest& q, size_t metric,
                              const PlanOutputContext& context) {
   const PreparedPlan& job = *result.prepared;
@@ -69,6 +92,7 @@ GraspsDocument plan_document(const PlanResult& result, const PlanRequest& q, siz
   d.s_score = r.seconds;
   d.mass_properties = mass_record(job.mass, q);
   d.computed_terms = computed_terms(job.setup);
+  put_corridor_and_filters(d, q, result);
   return d;
 }
 
@@ -88,6 +112,7 @@ GraspRecord grasp_record(const PlanResult& result, size_t metric, const RankedGr
   g.terms = r.terms_of(metric, c);
   if (!result.fragile.empty()) g.fragile = result.fragile_at(metric, c);
   if (!r.depths.empty()) g.standoff = best.standoff;
+  if (!result.corridor.empty()) g.corridor_collisions = result.corridor[c];
   g.com_distance = closing_line_distance(job.mass.centre_of_mass, best.frame, job.gripper);
   return g;
 }
