@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
+#include <stdexcept>
 
 #include "graspmap/backends/mpi/ranks.hpp"
 #include "graspmap/core/cancel.hpp"
@@ -108,6 +109,15 @@ int main(int argc, char** argv) {
                    "output formats, comma separated: ply,ot,json,csv,png,html (default: every exporter found)");
   plan->add_option("--calibration", plan_o.calibration,
                    "cal.json of `graspmap calibrate`: adds p_success (of the best roll's score) to the outputs");
+  plan->add_flag("--state", plan_o.state, "also write state.gmstate, what `graspmap update` starts from");
+  RunOptions update_o;  // `graspmap update` (run_update.cpp)
+  auto* update = app.add_subcommand("update", "a plan's map for a changed target, scoring only what the change reaches");
+  add_run_options(update, update_o);
+  add_mass_options(update, update_o);
+  update->add_option("--from", update_o.from, "output folder of a `plan --state` run (its state.gmstate)")->required();
+  update->add_option("--formats", update_o.formats, "output formats, as for plan");
+  update->add_option("--calibration", update_o.calibration, "cal.json, as for plan");
+  update->add_flag("--state", update_o.state, "also write state.gmstate for the next update");
   auto* local = app.add_subcommand("local", "score every roll of the voxel at one point");
   add_run_options(local, local_o);
   local->add_option("--at", local_o.at, "X Y Z of the point (metres)")->expected(3)->required();
@@ -203,7 +213,8 @@ int main(int argc, char** argv) {
     if (*plan) start_ranks(plan_o);
     if (*local && local_o.backend != "mpi") start_ranks(local_o);
     if (*simulate && sim_o.backend != "mpi") start_ranks(sim_o);
-    for (RunOptions* ro : {&plan_o, &local_o, &info_o, &vox_o, &sim_o})  // several --target: shown joined by ';'
+    if (*update && update_o.backend != "mpi") start_ranks(update_o);
+    for (RunOptions* ro : {&plan_o, &local_o, &info_o, &vox_o, &sim_o, &update_o})  // several --target: shown joined by ';'
       if (!ro->targets.empty()) {
         ro->target.clear();
         for (const std::string& t : ro->targets) ro->target += (ro->target.empty() ? "" : ";") + t;
@@ -211,6 +222,11 @@ int main(int argc, char** argv) {
     if (*vox) return vox_o.command = cmd, run_voxelize(vox_o);
     if (*plan) return plan_o.command = cmd, run_plan(plan_o);
     if (*local) return local_o.command = cmd, run_local(local_o);
+    if (*update) {
+      if (const std::string opt = unhandled_update_option(*update); !opt.empty())
+        throw std::runtime_error("update does not handle " + opt + " yet: run a full `graspmap plan`");
+      return update_o.command = cmd, run_update(update_o);
+    }
     if (*simulate) return sim_o.command = cmd, run_simulate(sim_o);
     if (*plugins) return run_plugins(plugin_dirs);
     if (*grippers) return run_grippers();

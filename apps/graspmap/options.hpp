@@ -41,6 +41,8 @@ struct RunOptions {
   std::vector<double> at;           // local only
   std::string formats;              // plan only: exporter formats, "" = all found
   std::string calibration;          // plan only: --calibration cal.json, "" = none
+  bool state = false;               // plan, update: --state (state.gmstate next to the map)
+  std::string from;                 // update: --from RUN_DIR
   std::vector<std::string> command; // argv, for the outputs
   double mass = NAN;                // --mass kg; NaN: --density x the occupied volume
   double density = 200;             // --density kg/m^3
@@ -76,6 +78,7 @@ int run_plan(const RunOptions& o);
 int run_simulate(const RunOptions& o);
 int run_voxelize(const RunOptions& o);
 int run_local(const RunOptions& o);
+int run_update(const RunOptions& o);
 int run_info(const RunOptions& o);
 int run_plugins(const std::vector<std::string>& plugin_dirs);
 int run_grippers();
@@ -91,6 +94,11 @@ namespace graspmap::app {
 // `graspmap bench` (run_bench.cpp): registers its options; runs it once parsed.
 CLI::App* add_bench_command(CLI::App& app);
 int run_bench();
+
+// The first option given to `update` that it does not handle (its name), or
+// "" (run_update.cpp): update re-scores only what its influence boxes cover,
+// so an option it does not know could change a score it reuses.
+std::string unhandled_update_option(const CLI::App& update);
 
 // `graspmap calibrate` (run_calibrate.cpp): the same pattern.
 CLI::App* add_calibrate_command(CLI::App& app);

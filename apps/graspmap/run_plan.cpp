@@ -17,9 +17,11 @@
 #include "graspmap/plan/calibration.hpp"
 #include "graspmap/plan/plan.hpp"
 #include "graspmap/plan/plan_refused.hpp"
+#include "graspmap/plan/update.hpp"
 #include "graspmap/pose.hpp"
 #include "error_text.hpp"
 #include "export.hpp"
+#include "plan_outputs.hpp"
 #include "progress.hpp"
 #include "request.hpp"
 
@@ -187,6 +189,8 @@ void print_fragile_summary(const Grid& fragile, const PlanResult& result) {
               (unsigned long long)result.fragile.size());
 }
 
+}  // namespace
+
 // --calibration: each metric's curve under the run's gripper, refused before
 // the sweep when the file lacks one; empty without the flag.
 std::vector<const CalibrationCurve*> calibration_curves(const std::optional<Calibration>& cal, const RunOptions& o,
@@ -198,45 +202,12 @@ std::vector<const CalibrationCurve*> calibration_curves(const std::optional<Cali
   return curves;
 }
 
-}  // namespace
-
-int run_plan(const RunOptions& o) {
-  // --backend mpi (ranks.hpp): every rank prepares the target, then scores its
-  // block of the candidate voxels; an error or interrupt on any rank ends all
-  // of them after that phase, reported once by rank 0, which alone gathers
-  // and writes. Without MPI the phases just run.
-  RunOptions ro = o;
-  if (!mpi_root()) ro.quiet = true;  // only rank 0 prints
-  CommandObserver observer(ro.quiet);
-  std::optional<ProgressBar> bar;
-  std::unique_ptr<Planner> planner;
-  SweepResult r;
-  std::optional<Calibration> cal;
-  std::vector<const CalibrationCurve*> curves;
-  int status = on_every_rank([&] {
-    start_run(ro);
-    if (!ro.calibration.empty()) cal = read_calibration(ro.calibration);
-    PlanRequest request = plan_request(ro, true);
-    request.guard_resources = mpi_root();  // rank 0 holds every candidate and writes every file
-    PlanHooks hooks = command_hooks(observer);
-    hooks.progress = progress_to(bar);
-    planner = std::make_unique<Planner>(std::move(request), std::move(hooks));
-    planner->prepare();
-    curves = calibration_curves(cal, ro, planner->prepared());
-  });
-  if (status < 0)
-    status = on_every_rank([&] {
-      bar.emplace(!ro.quiet && isatty(2));
-      r = planner->sweep(my_block(planner->prepared().candidates));
-      print_sweep_notes(r, ro.quiet);
-      if (r.cancelled || interrupted()) throw Interrupted();  // exit 3, no output written
-    });
-  if (status >= 0) return status;
-  gather_blocks(r, planner->prepared().candidates);
-  if (!mpi_root()) return 0;
-  const PlanResult result = std::move(*planner).finish(std::move(r));
+int write_plan_outputs(const PlanResult& result, const RunOptions& o,
+                       const std::vector<const CalibrationCurve*>& curves, const io::RunState* state,
+                       const std::string& summary_note) {
   const PreparedPlan& job = *result.prepared;
   if (!o.quiet) print_plan_summary(job, result.sweep, o);
+  if (!o.quiet && !summary_note.empty()) std::printf("%s\n", summary_note.c_str());
   if (!o.quiet && job.fragile) print_fragile_summary(*job.fragile, result);
   std::vector<const LoadedPlugin*> exporters = select_exporters(*job.plugins, o.formats);
   PendingOutputs pending;
@@ -274,6 +245,12 @@ int run_plan(const RunOptions& o) {
   }
   // Every file of every exporter and metric at once: an exporter's failure or
   // an interrupt before this point leaves all the old files in place.
+  if (state) {
+    auto f = std::make_unique<io::AtomicFile>(o.out + "/" + io::kRunStateFile);
+    const std::string bytes = io::encode_run_state(*state);
+    f->write(bytes.data(), bytes.size());
+    pending.add(std::move(f), {"state", o.out + "/" + io::kRunStateFile});
+  }
   if (interrupted()) {
     std::fprintf(stderr, "graspmap: interrupted; no output was written\n");
     return 3;
@@ -284,6 +261,48 @@ int run_plan(const RunOptions& o) {
     for (const ExportedFile& f : pending.files()) std::printf("  %-5s %s\n", f.format.c_str(), f.path.c_str());
   }
   return 0;
+}
+
+int run_plan(const RunOptions& o) {
+  // --backend mpi (ranks.hpp): every rank prepares the target, then scores its
+  // block of the candidate voxels; an error or interrupt on any rank ends all
+  // of them after that phase, reported once by rank 0, which alone gathers
+  // and writes. Without MPI the phases just run.
+  RunOptions ro = o;
+  if (!mpi_root()) ro.quiet = true;  // only rank 0 prints
+  CommandObserver observer(ro.quiet);
+  std::optional<ProgressBar> bar;
+  std::unique_ptr<Planner> planner;
+  SweepResult r;
+  std::optional<Calibration> cal;
+  std::vector<const CalibrationCurve*> curves;
+  int status = on_every_rank([&] {
+    start_run(ro);
+    if (!ro.calibration.empty()) cal = read_calibration(ro.calibration);
+    PlanRequest request = plan_request(ro, true);
+    if (ro.state) check_state_request(request), request.keep_voxels = true;
+    request.guard_resources = mpi_root();  // rank 0 holds every candidate and writes every file
+    PlanHooks hooks = command_hooks(observer);
+    hooks.progress = progress_to(bar);
+    planner = std::make_unique<Planner>(std::move(request), std::move(hooks));
+    planner->prepare();
+    curves = calibration_curves(cal, ro, planner->prepared());
+  });
+  if (status < 0)
+    status = on_every_rank([&] {
+      bar.emplace(!ro.quiet && isatty(2));
+      r = planner->sweep(my_block(planner->prepared().candidates));
+      print_sweep_notes(r, ro.quiet);
+      if (r.cancelled || interrupted()) throw Interrupted();  // exit 3, no output written
+    });
+  if (status >= 0) return status;
+  gather_blocks(r, planner->prepared().candidates);
+  if (!mpi_root()) return 0;
+  const PlanRequest request = planner->request();
+  const PlanResult result = std::move(*planner).finish(std::move(r));
+  std::optional<io::RunState> state;
+  if (o.state) state = run_state_of(result, request);
+  return write_plan_outputs(result, o, curves, state ? &*state : nullptr, {});
 }
 
 namespace {

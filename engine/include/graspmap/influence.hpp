@@ -1,0 +1,54 @@
+// What a candidate's result depends on, for `graspmap update`: the voxels
+// whose occupancy can change any term of a surface voxel's rolls or the
+// voxel's own surface status and normal, as index boxes; and the voxels
+// that changed between two targets, to test those boxes against.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "graspmap/core/geometry.hpp"
+#include "graspmap/core/voxel_runs.hpp"
+#include "graspmap/grid.hpp"
+#include "graspmap/probes.hpp"
+
+namespace graspmap {
+
+// The pose-independent part of the influence of the candidates of one sweep.
+struct InfluenceSetup {
+  const ProbeSetup* setup = nullptr;
+  double standoff = 0;
+  uint32_t rolls = 1;
+  int normal_radius = 5;  // effective (normal_radius() of the run's NormalParams)
+};
+
+// Every index box (inclusive, world voxel indices) whose voxels' occupancy
+// can change the result of surface voxel v with normal n: the cube of
+// normal_radius + 1 around v (its surface status and the surface voxels of
+// its normal's ball); per roll, the region grown by normal_radius + 2 when
+// rays are walked (the jaw rays cross it and read the surface status and
+// normal of every cell they hit), by 1 otherwise; each body box grown by 1.
+// The one place that says how far a change reaches: options that extend a
+// candidate's probes extend these boxes.
+std::vector<IndexRange> candidate_influence(const InfluenceSetup& in, const Index3& v, const Vec3& n);
+
+// The voxels occupied in exactly one of two targets.
+class ChangedVoxels {
+ public:
+  ChangedVoxels(const std::vector<VoxelRun>& before, const std::vector<VoxelRun>& after, double leaf);
+  uint64_t count() const { return count_; }
+  // True when some changed voxel lies in r.
+  bool touches(const IndexRange& r) const;
+
+ private:
+  uint64_t count_ = 0;
+  OccupancyGrid grid_;  // over the changed voxels' bounding box
+  BrickIndex bricks_;
+};
+
+// Per candidate voxel (surface indices `voxels` of s): 1 when a changed
+// voxel lies in one of its candidate_influence boxes.
+std::vector<uint8_t> touched_voxels(const ChangedVoxels& changed, const InfluenceSetup& in, const Surface& s,
+                                    const std::vector<uint32_t>& voxels, int threads);
+
+}  // namespace graspmap

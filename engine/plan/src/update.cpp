@@ -1,0 +1,161 @@
+#include "graspmap/plan/update.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <tuple>
+
+#include "graspmap/core/cancel.hpp"
+#include "graspmap/core/text.hpp"
+#include "graspmap/influence.hpp"
+
+namespace graspmap {
+
+namespace {
+
+std::string box_text(const Box& b) {
+  return exact_text(b.lo.x) + "," + exact_text(b.lo.y) + "," + exact_text(b.lo.z) + "," + exact_text(b.hi.x) + "," +
+         exact_text(b.hi.y) + "," + exact_text(b.hi.z);
+}
+
+bool voxel_less(const Index3& a, const Index3& b) { return std::tie(a.k, a.j, a.i) < std::tie(b.k, b.j, b.i); }
+
+// Per new candidate, its index in the state's voxels, or -1 when it was
+// not a candidate there (both lists ascending in voxel order).
+std::vector<int64_t> old_index_of(const std::vector<Index3>& old_voxels, const Surface& s,
+                                  const std::vector<uint32_t>& candidates) {
+  std::vector<int64_t> out(candidates.size(), -1);
+  size_t p = 0;
+  for (size_t c = 0; c < candidates.size(); ++c) {
+    const Index3& v = s.voxels[candidates[c]];
+    while (p < old_voxels.size() && voxel_less(old_voxels[p], v)) ++p;
+    if (p < old_voxels.size() && old_voxels[p] == v) out[c] = int64_t(p);
+  }
+  return out;
+}
+
+void check_state(const io::RunState& old, const std::vector<std::pair<std::string, std::string>>& now) {
+  for (size_t o = 0; o < std::max(old.options.size(), now.size()); ++o) {
+    const std::string key = o < now.size() ? now[o].first : old.options[o].first;
+    const std::string was = o < old.options.size() && old.options[o].first == key ? old.options[o].second : "(none)";
+    const std::string is = o < now.size() ? now[o].second : "(none)";
+    if (was != is)
+      throw UpdateRefused("the state was made with " + key + " " + was + ", this update has " + is +
+                          ": give the plan's options, or run a full plan");
+  }
+  if (old.metrics != 0 && old.scores.size() != old.metrics) throw UpdateRefused("the state's scores are incomplete");
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, std::string>> score_options(const PreparedPlan& p, const PlanRequest& q) {
+  std::vector<std::pair<std::string, std::string>> o;
+  o.emplace_back("leaf", exact_text(p.target.leaf));
+  const Gripper& g = p.gripper;
+  o.emplace_back("gripper", g.name);
+  o.emplace_back("gripper_size", exact_text(g.width) + "," + exact_text(g.depth) + "," + exact_text(g.thickness));
+  std::string body;
+  for (const Box& b : g.body) body += (body.empty() ? "" : ";") + box_text(b);
+  o.emplace_back("gripper_body", body);
+  std::string metrics;
+  for (const SelectedMetric& m : p.metrics) {
+    metrics += (metrics.empty() ? "" : ",") + m.name;
+    std::string params;
+    for (const auto& [k, v] : m.params()) params += (params.empty() ? "" : ",") + k + "=" + exact_text(v);
+    o.emplace_back("params_" + m.name, params);
+  }
+  o.emplace_back("metrics", metrics);
+  o.emplace_back("rolls", std::to_string(q.rolls));
+  o.emplace_back("standoff", exact_text(q.standoff));
+  NormalParams np;
+  np.radius = q.normal_radius;
+  o.emplace_back("normal_radius", std::to_string(normal_radius(np)));
+  o.emplace_back("roi", q.roi ? box_text(*q.roi) : "none");
+  return o;
+}
+
+void check_state_request(const PlanRequest& q) {
+  if (!q.fragile.empty())
+    throw UpdateRefused("--fragile is not covered by plan --state and update: run a full plan");
+  if (q.at) throw UpdateRefused("a state covers a whole map; `local` scores one voxel");
+}
+
+io::RunState run_state_of(const PlanResult& r, const PlanRequest& q) {
+  const PreparedPlan& p = *r.prepared;
+  io::RunState s;
+  s.options = score_options(p, q);
+  s.leaf = p.target.leaf;
+  if (p.voxels) s.occupied = p.voxels->runs();
+  s.rolls = r.sweep.rolls;
+  s.metrics = uint32_t(r.sweep.scores.size());
+  for (uint32_t si : r.sweep.voxels) s.voxels.push_back(p.target.surface.voxels[si]);
+  s.terms.assign(r.sweep.terms.begin(), r.sweep.terms.end());
+  s.settled = r.sweep.settled;
+  s.scores = r.sweep.scores;
+  return s;
+}
+
+UpdateResult run_update(PlanRequest request, const io::RunState& old, PlanHooks hooks) {
+  check_state_request(request);
+  if (request.backend == PlanBackend::Mpi) throw UpdateRefused("--backend mpi is for plan: update runs in one process");
+  request.keep_voxels = true;  // the new occupancy, to compare with the state's
+  const PlanRequest q = request;
+  const std::atomic<bool>* cancel = hooks.cancel;
+  Planner planner(std::move(request), std::move(hooks));
+  planner.prepare();
+  const PreparedPlan& p = planner.prepared();
+  check_state(old, score_options(p, q));
+  if (old.rolls != q.rolls || old.metrics != p.metrics.size()) throw UpdateRefused("the state's rolls or metrics differ");
+
+  UpdateResult out;
+  const auto t0 = std::chrono::steady_clock::now();
+  const ChangedVoxels changed(old.occupied, p.voxels->runs(), p.target.leaf);
+  out.changed_voxels = changed.count();
+  NormalParams np;
+  np.radius = q.normal_radius;
+  const InfluenceSetup in{&p.setup, q.standoff, q.rolls, normal_radius(np)};
+  const std::vector<uint8_t> touched = touched_voxels(changed, in, p.target.surface, p.candidates, q.threads);
+  const std::vector<int64_t> was = old_index_of(old.voxels, p.target.surface, p.candidates);
+  std::vector<uint32_t> again;
+  for (size_t c = 0; c < p.candidates.size(); ++c)
+    if (touched[c] || was[c] < 0) again.push_back(p.candidates[c]);
+  out.rescored = again.size();
+  out.seconds_dirty = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  SweepResult part = planner.sweep(again);
+  if (part.cancelled || cancelled(cancel)) throw Interrupted();
+  // The whole sweep: the rescored candidates' results and the state's.
+  const uint32_t R = q.rolls;
+  SweepResult all;
+  all.voxels = p.candidates;
+  all.rolls = R;
+  all.terms.resize(size_t(p.candidates.size()) * R);
+  all.scores.assign(p.metrics.size(), std::vector<double>(all.terms.size()));
+  const bool settled = !part.settled.empty() || !old.settled.empty();
+  if (settled) all.settled.assign(all.terms.size(), 0);
+  size_t next = 0;  // in `again`, which is in candidate order
+  for (size_t c = 0; c < p.candidates.size(); ++c) {
+    const bool fresh = touched[c] || was[c] < 0;
+    for (uint32_t k = 0; k < R; ++k) {
+      const size_t to = c * R + k;
+      const size_t from = (fresh ? next : size_t(was[c])) * R + k;
+      all.terms[to] = fresh ? part.terms[from] : old.terms[from];
+      const std::vector<uint8_t>& flags = fresh ? part.settled : old.settled;
+      if (settled && !flags.empty()) all.settled[to] = flags[from];
+      for (size_t m = 0; m < all.scores.size(); ++m)
+        all.scores[m][to] = fresh ? part.scores[m][from] : old.scores[m][from];
+    }
+    next += fresh;
+  }
+  all.threads = part.threads;
+  all.seconds = part.seconds;
+  all.seconds_setup = part.seconds_setup;
+  all.cpu_seconds = part.cpu_seconds;
+  all.templated = part.templated;
+  all.templates = part.templates;
+  all.device = part.device;
+  all.notes = part.notes;
+  out.plan = std::move(planner).finish(std::move(all));
+  return out;
+}
+
+}  // namespace graspmap

@@ -1,0 +1,112 @@
+#include "graspmap/influence.hpp"
+
+#include <algorithm>
+#include <tuple>
+
+#include "graspmap/grid_build.hpp"
+#include "graspmap/pose.hpp"
+
+namespace graspmap {
+
+namespace {
+
+IndexRange grown(IndexRange r, int64_t by) {
+  for (int a = 0; a < 3; ++a) r.lo[a] -= by, r.hi[a] += by;
+  return r;
+}
+
+// Rows (j, k) with their sorted, disjoint runs; the symmetric difference
+// of two such lists, row by row.
+std::vector<VoxelRun> changed_runs(const std::vector<VoxelRun>& a, const std::vector<VoxelRun>& b) {
+  std::vector<VoxelRun> out;
+  auto row_less = [](const VoxelRun& x, const VoxelRun& y) { return std::tie(x.k, x.j) < std::tie(y.k, y.j); };
+  size_t p = 0, q = 0;
+  std::vector<std::pair<int32_t, int>> edges;  // +1 at a run's start, -1 past its end; parity = changed
+  while (p < a.size() || q < b.size()) {
+    const VoxelRun& row = (q >= b.size() || (p < a.size() && row_less(a[p], b[q]))) ? a[p] : b[q];
+    edges.clear();
+    for (; p < a.size() && !row_less(row, a[p]) && !row_less(a[p], row); ++p)
+      edges.push_back({a[p].i0, 1}), edges.push_back({a[p].i1, 1});
+    for (; q < b.size() && !row_less(row, b[q]) && !row_less(b[q], row); ++q)
+      edges.push_back({b[q].i0, 1}), edges.push_back({b[q].i1, 1});
+    std::sort(edges.begin(), edges.end());
+    // Each list's runs are disjoint: a voxel is changed where an odd number
+    // of run boundaries lies at or before it.
+    int parity = 0;
+    for (size_t e = 0; e < edges.size(); ++e) {
+      parity ^= 1;
+      if (parity && e + 1 < edges.size() && edges[e + 1].first > edges[e].first)
+        out.push_back({row.k, row.j, edges[e].first, edges[e + 1].first});
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<IndexRange> candidate_influence(const InfluenceSetup& in, const Index3& v, const Vec3& n) {
+  const ProbeSetup& setup = *in.setup;
+  const BoxSet& boxes = setup.boxes;
+  const double h = setup.leaf;
+  const int64_t r = in.normal_radius;
+  std::vector<IndexRange> out;
+  out.reserve(1 + size_t(in.rolls) * (1 + boxes.nbody));
+  const IndexRange own{{v.i, v.j, v.k}, {v.i, v.j, v.k}};
+  out.push_back(grown(own, r + 1));
+  const int64_t region_growth = setup.rays() ? r + 2 : 1;
+  const Vec3 c = voxel_centre(v, h);
+  for (uint32_t k = 0; k < in.rolls; ++k) {
+    const Frame f = candidate_frame(c, n, in.standoff, k, in.rolls);
+    out.push_back(grown(box_index_range(boxes.region, f, h, boxes.eps), region_growth));
+    for (uint32_t b = 0; b < boxes.nbody; ++b) out.push_back(grown(box_index_range(boxes.body[b], f, h, boxes.eps), 1));
+  }
+  return out;
+}
+
+ChangedVoxels::ChangedVoxels(const std::vector<VoxelRun>& before, const std::vector<VoxelRun>& after, double leaf) {
+  const std::vector<VoxelRun> runs = changed_runs(before, after);
+  if (runs.empty()) return;
+  VoxelSet set;
+  set.leaf = leaf;
+  for (const VoxelRun& x : runs) {
+    VoxelBox b;
+    b.min = {x.i0, x.j, x.k};
+    b.size[0] = uint32_t(int64_t(x.i1) - x.i0), b.size[1] = 1, b.size[2] = 1;
+    set.boxes.push_back(b);
+    count_ += b.size[0];
+  }
+  grid_ = build_grid(set, 0);
+  bricks_ = BrickIndex(grid_);
+}
+
+bool ChangedVoxels::touches(const IndexRange& r) const {
+  if (!count_ || !bricks_.any(r.lo[0], r.hi[0], r.lo[1], r.hi[1], r.lo[2], r.hi[2])) return false;
+  const GridShape& g = grid_.shape();
+  const int64_t j0 = std::max<int64_t>(r.lo[1], g.min.j), j1 = std::min<int64_t>(r.hi[1], g.min.j + g.ny - 1);
+  const int64_t k0 = std::max<int64_t>(r.lo[2], g.min.k), k1 = std::min<int64_t>(r.hi[2], g.min.k + g.nz - 1);
+  const int64_t i0 = std::max<int64_t>(r.lo[0], g.min.i), i1 = std::min<int64_t>(r.hi[0], g.min.i + g.nx - 1);
+  if (i0 > i1) return false;
+  for (int64_t k = k0; k <= k1; ++k)
+    for (int64_t j = j0; j <= j1; ++j)
+      if (grid_.count_span(int32_t(i0), int32_t(i1), int32_t(j), int32_t(k))) return true;
+  return false;
+}
+
+std::vector<uint8_t> touched_voxels(const ChangedVoxels& changed, const InfluenceSetup& in, const Surface& s,
+                                    const std::vector<uint32_t>& voxels, int threads) {
+  std::vector<uint8_t> out(voxels.size(), 0);
+  if (!changed.count()) return out;
+  const int64_t n = int64_t(voxels.size());
+#pragma omp parallel for num_threads(threads > 0 ? threads : 1) schedule(dynamic, 256)
+  for (int64_t x = 0; x < n; ++x) {
+    const uint32_t si = voxels[size_t(x)];
+    for (const IndexRange& r : candidate_influence(in, s.voxels[si], s.normals[si]))
+      if (changed.touches(r)) {
+        out[size_t(x)] = 1;
+        break;
+      }
+  }
+  return out;
+}
+
+}  // namespace graspmap

@@ -1,0 +1,234 @@
+#include "graspmap/io/run_state.hpp"
+
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <stdexcept>
+
+namespace graspmap::io {
+
+namespace {
+
+constexpr char kMagic[8] = {'G', 'M', 'S', 'T', 'A', 'T', 'E', '\n'};
+
+uint64_t fnv1a(const std::string& bytes, size_t from) {
+  uint64_t h = 1469598103934665603ull;
+  for (size_t i = from; i < bytes.size(); ++i) {
+    h ^= uint8_t(bytes[i]);
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+void put_u64(std::string& out, uint64_t v) {
+  for (int b = 0; b < 8; ++b) out.push_back(char(uint8_t(v >> (8 * b))));
+}
+
+void put_var(std::string& out, uint64_t v) {
+  while (v >= 0x80) {
+    out.push_back(char(uint8_t(v) | 0x80));
+    v >>= 7;
+  }
+  out.push_back(char(uint8_t(v)));
+}
+
+// Zigzag: small negative and positive differences alike take one byte.
+void put_signed(std::string& out, int64_t v) { put_var(out, (uint64_t(v) << 1) ^ uint64_t(v >> 63)); }
+
+void put_text(std::string& out, const std::string& s) {
+  put_var(out, s.size());
+  out += s;
+}
+
+void put_double(std::string& out, double v) {
+  uint64_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  put_u64(out, bits);
+}
+
+// A reader over the payload that refuses to run past its end.
+class Cursor {
+ public:
+  Cursor(const std::string& bytes, size_t at, const std::string& path) : b_(bytes), at_(at), path_(path) {}
+  uint64_t u64() {
+    need(8);
+    uint64_t v = 0;
+    for (int b = 0; b < 8; ++b) v |= uint64_t(uint8_t(b_[at_ + size_t(b)])) << (8 * b);
+    at_ += 8;
+    return v;
+  }
+  uint64_t var() {
+    uint64_t v = 0;
+    for (int shift = 0; shift < 64; shift += 7) {
+      need(1);
+      const uint8_t c = uint8_t(b_[at_++]);
+      v |= uint64_t(c & 0x7f) << shift;
+      if (!(c & 0x80)) return v;
+    }
+    corrupt();
+  }
+  int64_t signed_var() {
+    const uint64_t z = var();
+    return int64_t(z >> 1) ^ -int64_t(z & 1);
+  }
+  // A count of items each at least `min_bytes` long: bounded by what is left.
+  uint64_t count(uint64_t min_bytes) {
+    const uint64_t n = var();
+    if (n > (b_.size() - at_) / min_bytes) corrupt();
+    return n;
+  }
+  int32_t i32() {
+    const int64_t v = signed_var();
+    if (v < INT32_MIN || v > INT32_MAX) corrupt();
+    return int32_t(v);
+  }
+  uint32_t u32() {
+    const uint64_t v = var();
+    if (v > UINT32_MAX) corrupt();
+    return uint32_t(v);
+  }
+  std::string text() {
+    const uint64_t n = count(1);
+    std::string s = b_.substr(at_, size_t(n));
+    at_ += size_t(n);
+    return s;
+  }
+  double real() {
+    const uint64_t bits = u64();
+    double v;
+    std::memcpy(&v, &bits, sizeof v);
+    return v;
+  }
+  uint8_t byte() {
+    need(1);
+    return uint8_t(b_[at_++]);
+  }
+  bool at_end() const { return at_ == b_.size(); }
+  [[noreturn]] void corrupt() const {
+    throw std::runtime_error("state file '" + path_ +
+                             "' is truncated or corrupt; rerun `graspmap plan --state` to write it again");
+  }
+
+ private:
+  void need(size_t n) const {
+    if (b_.size() - at_ < n) corrupt();
+  }
+  const std::string& b_;
+  size_t at_;
+  const std::string& path_;
+};
+
+}  // namespace
+
+std::string encode_run_state(const RunState& s) {
+  std::string out(kMagic, sizeof kMagic);
+  put_var(out, s.version);
+  const size_t checksum_at = out.size();
+  put_u64(out, 0);
+  const size_t payload = out.size();
+  put_var(out, s.options.size());
+  for (const auto& [k, v] : s.options) put_text(out, k), put_text(out, v);
+  put_double(out, s.leaf);
+  put_var(out, s.occupied.size());
+  VoxelRun prev;
+  for (const VoxelRun& r : s.occupied) {
+    put_signed(out, int64_t(r.k) - prev.k);
+    put_signed(out, int64_t(r.j) - prev.j);
+    put_signed(out, int64_t(r.i0) - prev.i0);
+    put_var(out, uint64_t(int64_t(r.i1) - r.i0));
+    prev = r;
+  }
+  put_var(out, s.rolls);
+  put_var(out, s.metrics);
+  out.push_back(char(s.settled.empty() ? 0 : 1));
+  put_var(out, s.voxels.size());
+  Index3 last{0, 0, 0};
+  for (const Index3& v : s.voxels) {
+    put_signed(out, int64_t(v.k) - last.k);
+    put_signed(out, int64_t(v.j) - last.j);
+    put_signed(out, int64_t(v.i) - last.i);
+    last = v;
+  }
+  for (size_t c = 0; c < s.terms.size(); ++c) {
+    for (const TermField& t : term_fields(s.terms[c])) put_var(out, t.value);
+    if (!s.settled.empty()) out.push_back(char(s.settled[c]));
+    // Most scores of a map are +0: one byte; any other value, its 8 bytes.
+    for (const std::vector<double>& m : s.scores) {
+      uint64_t bits;
+      std::memcpy(&bits, &m[c], sizeof bits);
+      out.push_back(char(bits == 0 ? 0 : 1));
+      if (bits) put_u64(out, bits);
+    }
+  }
+  const uint64_t h = fnv1a(out, payload);
+  for (int b = 0; b < 8; ++b) out[checksum_at + size_t(b)] = char(uint8_t(h >> (8 * b)));
+  return out;
+}
+
+RunState read_run_state(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f)
+    throw std::runtime_error("cannot open the state file '" + path +
+                             "'; --from takes the folder of a `graspmap plan --state` run");
+  const std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  if (bytes.size() < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
+    throw std::runtime_error("'" + path + "' is not a graspmap state file; --from takes the folder of a "
+                             "`graspmap plan --state` run");
+  Cursor head(bytes, sizeof kMagic, path);
+  RunState s;
+  s.version = head.u32();
+  if (s.version != kRunStateVersion)
+    throw std::runtime_error("state file '" + path + "' has version " + std::to_string(s.version) +
+                             "; this graspmap reads version " + std::to_string(kRunStateVersion) +
+                             ": rerun `graspmap plan --state` with this graspmap");
+  const uint64_t checksum = head.u64();
+  const size_t payload = sizeof kMagic + 1 + 8;  // the version takes one byte while it is below 128
+  if (fnv1a(bytes, payload) != checksum) head.corrupt();
+  Cursor in(bytes, payload, path);
+  const uint64_t options = in.count(2);
+  for (uint64_t o = 0; o < options; ++o) {
+    std::string k = in.text();
+    s.options.emplace_back(std::move(k), in.text());
+  }
+  s.leaf = in.real();
+  s.occupied.resize(size_t(in.count(4)));
+  VoxelRun prev;
+  for (VoxelRun& r : s.occupied) {
+    r.k = int32_t(prev.k + in.signed_var());
+    r.j = int32_t(prev.j + in.signed_var());
+    r.i0 = int32_t(prev.i0 + in.signed_var());
+    r.i1 = int32_t(r.i0 + int64_t(in.var()));
+    prev = r;
+  }
+  s.rolls = in.u32();
+  s.metrics = in.u32();
+  const bool settled = in.byte() != 0;
+  s.voxels.resize(size_t(in.count(3)));
+  Index3 last{0, 0, 0};
+  for (Index3& v : s.voxels) {
+    v.k = int32_t(last.k + in.signed_var());
+    v.j = int32_t(last.j + in.signed_var());
+    v.i = int32_t(last.i + in.signed_var());
+    last = v;
+  }
+  const uint64_t candidates = uint64_t(s.voxels.size()) * s.rolls;
+  if (s.rolls == 0 || candidates > bytes.size()) in.corrupt();  // each candidate takes at least 8 bytes
+  s.terms.resize(size_t(candidates));
+  if (settled) s.settled.resize(size_t(candidates));
+  s.scores.assign(s.metrics, std::vector<double>(size_t(candidates)));
+  for (uint64_t c = 0; c < candidates; ++c) {
+    ProbeTerms& t = s.terms[size_t(c)];
+    for (uint32_t* field : {&t.region_total, &t.region_occupied, &t.collisions, &t.rays, &t.hits, &t.hits_left,
+                            &t.hits_right, &t.hits_with_normal})
+      *field = in.u32();
+    if (settled) s.settled[size_t(c)] = in.byte();
+    for (std::vector<double>& m : s.scores) {
+      uint64_t bits = in.byte() ? in.u64() : 0;
+      std::memcpy(&m[size_t(c)], &bits, sizeof bits);
+    }
+  }
+  if (!in.at_end()) in.corrupt();
+  return s;
+}
+
+}  // namespace graspmap::io
