@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <memory>
 #include <optional>
 #include <set>
 #include <stdexcept>
@@ -55,7 +56,7 @@ int run_update(const RunOptions& o) {
   if (request.backend == PlanBackend::Mpi)
     throw std::runtime_error("--backend mpi is for plan: update runs in one process; use --backend cpu");
   const std::string path = o.from + "/" + io::kRunStateFile;
-  const io::RunState old = io::read_run_state(path);
+  auto old = std::make_shared<const io::RunState>(io::read_run_state(path));
   start_run(o);
   std::optional<Calibration> cal;
   if (!o.calibration.empty()) cal = read_calibration(o.calibration);

@@ -1,9 +1,11 @@
 #include "graspmap/influence.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <tuple>
 
 #include "graspmap/grid_build.hpp"
+#include "graspmap/normals.hpp"
 #include "graspmap/pose.hpp"
 
 namespace graspmap {
@@ -42,22 +44,55 @@ std::vector<VoxelRun> changed_runs(const std::vector<VoxelRun>& a, const std::ve
   return out;
 }
 
+// How far the region's box grows: the jaw rays cross it and read the
+// surface status and normal of every cell they hit.
+int64_t region_growth(const ProbeSetup& setup, int normal_radius) {
+  return setup.rays() ? int64_t(normal_radius) + 2 : 1;
+}
+
+double farthest_corner(const Box& b, double eps) {
+  double d = 0;
+  for (int c = 0; c < 8; ++c) {
+    const Vec3 p{(c & 1) ? b.hi.x + eps : b.lo.x - eps, (c & 2) ? b.hi.y + eps : b.lo.y - eps,
+                 (c & 4) ? b.hi.z + eps : b.lo.z - eps};
+    d = std::max(d, norm(p));
+  }
+  return d;
+}
+
 }  // namespace
+
+InfluenceSetup::InfluenceSetup(const ProbeSetup& s, double standoff_m, uint32_t roll_count, int radius)
+    : setup(&s), standoff(standoff_m), rolls(roll_count), normal_radius(radius) {
+  const BoxSet& b = s.boxes;
+  double far = farthest_corner(b.region, b.eps);
+  int64_t growth = region_growth(s, radius);
+  for (uint32_t x = 0; x < b.nbody; ++x) far = std::max(far, farthest_corner(b.body[x], b.eps));
+  // The posed boxes' index ranges round outwards by at most one voxel.
+  reach = int64_t(std::ceil((far + std::fabs(standoff)) / s.leaf)) + 1 + std::max<int64_t>(growth, 1);
+  reach = std::max<int64_t>(reach, int64_t(radius) + 1);
+}
+
+IndexRange influence_bound(const InfluenceSetup& in, const Index3& v) {
+  return grown(IndexRange{{v.i, v.j, v.k}, {v.i, v.j, v.k}}, in.reach);
+}
+
+IndexRange normal_influence(const Index3& v, int normal_radius) {
+  return grown(IndexRange{{v.i, v.j, v.k}, {v.i, v.j, v.k}}, int64_t(normal_radius) + 1);
+}
 
 std::vector<IndexRange> candidate_influence(const InfluenceSetup& in, const Index3& v, const Vec3& n) {
   const ProbeSetup& setup = *in.setup;
   const BoxSet& boxes = setup.boxes;
   const double h = setup.leaf;
-  const int64_t r = in.normal_radius;
   std::vector<IndexRange> out;
   out.reserve(1 + size_t(in.rolls) * (1 + boxes.nbody));
-  const IndexRange own{{v.i, v.j, v.k}, {v.i, v.j, v.k}};
-  out.push_back(grown(own, r + 1));
-  const int64_t region_growth = setup.rays() ? r + 2 : 1;
+  out.push_back(normal_influence(v, in.normal_radius));
+  const int64_t growth = region_growth(setup, in.normal_radius);
   const Vec3 c = voxel_centre(v, h);
   for (uint32_t k = 0; k < in.rolls; ++k) {
     const Frame f = candidate_frame(c, n, in.standoff, k, in.rolls);
-    out.push_back(grown(box_index_range(boxes.region, f, h, boxes.eps), region_growth));
+    out.push_back(grown(box_index_range(boxes.region, f, h, boxes.eps), growth));
     for (uint32_t b = 0; b < boxes.nbody; ++b) out.push_back(grown(box_index_range(boxes.body[b], f, h, boxes.eps), 1));
   }
   return out;
@@ -92,6 +127,22 @@ bool ChangedVoxels::touches(const IndexRange& r) const {
   return false;
 }
 
+std::vector<uint8_t> reuse_normals(const NormalReuse& r, Surface& s, int normal_radius) {
+  const std::vector<Index3>& old = *r.voxels;
+  s.normals.assign(s.voxels.size(), undefined_normal());
+  std::vector<uint8_t> estimate(s.voxels.size(), 1);
+  size_t p = 0;
+  for (size_t v = 0; v < s.voxels.size(); ++v) {
+    const Index3& x = s.voxels[v];
+    while (p < old.size() && std::tie(old[p].k, old[p].j, old[p].i) < std::tie(x.k, x.j, x.i)) ++p;
+    if (p < old.size() && old[p] == x && !r.changed->touches(normal_influence(x, normal_radius))) {
+      s.normals[v] = (*r.normals)[p];
+      estimate[v] = 0;
+    }
+  }
+  return estimate;
+}
+
 std::vector<uint8_t> touched_voxels(const ChangedVoxels& changed, const InfluenceSetup& in, const Surface& s,
                                     const std::vector<uint32_t>& voxels, int threads) {
   std::vector<uint8_t> out(voxels.size(), 0);
@@ -100,6 +151,7 @@ std::vector<uint8_t> touched_voxels(const ChangedVoxels& changed, const Influenc
 #pragma omp parallel for num_threads(threads > 0 ? threads : 1) schedule(dynamic, 256)
   for (int64_t x = 0; x < n; ++x) {
     const uint32_t si = voxels[size_t(x)];
+    if (!changed.touches(influence_bound(in, s.voxels[si]))) continue;
     for (const IndexRange& r : candidate_influence(in, s.voxels[si], s.normals[si]))
       if (changed.touches(r)) {
         out[size_t(x)] = 1;

@@ -91,7 +91,7 @@ void estimate_normals(const G& g, Surface& s, const NormalParams& p) {
   const NormalTableData tables(normal_radius(p));
   const NormalTables& t = tables.view;
   const auto gv = g.view(), sv = surf.view();
-  s.normals.assign(s.voxels.size(), undefined_normal());
+  if (!p.only) s.normals.assign(s.voxels.size(), undefined_normal());
   const int64_t count = int64_t(s.voxels.size());
   ParallelError error;  // parallel_error.hpp: a failed allocation leaves the region as an exception
 #pragma omp parallel
@@ -107,6 +107,7 @@ void estimate_normals(const G& g, Surface& s, const NormalParams& p) {
 #pragma omp for schedule(dynamic, 1024)
     for (int64_t idx = 0; idx < count; ++idx) {
       if (error.failed() || cancelled(p.cancel)) continue;  // failed or interrupted: skip the rest promptly
+      if (p.only && !(*p.only)[size_t(idx)]) continue;
       s.normals[size_t(idx)] = voxel_normal(gv, sv, t, s.voxels[size_t(idx)], rows.data(), rows.data() + n,
                                             rows.data() + 2 * n, pts.data());
     }

@@ -123,7 +123,7 @@ PreparedTarget prepare_target(VoxelSet&& set, const Gripper& g, double standoff,
 }
 
 PreparedTarget prepare_target(VoxelSet&& set, LayoutPlan&& layout, const NormalParams& np, int threads,
-                              bool device_surface) {
+                              bool device_surface, const NormalReuse* reuse) {
   auto t0 = std::chrono::steady_clock::now();
   PreparedTarget t;
   t.leaf = set.leaf;
@@ -154,7 +154,14 @@ PreparedTarget prepare_target(VoxelSet&& set, LayoutPlan&& layout, const NormalP
   }
   std::vector<VoxelLabelEntry>().swap(set.labels);
   throw_if_cancelled(np.cancel);
-  if (!device_surface) estimate_normals(t.grid, t.surface, np);
+  if (!device_surface && reuse) {
+    const std::vector<uint8_t> estimate = reuse_normals(*reuse, t.surface, normal_radius(np));
+    NormalParams some = np;
+    some.only = &estimate;
+    estimate_normals(t.grid, t.surface, some);
+  } else if (!device_surface) {
+    estimate_normals(t.grid, t.surface, np);
+  }
   throw_if_cancelled(np.cancel);  // the normals may be incomplete
   t.seconds_prepare = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return t;

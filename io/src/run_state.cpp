@@ -2,7 +2,6 @@
 
 #include <cstring>
 #include <fstream>
-#include <iterator>
 #include <stdexcept>
 
 namespace graspmap::io {
@@ -149,6 +148,10 @@ std::string encode_run_state(const RunState& s) {
     put_signed(out, int64_t(v.i) - last.i);
     last = v;
   }
+  for (size_t v = 0; v < s.voxels.size(); ++v) {
+    put_double(out, s.normals[v].x), put_double(out, s.normals[v].y), put_double(out, s.normals[v].z);
+    out.push_back(char(s.candidate[v]));
+  }
   for (size_t c = 0; c < s.terms.size(); ++c) {
     for (const TermField& t : term_fields(s.terms[c])) put_var(out, t.value);
     if (!s.settled.empty()) out.push_back(char(s.settled[c]));
@@ -166,11 +169,14 @@ std::string encode_run_state(const RunState& s) {
 }
 
 RunState read_run_state(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
+  std::ifstream f(path, std::ios::binary | std::ios::ate);
   if (!f)
     throw std::runtime_error("cannot open the state file '" + path +
                              "'; --from takes the folder of a `graspmap plan --state` run");
-  const std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  std::string bytes(size_t(f.tellg()), '\0');
+  f.seekg(0);
+  if (!f.read(bytes.data(), std::streamsize(bytes.size())))
+    throw std::runtime_error("cannot read the state file '" + path + "'");
   if (bytes.size() < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
     throw std::runtime_error("'" + path + "' is not a graspmap state file; --from takes the folder of a "
                              "`graspmap plan --state` run");
@@ -211,7 +217,15 @@ RunState read_run_state(const std::string& path) {
     v.i = int32_t(last.i + in.signed_var());
     last = v;
   }
-  const uint64_t candidates = uint64_t(s.voxels.size()) * s.rolls;
+  s.normals.resize(s.voxels.size());
+  s.candidate.resize(s.voxels.size());
+  uint64_t scored = 0;
+  for (size_t v = 0; v < s.voxels.size(); ++v) {
+    s.normals[v].x = in.real(), s.normals[v].y = in.real(), s.normals[v].z = in.real();
+    s.candidate[v] = in.byte();
+    scored += s.candidate[v] != 0;
+  }
+  const uint64_t candidates = scored * s.rolls;
   if (s.rolls == 0 || candidates > bytes.size()) in.corrupt();  // each candidate takes at least 8 bytes
   s.terms.resize(size_t(candidates));
   if (settled) s.settled.resize(size_t(candidates));

@@ -16,11 +16,22 @@ namespace graspmap {
 
 // The pose-independent part of the influence of the candidates of one sweep.
 struct InfluenceSetup {
-  const ProbeSetup* setup = nullptr;
-  double standoff = 0;
-  uint32_t rolls = 1;
-  int normal_radius = 5;  // effective (normal_radius() of the run's NormalParams)
+  InfluenceSetup(const ProbeSetup& setup, double standoff, uint32_t rolls, int normal_radius);
+  const ProbeSetup* setup;
+  double standoff;
+  uint32_t rolls;
+  int normal_radius;  // effective (normal_radius() of the run's NormalParams)
+  // Voxels from a candidate's voxel to the farthest voxel of any of its
+  // candidate_influence boxes, whatever its normal: the boxes' corners'
+  // farthest distance from the gripper origin, the standoff and the growth
+  // (what lets most voxels, far from every change, skip the posed boxes).
+  int64_t reach = 0;
 };
+
+// The cube of normal_radius + 1 voxels around v: the voxels whose
+// occupancy decides v's surface status and normal (the surface voxels of
+// its ball, each a surface voxel by its 26 neighbours).
+IndexRange normal_influence(const Index3& v, int normal_radius);
 
 // Every index box (inclusive, world voxel indices) whose voxels' occupancy
 // can change the result of surface voxel v with normal n: the cube of
@@ -31,6 +42,10 @@ struct InfluenceSetup {
 // The one place that says how far a change reaches: options that extend a
 // candidate's probes extend these boxes.
 std::vector<IndexRange> candidate_influence(const InfluenceSetup& in, const Index3& v, const Vec3& n);
+
+// The cube of in.reach voxels around v, which holds every box of
+// candidate_influence(in, v, n) for any normal n.
+IndexRange influence_bound(const InfluenceSetup& in, const Index3& v);
 
 // The voxels occupied in exactly one of two targets.
 class ChangedVoxels {
@@ -46,8 +61,22 @@ class ChangedVoxels {
   BrickIndex bricks_;
 };
 
+// An earlier target's surface normals, lent to a changed one.
+struct NormalReuse {
+  const ChangedVoxels* changed = nullptr;
+  const std::vector<Index3>* voxels = nullptr;  // the earlier surface, ascending (k, j, i)
+  const std::vector<Vec3>* normals = nullptr;   // per earlier surface voxel
+};
+
+// Sets s.normals: the earlier normal of every surface voxel of s that was
+// one before and whose normal_influence meets no changed voxel, the
+// undefined normal elsewhere; returns 1 for each voxel still to estimate
+// (NormalParams::only).
+std::vector<uint8_t> reuse_normals(const NormalReuse& r, Surface& s, int normal_radius);
+
 // Per candidate voxel (surface indices `voxels` of s): 1 when a changed
-// voxel lies in one of its candidate_influence boxes.
+// voxel lies in one of its candidate_influence boxes (tested only when one
+// lies in its influence_bound).
 std::vector<uint8_t> touched_voxels(const ChangedVoxels& changed, const InfluenceSetup& in, const Surface& s,
                                     const std::vector<uint32_t>& voxels, int threads);
 

@@ -22,6 +22,10 @@ struct NormalParams {
   // normals left undefined) and estimate_normals returns early; the caller
   // must then discard the surface (prepare_target throws Interrupted).
   const std::atomic<bool>* cancel = nullptr;
+  // When given (one flag per surface voxel), only the voxels flagged 1 get
+  // their normal estimated; the others keep the values s.normals holds (an
+  // earlier target's, where no changed voxel reaches: influence.hpp).
+  const std::vector<uint8_t>* only = nullptr;
 };
 
 // The estimator's name as written into every output ("normals.estimator").

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "graspmap/grid_layout.hpp"
+#include "graspmap/influence.hpp"
 #include "graspmap/core/gripper.hpp"
 #include "graspmap/normals.hpp"
 #include "graspmap/plugin_host.hpp"
@@ -55,8 +56,11 @@ struct PreparedTarget {
 // normals.cancel is set.
 // `device_surface`: the surface's 26-neighbour test runs on the cuda
 // backend's device (sweep_device.hpp; the same voxels).
+// `reuse`: the normals an earlier target lends (influence.hpp); only the
+// others are estimated (the same bits: a normal depends on its
+// normal_influence alone). Ignored with device_surface.
 PreparedTarget prepare_target(VoxelSet&& set, LayoutPlan&& layout, const NormalParams& normals, int threads,
-                              bool device_surface = false);
+                              bool device_surface = false, const NormalReuse* reuse = nullptr);
 // The same, planned here: `layout` requested against the memory budget
 // (memory_budget_bytes); throws plan_layout's refusal.
 PreparedTarget prepare_target(VoxelSet&& set, const Gripper& g, double standoff,

@@ -60,12 +60,16 @@ void load_and_prepare(PreparedPlan& p, const PlanRequest& q, const PlanHooks& ho
   {
     auto voxels = std::make_shared<const VoxelRuns>(set);
     if (!voxels->empty()) p.mass = mass_properties(*voxels, set.leaf, q.mass, q.density);
-    if (q.keep_voxels) p.voxels = std::move(voxels);
+    if (q.earlier) p.changed = std::make_shared<const ChangedVoxels>(q.earlier->occupied, voxels->runs(), set.leaf);
+    if (q.keep_voxels || q.earlier) p.voxels = std::move(voxels);
   }
   NormalParams np;
   np.radius = q.normal_radius;
   np.cancel = hooks.cancel;
-  p.target = prepare_target(std::move(set), std::move(layout), np, q.threads, q.backend == PlanBackend::Cuda);
+  std::optional<NormalReuse> reuse;
+  if (q.earlier) reuse = NormalReuse{p.changed.get(), &q.earlier->voxels, &q.earlier->normals};
+  p.target = prepare_target(std::move(set), std::move(layout), np, q.threads, q.backend == PlanBackend::Cuda,
+                            reuse ? &*reuse : nullptr);
   p.target.source = loaded.source;
   p.target.reader = loaded.reader;
   p.target.seconds_load = load_s;

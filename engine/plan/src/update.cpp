@@ -87,17 +87,21 @@ io::RunState run_state_of(const PlanResult& r, const PlanRequest& q) {
   if (p.voxels) s.occupied = p.voxels->runs();
   s.rolls = r.sweep.rolls;
   s.metrics = uint32_t(r.sweep.scores.size());
-  for (uint32_t si : r.sweep.voxels) s.voxels.push_back(p.target.surface.voxels[si]);
+  s.voxels = p.target.surface.voxels;
+  s.normals = p.target.surface.normals;
+  s.candidate.assign(s.voxels.size(), 0);
+  for (uint32_t si : r.sweep.voxels) s.candidate[si] = 1;
   s.terms.assign(r.sweep.terms.begin(), r.sweep.terms.end());
   s.settled = r.sweep.settled;
   s.scores = r.sweep.scores;
   return s;
 }
 
-UpdateResult run_update(PlanRequest request, const io::RunState& old, PlanHooks hooks) {
+UpdateResult run_update(PlanRequest request, std::shared_ptr<const io::RunState> earlier, PlanHooks hooks) {
   check_state_request(request);
   if (request.backend == PlanBackend::Mpi) throw UpdateRefused("--backend mpi is for plan: update runs in one process");
-  request.keep_voxels = true;  // the new occupancy, to compare with the state's
+  const io::RunState& old = *earlier;
+  request.earlier = std::move(earlier);
   const PlanRequest q = request;
   const std::atomic<bool>* cancel = hooks.cancel;
   Planner planner(std::move(request), std::move(hooks));
@@ -108,13 +112,16 @@ UpdateResult run_update(PlanRequest request, const io::RunState& old, PlanHooks 
 
   UpdateResult out;
   const auto t0 = std::chrono::steady_clock::now();
-  const ChangedVoxels changed(old.occupied, p.voxels->runs(), p.target.leaf);
+  const ChangedVoxels& changed = *p.changed;
   out.changed_voxels = changed.count();
   NormalParams np;
   np.radius = q.normal_radius;
-  const InfluenceSetup in{&p.setup, q.standoff, q.rolls, normal_radius(np)};
+  const InfluenceSetup in(p.setup, q.standoff, q.rolls, normal_radius(np));
   const std::vector<uint8_t> touched = touched_voxels(changed, in, p.target.surface, p.candidates, q.threads);
-  const std::vector<int64_t> was = old_index_of(old.voxels, p.target.surface, p.candidates);
+  std::vector<Index3> old_candidates;
+  for (size_t v = 0; v < old.voxels.size(); ++v)
+    if (old.candidate[v]) old_candidates.push_back(old.voxels[v]);
+  const std::vector<int64_t> was = old_index_of(old_candidates, p.target.surface, p.candidates);
   std::vector<uint32_t> again;
   for (size_t c = 0; c < p.candidates.size(); ++c)
     if (touched[c] || was[c] < 0) again.push_back(p.candidates[c]);

@@ -31,8 +31,11 @@ struct RunState {
   std::vector<VoxelRun> occupied;  // the target's occupied voxels, sorted by (k, j, i)
   uint32_t rolls = 0;
   uint32_t metrics = 0;
-  std::vector<Index3> voxels;      // the scored surface voxels, ascending (k, j, i)
-  std::vector<ProbeTerms> terms;   // voxel * rolls + roll
+  std::vector<Index3> voxels;      // every surface voxel, ascending (k, j, i)
+  std::vector<Vec3> normals;       // per surface voxel
+  std::vector<uint8_t> candidate;  // per surface voxel: 1 when it was scored (the region of interest)
+  // Per candidate (the surface voxels with candidate 1, in order) and roll:
+  std::vector<ProbeTerms> terms;   // candidate * rolls + roll
   std::vector<uint8_t> settled;    // same indexing; empty when no candidate could be settled
   std::vector<std::vector<double>> scores;  // per metric, same indexing
 };

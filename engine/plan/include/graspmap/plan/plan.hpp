@@ -21,6 +21,8 @@
 #include "graspmap/core/mass_properties.hpp"
 #include "graspmap/core/voxel_runs.hpp"
 #include "graspmap/grid_layout.hpp"
+#include "graspmap/influence.hpp"
+#include "graspmap/io/run_state.hpp"
 #include "graspmap/metric_set.hpp"
 #include "graspmap/plan/fragile_spec.hpp"
 #include "graspmap/plan/target_sources.hpp"
@@ -66,6 +68,10 @@ struct PlanRequest {
   // occupied volume (mass_properties.hpp).
   std::optional<double> mass;
   double density = 200;
+  // update (graspmap/plan/update.hpp): the state of an earlier plan with
+  // the same score options. The voxels are then kept, the changed ones
+  // found (PreparedPlan::changed) and the normals they cannot reach reused.
+  std::shared_ptr<const io::RunState> earlier;
 };
 
 // What a caller may show while a plan is prepared, at the moment it happens.
@@ -106,6 +112,8 @@ struct PreparedPlan {
   // the mass properties are made of them either way.
   std::shared_ptr<const VoxelRuns> voxels;
   MassProperties mass;
+  // With an earlier state: the voxels occupied in exactly one of the two targets.
+  std::shared_ptr<const ChangedVoxels> changed;
 };
 
 struct RankedGrasp : Grasp {

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -43,10 +44,11 @@ struct UpdateResult {
   double seconds_dirty = 0;     // finding them
 };
 
-// Prepares the request's target, finds the candidates a changed voxel can
-// reach, scores them and takes every other one from `old`. Throws
-// UpdateRefused when `old` does not match the request's score options, or
+// Prepares the request's target (the normals no changed voxel reaches
+// taken from `earlier`), finds the candidates a changed voxel can reach,
+// scores them and takes every other one from `earlier`. Throws
+// UpdateRefused when `earlier` does not match the request's score options, or
 // for a request check_state_request refuses or the mpi backend.
-UpdateResult run_update(PlanRequest request, const io::RunState& old, PlanHooks hooks = {});
+UpdateResult run_update(PlanRequest request, std::shared_ptr<const io::RunState> earlier, PlanHooks hooks = {});
 
 }  // namespace graspmap
