@@ -7,6 +7,7 @@
 #include <time.h>
 
 #include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
@@ -142,6 +143,22 @@ TEST(CaptureTrial, TrialsPerSecondOnASatelliteCrop) {
   for (const TrialResult& t : r) print("grapple bar", t);
   RecordProperty("trials_per_cpu_second", std::to_string(double(candidates.size()) / seconds));
   for (const TrialResult& t : r) EXPECT_TRUE(t.success);
+}
+
+// The placement accepts voxel cubes reaching less than h/2 into a body box:
+// yumi closing across the grapple bar's diagonal starts with the cubes'
+// corners a few mm inside both jaws. MuJoCo resolves such overlaps at a
+// speed of about depth / time constant whatever the mass; unrelieved, that
+// kick left the 240 kg target spinning, and every test failed at 13% of its
+// limit. Relieved, the bar holds nearly all of them.
+TEST(CaptureTrial, OverlapsThePlacementToleratesDoNotKickTheTarget) {
+  const Gripper g = gripper_preset("yumi", 0.01);
+  const TrialRunner runner(grapple_bar_on_bus(), g, TrialProtocol{});
+  const double c = std::sqrt(0.5);
+  const Frame diagonal{{0.605, 0.195, -0.255}, {0, c, -c}, {-1, 0, 0}, {0, c, c}};
+  const auto r = runner.run({diagonal}, 1);
+  print("yumi across the bar's diagonal", r[0]);
+  EXPECT_GT(r[0].held, 0.9);
 }
 
 void expect_same(const TrialResult& a, const TrialResult& b) {

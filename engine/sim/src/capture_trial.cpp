@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "disturbance.hpp"
 #include "scene_access.hpp"
@@ -27,6 +28,34 @@ void require_clean_run(const mjData* d) {
                                " during a capture trial");
 }
 
+// The placement accepts a body box overlapping voxel cubes by less than h/2
+// (spec section 2, step 1). MuJoCo resolves an overlap at a speed of about
+// depth / time constant whatever the mass (a 250 kg satellite overlapping a
+// jaw by 2.5 mm leaves the close spinning at 0.3 rad/s and fails every test
+// at the same few percent of its limit). So the place step pushes the bodies
+// apart at rest: undriven steps with the stiffest contacts MuJoCo allows
+// (time constant 2 steps), every velocity zeroed after each, so the overlap
+// shrinks by about a quarter a step and leaves no momentum behind.
+constexpr int kReliefSteps = 40;
+
+void relieve_overlaps(mjModel* m, mjData* d) {
+  const mjOption saved = m->opt;
+  m->opt.enableflags |= mjENBL_OVERRIDE;
+  m->opt.o_margin = 0;
+  m->opt.o_solref[0] = 2 * m->opt.timestep;
+  m->opt.o_solref[1] = 1;
+  const mjtNum solimp[mjNIMP] = {0.9, 0.95, 0.001, 0.5, 2};  // trial_scene.cpp's geom default
+  mju_copy(m->opt.o_solimp, solimp, mjNIMP);
+  std::vector<mjtNum> ctrl(d->ctrl, d->ctrl + m->nu);
+  mju_zero(d->ctrl, m->nu);
+  for (int n = 0; n < kReliefSteps; ++n) {
+    mj_step(m, d);
+    mju_zero(d->qvel, m->nv);
+    mju_zero(d->qacc_warmstart, m->nv);
+  }
+  mju_copy(d->ctrl, ctrl.data(), m->nu);
+  m->opt = saved;
+}
 
 // Twelve tests at zero load: what a trial that ends before them reports.
 TrialResult empty_result(TrialFailure failure, const TrialProtocol& p) {
@@ -68,6 +97,7 @@ TrialResult run_capture_trial(TrialWorkspace& workspace, const TrialConstants& c
   const SceneIds s = scene_ids(m);
   write_crop(m, s, geometry, constants.leaf, constants.centre_of_mass);
   place(m, d, s, candidate, constants.centre_of_mass, p.grip_force);
+  relieve_overlaps(m, d);
   run_steps(m, d, p.close_s);
   mj_forward(m, d);
   require_clean_run(d);

@@ -57,7 +57,7 @@ std::vector<TrialResult> TrialRunner::run(const std::vector<Frame>& candidates,
       });
   crop_error.rethrow();
 
-  const TrialModel compiled(trial_scene_xml(gripper_, parts_, mass_, protocol_, reserved_boxes(geometry)));
+  const TrialModel compiled(trial_scene_xml(gripper_, parts_, mass_, protocol_, reserved_boxes(geometry), leaf_));
   const TrialConstants constants{leaf_, mass_.centre_of_mass, protocol_};
   std::vector<TrialResult> results(candidates.size());
   std::atomic<size_t> done{0};

@@ -36,11 +36,14 @@ void header(std::ostream& s, const TrialProtocol& p) {
     << "  </default>\n";
 }
 
-void jaw(std::ostream& s, const char* name, const std::vector<Box>& boxes, double axis, double travel,
-         const JawDrive& drive) {
+// A jaw opens up to `beyond` past the region's face: room for the placement
+// to relieve the overlaps it tolerates (capture_trial.cpp) without squeezing
+// the target between the joint limits.
+void jaw(std::ostream& s, const char* name, const std::vector<Box>& boxes, double axis, double beyond,
+         double travel, const JawDrive& drive) {
   s << "    <body name=\"" << name << "\">\n"
     << "      <joint name=\"" << name << "\" type=\"slide\" axis=\"" << axis
-    << " 0 0\" limited=\"true\" range=\"0 " << travel << "\" damping=\"" << drive.damping << "\" armature=\""
+    << " 0 0\" limited=\"true\" range=\"" << -beyond << ' ' << travel << "\" damping=\"" << drive.damping << "\" armature=\""
     << drive.reflected_mass << "\"/>\n";
   for (const Box& b : boxes) box_geom(s, b, "      ");
   s << "    </body>\n";
@@ -77,7 +80,7 @@ JawDrive jaw_drive(const Gripper& gripper, const TrialProtocol& protocol) {
 }
 
 std::string trial_scene_xml(const Gripper& gripper, const GripperParts& parts, const MassProperties& mass,
-                            const TrialProtocol& protocol, int target_boxes) {
+                            const TrialProtocol& protocol, int target_boxes, double leaf) {
   using namespace trial_scene_internal;
   std::ostringstream s;
   s.precision(17);
@@ -85,8 +88,8 @@ std::string trial_scene_xml(const Gripper& gripper, const GripperParts& parts, c
   header(s, protocol);
   s << "  <worldbody>\n";
   for (const Box& b : parts.fixed) box_geom(s, b, "    ");
-  jaw(s, kNegativeJawBody, parts.negative_jaw, 1, gripper.width / 2, d);
-  jaw(s, kPositiveJawBody, parts.positive_jaw, -1, gripper.width / 2, d);
+  jaw(s, kNegativeJawBody, parts.negative_jaw, 1, leaf, gripper.width / 2, d);
+  jaw(s, kPositiveJawBody, parts.positive_jaw, -1, leaf, gripper.width / 2, d);
   target(s, mass, target_boxes);
   s << "  </worldbody>\n";
   drive(s, protocol.grip_force);

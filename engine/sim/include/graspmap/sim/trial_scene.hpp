@@ -33,7 +33,9 @@ inline constexpr const char* kNegativeJawBody = "jaw_neg";
 inline constexpr const char* kPositiveJawBody = "jaw_pos";
 
 // `target_boxes` geoms are reserved on the target; `mass` gives its inertial.
+// The jaws start at the region's faces and may open one `leaf` beyond them
+// (a voxel cube whose centre is outside a jaw reaches at most 0.87 h into it).
 std::string trial_scene_xml(const Gripper& gripper, const GripperParts& parts, const MassProperties& mass,
-                            const TrialProtocol& protocol, int target_boxes);
+                            const TrialProtocol& protocol, int target_boxes, double leaf);
 
 }  // namespace graspmap::sim
