@@ -2,6 +2,7 @@
 
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include "graspmap/sim/crop.hpp"
 
@@ -13,7 +14,25 @@ bool strictly_inside(const Box& b, Vec3 p) {
   return p.x > b.lo.x && p.x < b.hi.x && p.y > b.lo.y && p.y < b.hi.y && p.z > b.lo.z && p.z < b.hi.z;
 }
 
+// A body box thinner than a voxel along an axis can lie inside the material
+// with no voxel centre inside it (robotiq-2f85's 8 mm pads between the
+// centres of 1 cm voxels). For the test it is widened to one voxel along
+// that axis, away from the region's centre, so that a box buried in the
+// material collides while the region's side of a jaw stays where it is.
+Box widened_to_a_voxel(Box b, const Box& region, double leaf) {
+  for (double Vec3::*axis : {&Vec3::x, &Vec3::y, &Vec3::z}) {
+    if (b.hi.*axis - b.lo.*axis >= leaf * (1 - 1e-9)) continue;
+    if (b.lo.*axis + b.hi.*axis >= region.lo.*axis + region.hi.*axis)
+      b.hi.*axis = b.lo.*axis + leaf;
+    else
+      b.lo.*axis = b.hi.*axis - leaf;
+  }
+  return b;
+}
+
 bool body_overlaps(const CroppedVoxels& crop, double leaf, const Frame& f, const Gripper& g) {
+  std::vector<Box> body;
+  for (const Box& b : g.body) body.push_back(widened_to_a_voxel(b, g.region(), leaf));
   for (int32_t k = 0; k < crop.size[2]; ++k)
     for (int32_t j = 0; j < crop.size[1]; ++j)
       for (int32_t i = 0; i < crop.size[0]; ++i) {
@@ -21,7 +40,7 @@ bool body_overlaps(const CroppedVoxels& crop, double leaf, const Frame& f, const
         const Vec3 c = voxel_centre(Index3{crop.min.i + i, crop.min.j + j, crop.min.k + k}, leaf);
         const Vec3 local{local_coord(f.x, f.o, c.x, c.y, c.z), local_coord(f.y, f.o, c.x, c.y, c.z),
                          local_coord(f.z, f.o, c.x, c.y, c.z)};
-        for (const Box& b : g.body)
+        for (const Box& b : body)
           if (strictly_inside(b, local)) return true;
       }
   return false;
