@@ -87,6 +87,20 @@ TEST(CaptureTrial, SlabThickerThanTheOpeningCollides) {
   EXPECT_EQ(r[0].held, 0.0);
 }
 
+// robotiq-2f85's pads are 8 mm thick: placed inside a solid block of 1 cm
+// voxels with the grid's phase, they lie between voxel centres. Buried in
+// the material they collide all the same (else they would lock the block
+// and "hold" every disturbance).
+TEST(CaptureTrial, PadsThinnerThanAVoxelBuriedInTheMaterialCollide) {
+  const double leaf = 0.01;
+  const Gripper g = gripper_preset("robotiq-2f85", leaf);
+  const TrialRunner runner(test::block_target(leaf, 0, 0, 0, 20, 20, 20), g, protocol_with_mass(2));
+  // The origin on the centre of the -y face's voxel (10, 0, 10), approaching +y into the block.
+  const auto r = runner.run({{{0.105, 0.005, 0.105}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}}}, 1);
+  EXPECT_EQ(r[0].failure, TrialFailure::collision);
+  EXPECT_FALSE(r[0].success);
+}
+
 double torque_reached(const TrialResult& r) {
   double sum = 0;
   for (const DisturbanceTest& t : r.tests) sum += t.torque ? t.reached : 0;
