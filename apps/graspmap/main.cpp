@@ -18,7 +18,7 @@ using graspmap::mpi_active;
 
 namespace {
 
-// MPI for `plan` (ranks.hpp), and its note unless quiet.
+// MPI for `plan` and `simulate` (ranks.hpp), and its note unless quiet.
 void start_ranks(const RunOptions& o) {
   const std::string note = graspmap::ranks_start(o.backend);
   if (!note.empty() && !o.quiet) std::fprintf(stderr, "graspmap: note: %s\n", note.c_str());
@@ -79,7 +79,8 @@ void add_run_options(CLI::App* c, RunOptions& o) {
   c->add_option("--plugin-dir", o.plugin_dirs, "extra plugin folder, searched first (repeatable)");
   c->add_option("--backend", o.backend,
                  "cpu (row spans on the grid), reference (plain octree walk), cuda (surface, probes and "
-                 "metric formulas on the GPU) or mpi (plan under mpirun: the surface voxels split across ranks)")
+                 "metric formulas on the GPU) or mpi (under mpirun: plan's surface voxels, simulate's trials "
+                 "split across ranks)")
       ->transform(one_of("--backend", {"cpu", "reference", "cuda", "mpi"}))
       ->capture_default_str();
   c->add_flag("--quiet", o.quiet, "no progress bar and no summary");
@@ -202,7 +203,7 @@ int main(int argc, char** argv) {
   try {
     if (*plan) start_ranks(plan_o);
     if (*local && local_o.backend != "mpi") start_ranks(local_o);
-    if (*simulate && sim_o.backend != "mpi") start_ranks(sim_o);
+    if (*simulate) start_ranks(sim_o);
     for (RunOptions* ro : {&plan_o, &local_o, &info_o, &vox_o, &sim_o})  // several --target: shown joined by ';'
       if (!ro->targets.empty()) {
         ro->target.clear();

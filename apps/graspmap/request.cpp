@@ -6,8 +6,10 @@
 #include <stdexcept>
 #include <unistd.h>
 
+#include "graspmap/backends/mpi/ranks.hpp"
 #include "graspmap/core/memory_budget.hpp"
 #include "graspmap/io/atomic_file.hpp"
+#include "error_text.hpp"
 
 namespace graspmap::app {
 
@@ -146,6 +148,19 @@ PlanHooks command_hooks(CommandObserver& observer) {
   h.observer = &observer;
   h.cancel = &g_interrupted;
   return h;
+}
+
+int on_every_rank(const std::function<void()>& phase) {
+  const PhaseOutcome out = on_all_ranks(phase, error_line);
+  if (out.status < 0) return out.status;
+  io::remove_pending_temporaries();
+  if (mpi_root()) {
+    if (out.status == 3)
+      std::fprintf(stderr, "graspmap: interrupted; no output was written\n");
+    else
+      std::fprintf(stderr, "graspmap: error: %s\n", out.error.c_str());
+  }
+  return out.status;
 }
 
 }  // namespace graspmap::app

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <atomic>
+#include <functional>
 
 #include "graspmap/plan/plan.hpp"
 #include "graspmap/plugin_host.hpp"
@@ -51,5 +52,11 @@ class CommandObserver : public PlanObserver {
 
 // The observer and the interrupt flag.
 PlanHooks command_hooks(CommandObserver& observer);
+
+// One phase of a command on every rank (on_all_ranks, graspmap/backends/mpi/
+// ranks.hpp): -1 when it succeeded everywhere, else the exit status, after
+// removing the pending temporaries, rank 0 having said why once. Without
+// MPI the phase just runs and its exceptions pass.
+int on_every_rank(const std::function<void()>& phase);
 
 }  // namespace graspmap::app

@@ -148,21 +148,6 @@ std::function<void(uint64_t, uint64_t)> progress_to(std::optional<ProgressBar>& 
   };
 }
 
-// on_all_ranks (ranks.hpp) for the command: a failed phase leaves no
-// temporaries, and rank 0 says why once.
-int on_every_rank(const std::function<void()>& phase) {
-  const PhaseOutcome out = on_all_ranks(phase, error_line);
-  if (out.status < 0) return out.status;
-  io::remove_pending_temporaries();
-  if (mpi_root()) {
-    if (out.status == 3)
-      std::fprintf(stderr, "graspmap: interrupted; no output was written\n");
-    else
-      std::fprintf(stderr, "graspmap: error: %s\n", out.error.c_str());
-  }
-  return out.status;
-}
-
 void print_plan_summary(const PreparedPlan& job, const SweepResult& r, const RunOptions& o) {
   std::printf("target   %s (reader %s), leaf %s m, %llu occupied, %zu surface voxels\n", job.target.source.c_str(),
               job.target.reader.c_str(), number_text(job.target.leaf).c_str(), (unsigned long long)job.target.occupied,

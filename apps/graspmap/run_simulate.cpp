@@ -3,6 +3,7 @@
 // and calibration.png, all or none.
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -12,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "graspmap/backends/mpi/ranks.hpp"
 #include "graspmap/core/cancel.hpp"
 #include "graspmap/core/text.hpp"
 #include "graspmap/io/atomic_file.hpp"
@@ -38,8 +40,6 @@ int run_simulate(const RunOptions&) {
 namespace {
 
 SimulateRequest simulate_request(const RunOptions& o) {
-  if (o.backend == "mpi")
-    throw std::runtime_error("--backend mpi is for plan: simulate runs its trials in one process; use --backend cpu");
   SimulateRequest q;
   q.plan = plan_request(o, true);
   q.candidates = o.candidates;
@@ -58,30 +58,63 @@ void print_summary(const SimulateResult& s) {
   for (const SimulatedTrial& t : s.trials) successes += t.result.success;
   std::printf("target   %s (reader %s), leaf %s m, mass %s kg\n", job.target.source.c_str(),
               job.target.reader.c_str(), number_text(job.target.leaf).c_str(), number_text(job.mass.mass).c_str());
-  std::printf("trials   %zu on %d threads in %.3f s: %.2f trials/s (%.2f per thread); %zu succeeded\n",
-              s.trials.size(), s.threads, s.seconds, s.seconds > 0 ? double(s.trials.size()) / s.seconds : 0.0,
+  std::printf("trials   %zu on %d threads%s in %.3f s: %.2f trials/s (%.2f per thread); %zu succeeded\n",
+              s.trials.size(), s.threads,
+              mpi_size() > 1 ? (" of " + std::to_string(mpi_size()) + " ranks (MPI)").c_str() : "", s.seconds,
+              s.seconds > 0 ? double(s.trials.size()) / s.seconds : 0.0,
               s.seconds > 0 ? double(s.trials.size()) / s.seconds / s.threads : 0.0, successes);
+}
+
+// --backend mpi: rank 0 receives every rank's block of trial results in
+// trial order, and counts the threads of all ranks and the slowest block
+// with the gather as the trials' time. Without MPI, nothing to do.
+void gather_trials(SimulateResult& s) {
+  if (!mpi_active()) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<sim::TrialResult> mine;
+  for (size_t i = s.block_begin; i < s.block_end; ++i) mine.push_back(s.trials[i].result);
+  const std::vector<sim::TrialResult> all = gather_block_items(mine, s.trials.size());
+  s.threads = sum_on_root(s.threads);
+  s.seconds = max_on_root(s.seconds) + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!mpi_root()) return;
+  for (size_t i = 0; i < all.size(); ++i) s.trials[i].result = all[i];
+  s.block_begin = 0;
+  s.block_end = all.size();
 }
 
 }  // namespace
 
 int run_simulate(const RunOptions& o) {
-  start_run(o);
-  CommandObserver observer(o.quiet);
-  SimulateRequest request = simulate_request(o);
+  // --backend mpi (ranks.hpp): every rank prepares the plan and chooses the
+  // same trials, then runs its block of them; an error or interrupt on any
+  // rank ends all of them, reported once by rank 0, which alone gathers and
+  // writes. Without MPI the phase just runs.
+  RunOptions ro = o;
+  if (!mpi_root()) ro.quiet = true;  // only rank 0 prints
+  CommandObserver observer(ro.quiet);
   std::optional<ProgressBar> sweep_bar, trial_bar;
-  SimulateHooks hooks;
-  hooks.plan = command_hooks(observer);
-  hooks.plan.progress = [&](uint64_t done, uint64_t total) {
-    if (!sweep_bar) sweep_bar.emplace(!o.quiet && isatty(2));
-    sweep_bar->update(done, total);
-  };
-  hooks.trial_progress = [&](size_t done, size_t total) {
-    if (!trial_bar) trial_bar.emplace(!o.quiet && isatty(2), "trials");
-    trial_bar->update(done, total);
-  };
-  const SimulateResult result = run_simulate_request(std::move(request), std::move(hooks));
-  if (interrupted()) throw Interrupted();
+  std::optional<SimulateResult> simulated;
+  const int status = on_every_rank([&] {
+    start_run(ro);
+    SimulateRequest request = simulate_request(ro);
+    SimulateHooks hooks;
+    hooks.plan = command_hooks(observer);
+    hooks.plan.progress = [&](uint64_t done, uint64_t total) {
+      if (!sweep_bar) sweep_bar.emplace(!ro.quiet && isatty(2));
+      sweep_bar->update(done, total);
+    };
+    hooks.trial_progress = [&](size_t done, size_t total) {
+      if (!trial_bar) trial_bar.emplace(!ro.quiet && isatty(2), "trials");
+      trial_bar->update(done, total);
+    };
+    hooks.trial_block = my_block_of;
+    simulated = run_simulate_request(std::move(request), std::move(hooks));
+    if (interrupted()) throw Interrupted();
+  });
+  if (status >= 0) return status;
+  SimulateResult& result = *simulated;
+  gather_trials(result);
+  if (!mpi_root()) return 0;
   TrialsRun run;
   run.version = GRASPMAP_VERSION;
   run.command = o.command;

@@ -119,3 +119,50 @@ TEST(Mpi, AnErrorOnAnyRankEndsEveryRankWithOneLine) {
   EXPECT_NE(r.err.find("add --backend mpi"), std::string::npos) << r.err;
 #endif
 }
+
+// `simulate --backend mpi`: the trials split over the ranks as plan splits
+// voxels, gathered in trial order; 7 trials over 2 and 3 ranks (uneven
+// blocks) give the files of a 1-thread run, but for engine, run, seconds and
+// trials_per_second. A refusal is one line from rank 0 and writes nothing.
+TEST(Mpi, SimulateOverTwoAndThreeRanksWritesTheTrialsOfOneThread) {
+#if !defined(GRASPMAP_MPIEXEC) || !defined(GRASPMAP_HAVE_MUJOCO)
+  GTEST_SKIP() << "built without MPI or without MuJoCo";
+#else
+  const std::string d = graspmap::test::temp_dir();
+  auto args = [&](const std::string& out, const std::string& backend) {
+    return std::vector<std::string>{"simulate",  "--target", "builtin:box:0.03x0.03x0.3", "--metric", "7,1",
+                                    "--candidates", "sample:7", "--threads", "1",           "--backend", backend, "--mass", "2",
+                                    "--quiet",   "--out",    out};
+  };
+  auto without_timing = [](json j) {
+    for (const char* k : {"engine", "run", "seconds", "trials_per_second"}) j.erase(k);
+    return j;
+  };
+  auto one = graspmap::test::run_cli(args(d + "/one", "cpu"));
+  ASSERT_EQ(one.status, 0) << one.err;
+  const json trials = json::parse(graspmap::test::slurp(d + "/one/trials.json"));
+  ASSERT_EQ(trials["trials"].size(), 7u);
+  size_t successes = 0;
+  for (const json& t : trials["trials"]) successes += t["success"].get<bool>();
+  EXPECT_GT(successes, 0u);  // a mix of outcomes, so the gather's order shows
+  EXPECT_LT(successes, 7u);
+  for (int np : {2, 3}) {
+    const std::string out = d + "/np" + std::to_string(np);
+    auto r = graspmap::test::run_cli(args(out, "mpi"), mpirun(np));
+    ASSERT_EQ(r.status, 0) << np << ": " << r.err;
+    for (const char* f : {"trials.json", "summary.json"})
+      EXPECT_EQ(without_timing(json::parse(graspmap::test::slurp(d + "/one/" + f))),
+                without_timing(json::parse(graspmap::test::slurp(out + "/" + f))))
+          << np << " ranks: " << f;
+    EXPECT_EQ(graspmap::test::slurp(d + "/one/trials.csv"), graspmap::test::slurp(out + "/trials.csv")) << np;
+    EXPECT_EQ(json::parse(graspmap::test::slurp(out + "/trials.json"))["engine"]["threads"], np);  // summed
+  }
+
+  std::vector<std::string> bad = args(d + "/bad", "mpi");
+  bad[6] = "sample:0";
+  auto r = graspmap::test::run_cli(bad, mpirun(2));
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_EQ(graspmap_lines(r.err), 1u) << r.err;
+  EXPECT_FALSE(std::ifstream(d + "/bad/trials.json"));
+#endif
+}

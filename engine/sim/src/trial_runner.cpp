@@ -59,7 +59,9 @@ std::vector<TrialResult> TrialRunner::run(const std::vector<Frame>& candidates,
 
   const TrialModel compiled(trial_scene_xml(gripper_, parts_, mass_, protocol_, reserved_boxes(geometry), leaf_));
   const TrialConstants constants{leaf_, mass_.centre_of_mass, protocol_};
-  std::vector<TrialResult> results(candidates.size());
+  const int begin = int(std::min(options.begin, candidates.size()));
+  const int end = int(std::min(options.end, candidates.size()));
+  std::vector<TrialResult> results(size_t(std::max(end - begin, 0)));
   std::atomic<size_t> done{0};
   ParallelError trial_error;
 #pragma omp parallel num_threads(nthreads)
@@ -67,14 +69,15 @@ std::vector<TrialResult> TrialRunner::run(const std::vector<Frame>& candidates,
     std::unique_ptr<TrialWorkspace> workspace;
     trial_error.run(0, [&] { workspace = std::make_unique<TrialWorkspace>(compiled); });
 #pragma omp for schedule(dynamic, 1)
-    for (int c = 0; c < n; ++c) {
+    for (int c = begin; c < end; ++c) {
       if (!workspace || trial_error.skips(c)) continue;
       trial_error.run(c, [&] {
         throw_if_cancelled(options.cancel);
-        results[c] = run_capture_trial(*workspace, constants, candidates[c], geometry[c]);
+        results[size_t(c - begin)] = run_capture_trial(*workspace, constants, candidates[c], geometry[c]);
       });
       const size_t finished = done.fetch_add(1) + 1;
-      if (options.progress && omp_get_thread_num() == 0) trial_error.run(c, [&] { options.progress(finished, size_t(n)); });
+      if (options.progress && omp_get_thread_num() == 0)
+        trial_error.run(c, [&] { options.progress(finished, results.size()); });
     }
   }
   trial_error.rethrow();

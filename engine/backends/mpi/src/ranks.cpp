@@ -8,6 +8,7 @@
 #include <climits>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <stdexcept>
 #include <type_traits>
 
@@ -50,6 +51,17 @@ const char* const kSizeVars[] = {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "MV2_COMM_W
 [[maybe_unused]] double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 #if GRASPMAP_HAVE_MPI
+// Every rank's block of n items as MPI_Gatherv's counts and displacements.
+std::pair<std::vector<int>, std::vector<int>> block_counts(uint64_t n, int P) {
+  std::vector<int> counts(static_cast<size_t>(P)), displs(static_cast<size_t>(P));
+  for (int p = 0; p < P; ++p) {
+    auto [b, e] = block_of(n, p, P);
+    counts[size_t(p)] = int(e - b);
+    displs[size_t(p)] = int(b);
+  }
+  return {counts, displs};
+}
+
 // Completes a non-blocking collective without spinning: a rank that is done
 // early sleeps in 1 ms steps while the others score or write (they may share
 // its cores; Open MPI's blocking calls busy-poll).
@@ -184,12 +196,7 @@ void gather_blocks(SweepResult& r, const std::vector<uint32_t>& voxels) {
   const int P = g_ranks.size;
   const uint32_t R = r.rolls;
   const bool root = g_ranks.rank == 0;
-  std::vector<int> counts(static_cast<size_t>(P)), displs(static_cast<size_t>(P));
-  for (int p = 0; p < P; ++p) {
-    auto [b, e] = block_of(voxels.size(), p, P);
-    counts[size_t(p)] = int(e - b);
-    displs[size_t(p)] = int(b);
-  }
+  auto [counts, displs] = block_counts(voxels.size(), P);
   // One element is one voxel's R rolls, so counts stay small for any target.
   MPI_Datatype terms_t, scores_t;
   MPI_Type_contiguous(int(R * sizeof(ProbeTerms)), MPI_BYTE, &terms_t);
@@ -234,6 +241,51 @@ void gather_blocks(SweepResult& r, const std::vector<uint32_t>& voxels) {
   (void)r;
   (void)voxels;
 #endif
+}
+
+std::pair<uint64_t, uint64_t> my_block_of(uint64_t n) {
+  return g_ranks.active ? block_of(n, g_ranks.rank, g_ranks.size) : std::pair<uint64_t, uint64_t>{0, n};
+}
+
+void gather_block_bytes(const void* mine, void* all, uint64_t n, size_t item_bytes) {
+#if GRASPMAP_HAVE_MPI
+  if (g_ranks.active) {
+    const int P = g_ranks.size;
+    if (n > uint64_t(INT_MAX) || item_bytes > size_t(INT_MAX))
+      throw std::runtime_error("--backend mpi: " + std::to_string(n) + " items are more than one gather can count");
+    const auto [counts, displs] = block_counts(n, P);
+    MPI_Datatype item_t;
+    MPI_Type_contiguous(int(item_bytes), MPI_BYTE, &item_t);
+    MPI_Type_commit(&item_t);
+    MPI_Gatherv(mine, counts[size_t(g_ranks.rank)], item_t, all, counts.data(), displs.data(), item_t, 0,
+                MPI_COMM_WORLD);
+    MPI_Type_free(&item_t);
+    return;
+  }
+#endif
+  if (n) std::memcpy(all, mine, n * item_bytes);
+}
+
+int sum_on_root(int value) {
+#if GRASPMAP_HAVE_MPI
+  if (g_ranks.active) {
+    int sum = 0;
+    MPI_Reduce(&value, &sum, 1, MPI_INT, MPI_SUM, 0, MPI_COMM_WORLD);
+    return g_ranks.rank == 0 ? sum : value;
+  }
+#endif
+  return value;
+}
+
+double max_on_root(double value) {
+#if GRASPMAP_HAVE_MPI
+  if (g_ranks.active) {
+    double most = 0;
+    MPI_Reduce(&value, &most, 1, MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
+    return g_ranks.rank == 0 ? most : value;
+  }
+#endif
+  return value;
 }
 
 std::string ranks_summary() {

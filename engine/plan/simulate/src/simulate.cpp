@@ -48,16 +48,22 @@ SimulateResult run_simulate_request(SimulateRequest request, SimulateHooks hooks
     out.trials.push_back(trial_of(out.plan, c, standoff));
   std::vector<Frame> frames;
   for (const SimulatedTrial& t : out.trials) frames.push_back(t.frame);
+  const std::pair<uint64_t, uint64_t> block =
+      hooks.trial_block ? hooks.trial_block(frames.size()) : std::pair<uint64_t, uint64_t>{0, frames.size()};
+  out.block_begin = size_t(std::min<uint64_t>(block.first, frames.size()));
+  out.block_end = std::max(out.block_begin, size_t(std::min<uint64_t>(block.second, frames.size())));
   sim::TrialRunOptions options;
   options.threads = threads;
   options.cancel = cancel;
   options.progress = hooks.trial_progress;
+  options.begin = out.block_begin;
+  options.end = out.block_end;
   out.threads = threads > 0 ? threads : omp_get_max_threads();
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<sim::TrialResult> results = runner.run(frames, options);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   throw_if_cancelled(cancel);
-  for (size_t i = 0; i < results.size(); ++i) out.trials[i].result = results[i];
+  for (size_t i = 0; i < results.size(); ++i) out.trials[out.block_begin + i].result = results[i];
   return out;
 }
 

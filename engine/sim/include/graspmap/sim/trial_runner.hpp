@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <vector>
 
@@ -24,6 +25,10 @@ struct TrialRunOptions {
   // Called on the calling thread only, after each trial it ran, with the
   // number finished so far (for a progress bar).
   std::function<void(size_t done, size_t total)> progress;
+  // Only the candidates [begin, end) run (end past the list: to its end). The
+  // scene still reserves boxes for the whole list's largest crop, so every
+  // block of one list gives the bits the whole list gives (--backend mpi).
+  size_t begin = 0, end = SIZE_MAX;
 };
 
 class TrialRunner {
@@ -38,8 +43,8 @@ class TrialRunner {
   // The crop's radius: crop x the gripper's reach.
   double crop_radius() const { return crop_radius_; }
 
-  // One result per candidate, in candidate order, the same bits for any
-  // thread count. Throws the error of the lowest failing candidate (an empty
+  // One result per candidate of [options.begin, options.end), in candidate
+  // order, the same bits for any thread count. Throws the error of the lowest failing candidate (an empty
   // crop, a MuJoCo failure) or Interrupted.
   std::vector<TrialResult> run(const std::vector<Frame>& candidates, const TrialRunOptions& options) const;
   std::vector<TrialResult> run(const std::vector<Frame>& candidates, int threads) const {

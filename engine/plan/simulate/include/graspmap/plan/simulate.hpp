@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "graspmap/plan/plan.hpp"
@@ -40,6 +41,10 @@ struct SimulateResult {
   PlanResult plan;
   sim::TrialProtocol protocol;  // as run
   std::vector<SimulatedTrial> trials;
+  // The trials this process ran, [block_begin, block_end) of `trials`: all
+  // of them unless SimulateHooks::trial_block split them; the others keep a
+  // default result for the caller to fill (graspmap/backends/mpi/ranks.hpp).
+  size_t block_begin = 0, block_end = 0;
   double seconds = 0;           // the trials alone
   int threads = 0;
 };
@@ -47,6 +52,10 @@ struct SimulateResult {
 struct SimulateHooks {
   PlanHooks plan;
   std::function<void(size_t, size_t)> trial_progress;  // (trials done, total), from one thread
+  // Which of the n chosen trials this process runs, [begin, end); unset: all.
+  // Every process still prepares the whole plan and chooses the same list,
+  // so each trial has the bits one process gives it.
+  std::function<std::pair<uint64_t, uint64_t>(uint64_t n)> trial_block;
 };
 
 // The candidates of spec section 3 from a finished plan, in trial order:

@@ -19,6 +19,7 @@
 #include <exception>
 #include <functional>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -31,7 +32,7 @@ namespace graspmap {
 int launcher_rank();
 int launcher_size();
 
-// Called once the command line is parsed, for `plan`: initialises MPI
+// Called once the command line is parsed, for `plan` and `simulate`: initialises MPI
 // when `backend` is "mpi" and a launcher started this process. Throws (one
 // line) for a request that cannot be honoured: --backend mpi under a launcher
 // with several ranks in a build without MPI, or another backend under a
@@ -73,6 +74,27 @@ PhaseOutcome on_all_ranks(const std::function<void()>& phase,
 // threads and CPU time are summed over ranks, `seconds` is rank 0's from the
 // start of its block to the end of the gather. Other ranks keep their block.
 void gather_blocks(SweepResult& r, const std::vector<uint32_t>& voxels);
+
+// This rank's block [begin, end) of n items (the rule above); all of them
+// without MPI. `simulate --backend mpi` splits its trials so.
+std::pair<uint64_t, uint64_t> my_block_of(uint64_t n);
+
+// After a successful on_all_ranks(): rank 0 receives every rank's block of
+// the n items (block_of's split, `mine` this rank's), `item_bytes` bytes
+// each, in rank order into `all` (room for n items); other ranks' `all` is
+// untouched. Without MPI, `mine` is all of them and is copied.
+void gather_block_bytes(const void* mine, void* all, uint64_t n, size_t item_bytes);
+template <class T>
+std::vector<T> gather_block_items(const std::vector<T>& mine, uint64_t n) {
+  static_assert(std::is_trivially_copyable_v<T>, "items travel as bytes");
+  std::vector<T> all(mpi_root() ? n : 0);
+  gather_block_bytes(mine.data(), all.data(), n, sizeof(T));
+  return all;
+}
+// On rank 0, the sum and the maximum of a value over the ranks (the value
+// itself without MPI); other ranks get their own value back.
+int sum_on_root(int value);
+double max_on_root(double value);
 
 // "ranks    P (MPI): voxels per rank, block seconds and CPU seconds (least..most),
 // gather seconds" on rank 0
