@@ -101,6 +101,18 @@ TEST(CaptureTrial, PadsThinnerThanAVoxelBuriedInTheMaterialCollide) {
   EXPECT_FALSE(r[0].success);
 }
 
+// yumi's palm is one voxel thick: sunk into a block's top two layers, a
+// voxel centre lies on each of its faces and none inside it, while the
+// jaws rest on the top layer. Buried in the material, it collides.
+TEST(CaptureTrial, APalmOneVoxelThickBuriedInTheMaterialCollides) {
+  const double leaf = 0.01;
+  const Gripper g = gripper_preset("yumi", leaf);
+  const TrialRunner runner(test::block_target(leaf, 0, 0, 0, 20, 20, 20), g, protocol_with_mass(2));
+  // The origin on the centre of the top (+y) layer's voxel (10, 19, 10), the region above the block.
+  const auto r = runner.run({{{0.105, 0.195, 0.105}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}}}, 1);
+  EXPECT_EQ(r[0].failure, TrialFailure::collision);
+}
+
 double torque_reached(const TrialResult& r) {
   double sum = 0;
   for (const DisturbanceTest& t : r.tests) sum += t.torque ? t.reached : 0;

@@ -14,18 +14,21 @@ bool strictly_inside(const Box& b, Vec3 p) {
   return p.x > b.lo.x && p.x < b.hi.x && p.y > b.lo.y && p.y < b.hi.y && p.z > b.lo.z && p.z < b.hi.z;
 }
 
-// A body box thinner than a voxel along an axis can lie inside the material
-// with no voxel centre inside it (robotiq-2f85's 8 mm pads between the
-// centres of 1 cm voxels). For the test it is widened to one voxel along
-// that axis, away from the region's centre, so that a box buried in the
-// material collides while the region's side of a jaw stays where it is.
+// A body box at most one voxel thick along an axis can lie inside the
+// material with no voxel centre strictly inside it: robotiq-2f85's 8 mm pads
+// between the centres of 1 cm voxels, or yumi's one-voxel palm with a voxel
+// centre on each face. For the test it is widened along that axis to a hair
+// over one voxel (the spec's 1e-6 h), away from the region's centre, so that
+// a box buried in the material collides while the region's side of a jaw
+// stays where it is.
 Box widened_to_a_voxel(Box b, const Box& region, double leaf) {
+  const double widened = leaf * (1 + 1e-6);
   for (double Vec3::*axis : {&Vec3::x, &Vec3::y, &Vec3::z}) {
-    if (b.hi.*axis - b.lo.*axis >= leaf * (1 - 1e-9)) continue;
+    if (b.hi.*axis - b.lo.*axis > leaf * (1 + 1e-9)) continue;
     if (b.lo.*axis + b.hi.*axis >= region.lo.*axis + region.hi.*axis)
-      b.hi.*axis = b.lo.*axis + leaf;
+      b.hi.*axis = b.lo.*axis + widened;
     else
-      b.lo.*axis = b.hi.*axis - leaf;
+      b.lo.*axis = b.hi.*axis - widened;
   }
   return b;
 }

@@ -17,8 +17,8 @@ struct TrialGeometry {
 
 // The crop of `radius` around the candidate's origin. A body box overlaps a
 // voxel by more than h/2 when the voxel's centre lies strictly inside it; a
-// box thinner than h along an axis is first widened to h, away from the
-// region, so that it cannot hide between voxel centres.
+// box at most h thick along an axis is first widened to just over h, away
+// from the region, so that it cannot hide between voxel centres.
 // Throws std::runtime_error (one line) when the crop holds no voxel.
 TrialGeometry trial_geometry(const VoxelRuns& voxels, double leaf, const Frame& candidate,
                              const Gripper& gripper, double radius);
