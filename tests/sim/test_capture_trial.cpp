@@ -7,6 +7,7 @@
 #include <time.h>
 
 #include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
@@ -86,6 +87,32 @@ TEST(CaptureTrial, SlabThickerThanTheOpeningCollides) {
   EXPECT_EQ(r[0].held, 0.0);
 }
 
+// robotiq-2f85's pads are 8 mm thick: placed inside a solid block of 1 cm
+// voxels with the grid's phase, they lie between voxel centres. Buried in
+// the material they collide all the same (else they would lock the block
+// and "hold" every disturbance).
+TEST(CaptureTrial, PadsThinnerThanAVoxelBuriedInTheMaterialCollide) {
+  const double leaf = 0.01;
+  const Gripper g = gripper_preset("robotiq-2f85", leaf);
+  const TrialRunner runner(test::block_target(leaf, 0, 0, 0, 20, 20, 20), g, protocol_with_mass(2));
+  // The origin on the centre of the -y face's voxel (10, 0, 10), approaching +y into the block.
+  const auto r = runner.run({{{0.105, 0.005, 0.105}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}}}, 1);
+  EXPECT_EQ(r[0].failure, TrialFailure::collision);
+  EXPECT_FALSE(r[0].success);
+}
+
+// yumi's palm is one voxel thick: sunk into a block's top two layers, a
+// voxel centre lies on each of its faces and none inside it, while the
+// jaws rest on the top layer. Buried in the material, it collides.
+TEST(CaptureTrial, APalmOneVoxelThickBuriedInTheMaterialCollides) {
+  const double leaf = 0.01;
+  const Gripper g = gripper_preset("yumi", leaf);
+  const TrialRunner runner(test::block_target(leaf, 0, 0, 0, 20, 20, 20), g, protocol_with_mass(2));
+  // The origin on the centre of the top (+y) layer's voxel (10, 19, 10), the region above the block.
+  const auto r = runner.run({{{0.105, 0.195, 0.105}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}}}, 1);
+  EXPECT_EQ(r[0].failure, TrialFailure::collision);
+}
+
 double torque_reached(const TrialResult& r) {
   double sum = 0;
   for (const DisturbanceTest& t : r.tests) sum += t.torque ? t.reached : 0;
@@ -142,6 +169,22 @@ TEST(CaptureTrial, TrialsPerSecondOnASatelliteCrop) {
   for (const TrialResult& t : r) print("grapple bar", t);
   RecordProperty("trials_per_cpu_second", std::to_string(double(candidates.size()) / seconds));
   for (const TrialResult& t : r) EXPECT_TRUE(t.success);
+}
+
+// The placement accepts voxel cubes reaching less than h/2 into a body box:
+// yumi closing across the grapple bar's diagonal starts with the cubes'
+// corners a few mm inside both jaws. MuJoCo resolves such overlaps at a
+// speed of about depth / time constant whatever the mass; unrelieved, that
+// kick left the 240 kg target spinning, and every test failed at 13% of its
+// limit. Relieved, the bar holds nearly all of them.
+TEST(CaptureTrial, OverlapsThePlacementToleratesDoNotKickTheTarget) {
+  const Gripper g = gripper_preset("yumi", 0.01);
+  const TrialRunner runner(grapple_bar_on_bus(), g, TrialProtocol{});
+  const double c = std::sqrt(0.5);
+  const Frame diagonal{{0.605, 0.195, -0.255}, {0, c, -c}, {-1, 0, 0}, {0, c, c}};
+  const auto r = runner.run({diagonal}, 1);
+  print("yumi across the bar's diagonal", r[0]);
+  EXPECT_GT(r[0].held, 0.9);
 }
 
 void expect_same(const TrialResult& a, const TrialResult& b) {

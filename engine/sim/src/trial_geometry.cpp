@@ -2,6 +2,7 @@
 
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include "graspmap/sim/crop.hpp"
 
@@ -13,7 +14,28 @@ bool strictly_inside(const Box& b, Vec3 p) {
   return p.x > b.lo.x && p.x < b.hi.x && p.y > b.lo.y && p.y < b.hi.y && p.z > b.lo.z && p.z < b.hi.z;
 }
 
+// A body box at most one voxel thick along an axis can lie inside the
+// material with no voxel centre strictly inside it: robotiq-2f85's 8 mm pads
+// between the centres of 1 cm voxels, or yumi's one-voxel palm with a voxel
+// centre on each face. For the test it is widened along that axis to a hair
+// over one voxel (the spec's 1e-6 h), away from the region's centre, so that
+// a box buried in the material collides while the region's side of a jaw
+// stays where it is.
+Box widened_to_a_voxel(Box b, const Box& region, double leaf) {
+  const double widened = leaf * (1 + 1e-6);
+  for (double Vec3::*axis : {&Vec3::x, &Vec3::y, &Vec3::z}) {
+    if (b.hi.*axis - b.lo.*axis > leaf * (1 + 1e-9)) continue;
+    if (b.lo.*axis + b.hi.*axis >= region.lo.*axis + region.hi.*axis)
+      b.hi.*axis = b.lo.*axis + widened;
+    else
+      b.lo.*axis = b.hi.*axis - widened;
+  }
+  return b;
+}
+
 bool body_overlaps(const CroppedVoxels& crop, double leaf, const Frame& f, const Gripper& g) {
+  std::vector<Box> body;
+  for (const Box& b : g.body) body.push_back(widened_to_a_voxel(b, g.region(), leaf));
   for (int32_t k = 0; k < crop.size[2]; ++k)
     for (int32_t j = 0; j < crop.size[1]; ++j)
       for (int32_t i = 0; i < crop.size[0]; ++i) {
@@ -21,7 +43,7 @@ bool body_overlaps(const CroppedVoxels& crop, double leaf, const Frame& f, const
         const Vec3 c = voxel_centre(Index3{crop.min.i + i, crop.min.j + j, crop.min.k + k}, leaf);
         const Vec3 local{local_coord(f.x, f.o, c.x, c.y, c.z), local_coord(f.y, f.o, c.x, c.y, c.z),
                          local_coord(f.z, f.o, c.x, c.y, c.z)};
-        for (const Box& b : g.body)
+        for (const Box& b : body)
           if (strictly_inside(b, local)) return true;
       }
   return false;
