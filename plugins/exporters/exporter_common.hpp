@@ -58,6 +58,22 @@ inline std::string exact(double v) {
 
 inline Vec3 vec_of(const double* a) { return {a[0], a[1], a[2]}; }
 
+// The run's source as the pictures and the viewer name it: each file of a
+// ';'-joined list by its name, without the folders (an absolute path would
+// fill a title line and say nothing the file name does not).
+inline std::string source_name(const std::string& source) {
+  std::string out;
+  for (size_t at = 0; at <= source.size();) {
+    size_t end = std::min(source.find(';', at), source.size());
+    std::string part = source.substr(at, end - at);
+    size_t slash = part.find_last_of('/');
+    if (slash != std::string::npos && slash + 1 < part.size()) part.erase(0, slash + 1);
+    out += (out.empty() ? "" : ";") + part;
+    at = end + 1;
+  }
+  return out;
+}
+
 // True when the host's view carries per-voxel labels (and is new enough to).
 inline bool has_labels(const gm_run_view* v) {
   return v->struct_size >= offsetof(gm_run_view, voxel_label) + sizeof(v->voxel_label) && v->label_count > 0 &&

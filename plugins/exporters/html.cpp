@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "exporter_common.hpp"
+#include "viewer_buffers.hpp"
 
 // The page template and three.min.js, as bytes of this module.
 #define GM_INCBIN(NAME, PATH)                                                       \
@@ -21,20 +22,6 @@ extern "C" const char gm_three_js[];
 extern "C" const char gm_viewer_html[];
 
 namespace {
-
-std::string b64(const void* data, size_t n) {
-  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  const auto* p = static_cast<const uint8_t*>(data);
-  std::string s;
-  s.reserve((n + 2) / 3 * 4);
-  for (size_t i = 0; i < n; i += 3) {
-    uint32_t v = uint32_t(p[i]) << 16 | (i + 1 < n ? uint32_t(p[i + 1]) << 8 : 0) | (i + 2 < n ? p[i + 2] : 0);
-    s += k[v >> 18], s += k[(v >> 12) & 63];
-    s += i + 1 < n ? k[(v >> 6) & 63] : '=';
-    s += i + 2 < n ? k[v & 63] : '=';
-  }
-  return s;
-}
 
 std::string html_escape(const std::string& s) {
   std::string o;
@@ -60,6 +47,7 @@ int export_html(const gm_run_view* v, const gm_output_sink* out, char* err, size
     using nlohmann::ordered_json;
     ordered_json d;
     d["source"] = v->source;
+    d["name"] = graspmap::exporters::source_name(v->source);
     d["leaf"] = v->leaf;
     d["surface_voxels"] = v->surface_voxels;
     d["occupied_voxels"] = v->occupied_voxels;
@@ -73,20 +61,13 @@ int export_html(const gm_run_view* v, const gm_output_sink* out, char* err, size
     d["metric"] = {{"name", v->metric_name}, {"id", v->metric_id}, {"params", params}};
     d["rolls"] = v->rolls;
     d["voxel_count"] = v->voxel_count;
-    const size_t n = v->voxel_count;
-    std::vector<float> value(v->value, v->value + n), rolls(v->roll_scores, v->roll_scores + n * v->rolls);
-    d["voxels"] = b64(v->voxels, n * 3 * sizeof(int32_t));  // little-endian, as the typed arrays read it
-    d["value"] = b64(value.data(), value.size() * sizeof(float));
-    d["roll_scores"] = b64(rolls.data(), rolls.size() * sizeof(float));
-    d["best_roll"] = b64(v->best_roll, n);
-    const uint8_t* fragile = graspmap::exporters::voxel_fragile(v);
-    if (fragile) d["fragile"] = b64(fragile, n);  // shown grey: only in runs with fragile zones
     const uint8_t* grasp_fragile = graspmap::exporters::grasp_fragile(v);
     const bool calibrated = graspmap::exporters::has_p_success(v);
-    if (calibrated) {  // plan --calibration: the page can show and colour by it
-      std::vector<float> p(v->p_success, v->p_success + n);
-      d["p_success"] = b64(p.data(), p.size() * sizeof(float));
-    }
+    // The map's arrays (viewer_buffers.hpp); fragile voxels are shown grey,
+    // p_success (plan --calibration) on hover, click and as a colouring.
+    graspmap::exporters::ViewerBuffers buffers = graspmap::exporters::viewer_buffers(
+        v, graspmap::exporters::voxel_fragile(v), calibrated ? v->p_success : nullptr);
+    d["buffers"] = buffers.index;
     const uint32_t computed = graspmap::exporters::terms_computed(v);
     ordered_json gs = ordered_json::array();
     for (size_t i = 0; i < v->grasp_count; ++i) {
@@ -114,10 +95,13 @@ int export_html(const gm_run_view* v, const gm_output_sink* out, char* err, size
     std::string data = d.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
     // Inside <script>: no "</" may end the element early.
     for (size_t at = 0; (at = data.find("</", at)) != std::string::npos; at += 3) data.replace(at, 2, "<\\/");
+    // Filled from the last mark to the first, so that no inserted text can
+    // hold a mark still to be found.
     std::string page = gm_viewer_html;
-    replace_once(page, "GM_TITLE", html_escape(std::string(v->source) + ", " + v->metric_name));
     replace_once(page, "/*GM_DATA*/", data);
+    replace_once(page, "GM_BUFFERS", graspmap::exporters::base64(buffers.bytes));
     replace_once(page, "/*GM_THREE_JS*/", std::string("/* three.js " GRASPMAP_THREE_VERSION " (MIT) */\n") + gm_three_js);
+    replace_once(page, "GM_TITLE", html_escape(graspmap::exporters::source_name(v->source) + ", " + v->metric_name));
     graspmap::exporters::write_output(out, "map.html", page);
   });
 }

@@ -3,9 +3,10 @@
 // (io/voxel_raycast.hpp) with an orthographic camera: each voxel face coloured
 // by its map value through viridis (io/colormap.cpp) and shaded by the
 // face's angle to the view, the best grasps drawn as gripper outlines (palm,
-// jaws, closing arrows; dimmed where the surface hides them), a colour bar
-// with its scale, and a title line with target, gripper, metric and
-// resolution. Text is drawn with FreeType from DejaVu Sans (GRASPMAP_FONT
+// jaws, closing arrows; dimmed where the surface hides them) and, so that
+// they can be found at any scale, as numbered markers of a fixed size in
+// pixels, a colour bar with its scale, and a title line with the target's
+// file name (not its path), gripper, metric and resolution. Text is drawn with FreeType from DejaVu Sans (GRASPMAP_FONT
 // names another .ttf); without a font the pictures are written without text.
 #include <ft2build.h>
 #include FT_FREETYPE_H
@@ -33,6 +34,7 @@ constexpr int kTitle = 62;                            // title band
 constexpr int kBar = 150;                             // colour-bar band on the right
 constexpr int kRenderW = kWidth - kBar, kRenderH = kHeight - kTitle;
 const RGB kBackground{250, 250, 250};
+const RGB kRankOne{228, 26, 28}, kRankOther{255, 127, 0};  // outside viridis
 
 struct Canvas {
   int w, h;
@@ -159,6 +161,84 @@ void line(Canvas& cv, const std::vector<double>& zbuf, double u0, double v0, dou
   }
 }
 
+// Where the rank labels go: beside their grasp, rank by rank, in the first
+// spot around it that overlaps no label placed before (rings of 8 spots).
+struct Marker {
+  double u = 0, v = 0;   // the grasp's origin, render pixels
+  double lu = 0, lv = 0;  // the label's centre
+};
+constexpr double kLabelW = 26, kLabelH = 19, kRingR = 9;
+
+std::vector<Marker> place_markers(const std::vector<std::pair<double, double>>& at) {
+  std::vector<Marker> out;
+  auto free_at = [&](double u, double v) {
+    if (u < kLabelW / 2 || v < kLabelH / 2 || u > kRenderW - kLabelW / 2 || v > kRenderH - kLabelH / 2) return false;
+    for (const Marker& m : out)
+      if (std::fabs(m.lu - u) < kLabelW + 2 && std::fabs(m.lv - v) < kLabelH + 2) return false;
+    return true;
+  };
+  for (const auto& [u, v] : at) {
+    Marker m{u, v, u + 20, v - 18};
+    for (int ring = 1; ring < 16 && !free_at(m.lu, m.lv); ++ring)
+      for (int s = 0; s < 8; ++s) {
+        const double a = std::atan2(1.0, 1.0) * (s - 1);
+        const double lu = u + 26.0 * ring * std::cos(a), lv = v - 21.0 * ring * std::sin(a);
+        if (free_at(lu, lv)) {
+          m.lu = lu, m.lv = lv;
+          break;
+        }
+      }
+    out.push_back(m);
+  }
+  return out;
+}
+
+// A ring at the grasp, a leader line to the label, and the label: the rank
+// in white on the marker's colour.
+void draw_marker(Canvas& cv, Text& text, const Marker& m, int rank, RGB colour) {
+  const RGB edge{20, 20, 20};
+  auto plot = [&](double u, double v, double pen, RGB c) {
+    int r = int(std::ceil(pen));
+    for (int dy = -r; dy <= r; ++dy)
+      for (int dx = -r; dx <= r; ++dx) {
+        double d = std::hypot(dx, dy);
+        if (d <= pen) cv.blend(int(std::floor(u)) + dx, int(std::floor(v)) + dy + kTitle, c, std::min(1.0, pen + 0.5 - d));
+      }
+  };
+  const double len = std::hypot(m.lu - m.u, m.lv - m.v);
+  for (int n = 0; n <= int(len); ++n) {
+    const double f = len > 0 ? n / len : 0, u = m.u + f * (m.lu - m.u), v = m.v + f * (m.lv - m.v);
+    plot(u, v, 1.6, edge);
+    plot(u, v, 0.8, colour);
+  }
+  for (int n = 0; n < 96; ++n) {
+    const double a = n * (8 * std::atan2(1.0, 1.0) / 96);
+    plot(m.u + kRingR * std::cos(a), m.v + kRingR * std::sin(a), 2.4, edge);
+  }
+  for (int n = 0; n < 96; ++n) {
+    const double a = n * (8 * std::atan2(1.0, 1.0) / 96);
+    plot(m.u + kRingR * std::cos(a), m.v + kRingR * std::sin(a), 1.4, colour);
+  }
+  const int x0 = int(std::lround(m.lu - kLabelW / 2)), y0 = int(std::lround(m.lv - kLabelH / 2)) + kTitle;
+  cv.fill(x0, y0, x0 + int(kLabelW), y0 + int(kLabelH), edge);
+  cv.fill(x0 + 1, y0 + 1, x0 + int(kLabelW) - 1, y0 + int(kLabelH) - 1, colour);
+  const std::string label = std::to_string(rank);
+  const int px = label.size() > 2 ? 11 : 14;
+  text.draw(&cv, x0 + int(kLabelW) / 2 - text.width(label, px) / 2, y0 + int(kLabelH) / 2 + px / 2 - 1, label, px,
+            {255, 255, 255});
+}
+
+// Draws `s` at the largest size from `px` down to 11 that fits `room`
+// pixels, cut with "..." where even that does not fit.
+void draw_fitted(Canvas& cv, Text& text, int x, int y, std::string s, int px, int room, RGB colour) {
+  while (px > 11 && text.width(s, px) > room) --px;
+  if (text.width(s, px) > room) {
+    while (!s.empty() && text.width(s + "...", px) > room) s.pop_back();
+    s += "...";
+  }
+  text.draw(&cv, x, y, s, px, colour);
+}
+
 struct View {
   const char* file;
   const char* label;
@@ -213,7 +293,7 @@ std::string render(const gm_run_view* v, const VoxelScene& scene, const View& vi
           {P(W / 6, D / 2), P(W / 4, D / 2 + D / 8)},
           {P(W / 6, D / 2), P(W / 4, D / 2 - D / 8)},
       };
-      RGB colour = g == 0 ? RGB{228, 26, 28} : RGB{255, 127, 0};
+      RGB colour = g == 0 ? kRankOne : kRankOther;
       for (const auto& sg : segs) {
         double u0, v0, t0, u1, v1, t1;
         cam.project(sg.first, &u0, &v0, &t0);
@@ -221,10 +301,16 @@ std::string render(const gm_run_view* v, const VoxelScene& scene, const View& vi
         line(cv, zbuf, u0, v0, t0, u1, v1, t1, 2.6, {20, 20, 20}, slack);
         line(cv, zbuf, u0, v0, t0, u1, v1, t1, 1.4, colour, slack);
       }
-      double lu, lv, lt;
-      cam.project(P(W / 2, D), &lu, &lv, &lt);
-      text.draw(&cv, int(lu) + 4, int(lv) + kTitle - 2, std::to_string(gr.rank), 14, {20, 20, 20});
     }
+    std::vector<std::pair<double, double>> origins;
+    for (size_t g = 0; g < v->grasp_count; ++g) {
+      double u, w, t;
+      cam.project(graspmap::exporters::vec_of(v->grasps[g].position), &u, &w, &t);
+      origins.push_back({u, w});
+    }
+    const std::vector<Marker> markers = place_markers(origins);
+    for (size_t g = markers.size(); g-- > 0;)
+      draw_marker(cv, text, markers[g], v->grasps[g].rank, g == 0 ? kRankOne : kRankOther);
   } else {
     text.draw(&cv, 40, kTitle + 60, "no mapped voxel", 20, {60, 60, 60});
   }
@@ -245,13 +331,13 @@ std::string render(const gm_run_view* v, const VoxelScene& scene, const View& vi
   text.draw(&cv, kRenderW + 20, by0 - 16, "(max over rolls)", 12, {90, 90, 90});
   // Title.
   std::string metric = v->metric_name + std::string(v->metric_id ? " (" + std::to_string(v->metric_id) + ")" : "");
-  std::string line1 = std::string(v->source) + "  |  gripper " + v->gripper_name + "  |  metric " + metric +
-                      "  |  leaf " + fmt(v->leaf) + " m";
+  std::string line1 = graspmap::exporters::source_name(v->source) + "  |  gripper " + v->gripper_name +
+                      "  |  metric " + metric + "  |  leaf " + fmt(v->leaf) + " m";
   std::string line2 = std::string(view.label) + " view  |  " + std::to_string(v->voxel_count) + " surface voxels, " +
                       std::to_string(v->rolls) + " rolls  |  best " + std::to_string(v->grasp_count) +
-                      " grasps drawn (rank 1 red; dimmed where hidden)";
-  text.draw(&cv, 16, 27, line1, 19, {20, 20, 20});
-  text.draw(&cv, 16, 50, line2, 14, {80, 80, 80});
+                      " grasps, numbered (rank 1 red; outlines dimmed where hidden)";
+  draw_fitted(cv, text, 16, 27, line1, 19, kWidth - 32, {20, 20, 20});
+  draw_fitted(cv, text, 16, 50, line2, 14, kWidth - 32, {80, 80, 80});
   for (int x = 0; x < kWidth; ++x) cv.set(x, kTitle - 1, {210, 210, 210});
   return graspmap::io::encode_png_rgb(kWidth, kHeight, cv.rgb);
 }
