@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -254,6 +255,66 @@ TEST(Exporters, PicturesHaveTheirSizeAndScoreColours) {
     high |= im.at(1183, y, 0) == c1[0] && im.at(1183, y, 1) == c1[1] && im.at(1183, y, 2) == c1[2];
   }
   EXPECT_TRUE(low && high);
+}
+
+// The title names the target's file, not its folders: the same file under a
+// short and under a deep path gives the same pictures, bit for bit, and a
+// name too long for the line is drawn smaller or cut, never past the edge.
+TEST(Exporters, PictureTitlesNameTheFileAndFit) {
+  std::string d = test::temp_dir();
+  auto p = test::run_cli({"plan", "--target", kBox, "--leaf", "0.01", "--metric", "1", "--formats", "ot", "--out",
+                          d + "/plan", "--quiet"});
+  ASSERT_EQ(p.status, 0) << p.err;
+  const std::string name = "a_target_whose_file_name_alone_is_longer_than_the_title_line_of_the_pictures_can_hold_"
+                           "at_its_usual_size_of_nineteen_pixels_and_more.ot";
+  const std::string deep = d + "/one/folder/inside/another/and/another/still/deeper/than/any/title/could/show";
+  ASSERT_EQ(std::system(("mkdir -p " + deep + " " + d + "/short").c_str()), 0);
+  std::string ot = test::slurp(d + "/plan/map.ot");
+  std::ofstream(deep + "/" + name, std::ios::binary) << ot;
+  std::ofstream(d + "/short/" + name, std::ios::binary) << ot;
+  for (const std::string& dir : {deep, d + "/short"}) {
+    auto r = test::run_cli({"plan", "--target", dir + "/" + name, "--metric", "1", "--formats", "png", "--out",
+                            dir + "/out", "--quiet"});
+    ASSERT_EQ(r.status, 0) << r.err;
+  }
+  for (const char* f : {"map.png", "map_front.png", "map_side.png", "map_top.png"}) {
+    EXPECT_EQ(test::slurp(deep + "/out/" + f), test::slurp(d + "/short/out/" + f)) << f;
+    Image im = read_png(deep + "/out/" + f);
+    size_t ink = 0, past_edge = 0;
+    for (uint32_t y = 0; y < 60; ++y)
+      for (uint32_t x = 0; x < im.width; ++x) {
+        bool background = im.at(x, y, 0) == 250 && im.at(x, y, 1) == 250 && im.at(x, y, 2) == 250;
+        ink += !background;
+        past_edge += !background && x >= im.width - 16;
+      }
+    EXPECT_GT(ink, 2000u) << f << ": no title drawn";
+    EXPECT_EQ(past_edge, 0u) << f << ": the title runs into the right margin";
+  }
+}
+
+// The best grasps are drawn as markers of a fixed size in pixels, so that on
+// a target 20 times the gripper's width the first one is as easy to find as
+// on a small one: its ring and numbered label, in rank 1's red, cover
+// hundreds of pixels in every view.
+TEST(Exporters, PictureMarkersKeepTheirSizeOnALargeTarget) {
+  std::string d = test::temp_dir();
+  auto r = test::run_cli({"plan", "--target", "builtin:box:4x2x1.2", "--leaf", "0.04", "--gripper", "simple",
+                          "--formats", "png,json", "--out", d, "--quiet"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  json g = json::parse(test::slurp(d + "/grasps.json"));
+  ASSERT_GE(g["grasps"].size(), 2u);
+  ASSERT_LT(double(g["gripper"]["width"]), 4.0 / 20);
+  for (const char* f : {"map.png", "map_front.png", "map_side.png", "map_top.png"}) {
+    Image im = read_png(d + "/" + f);
+    size_t red = 0, white = 0;
+    for (uint32_t y = 62; y < im.height; ++y)
+      for (uint32_t x = 0; x < 1130; ++x) {
+        red += im.at(x, y, 0) == 228 && im.at(x, y, 1) == 26 && im.at(x, y, 2) == 28;
+        white += im.at(x, y, 0) == 255 && im.at(x, y, 1) == 255 && im.at(x, y, 2) == 255;
+      }
+    EXPECT_GT(red, 250u) << f;
+    EXPECT_GT(white, 20u) << f << ": the labels carry no number";
+  }
 }
 
 TEST(Depthmap, PlaneAtAKnownDistance) {
