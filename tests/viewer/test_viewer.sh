@@ -2,7 +2,8 @@
 # map.html in headless Chromium: the page of the built-in target's map loads
 # offline, shows the right numbers of voxels and grasps, the threshold slider
 # and a voxel pick work, and a screenshot is not blank; then a calibrated
-# run's page shows p_success and colours by it.
+# run's page shows p_success and colours by it; then a large map (a box at a
+# fine leaf, about 0.9 M candidates) decodes to map.ply's values.
 # Usage: test_viewer.sh GRASPMAP_EXE PLAYWRIGHT_PREFIX
 # Exits 77 (skipped) when chromium, node or playwright-core is missing.
 set -eu
@@ -37,3 +38,8 @@ printf '%s' '{"format_version": 1, "gripper": {"name": "simple"}, "protocol": {}
   --out "$out/cal" --quiet
 NODE_PATH="$pw/node_modules" CHROMIUM="$chrome" node "$here/viewer_check.js" "$out/cal/map.html" "$out/cal/map.ply" \
   "$out/cal/grasps.json" "$out/cal/screenshot.png"
+# A large map: about 235 000 surface voxels, 4 rolls.
+"$exe" plan --target builtin:box:1x0.8x0.6 --leaf 0.004 --gripper simple --threads 2 --formats ply,json,html \
+  --out "$out/large" --quiet
+NODE_PATH="$pw/node_modules" CHROMIUM="$chrome" node "$here/viewer_check.js" "$out/large/map.html" "$out/large/map.ply" \
+  "$out/large/grasps.json" "$out/large/screenshot.png"

@@ -1,4 +1,5 @@
-// Drives map.html in headless Chromium through playwright-core (see test_viewer.sh).
+// Drives map.html in headless Chromium through playwright-core (see test_viewer.sh):
+// the page's decoded buffers against map.ply, the markers, the controls, a screenshot.
 'use strict';
 const fs = require('fs');
 const os = require('os');
@@ -16,6 +17,23 @@ const voxels = Number(m[1]);
 const graspList = JSON.parse(fs.readFileSync(graspsJson, 'utf8')).grasps;
 const grasps = graspList.length;
 const rolls = Number(/comment graspmap rolls=(\d+)/.exec(header)[1]);
+const leaf = Number(/comment graspmap resolution=([^\s]+)/.exec(header)[1]);
+
+// map.ply's vertices, read from its header's description (binary little endian).
+function readPly(file) {
+  const b = fs.readFileSync(file), end = b.indexOf('end_header\n') + 11;
+  const sizes = {float: 4, double: 8, uchar: 1, ushort: 2, int: 4, uint: 4};
+  const props = [];
+  let stride = 0;
+  for (const line of b.subarray(0, end).toString('latin1').split('\n')) {
+    const p = /^property (\w+) (\w+)$/.exec(line);
+    if (p) { props.push({type: p[1], name: p[2], at: stride}); stride += sizes[p[1]]; }
+  }
+  const read = {float: (o) => b.readFloatLE(o), double: (o) => b.readDoubleLE(o), uchar: (o) => b.readUInt8(o),
+                ushort: (o) => b.readUInt16LE(o), int: (o) => b.readInt32LE(o), uint: (o) => b.readUInt32LE(o)};
+  return (n) => Object.fromEntries(props.map((p) => [p.name, read[p.type](end + n * stride + p.at)]));
+}
+const vertex = readPly(ply);
 
 (async () => {
   const userDataDir = fs.mkdtempSync(path.join(os.tmpdir(), 'graspmap-chromium-'));
@@ -49,6 +67,34 @@ const rolls = Number(/comment graspmap rolls=(\d+)/.exec(header)[1]);
     if (got.grasps !== grasps || Number(got.graspsText) !== grasps || got.rows !== grasps)
       fail(`grasps: page ${got.grasps}/${got.graspsText}/${got.rows} rows, grasps.json ${grasps}`);
     if (Number(got.visible) !== voxels) fail(`threshold 0 shows ${got.visible} of ${voxels} voxels`);
+    // The decoded buffers against map.ply: voxel indices exactly, scores as
+    // float32, best roll, every roll's score, at about 1500 voxels spread
+    // over the map.
+    const samples = new Set([0, voxels - 1]);
+    for (let n = 0; n < voxels; n += Math.max(1, Math.floor(voxels / 1500))) samples.add(n);
+    const decoded = await page.evaluate((ns) => ns.map((n) => window.graspmap.voxel(n)), [...samples]);
+    let scoredSamples = 0;
+    [...samples].forEach((n, q) => {
+      const want = vertex(n), got = decoded[q];
+      const ijk = ['x', 'y', 'z'].map((a) => Math.round(want[a] / leaf - 0.5));
+      if (got.ijk.join() !== ijk.join()) fail(`voxel ${n}: page (${got.ijk}), map.ply (${ijk})`);
+      if (got.value !== Math.fround(want.score) || got.best_roll !== want.best_roll)
+        fail(`voxel ${n}: page score ${got.value} roll ${got.best_roll}, map.ply ${want.score} roll ${want.best_roll}`);
+      for (let r = 0; r < rolls; ++r)
+        if (got.rolls[r] !== Math.fround(want['score_r' + r])) fail(`voxel ${n} roll ${r}: ${got.rolls[r]} vs ${want['score_r' + r]}`);
+      if ('p_success' in want && got.p_success !== Math.fround(want.p_success)) fail(`voxel ${n}: p_success ${got.p_success}`);
+      scoredSamples += want.score > 0;
+    });
+    // The best grasps' markers: one per grasp, numbered by rank, labels apart.
+    const marks = await page.evaluate(() => window.graspmap.markers());
+    if (marks.length !== grasps || marks.some((m, i) => m.rank !== graspList[i].rank || m.text !== String(m.rank)))
+      fail('markers: ' + JSON.stringify(marks.map((m) => m.text)) + ', grasps.json ranks ' + graspList.map((g) => g.rank));
+    const shownMarks = marks.filter((m) => m.shown);
+    if (grasps && !shownMarks.length) fail('no grasp marker is shown');
+    for (const a of shownMarks) for (const b of shownMarks)
+      if (a !== b && Math.abs(a.lx - b.lx) < 22 && Math.abs(a.ly - b.ly) < 17) fail(`labels ${a.rank} and ${b.rank} overlap`);
+    const level = await page.evaluate(() => window.graspmap.level());
+    const timing = await page.evaluate(() => ({decoded: window.graspmap.decodedMs, first: window.graspmap.firstPictureMs}));
     // The threshold slider hides voxels below it; a pick lists every roll.
     const shownAtHalf = await page.evaluate(() => {
       const s = document.getElementById('threshold');
@@ -90,7 +136,7 @@ const rolls = Number(/comment graspmap rolls=(\d+)/.exec(header)[1]);
     // Back to the whole view, then a screenshot that must not be blank.
     await page.reload();
     await page.waitForFunction(() => window.graspmap && window.graspmap.rendered, null, {timeout: 90000});
-    const png = await page.screenshot({path: shot});
+    const png = await page.screenshot({path: shot, timeout: 120000});
     const stats = await page.evaluate(async (b64) => {
       const img = new Image();
       img.src = 'data:image/png;base64,' + b64;
@@ -114,6 +160,9 @@ const rolls = Number(/comment graspmap rolls=(\d+)/.exec(header)[1]);
     if (errors.length) fail('page errors: ' + errors.join('; '));
     console.log(`viewer: ${voxels} voxels, ${grasps} grasps, ${shownAtHalf} at >= 0.5, webgl2 ${got.webgl}, ` +
                 `${(100 * stats.fg).toFixed(1)}% of the view drawn in ${stats.colours} colours; screenshot ${shot}`);
+    console.log(`  decoded ${samples.size} sampled voxels (${scoredSamples} scored) as map.ply has them; ` +
+                `${marks.length} numbered markers; drawn as ${level.points} points (blocks of ${level.block}^3); ` +
+                `decoded at ${(timing.decoded / 1000).toFixed(2)} s, first picture at ${(timing.first / 1000).toFixed(2)} s`);
   } finally {
     await context.close();
     fs.rmSync(userDataDir, {recursive: true, force: true});
