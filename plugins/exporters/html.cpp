@@ -6,7 +6,8 @@
 // comes from the npm registry at configure time (plugins/CMakeLists.txt) and
 // is compiled into this module together with the page template
 // (viewer.html), so nothing is read at run time and nothing is fetched when
-// the page opens.
+// the page opens. The map travels as compact typed arrays
+// (viewer_buffers.hpp; docs/outputs.md, "map.html and the pictures").
 #include <nlohmann/json.hpp>
 
 #include "exporter_common.hpp"

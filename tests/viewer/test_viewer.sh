@@ -29,13 +29,14 @@ trap 'rm -rf "$out"' EXIT
   --out "$out" --quiet
 NODE_PATH="$pw/node_modules" CHROMIUM="$chrome" node "$here/viewer_check.js" "$out/map.html" "$out/map.ply" \
   "$out/grasps.json" "${GRASPMAP_VIEWER_SHOT:-$out/screenshot.png}"
-# The same checks on a calibrated run (plan --calibration), from two trials.
+# The same checks on a calibrated run (plan --calibration), from two trials,
+# with a fragile corner (grey voxels).
 printf '%s' '{"format_version": 1, "gripper": {"name": "simple"}, "protocol": {}, "trials": [
   {"scores": {"superimposition+coplanarity": 0.2}, "success": false},
   {"scores": {"superimposition+coplanarity": 0.7}, "success": true}]}' >"$out/trials.json"
 "$exe" calibrate "$out/trials.json" -o "$out/cal.json" --quiet
 "$exe" plan --target builtin:box --gripper simple --threads 2 --formats ply,json,html --calibration "$out/cal.json" \
-  --out "$out/cal" --quiet
+  --fragile box:0,0,0,1,1,1 --out "$out/cal" --quiet
 NODE_PATH="$pw/node_modules" CHROMIUM="$chrome" node "$here/viewer_check.js" "$out/cal/map.html" "$out/cal/map.ply" \
   "$out/cal/grasps.json" "$out/cal/screenshot.png"
 # A large map: about 235 000 surface voxels, 4 rolls.

@@ -2,9 +2,8 @@
 // the page's decoded buffers against map.ply, the markers, the controls, a screenshot.
 'use strict';
 const fs = require('fs');
-const os = require('os');
 const path = require('path');
-const { chromium } = require('playwright-core');
+const { launch } = require('./chromium');
 
 const [html, ply, graspsJson, shot] = process.argv.slice(2);
 function fail(msg) { console.error('FAIL: ' + msg); process.exit(1); }
@@ -36,17 +35,10 @@ function readPly(file) {
 const vertex = readPly(ply);
 
 (async () => {
-  const userDataDir = fs.mkdtempSync(path.join(os.tmpdir(), 'graspmap-chromium-'));
-  const context = await chromium.launchPersistentContext(userDataDir, {
-    executablePath: process.env.CHROMIUM,
-    headless: true,
-    viewport: {width: 1280, height: 800},
-    args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
-           '--disable-background-networking', '--disable-component-update', '--disable-sync'],
-  });
+  const browser = await launch(process.env.CHROMIUM);
   const errors = [], requests = [];
   try {
-    const page = context.pages()[0] || await context.newPage();
+    const page = browser.page;
     page.on('pageerror', (e) => errors.push(String(e)));
     page.on('request', (r) => { if (!r.url().startsWith('file:') && !r.url().startsWith('data:')) requests.push(r.url()); });
     await page.goto('file://' + path.resolve(html));
@@ -73,7 +65,7 @@ const vertex = readPly(ply);
     const samples = new Set([0, voxels - 1]);
     for (let n = 0; n < voxels; n += Math.max(1, Math.floor(voxels / 1500))) samples.add(n);
     const decoded = await page.evaluate((ns) => ns.map((n) => window.graspmap.voxel(n)), [...samples]);
-    let scoredSamples = 0;
+    let scoredSamples = 0, fragileSamples = 0;
     [...samples].forEach((n, q) => {
       const want = vertex(n), got = decoded[q];
       const ijk = ['x', 'y', 'z'].map((a) => Math.round(want[a] / leaf - 0.5));
@@ -83,6 +75,8 @@ const vertex = readPly(ply);
       for (let r = 0; r < rolls; ++r)
         if (got.rolls[r] !== Math.fround(want['score_r' + r])) fail(`voxel ${n} roll ${r}: ${got.rolls[r]} vs ${want['score_r' + r]}`);
       if ('p_success' in want && got.p_success !== Math.fround(want.p_success)) fail(`voxel ${n}: p_success ${got.p_success}`);
+      if (got.fragile !== (want.fragile === 1)) fail(`voxel ${n}: page fragile ${got.fragile}, map.ply ${want.fragile}`);
+      fragileSamples += got.fragile;
       scoredSamples += want.score > 0;
     });
     // The best grasps' markers: one per grasp, numbered by rank, labels apart.
@@ -160,11 +154,10 @@ const vertex = readPly(ply);
     if (errors.length) fail('page errors: ' + errors.join('; '));
     console.log(`viewer: ${voxels} voxels, ${grasps} grasps, ${shownAtHalf} at >= 0.5, webgl2 ${got.webgl}, ` +
                 `${(100 * stats.fg).toFixed(1)}% of the view drawn in ${stats.colours} colours; screenshot ${shot}`);
-    console.log(`  decoded ${samples.size} sampled voxels (${scoredSamples} scored) as map.ply has them; ` +
+    console.log(`  decoded ${samples.size} sampled voxels (${scoredSamples} scored, ${fragileSamples} fragile) as map.ply has them; ` +
                 `${marks.length} numbered markers; drawn as ${level.points} points (blocks of ${level.block}^3); ` +
                 `decoded at ${(timing.decoded / 1000).toFixed(2)} s, first picture at ${(timing.first / 1000).toFixed(2)} s`);
   } finally {
-    await context.close();
-    fs.rmSync(userDataDir, {recursive: true, force: true});
+    await browser.close();
   }
 })().catch((e) => fail(e.stack || String(e)));
