@@ -80,7 +80,7 @@ TEST(CalibrateCli, PlanWithCalibrationAddsExactlyPSuccess) {
     if (with) html.insert(html.end(), {"--calibration", d + "/cal.json"});
     ASSERT_EQ(test::run_cli(html).status, 0);
     const std::string page = test::slurp(d + "/html" + std::to_string(with) + "/map.html");
-    EXPECT_EQ(page.find("\"p_success\":\"") != std::string::npos, with);
+    EXPECT_EQ(page.find("\"p_success\":{\"offset\":") != std::string::npos, with);
   }
 }
 
