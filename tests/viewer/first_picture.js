@@ -18,7 +18,7 @@ const { launch } = require('./chromium');
     const seconds = (Date.now() - t0) / 1000;
     const marks = await browser.page.evaluate(() => ({decoded_ms: window.graspmap.decodedMs,
                                                       first_picture_ms: window.graspmap.firstPictureMs,
-                                                      level: window.graspmap.level()}));
+                                                      level: window.graspmap.level ? window.graspmap.level() : null}));
     console.log(JSON.stringify({file: html, bytes: fs.statSync(html).size, first_picture_s: seconds, ...marks, errors}));
   } finally {
     await browser.close();
