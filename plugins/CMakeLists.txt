@@ -19,9 +19,23 @@ function(graspmap_builtin_plugin src)
 endfunction()
 
 file(GLOB GRASPMAP_METRIC_PLUGINS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/metrics/*.cpp)
+list(FILTER GRASPMAP_METRIC_PLUGINS EXCLUDE REGEX "/wrench\\.cpp$")
 foreach(src ${GRASPMAP_METRIC_PLUGINS})
   graspmap_builtin_plugin(${src})
 endforeach()
+
+# The wrench metric (id 8, docs/metrics.md) takes its convex hulls from
+# Qhull's reentrant C library (Debian libqhull-dev).
+find_package(Qhull CONFIG QUIET)
+if(TARGET Qhull::qhull_r)
+  graspmap_builtin_plugin(${CMAKE_CURRENT_SOURCE_DIR}/metrics/wrench.cpp Qhull::qhull_r)
+  target_sources(gm_metrics_wrench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/metrics/wrench/wrench_space.cpp)
+  set(GRASPMAP_HAVE_WRENCH ON PARENT_SCOPE)
+else()
+  message(WARNING "graspmap: Qhull (libqhull-dev) not found: the wrench metric (id 8) is not built; "
+                  "run scripts/install-deps.sh")
+  set(GRASPMAP_HAVE_WRENCH OFF PARENT_SCOPE)
+endif()
 file(GLOB GRASPMAP_READER_PLUGINS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/readers/*.cpp)
 foreach(src ${GRASPMAP_READER_PLUGINS})
   graspmap_builtin_plugin(${src} graspmap_io)

@@ -17,6 +17,7 @@ PACKAGES=(
   libpcl-dev           # cloud reader: PCD/PLY, outlier removal, ICP
   libmujoco-dev        # capture trials (engine/sim): MuJoCo 2.2
   libopenmpi-dev openmpi-bin  # plan --backend mpi: the surface voxels split across ranks and machines
+  libqhull-dev         # the wrench metric (id 8): convex hulls of contact wrenches (Qhull)
 )
 
 # Pictures, the viewer and depth images (exporter plugins, `graspmap depthmap`):

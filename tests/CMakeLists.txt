@@ -92,3 +92,14 @@ endif()
 # ---- the layers include only downwards (scripts/check-layers.sh) -----------
 add_test(NAME layers_include_downwards COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check-layers.sh)
 set_tests_properties(layers_include_downwards PROPERTIES TIMEOUT 60)
+
+# ---- physics of a grasp (tests/physics): the target's mass properties
+# against closed forms, and the wrench metric (id 8) through its plugin and
+# the command; the wrench tests skip where Qhull was missing ----------------
+file(GLOB GRASPMAP_PHYSICS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/physics/*.cpp)
+add_executable(graspmap_physics_tests ${GRASPMAP_PHYSICS_TEST_SOURCES})
+target_include_directories(graspmap_physics_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(graspmap_physics_tests PRIVATE graspmap_plan GTest::gtest GTest::gtest_main)
+target_compile_definitions(graspmap_physics_tests PRIVATE GRASPMAP_EXE="$<TARGET_FILE:graspmap>")
+add_dependencies(graspmap_physics_tests graspmap)
+gtest_discover_tests(graspmap_physics_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 
@@ -80,6 +81,8 @@ struct ViewStorage {
   gm_mass_properties mass{};
   std::vector<double> com_distance;
   std::vector<double> grasp_p_success;
+  std::vector<const char*> metric_term_names;
+  std::vector<double> grasp_metric_terms;
 };
 
 void put_mass_properties(ViewStorage& st, const io::GraspsDocument& d) {
@@ -99,6 +102,19 @@ void put_mass_properties(ViewStorage& st, const io::GraspsDocument& d) {
   for (const io::GraspRecord& g : d.grasps) st.com_distance.push_back(g.com_distance);
   st.v.mass_properties = &st.mass;
   st.v.grasp_com_distance = st.com_distance.data();
+}
+
+// The metric's own terms of every grasp, grasp-major.
+void put_metric_terms(ViewStorage& st, const io::GraspsDocument& d) {
+  if (d.metric_term_names.empty()) return;
+  for (const std::string& n : d.metric_term_names) st.metric_term_names.push_back(n.c_str());
+  for (const io::GraspRecord& g : d.grasps)
+    for (size_t t = 0; t < d.metric_term_names.size(); ++t)
+      st.grasp_metric_terms.push_back(t < g.metric_terms.size() ? g.metric_terms[t]
+                                                                 : std::numeric_limits<double>::quiet_NaN());
+  st.v.metric_term_count = uint32_t(st.metric_term_names.size());
+  st.v.metric_term_names = st.metric_term_names.data();
+  st.v.grasp_metric_terms = st.grasp_metric_terms.data();
 }
 
 void build_view(ViewStorage& st, const io::GraspsDocument& d, const io::MapPlyData& m,
@@ -188,6 +204,7 @@ void build_view(ViewStorage& st, const io::GraspsDocument& d, const io::MapPlyDa
   v.grasp_fragile = v.voxel_fragile && st.grasp_fragile.size() == d.grasps.size() ? st.grasp_fragile.data() : nullptr;
   v.output_folder = dir.c_str();
   put_mass_properties(st, d);
+  put_metric_terms(st, d);
   if (!m.p_success.empty()) {
     for (const io::GraspRecord& r : d.grasps) st.grasp_p_success.push_back(r.p_success);
     v.p_success = m.p_success.data();

@@ -21,6 +21,7 @@ static std::string needs_text(uint32_t n) {
   add(GM_NEEDS_BODY, "body");
   add(GM_NEEDS_RAYS, "rays");
   add(GM_NEEDS_NORMALS, "normals");
+  add(GM_NEEDS_CONTACTS, "contacts");
   return s;
 }
 
@@ -38,6 +39,10 @@ int run_plugins(const std::vector<std::string>& dirs) {
                   gpu ? ("gpu M" + std::to_string(gpu)).c_str() : "cpu only", p.path.c_str());
       for (uint32_t i = 0; i < m->param_count; ++i)
         std::printf(" %s=%s", m->params[i].name, number_text(m->params[i].default_value).c_str());
+      if (m->term_count) {
+        std::printf("\n      terms:");
+        for (uint32_t t = 0; t < m->term_count; ++t) std::printf(" %s", m->term_names[t]);
+      }
       std::printf("\n");
     }
   std::printf("\nreaders:\n");

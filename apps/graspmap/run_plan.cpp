@@ -47,6 +47,7 @@ GraspsDocument base_document(const PreparedPlan& job, const RunOptions& o, const
   GraspsDocument d;
   d.version = GRASPMAP_VERSION;
   d.threads = r.threads;
+  for (uint32_t t = 0; t < m.api->term_count; ++t) d.metric_term_names.push_back(m.api->term_names[t]);
   d.backend = o.backend;
   const LayoutPlan& L = job.target.layout;
   d.grid_layout = layout_name(job.target.grid.layout());
@@ -81,10 +82,15 @@ GraspsDocument base_document(const PreparedPlan& job, const RunOptions& o, const
   return d;
 }
 
-GraspRecord record_of(const PreparedPlan& job, const SweepResult& r, const std::vector<double>& scores,
+GraspRecord record_of(const PreparedPlan& job, const SweepResult& r, size_t metric,
                       const std::vector<uint8_t>& fragile, const RankedGrasp& best) {
+  const std::vector<double>& scores = r.scores[metric];
   const uint64_t c = best.candidate;
   GraspRecord g;
+  if (const uint32_t n = job.metrics[metric].api->term_count) {
+    const double* t = r.metric_terms[metric].data() + c * n;
+    g.metric_terms.assign(t, t + n);
+  }
   g.rank = best.rank;
   g.score = scores[c];
   g.voxel = job.target.surface.voxels[r.voxels[c / r.rolls]];
@@ -249,7 +255,7 @@ int run_plan(const RunOptions& o) {
     doc.computed_terms = computed_terms(job.setup);
     std::vector<uint32_t> grasp_map_index;
     for (const RankedGrasp& g : result.metrics[m].grasps) {
-      doc.grasps.push_back(record_of(job, result.sweep, scores, result.fragile, g));
+      doc.grasps.push_back(record_of(job, result.sweep, m, result.fragile, g));
       grasp_map_index.push_back(uint32_t(g.candidate / result.sweep.rolls));
     }
     MapPlyData ply = map_data(job, o, met, result.sweep, scores, result.metrics[m].map);
@@ -357,7 +363,7 @@ int run_local(const RunOptions& o) {
     doc.local = true;
     doc.at = {o.at[0], o.at[1], o.at[2]};
     for (const RankedGrasp& g : result.metrics[m].grasps)
-      doc.grasps.push_back(record_of(job, result.sweep, result.sweep.scores[m], result.fragile, g));
+      doc.grasps.push_back(record_of(job, result.sweep, m, result.fragile, g));
     write_grasps_json(dir + "/grasps.json", doc);
     if (!o.quiet) print_local(doc, v, met.name, dir);
   }

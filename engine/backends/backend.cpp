@@ -21,6 +21,7 @@ SweepResult run_sweep(const Grid& g, const Surface& s, const ProbeSetup& setup,
                       const SweepOptions& opt) {
   const SweepInput in{g, s, setup, metrics, voxels, opt, std::chrono::steady_clock::now()};
   SweepResult r = sized_sweep_result(voxels, metrics.size(), opt);
+  size_metric_terms(r, metrics);
   sweep_backend(opt.backend).sweep(in, r);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - in.start).count();
   return r;

@@ -40,6 +40,21 @@ struct RollTable {
   }
 };
 
+// The frames of swept voxel v's R candidates, as gm_frame (what a metric of
+// GM_NEEDS_CONTACTS reads).
+inline void candidate_frames(const SweepInput& in, int64_t v, const RollTable& roll, gm_frame* out) {
+  const uint32_t si = in.voxels[size_t(v)];
+  const Vec3 c = voxel_centre(in.surface.voxels[si], in.grid.leaf());
+  auto put = [](double* o, const Vec3& a) { o[0] = a.x, o[1] = a.y, o[2] = a.z; };
+  for (uint32_t k = 0; k < in.opt.rolls; ++k) {
+    const Frame f = candidate_frame_cs(c, in.surface.normals[si], in.opt.standoff, roll.cos[k], roll.sin[k]);
+    put(out[k].origin, f.o);
+    put(out[k].x, f.x);
+    put(out[k].y, f.y);
+    put(out[k].z, f.z);
+  }
+}
+
 // Runs job(j) for j in [0, jobs) (work every voxel may need, such as span
 // templates), then probe_voxel(v, probes, rays) for each swept voxel v: it
 // fills probes[0, R) and rays (R * setup.rays() entries) and returns how
@@ -54,6 +69,9 @@ void sweep_on_host(const SweepInput& in, SweepResult& r, int64_t cpu_ns_before, 
   const uint32_t R = opt.rolls;
   const uint32_t nrays = in.setup.rays();
   const gm_metric_context ctx = in.setup.context();
+  const bool want_contacts = (in.setup.needs & GM_NEEDS_CONTACTS) != 0;
+  const gm_contact_geometry shared_contacts = contact_geometry(in.surface, opt);
+  const RollTable roll(want_contacts ? R : 0);
   std::atomic<uint64_t> done{0};
   ParallelError error;  // jobs are items [0, jobs), voxel v is item jobs + v
   auto last_report = std::chrono::steady_clock::now();
@@ -67,11 +85,15 @@ void sweep_on_host(const SweepInput& in, SweepResult& r, int64_t cpu_ns_before, 
     std::vector<gm_ray> rays;
     std::vector<gm_probes> probes;
     std::vector<double> scratch;
+    std::vector<gm_frame> frames;  // the voxel's R candidates', for GM_NEEDS_CONTACTS
+    gm_contact_geometry contacts = shared_contacts;
     error.run(-1, [&] {
       rays.resize(size_t(R) * std::max<uint32_t>(nrays, 1));
       probes.resize(R);
       scratch.resize(size_t(std::max<uint32_t>(nrays, 2)));
+      frames.resize(want_contacts ? R : 0);
     });
+    contacts.frames = frames.data();
     const int64_t c0 = thread_cpu_ns();
     uint64_t my_templated = 0;
 #pragma omp for schedule(dynamic, 1)
@@ -86,9 +108,13 @@ void sweep_on_host(const SweepInput& in, SweepResult& r, int64_t cpu_ns_before, 
         const Index3 at = in.surface.voxels[in.voxels[size_t(v)]];
         my_templated += probe_voxel(v, probes.data(), rays.data());
         for (uint32_t k = 0; k < R; ++k) r.terms[size_t(v) * R + k] = terms_of(probes[k]);
+        if (want_contacts) candidate_frames(in, v, roll, frames.data());
         for (size_t m = 0; m < in.metrics.size(); ++m) {
-          std::string e = score_voxel(in.metrics[m], ctx, probes.data(), R, r.scores[m].data() + size_t(v) * R,
-                                      scratch.data(), at);
+          const SelectedMetric& sm = in.metrics[m];
+          const uint32_t nt = sm.api->term_count;
+          std::string e = score_voxel(sm, ctx, probes.data(), R, r.scores[m].data() + size_t(v) * R, scratch.data(),
+                                      at, (sm.api->needs & GM_NEEDS_CONTACTS) ? &contacts : nullptr,
+                                      nt ? r.metric_terms[m].data() + size_t(v) * R * nt : nullptr);
           if (!e.empty()) throw std::runtime_error(e);
         }
         uint64_t d = done.fetch_add(R, std::memory_order_relaxed) + R;

@@ -17,6 +17,7 @@ namespace {
 constexpr size_t kMetricMinSize = offsetof(gm_metric, gpu_formula) + sizeof(uint32_t);
 constexpr size_t kReaderMinSize = offsetof(gm_reader, read) + sizeof(gm_reader_read_fn);
 constexpr size_t kExporterMinSize = offsetof(gm_exporter, export_run) + sizeof(gm_exporter_export_fn);
+constexpr uint32_t kMaxMetricTerms = 8;
 
 template <class Table>
 bool copy_covered(const Table* from, Table* to, size_t min_size) {
@@ -34,6 +35,17 @@ std::string check_metric(const LoadedPlugin& p) {
   for (uint32_t i = 0; i < m.param_count; ++i)
     if (!m.params[i].name || !*m.params[i].name) return "metric parameter without a name";
   if (m.id < 0) return "metric id must be >= 0";
+  if (m.term_count > kMaxMetricTerms)
+    return "metric declares " + std::to_string(m.term_count) + " terms; at most " +
+           std::to_string(kMaxMetricTerms) + " are allowed";
+  if (m.term_count && !m.term_names) return "metric declares terms but no names";
+  for (uint32_t i = 0; i < m.term_count; ++i) {
+    const char* t = m.term_names[i];
+    if (!t || !*t) return "metric term without a name";
+    for (const char* c = t; *c; ++c)
+      if (!(std::isalnum((unsigned char)*c) || *c == '_'))
+        return "metric term '" + std::string(t) + "' has characters other than letters, digits, _";
+  }
   if (const uint32_t f = m.gpu_formula) {
     if (f > GM_GPU_THESIS_M7)
       return "metric declares GPU formula " + std::to_string(f) + "; known are 1..7 (GM_GPU_THESIS_M1..M7) or 0";

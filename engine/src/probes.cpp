@@ -88,7 +88,7 @@ ProbeSetup make_probe_setup(const Gripper& g, double leaf, uint32_t needs) {
   s.width = g.width;
   s.depth = g.depth;
   s.thickness = g.thickness;
-  if (needs & GM_NEEDS_NORMALS) needs |= GM_NEEDS_RAYS;
+  if (needs & (GM_NEEDS_NORMALS | GM_NEEDS_CONTACTS)) needs |= GM_NEEDS_RAYS;
   s.needs = needs | GM_NEEDS_REGION;
   s.boxes.leaf = leaf;
   s.boxes.eps = s.eps;

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <limits>
 #include <string>
 
 #include "graspmap/pose.hpp"
@@ -44,7 +45,14 @@ SweepResult sized_sweep_result(const std::vector<uint32_t>& voxels, size_t metri
     reserve_touched(v, c, r.threads);
     v.assign(c, 0.0);
   }
+  r.metric_terms.resize(metrics);
   return r;
+}
+
+void size_metric_terms(SweepResult& r, const std::vector<SelectedMetric>& metrics) {
+  for (size_t m = 0; m < metrics.size() && m < r.metric_terms.size(); ++m)
+    if (const uint32_t n = metrics[m].api->term_count)
+      r.metric_terms[m].assign(r.candidates() * n, std::numeric_limits<double>::quiet_NaN());
 }
 
 std::string checked_scores(const SelectedMetric& m, double* scores, uint32_t R, const Index3& voxel) {
@@ -69,9 +77,31 @@ std::string checked_scores(const SelectedMetric& m, double* scores, uint32_t R, 
 
 std::string score_voxel(const SelectedMetric& m, const gm_metric_context& ctx, const gm_probes* probes, uint32_t R,
                         double* scores, double* scratch, const Index3& voxel) {
+  return score_voxel(m, ctx, probes, R, scores, scratch, voxel, nullptr, nullptr);
+}
+
+gm_contact_geometry contact_geometry(const Surface& s, const SweepOptions& opt) {
+  static_assert(sizeof(Index3) == 3 * sizeof(int32_t) && sizeof(Vec3) == 3 * sizeof(double),
+                "surface voxels and normals travel as plain arrays");
+  gm_contact_geometry g{};
+  g.struct_size = sizeof g;
+  g.surface_voxels = s.voxels.empty() ? nullptr : &s.voxels[0].i;
+  g.surface_normals = s.normals.empty() ? nullptr : &s.normals[0].x;
+  g.surface_count = s.voxels.size();
+  g.centre_of_mass[0] = opt.centre_of_mass.x;
+  g.centre_of_mass[1] = opt.centre_of_mass.y;
+  g.centre_of_mass[2] = opt.centre_of_mass.z;
+  g.radius_of_gyration = opt.radius_of_gyration;
+  return g;
+}
+
+std::string score_voxel(const SelectedMetric& m, const gm_metric_context& ctx, const gm_probes* probes, uint32_t R,
+                        double* scores, double* scratch, const Index3& voxel, const gm_contact_geometry* contacts,
+                        double* terms) {
   char err[512];
   err[0] = 0;
-  const gm_score_args args{sizeof(gm_score_args), m.values.data(), &ctx, probes, R, scores, scratch, err, sizeof err};
+  const gm_score_args args{sizeof(gm_score_args), m.values.data(), &ctx, probes, R, scores, scratch, err, sizeof err,
+                           contacts, terms};
   if (m.plugin->score(args) == GM_OK)
     return checked_scores(m, scores, R, voxel);
   return "metric '" + m.name + "' failed: " + (err[0] ? err : "no message");

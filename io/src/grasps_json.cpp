@@ -1,5 +1,6 @@
 #include "graspmap/io/grasps_json.hpp"
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "graspmap/io/atomic_file.hpp"
@@ -74,6 +75,8 @@ std::string encode_grasps_json(const GraspsDocument& d) {
                   {"roll_deg", g.roll_deg},
                   {"terms", terms_json(g.terms, d.computed_terms)}});
     if (g.fragile >= 0) gs.back()["terms"]["fragile"] = g.fragile == 1;
+    for (size_t t = 0; t < g.metric_terms.size() && t < d.metric_term_names.size(); ++t)
+      if (std::isfinite(g.metric_terms[t])) gs.back()["terms"][d.metric_term_names[t]] = g.metric_terms[t];
     if (!g.material.empty()) gs.back()["material"] = g.material;
     if (d.mass_properties) gs.back()["com_distance"] = g.com_distance;
     if (g.p_success >= 0) gs.back()["p_success"] = g.p_success;

@@ -106,6 +106,15 @@ inline bool has_p_success(const gm_run_view* v) {
          v->grasp_p_success;
 }
 
+// The metric's own terms of the grasps (grasp-major), or null: a metric
+// without terms, or a host whose view ends before them.
+inline const double* grasp_metric_terms(const gm_run_view* v) {
+  return v->struct_size >= offsetof(gm_run_view, grasp_metric_terms) + sizeof(v->grasp_metric_terms) &&
+                 v->metric_term_count && v->metric_term_names
+             ? v->grasp_metric_terms
+             : nullptr;
+}
+
 // A grasp view's terms as the io/ codecs keep them.
 inline ProbeTerms terms_of_view(const gm_grasp_view& g) {
   const gm_probes& t = g.terms;
@@ -173,6 +182,7 @@ inline io::GraspsDocument document_of(const gm_run_view* v) {
   d.s_load = v->seconds_load, d.s_prepare = v->seconds_prepare, d.s_score = v->seconds_score;
   d.s_write = v->seconds_write;
   d.computed_terms = terms_computed(v);
+  if (grasp_metric_terms(v)) d.metric_term_names.assign(v->metric_term_names, v->metric_term_names + v->metric_term_count);
   const bool mass = has_mass_properties(v);
   if (mass) d.mass_properties = mass_record_of(*v->mass_properties);
   for (size_t i = 0; i < v->grasp_count; ++i) {
@@ -191,6 +201,8 @@ inline io::GraspsDocument document_of(const gm_run_view* v) {
     if (const uint8_t* f = grasp_fragile(v)) r.fragile = f[i];
     if (mass) r.com_distance = v->grasp_com_distance[i];
     if (has_p_success(v)) r.p_success = v->grasp_p_success[i];
+    if (const double* t = grasp_metric_terms(v))
+      r.metric_terms.assign(t + i * v->metric_term_count, t + (i + 1) * v->metric_term_count);
     d.grasps.push_back(r);
   }
   return d;

@@ -26,26 +26,26 @@ constexpr uint32_t kNormals = kBoxNeeds | GM_NEEDS_RAYS | GM_NEEDS_NORMALS;
 // In the order of their names, as `graspmap plugins` lists them.
 const gm_metric kMetrics[] = {
     // M4, antipodal rays: each hit scores how square its contact is to the jaw.
-    {sizeof(gm_metric), "antipodal", "M4 antipodal jaw rays", 4, kNormals, count(kM4), kM4, score<4>, 4},
+    {sizeof(gm_metric), "antipodal", "M4 antipodal jaw rays", 4, kNormals, count(kM4), kM4, score<4>, 4, 0, nullptr},
     // M5, contact coplanarity: the depth profile of each jaw's contacts.
     {sizeof(gm_metric), "coplanarity", "M5 contact coplanarity of the jaw-ray depths", 5, kRays, count(kM5), kM5,
-     score<5>, 5},
+     score<5>, 5, 0, nullptr},
     // M2, contact-normal histogram: jaw contacts square to the closing direction.
     {sizeof(gm_metric), "normals", "M2 contact-normal histogram of the jaw-ray hits", 2, kNormals, count(kM2), kM2,
-     score<2>, 2},
+     score<2>, 2, 0, nullptr},
     // M1, voxel superimposition: occupied share of the region minus collisions.
     {sizeof(gm_metric), "superimposition",
      "M1 voxel superimposition (reward occupied region voxels, penalise collisions)", 1, kBoxNeeds, count(kM1), kM1,
-     score<1>, 1},
+     score<1>, 1, 0, nullptr},
     // M6 = a*M1 + (1-a)*M4.
     {sizeof(gm_metric), "superimposition+antipodal", "M6 superimposition + antipodal rays", 6, kNormals, count(kM6),
-     kM6, score<6>, 6},
+     kM6, score<6>, 6, 0, nullptr},
     // M7 = a*M1 + (1-a)*M5: the thesis's best performer and the default metric.
     {sizeof(gm_metric), "superimposition+coplanarity", "M7 superimposition + contact coplanarity (default)", 7, kRays,
-     count(kM7), kM7, score<7>, 7},
+     count(kM7), kM7, score<7>, 7, 0, nullptr},
     // M3 = a*M1 + (1-a)*M2.
     {sizeof(gm_metric), "superimposition+normals", "M3 superimposition + contact normals", 3, kNormals, count(kM3),
-     kM3, score<3>, 3},
+     kM3, score<3>, 3, 0, nullptr},
 };
 
 // A metric the host refuses (a name already loaded) leaves the others in.

@@ -28,7 +28,7 @@ const gm_param_info kAngle[] = {
      "angle"},
     {"bin_steps", 100, 1, 0, GM_PARAM_HAS_MIN | GM_PARAM_INTEGER, "shared with M7"}};
 const gm_metric kAngleMetric = {sizeof(gm_metric), "fuzz-angle", "fuzz", 0, GM_NEEDS_RAYS, 2, kAngle, zero_score,
-                                GM_GPU_NONE};
+                                GM_GPU_NONE, 0, nullptr};
 int register_angle(const gm_registrar* r) { return r->add_metric(r->host, &kAngleMetric); }
 const gm_plugin_library_info kInfo = {GM_ABI_VERSION, "fuzz-angle", "1.0.0", register_angle};
 

@@ -26,9 +26,9 @@ static const gm_param_info kClearParams[] = {
 };
 
 static const gm_metric kFill = {sizeof(gm_metric), "test-fill", "test metric: occupied share of the region", 0,
-                                GM_NEEDS_REGION, 0, 0, score_fill, GM_GPU_NONE};
+                                GM_NEEDS_REGION, 0, 0, score_fill, GM_GPU_NONE, 0, 0};
 static const gm_metric kClear = {sizeof(gm_metric), "test-clear", "test metric: weighted free share of the region",
-                                 0, GM_NEEDS_REGION, 1, kClearParams, score_clear, GM_GPU_NONE};
+                                 0, GM_NEEDS_REGION, 1, kClearParams, score_clear, GM_GPU_NONE, 0, 0};
 
 static int register_metrics(const gm_registrar* r) {
   if (r->add_metric(r->host, &kFill) != GM_OK) return GM_ERROR;

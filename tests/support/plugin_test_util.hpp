@@ -37,7 +37,7 @@ inline int read_with(const LoadedPlugin& p, const char* source, const gm_option*
 inline int score_with(const LoadedPlugin& p, const double* params, const gm_metric_context* ctx,
                       const gm_probes* probes, size_t count, double* scores, double* scratch, char* err,
                       size_t err_len) {
-  return p.score({sizeof(gm_score_args), params, ctx, probes, count, scores, scratch, err, err_len});
+  return p.score({sizeof(gm_score_args), params, ctx, probes, count, scores, scratch, err, err_len, nullptr, nullptr});
 }
 
 struct CwdGuard {

@@ -21,10 +21,10 @@ struct HandProbes {
   gm_ray rays[4];
   gm_probes p;
   HandProbes() {
-    rays[0] = gm_ray{0.02, 10, 1, 1, {}};
-    rays[1] = gm_ray{0.05, 20, 1, 1, {}};
-    rays[2] = gm_ray{0.03 - 1e-13, 0, 1, 0, {}};
-    rays[3] = gm_ray{0, 0, 0, 0, {}};
+    rays[0] = gm_ray{0.02, 10, 1, 1, {}, 0};
+    rays[1] = gm_ray{0.05, 20, 1, 1, {}, 0};
+    rays[2] = gm_ray{0.03 - 1e-13, 0, 1, 0, {}, 0};
+    rays[3] = gm_ray{0, 0, 0, 0, {}, 0};
     p = gm_probes{20, 12, 1, 4, 3, 2, 1, 2, rays};
   }
 };
@@ -61,7 +61,7 @@ TEST(Formulas, EdgeCases) {
   EXPECT_EQ(gm_depth_bin(0.0299999999999, 0.1, 100), 30.0);  // within 1e-9 of 30
   EXPECT_EQ(gm_depth_bin(0.0299, 0.1, 100), 29.0);
   // Perfect antipodal contacts on every ray, no collision: M4 = 1.
-  gm_ray r[2] = {{0.01, 0, 1, 1, {}}, {0.01, 0, 1, 1, {}}};
+  gm_ray r[2] = {{0.01, 0, 1, 1, {}, 0}, {0.01, 0, 1, 1, {}, 0}};
   gm_probes ok{4, 4, 0, 2, 2, 1, 1, 2, r};
   EXPECT_EQ(gm_m4(&ok, 10, 45), 1.0);
   EXPECT_EQ(gm_m2(&ok, 10, 0.5, 10), 1.0);  // mu 0, sigma 0 -> s = 1

@@ -34,8 +34,8 @@ int score_zero(const gm_score_args* a) {
   for (size_t c = 0; c < a->count; ++c) a->scores[c] = 0;
   return GM_OK;
 }
-const gm_metric kGood = {sizeof(gm_metric), "inproc-good", "", 0, GM_NEEDS_REGION, 0, nullptr, score_zero, 0};
-const gm_metric kNoScore = {sizeof(gm_metric), "inproc-no-score", "", 0, GM_NEEDS_REGION, 0, nullptr, nullptr, 0};
+const gm_metric kGood = {sizeof(gm_metric), "inproc-good", "", 0, GM_NEEDS_REGION, 0, nullptr, score_zero, 0, 0, nullptr};
+const gm_metric kNoScore = {sizeof(gm_metric), "inproc-no-score", "", 0, GM_NEEDS_REGION, 0, nullptr, nullptr, 0, 0, nullptr};
 
 int register_good_and_bad(const gm_registrar* r) {
   EXPECT_EQ(r->struct_size, sizeof(gm_registrar));
@@ -57,11 +57,11 @@ struct LongerMetric {
   uint64_t appended;
 };
 const LongerMetric kLonger = {{sizeof(LongerMetric), "inproc-longer", "", 0, GM_NEEDS_REGION, 0, nullptr,
-                               score_zero, 0},
+                               score_zero, 0, 0, nullptr},
                               0xdeadbeefu};
 // A table that ends before gpu_formula: shorter than ABI 2's.
 const gm_metric kShort = {offsetof(gm_metric, score), "inproc-short", "", 0, GM_NEEDS_REGION, 0, nullptr,
-                          score_zero, 0};
+                          score_zero, 0, 0, nullptr};
 int register_longer_and_short(const gm_registrar* r) {
   EXPECT_EQ(r->add_metric(r->host, &kLonger.base), GM_OK);
   EXPECT_EQ(r->add_metric(r->host, &kShort), GM_ERROR);

@@ -62,11 +62,12 @@ static const gm_metric region_fill = {
     region_fill_score,
     GM_GPU_NONE,       /* gpu_formula: not one of scoring.h's device formulas, so --backend
                           cuda scores it on the CPU from the GPU's probes */
+    0, NULL,           /* term_count, term_names: no terms of its own */
 };
 
 static const gm_metric region_void = {
     sizeof(gm_metric), "region-void", "free share of the region between the jaws", 0, GM_NEEDS_REGION,
-    0, NULL, region_void_score, GM_GPU_NONE,
+    0, NULL, region_void_score, GM_GPU_NONE, 0, NULL,
 };
 
 /* Called once by the host at load time; any number of add_* calls. */

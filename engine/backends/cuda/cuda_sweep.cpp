@@ -34,6 +34,13 @@ void sweep_on_device(const SweepInput& in, SweepResult& r) {
   const SweepOptions& opt = in.opt;
   const uint64_t n = voxels.size();
   const uint32_t R = opt.rolls;
+  // The device copies back rays but neither frames nor the surface's
+  // normals: a metric reading contacts has no path here.
+  for (const SelectedMetric& m : metrics)
+    if (m.api->needs & GM_NEEDS_CONTACTS)
+      throw std::runtime_error("--backend cuda: metric '" + m.name +
+                               "' reads contact geometry (GM_NEEDS_CONTACTS), which the cuda backend does not "
+                               "provide; use --backend cpu or reference for it");
 
   std::unique_ptr<SweepDevice> dev = open_sweep_device();
   r.device = dev->describe();
@@ -125,9 +132,11 @@ void sweep_on_device(const SweepInput& in, SweepResult& r) {
               probes[k] = probes_of(r.terms[first + t], rays_back ? rays.data() + t * u.nrays : nullptr);
             }
             for (size_t m : on_host) {
+              const uint32_t nt = metrics[m].api->term_count;
               std::string e = score_voxel(metrics[m], u.ctx, probes.data(), R,
                                           r.scores[m].data() + first + uint64_t(v) * R, scratch.data(),
-                                          s.voxels[voxels[v0 + uint64_t(v)]]);
+                                          s.voxels[voxels[v0 + uint64_t(v)]], nullptr,
+                                          nt ? r.metric_terms[m].data() + (first + uint64_t(v) * R) * nt : nullptr);
               if (!e.empty()) throw std::runtime_error(e);
             }
           });

@@ -949,6 +949,7 @@ GM_HD inline void probe_rays_core(const SurfaceView& s, const GridShape& shape, 
       int64_t idx = s.find(shape, hit.cell.i, hit.cell.j, hit.cell.k);
       if (idx >= 0) {
         r.has_normal = 1;
+        r.surface_index = uint32_t(idx);
         ++out.hits_with_normal;
         if (rs.want_normals) r.angle_deg = contact_angle_deg(s.normals[idx], f.x);
       }

@@ -42,6 +42,10 @@ struct SweepOptions {
   bool span_templates = true;
   // Called from one thread now and then with (candidates done, total).
   std::function<void(uint64_t, uint64_t)> progress;
+  // The target as a rigid body, for a metric of GM_NEEDS_CONTACTS
+  // (gm_contact_geometry); a radius of 0: not known.
+  Vec3 centre_of_mass;
+  double radius_of_gyration = 0;
 };
 
 // A sweep's terms: large, written once, in huge pages where the kernel
@@ -58,6 +62,9 @@ struct SweepResult {
   // No such candidate is a best grasp (those score above 0).
   std::vector<uint8_t> settled;
   std::vector<std::vector<double>> scores;  // per selected metric, same indexing
+  // Per selected metric, its own terms (gm_metric.term_count per candidate,
+  // candidate-major; NaN: not computed); empty for a metric without terms.
+  std::vector<std::vector<double>> metric_terms;
   int threads = 1;
   double seconds = 0;                // the whole call, set-up included
   double seconds_setup = 0;          // of which: the reference octree or the fast path's brick index
@@ -75,6 +82,15 @@ struct SweepResult {
 // outside [0, 1] (NaN included) being one; checked_scores' -0.0 rule.
 std::string score_voxel(const SelectedMetric& m, const gm_metric_context& ctx, const gm_probes* probes, uint32_t R,
                         double* scores, double* scratch, const Index3& voxel);
+// The same for a metric that reads `contacts` (GM_NEEDS_CONTACTS) or writes
+// terms (gm_metric.term_count values per candidate into `terms`).
+std::string score_voxel(const SelectedMetric& m, const gm_metric_context& ctx, const gm_probes* probes, uint32_t R,
+                        double* scores, double* scratch, const Index3& voxel, const gm_contact_geometry* contacts,
+                        double* terms);
+
+// The contact geometry of surface `s` and the body of `opt`, without frames
+// (each scoring thread points `frames` at its own candidates').
+gm_contact_geometry contact_geometry(const Surface& s, const SweepOptions& opt);
 // The check of every score a metric gives, whichever computed it: "" when
 // scores[0, R) of the candidates at `voxel` all lie in [0, 1], else the one
 // line naming the metric, its value, the voxel and the roll; every -0.0
@@ -87,6 +103,8 @@ int resolve_threads(int threads);
 // A result for `voxels` x opt.rolls candidates and `metrics` metrics, its
 // terms and scores zero, before any backend fills them.
 SweepResult sized_sweep_result(const std::vector<uint32_t>& voxels, size_t metrics, const SweepOptions& opt);
+// Sizes r.metric_terms for the metrics that declare terms (all NaN).
+void size_metric_terms(SweepResult& r, const std::vector<SelectedMetric>& metrics);
 
 // The sweep of opt.backend (backends/backend.hpp), for either layout
 // (OccupancyGrid, SparseGrid: identical results).

@@ -30,4 +30,9 @@ double closing_line_distance(const Vec3& point, const Frame& grasp, const Grippe
   return norm(d - along * grasp.x);
 }
 
+double radius_of_gyration(const MassProperties& m) {
+  if (!(m.mass > 0)) return 0;
+  return std::sqrt((m.inertia[0][0] + m.inertia[1][1] + m.inertia[2][2]) / (2 * m.mass));
+}
+
 }  // namespace graspmap

@@ -4,6 +4,7 @@
 #include "graspmap/core/cancel.hpp"
 #include "graspmap/core/memory_budget.hpp"
 #include "graspmap/plan/gripper_choice.hpp"
+#include "graspmap/plan/mass_summary.hpp"
 #include "graspmap/plan/plan.hpp"
 #include "graspmap/resource_guard.hpp"
 #include "plan_internal.hpp"
@@ -128,6 +129,8 @@ SweepResult Planner::sweep(const std::vector<uint32_t>& voxels) const {
   so.backend = sweep_backend(q.backend);
   so.cancel = hooks_.cancel;
   so.progress = hooks_.progress;
+  so.centre_of_mass = p.mass.centre_of_mass;
+  so.radius_of_gyration = radius_of_gyration(p.mass);
   return run_sweep(p.target.grid, p.target.surface, p.setup, p.metrics, voxels, so);
 }
 

@@ -206,6 +206,22 @@ void gather_blocks(SweepResult& r, const std::vector<uint32_t>& voxels) {
     MPI_Gatherv(r.scores[m].data(), mine, scores_t, scores[m].data(), counts.data(), displs.data(), scores_t, 0,
                 MPI_COMM_WORLD);
   }
+  // A metric's own terms, R x its term count per voxel: agreed over the
+  // ranks, since a rank with an empty block holds none.
+  std::vector<std::vector<double>> metric_terms(r.metric_terms.size());
+  for (size_t m = 0; m < r.metric_terms.size(); ++m) {
+    const uint64_t here = r.voxels.empty() ? 0 : r.metric_terms[m].size() / r.voxels.size();
+    uint64_t per_voxel = 0;
+    MPI_Allreduce(&here, &per_voxel, 1, MPI_UINT64_T, MPI_MAX, MPI_COMM_WORLD);
+    if (per_voxel == 0) continue;
+    MPI_Datatype metric_terms_t;
+    MPI_Type_contiguous(int(per_voxel), MPI_DOUBLE, &metric_terms_t);
+    MPI_Type_commit(&metric_terms_t);
+    metric_terms[m].resize(root ? voxels.size() * per_voxel : 0);
+    MPI_Gatherv(r.metric_terms[m].data(), mine, metric_terms_t, metric_terms[m].data(), counts.data(),
+                displs.data(), metric_terms_t, 0, MPI_COMM_WORLD);
+    MPI_Type_free(&metric_terms_t);
+  }
   MPI_Type_free(&terms_t);
   MPI_Type_free(&scores_t);
   int threads = 0;
@@ -220,6 +236,7 @@ void gather_blocks(SweepResult& r, const std::vector<uint32_t>& voxels) {
   r.voxels = voxels;
   r.terms = std::move(terms);
   r.scores = std::move(scores);
+  r.metric_terms = std::move(metric_terms);
   r.settled.clear();  // per block, not gathered: nothing downstream reads it
   r.templated = r.templates = 0;  // likewise (each rank plans its own templates)
   r.threads = threads;

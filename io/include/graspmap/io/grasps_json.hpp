@@ -29,6 +29,9 @@ struct GraspRecord {
   int fragile = -1;      // terms.fragile: 1 or 0 in a run with fragile zones; -1 = none, not written
   double com_distance = 0;  // m, centre of mass to the closing line; written with the document's mass properties
   double p_success = -1;  // calibrated success probability (plan --calibration); < 0 = none, not written
+  // The metric's own terms, in the order of GraspsDocument::metric_term_names;
+  // NaN = not computed for this grasp, not written.
+  std::vector<double> metric_terms;
 };
 
 // target.mass_properties (outputs.md): the occupied voxels as a rigid body.
@@ -57,6 +60,7 @@ struct GraspsDocument {
   Gripper gripper;
   std::string metric;
   int32_t metric_id = 0;
+  std::vector<std::string> metric_term_names;  // the metric's own terms (gm_metric.term_names), written in `terms`
   std::vector<std::pair<std::string, double>> params;
   uint32_t rolls = 0;
   double standoff = 0, nms_radius = 0;

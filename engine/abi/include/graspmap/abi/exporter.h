@@ -142,6 +142,13 @@ typedef struct gm_run_view {
    * not calibrated: write no p_success then. */
   const double* p_success;
   const double* grasp_p_success;
+  /* the metric's own terms (gm_metric.term_names; present when struct_size
+   * covers them): grasp g's term t is grasp_metric_terms[g * metric_term_count
+   * + t], NaN where it was not computed (leave it out then). 0 and NULL for a
+   * metric without terms. */
+  uint32_t metric_term_count;
+  const char* const* metric_term_names;
+  const double* grasp_metric_terms;
 } gm_run_view;
 
 #define GM_NO_LABEL 0xffffffffu

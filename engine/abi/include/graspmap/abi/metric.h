@@ -14,7 +14,9 @@ enum {
   GM_NEEDS_REGION = 1u << 0,  /* region_total, region_occupied          */
   GM_NEEDS_BODY = 1u << 1,    /* collisions                               */
   GM_NEEDS_RAYS = 1u << 2,    /* jaw rays: hit flags and depths           */
-  GM_NEEDS_NORMALS = 1u << 3  /* contact angles of hits (implies RAYS)    */
+  GM_NEEDS_NORMALS = 1u << 3, /* contact angles of hits (implies RAYS)    */
+  GM_NEEDS_CONTACTS = 1u << 4  /* gm_score_args.contacts: each candidate's frame and the
+                                  hit voxels' centres and normals (implies RAYS) */
 };
 
 /* One jaw ray's result. Rays are stored in ray order: pair p = b*nz + c
@@ -24,7 +26,9 @@ typedef struct gm_ray {
   double angle_deg;  /* contact angle phi in degrees when has_normal and a metric of the run needs GM_NEEDS_NORMALS, else 0 */
   uint8_t hit;       /* 1 when the ray hit an occupied cell */
   uint8_t has_normal;/* 1 when the hit cell is a surface voxel */
-  uint8_t reserved[6];
+  uint8_t reserved[2];
+  uint32_t surface_index; /* when has_normal: the hit cell's index among the surface voxels
+                             (gm_contact_geometry), else 0 */
 } gm_ray;
 
 /* The probe terms of one candidate (spec section 5). */
@@ -63,6 +67,29 @@ enum {
   GM_GPU_THESIS_M5, GM_GPU_THESIS_M6, GM_GPU_THESIS_M7
 };
 
+/* A candidate's frame (spec section 3) in the target's coordinates, metres:
+ * its origin, x the closing axis, y the approach, z the binormal. */
+typedef struct gm_frame {
+  double origin[3];
+  double x[3], y[3], z[3];
+} gm_frame;
+
+/* What a metric of GM_NEEDS_CONTACTS reads beside the probe terms: where its
+ * candidates stand and where their jaw rays touched. A ray with has_normal
+ * hit surface voxel r.surface_index, whose lattice index is
+ * surface_voxels[3*r.surface_index ..] (its centre (index + 0.5) * leaf on
+ * each axis) and whose unit normal, pointing into the target, is
+ * surface_normals[3*r.surface_index ..]. */
+typedef struct gm_contact_geometry {
+  uint32_t struct_size;            /* sizeof(gm_contact_geometry) of the host */
+  const gm_frame* frames;          /* gm_score_args.count frames, candidate order */
+  const int32_t* surface_voxels;   /* 3 per surface voxel: i, j, k */
+  const double* surface_normals;   /* 3 per surface voxel */
+  uint64_t surface_count;
+  double centre_of_mass[3];        /* metres; the target's occupied voxels as a rigid body */
+  double radius_of_gyration;       /* metres, sqrt(trace(inertia) / (2 mass)); 0 when the host has none */
+} gm_contact_geometry;
+
 /* The arguments of one score call (set by the host; a plugin reads a field
  * appended later only where struct_size covers it). */
 typedef struct gm_score_args {
@@ -75,6 +102,11 @@ typedef struct gm_score_args {
   double* scratch;               /* at least 2*ctx->pairs doubles owned by the calling thread */
   char* err;                     /* out: one line on GM_ERROR */
   size_t err_len;
+  /* appended within ABI 2 (read only where struct_size covers them): */
+  const gm_contact_geometry* contacts; /* non-NULL when the metric declares GM_NEEDS_CONTACTS */
+  double* terms;                 /* out: count * gm_metric.term_count values, candidate-major;
+                                    NULL when the metric declares no terms. A term left NaN
+                                    was not computed for that candidate and is not written. */
 } gm_score_args;
 
 /* Must be thread-safe: the host calls it concurrently from every worker
@@ -93,6 +125,10 @@ typedef struct gm_metric {
   const gm_param_info* params;
   gm_metric_score_fn score;
   uint32_t gpu_formula;          /* GM_GPU_*: the device formula `score` equals */
+  /* appended within ABI 2 (a table whose struct_size ends before them has none): */
+  uint32_t term_count;           /* the metric's own per-candidate terms (at most 8) */
+  const char* const* term_names; /* term_count names (letters, digits, _), written with the
+                                    probe terms of a grasp (grasps.json) */
 } gm_metric;
 
 #ifdef __cplusplus

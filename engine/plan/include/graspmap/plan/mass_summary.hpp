@@ -19,6 +19,11 @@ struct PrincipalInertia {
 // The eigen decomposition of the inertia tensor about the centre of mass.
 PrincipalInertia principal_inertia(const MassProperties& m);
 
+// sqrt(trace(inertia) / (2 mass)), metres: the root mean square distance of
+// the body's volume from its centre of mass (the wrench metric's default
+// torque scale); 0 for a body without mass.
+double radius_of_gyration(const MassProperties& m);
+
 // The distance in metres from `point` to the grasp's closing line: the line
 // along the frame's x (the closing axis) through the centre of the gripper's
 // region, o + (D/2) y.

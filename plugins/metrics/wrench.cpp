@@ -1,0 +1,100 @@
+// The wrench-resistance metric `wrench` (id 8, docs/metrics.md): the
+// Ferrari-Canny epsilon of the jaw contacts' friction cones about the
+// target's centre of mass, times the collision factor f, over mu. Built only
+// with Qhull (plugins/CMakeLists.txt); CPU only (gpu_formula 0, and it reads
+// contact geometry, which the cuda backend does not provide).
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <limits>
+#include <vector>
+
+#include "thesis_metric.hpp"
+#include "wrench/wrench_space.hpp"
+
+namespace {
+
+const gm_param_info kParams[] = {
+    thesis::penalty,
+    {"mu", 0.5, 0, 0, thesis::kPos, "wrench: friction coefficient of the contacts (> 0; the score's normaliser)"},
+    {"cone_edges", 8, 3, 64, GM_PARAM_HAS_MIN | GM_PARAM_HAS_MAX | GM_PARAM_INTEGER,
+     "wrench: edges of each contact's linearised friction cone"},
+    {"torque_scale", 0, 0, 0, GM_PARAM_HAS_MIN,
+     "wrench: metres a torque is divided by; 0 = the target's radius of gyration"},
+};
+enum { kPenalty, kMu, kConeEdges, kTorqueScale };
+
+const char* const kTerms[] = {"epsilon", "contacts"};
+enum { kEpsilon, kContacts, kTermCount };
+
+void fail(const gm_score_args* a, const char* what) {
+  if (a->err && a->err_len) std::snprintf(a->err, a->err_len, "%s", what);
+}
+
+int score_wrench(const gm_score_args* a) {
+  try {
+    const size_t covers = offsetof(gm_score_args, terms) + sizeof(double*);
+    if (a->struct_size < covers || !a->contacts || !a->terms) {
+      fail(a, "the wrench metric needs a host that passes contact geometry and metric terms (plugin ABI 2 with "
+              "gm_score_args.contacts)");
+      return GM_ERROR;
+    }
+    const gm_contact_geometry& g = *a->contacts;
+    wrench::ConeSettings cone;
+    cone.mu = a->params[kMu];
+    cone.edges = uint32_t(a->params[kConeEdges]);
+    cone.torque_scale = a->params[kTorqueScale] > 0 ? a->params[kTorqueScale] : g.radius_of_gyration;
+    if (!(cone.torque_scale > 0) || !std::isfinite(cone.torque_scale)) {
+      fail(a, "the wrench metric has no torque scale: the host knows no radius of gyration of the target; "
+              "set --param torque_scale=METRES");
+      return GM_ERROR;
+    }
+    std::vector<double> points;
+    for (size_t c = 0; c < a->count; ++c) {
+      const gm_probes& p = a->probes[c];
+      const std::vector<wrench::Contact> contacts = wrench::jaw_contacts(p);
+      double* terms = a->terms + c * kTermCount;
+      terms[kContacts] = double(contacts.size());
+      const bool both_sides = !contacts.empty() && contacts.front().side == 0 && contacts.back().side == 1;
+      const double f = gm_collision_factor(&p, a->params[kPenalty]);
+      a->scores[c] = 0;
+      if (!both_sides) {
+        terms[kEpsilon] = 0;  // one jaw alone pushes the target away: no wrench is resisted
+        continue;
+      }
+      if (!(f > 0)) {
+        terms[kEpsilon] = std::numeric_limits<double>::quiet_NaN();  // not computed: the score is 0 either way
+        continue;
+      }
+      points.clear();
+      wrench::cone_wrenches(contacts, g, a->contacts->frames[c], a->ctx->leaf, cone, points);
+      const double eps = wrench::ferrari_canny_epsilon(points);
+      terms[kEpsilon] = eps;
+      a->scores[c] = gm_clamp01(f * eps / cone.mu);
+    }
+    return GM_OK;
+  } catch (const std::exception& e) {
+    fail(a, e.what());
+    return GM_ERROR;
+  }
+}
+
+const gm_metric kWrench = {sizeof(gm_metric),
+                           "wrench",
+                           "wrench resistance: Ferrari-Canny epsilon of the jaw contacts about the centre of mass",
+                           8,
+                           GM_NEEDS_REGION | GM_NEEDS_BODY | GM_NEEDS_RAYS | GM_NEEDS_CONTACTS,
+                           uint32_t(sizeof kParams / sizeof kParams[0]),
+                           kParams,
+                           score_wrench,
+                           GM_GPU_NONE,
+                           kTermCount,
+                           kTerms};
+
+int register_wrench(const gm_registrar* r) { return r->add_metric(r->host, &kWrench); }
+
+const gm_plugin_library_info kLibrary = {GM_ABI_VERSION, "wrench-metric", "1.0.0", register_wrench};
+
+}  // namespace
+
+extern "C" GM_PLUGIN_EXPORT const gm_plugin_library_info* graspmap_plugin_info(void) { return &kLibrary; }
