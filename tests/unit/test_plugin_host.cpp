@@ -288,7 +288,7 @@ TEST(PluginHost, MetricLookupByNameAndByNumber) {
   EXPECT_EQ(reg.metric("test-extra").path, test_plugin("gmtest_good_extra"));
   // 0 means "no number": it never selects a metric, not even one with id 0.
   EXPECT_TRUE(contains(metric_error(reg, "0"), "unknown metric '0'"));
-  EXPECT_TRUE(contains(metric_error(reg, "8"), "unknown metric '8'"));
+  EXPECT_TRUE(contains(metric_error(reg, "99"), "unknown metric '99'"));
   // Readers are not metrics.
   EXPECT_TRUE(contains(metric_error(reg, "builtin"), "unknown metric 'builtin'"));
 }

@@ -77,6 +77,14 @@ size_t metric_count(const PluginRegistry& reg) {
   return n;
 }
 
+// The metrics the build's own plugins register (8 with the wrench metric,
+// 7 in a build without Qhull).
+size_t builtin_metric_count() {
+  PluginRegistry reg;
+  reg.discover({});
+  return metric_count(reg);
+}
+
 }  // namespace
 
 // ---- plugins ---------------------------------------------------------------
@@ -97,7 +105,7 @@ TEST(PluginSafety, GroupOrWorldWritablePluginFilesAreRefusedAndTheRestLoads) {
     std::snprintf(m, sizeof m, "%04o", mode);
     EXPECT_TRUE(has(n->message, m)) << n->message;
     EXPECT_FALSE(loaded(reg, "test-extra"));
-    EXPECT_EQ(metric_count(reg), 7u) << "the built-ins still load";
+    EXPECT_EQ(metric_count(reg), builtin_metric_count()) << "the built-ins still load";
   }
   Scratch ok;  // the same file, writable by its owner only, loads
   ok.add_extra();
@@ -121,7 +129,7 @@ TEST(PluginSafety, GroupOrWorldWritableFoldersAreRefusedWithTheirPath) {
     EXPECT_TRUE(has(n->message, "refused plugin folder")) << n->message;
     EXPECT_TRUE(has(n->message, (mode & 02) ? "world-writable" : "group-writable")) << n->message;
     EXPECT_FALSE(loaded(reg, "test-extra"));
-    EXPECT_EQ(metric_count(reg), 7u);
+    EXPECT_EQ(metric_count(reg), builtin_metric_count());
   }
 }
 

@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 
@@ -82,6 +83,8 @@ struct ViewStorage {
   std::vector<double> grasp_p_success;
   std::vector<double> grasp_standoff;
   std::vector<uint32_t> grasp_corridor;
+  std::vector<const char*> metric_term_names;
+  std::vector<double> grasp_metric_terms;
 };
 
 void put_corridor_and_filters(ViewStorage& st, const io::GraspsDocument& d) {
@@ -132,6 +135,19 @@ void put_depths(ViewStorage& st, const io::GraspsDocument& d, const io::MapPlyDa
   st.v.depths = d.depths.data();
   st.v.voxel_best_depth = m.best_depth.data();
   st.v.grasp_standoff = st.grasp_standoff.data();
+}
+
+// The metric's own terms of every grasp, grasp-major.
+void put_metric_terms(ViewStorage& st, const io::GraspsDocument& d) {
+  if (d.metric_term_names.empty()) return;
+  for (const std::string& n : d.metric_term_names) st.metric_term_names.push_back(n.c_str());
+  for (const io::GraspRecord& g : d.grasps)
+    for (size_t t = 0; t < d.metric_term_names.size(); ++t)
+      st.grasp_metric_terms.push_back(t < g.metric_terms.size() ? g.metric_terms[t]
+                                                                 : std::numeric_limits<double>::quiet_NaN());
+  st.v.metric_term_count = uint32_t(st.metric_term_names.size());
+  st.v.metric_term_names = st.metric_term_names.data();
+  st.v.grasp_metric_terms = st.grasp_metric_terms.data();
 }
 
 void build_view(ViewStorage& st, const io::GraspsDocument& d, const io::MapPlyData& m,
@@ -223,6 +239,7 @@ void build_view(ViewStorage& st, const io::GraspsDocument& d, const io::MapPlyDa
   put_mass_properties(st, d);
   put_depths(st, d, m);
   put_corridor_and_filters(st, d);
+  put_metric_terms(st, d);
   if (!m.p_success.empty()) {
     for (const io::GraspRecord& r : d.grasps) st.grasp_p_success.push_back(r.p_success);
     v.p_success = m.p_success.data();

@@ -59,6 +59,7 @@ GraspsDocument plan_document(const PlanResult& result, const PlanRequest& q, siz
   GraspsDocument d;
   d.version = GRASPMAP_VERSION;
   d.threads = r.threads;
+  for (uint32_t t = 0; t < m.api->term_count; ++t) d.metric_term_names.push_back(m.api->term_names[t]);
   d.backend = plan_backend_name(q.backend);
   const LayoutPlan& L = job.target.layout;
   d.grid_layout = layout_name(job.target.grid.layout());
@@ -102,6 +103,10 @@ GraspRecord grasp_record(const PlanResult& result, size_t metric, const RankedGr
   const std::vector<double>& scores = r.scores[metric];
   const uint64_t c = best.candidate;
   GraspRecord g;
+  if (const uint32_t n = job.metrics[metric].api->term_count) {
+    const double* t = r.metric_terms[metric].data() + c * n;
+    g.metric_terms.assign(t, t + n);
+  }
   g.rank = best.rank;
   g.score = scores[c];
   g.voxel = job.target.surface.voxels[r.voxels[c / r.rolls]];

@@ -7,6 +7,7 @@
 #include "graspmap/core/text.hpp"
 #include "graspmap/corridor.hpp"
 #include "graspmap/plan/gripper_choice.hpp"
+#include "graspmap/plan/mass_summary.hpp"
 #include "graspmap/plan/plan.hpp"
 #include "graspmap/resource_guard.hpp"
 #include "plan_internal.hpp"
@@ -103,6 +104,12 @@ void choose_candidates(PreparedPlan& p, const PlanRequest& q) {
                            p.metrics.size(), q.output_folder);
   }
   p.setup = make_probe_setup(p.gripper, p.target.leaf, metric_needs(p.metrics));
+  // A metric's own terms are kept for one standoff, not per depth.
+  if (!q.depths.empty())
+    for (const SelectedMetric& m : p.metrics)
+      if (m.api->term_count)
+        throw std::runtime_error("--depths with metric " + m.name + ": its own terms are kept at one standoff; "
+                                 "plan it with --standoff, or leave it out of --metric");
   // The swept boxes' counts, refused before the sweep rather than after it.
   if (q.approach_clearance > 0) {
     try {
@@ -157,6 +164,8 @@ SweepResult Planner::sweep(const std::vector<uint32_t>& voxels) const {
   so.backend = sweep_backend(q.backend);
   so.cancel = hooks_.cancel;
   so.progress = hooks_.progress;
+  so.centre_of_mass = p.mass.centre_of_mass;
+  so.radius_of_gyration = radius_of_gyration(p.mass);
   return run_sweep(p.target.grid, p.target.surface, p.setup, p.metrics, voxels, so);
 }
 

@@ -86,8 +86,20 @@ void check_state_request(const PlanRequest& q) {
     throw UpdateRefused("--approach-cone and --reach are not covered by plan --state and update: run a full plan");
 }
 
+namespace {
+
+// The state keeps the probe terms and scores, not a metric's own terms.
+void check_state_metrics(const PreparedPlan& p) {
+  for (const SelectedMetric& m : p.metrics)
+    if (m.api->term_count)
+      throw UpdateRefused("metric " + m.name + " has terms of its own, which plan --state does not keep: run a full plan");
+}
+
+}  // namespace
+
 io::RunState run_state_of(const PlanResult& r, const PlanRequest& q) {
   const PreparedPlan& p = *r.prepared;
+  check_state_metrics(p);
   io::RunState s;
   s.options = score_options(p, q);
   s.leaf = p.target.leaf;
@@ -115,6 +127,7 @@ UpdateResult run_update(PlanRequest request, std::shared_ptr<const io::RunState>
   planner.prepare();
   const PreparedPlan& p = planner.prepared();
   check_state(old, score_options(p, q));
+  check_state_metrics(p);
   if (old.rolls != q.rolls || old.metrics != p.metrics.size()) throw UpdateRefused("the state's rolls or metrics differ");
 
   UpdateResult out;

@@ -32,6 +32,9 @@ struct GraspRecord {
   double p_success = -1;  // calibrated success probability (plan --calibration); < 0 = none, not written
   double standoff = NAN;  // the depth its frame was posed at (--depths); NaN = not written
   int64_t corridor_collisions = -1;  // terms.corridor_collisions with --approach-clearance; -1 = none, not written
+  // The metric's own terms, in the order of GraspsDocument::metric_term_names;
+  // NaN = not computed for this grasp, not written.
+  std::vector<double> metric_terms;
 };
 
 // Candidate filters of a plan (grasps.json candidate_filters): each given
@@ -73,6 +76,7 @@ struct GraspsDocument {
   Gripper gripper;
   std::string metric;
   int32_t metric_id = 0;
+  std::vector<std::string> metric_term_names;  // the metric's own terms (gm_metric.term_names), written in `terms`
   std::vector<std::pair<std::string, double>> params;
   uint32_t rolls = 0;
   double standoff = 0, nms_radius = 0;

@@ -176,6 +176,13 @@ typedef struct gm_run_view {
    * (graspmap route), rather than the best grasps: the png exporter then
    * draws route.png, the steps joined (present when struct_size covers it). */
   int32_t grasps_are_route;
+  /* the metric's own terms (gm_metric.term_names; present when struct_size
+   * covers them): grasp g's term t is grasp_metric_terms[g * metric_term_count
+   * + t], NaN where it was not computed (leave it out then). 0 and NULL for a
+   * metric without terms. */
+  uint32_t metric_term_count;
+  const char* const* metric_term_names;
+  const double* grasp_metric_terms;
 } gm_run_view;
 
 #define GM_NO_LABEL 0xffffffffu
