@@ -10,6 +10,7 @@
 #include <cstdlib>
 
 #include "graspmap/core/text.hpp"
+#include "plugin_manifest.hpp"
 #include "plugin_table.hpp"
 
 namespace graspmap {
@@ -22,6 +23,7 @@ struct Registration {
   const std::string* path;
   const gm_plugin_library_info* info;
   size_t added = 0;
+  std::vector<ManifestEntry> offered;  // every table it offered, refused or shadowed too
 };
 
 template <class Table>
@@ -39,6 +41,7 @@ int register_table(void* host, const Table* table, PluginKind kind, Table Loaded
   else why = plugin_detail::check_name((p.*slot).name, std::string(what) + " table");
   if (why.empty()) {
     p.name = (p.*slot).name;
+    r->offered.push_back(plugin_detail::manifest_entry(p));
     why = plugin_detail::check_table(p);
     if (!why.empty()) why = std::string(what) + " '" + p.name + "': " + why;
   }
@@ -93,6 +96,32 @@ std::string writable_by_others(const std::string& path, bool folder) {
 }
 
 bool PluginRegistry::load(const std::string& path) {
+  files_.push_back({path, std::nullopt, false});
+  return load_file(files_.size() - 1);
+}
+
+// Const, as the lookups that open libraries are: everything loading changes
+// is mutable.
+bool PluginRegistry::load_file(size_t file) const {
+  PluginRegistry& self = const_cast<PluginRegistry&>(*this);
+  PluginFile& f = files_[file];
+  f.open = true;
+  loading_file_ = file;
+  const size_t before = plugins_.size();
+  offered_.clear();
+  if (!self.open_library(f.path)) return false;
+  if (f.manifest) {
+    if (!plugin_detail::same_manifest(offered_, *f.manifest)) {
+      plugins_.resize(before);
+      self.refuse(f.path, "its tables differ from its manifest (GM_PLUGIN_MANIFEST); rebuild it with a manifest "
+                          "that lists what it registers");
+      return false;
+    }
+  }
+  return true;
+}
+
+bool PluginRegistry::open_library(const std::string& path) {
   const std::string unsafe = writable_by_others(path, false);
   if (!unsafe.empty()) {
     notes_.push_back({path, "refused: " + unsafe});
@@ -136,6 +165,7 @@ bool PluginRegistry::adopt(const std::string& path, const void* descriptor) {
   p.path = path;
   const std::string why = plugin_detail::adopt_abi1(descriptor, &p);
   if (!why.empty()) return refuse(path, why), false;
+  offered_ = {plugin_detail::manifest_entry(p)};
   return add(std::move(p));
 }
 
@@ -145,9 +175,11 @@ bool PluginRegistry::adopt_library(const std::string& path, const gm_plugin_libr
   if (why.empty() && !info->register_plugin) why = "descriptor has no registration callback";
   if (!why.empty()) return refuse(path, why), false;
   const size_t before = plugins_.size(), notes_before = notes_.size();
-  Registration r{this, &path, info};
+  Registration r{this, &path, info, 0, {}};
   const gm_registrar registrar{sizeof(gm_registrar), &r, add_metric, add_reader, add_exporter};
-  if (info->register_plugin(&registrar) != GM_OK) {
+  const int registered = info->register_plugin(&registrar);
+  offered_ = std::move(r.offered);
+  if (registered != GM_OK) {
     plugins_.resize(before);  // none of a failed library's tables stays
     return refuse(path, "its registration callback failed (" + std::string(info->name) + ")"), false;
   }
@@ -156,6 +188,7 @@ bool PluginRegistry::adopt_library(const std::string& path, const gm_plugin_libr
 }
 
 bool PluginRegistry::add(LoadedPlugin p) {
+  p.file_order = loading_file_;
   for (const LoadedPlugin& q : plugins_) {
     const bool same_id = p.metric() && q.metric() && p.metric()->id != 0 && p.metric()->id == q.metric()->id;
     if (std::string(q.name) == p.name || same_id) {
@@ -174,6 +207,7 @@ void PluginRegistry::discover(const std::vector<std::string>& plugin_dirs) {
   if (const char* env = std::getenv("GRASPMAP_PLUGIN_PATH"))
     for (const std::string& d : split_nonempty(env, ':')) dirs.push_back(d);
   dirs.push_back(default_plugin_dir());
+  const size_t first = files_.size();
   for (const std::string& d : dirs) {
     searched_.push_back(d);
     const std::string unsafe = writable_by_others(d, true);
@@ -190,8 +224,51 @@ void PluginRegistry::discover(const std::vector<std::string>& plugin_dirs) {
     }
     closedir(dp);
     std::sort(files.begin(), files.end());  // a fixed order within one folder
-    for (const std::string& f : files) load(f);
+    for (const std::string& f : files) {
+      // An unsafe file is refused when opened; its manifest is not read.
+      const bool safe = writable_by_others(f, false).empty();
+      files_.push_back({f, safe ? plugin_detail::read_manifest(f) : std::nullopt, false});
+    }
   }
+  bool every_one_now = false;
+  std::vector<const ManifestEntry*> listed;
+  for (size_t i = first; i < files_.size(); ++i) {
+    if (!files_[i].manifest) every_one_now = true;
+    else
+      for (const ManifestEntry& e : *files_[i].manifest) listed.push_back(&e);
+  }
+  if (every_one_now || plugin_detail::manifests_overlap(listed))
+    for (size_t i = first; i < files_.size(); ++i) load_file(i);
+}
+
+bool PluginRegistry::open_listed(const std::function<bool(const ManifestEntry&)>& listed) const {
+  bool any = false;
+  for (size_t i = 0; i < files_.size(); ++i) {
+    if (!files_[i].manifest) continue;
+    const bool lists = std::any_of(files_[i].manifest->begin(), files_[i].manifest->end(), listed);
+    any |= lists;
+    if (lists && !files_[i].open) load_file(i);
+  }
+  return any;
+}
+
+void PluginRegistry::open_all() const {
+  for (size_t i = 0; i < files_.size(); ++i)
+    if (!files_[i].open) load_file(i);
+}
+
+std::vector<std::reference_wrapper<const LoadedPlugin>> PluginRegistry::plugins() const {
+  open_all();
+  std::vector<std::reference_wrapper<const LoadedPlugin>> out(plugins_.begin(), plugins_.end());
+  std::stable_sort(out.begin(), out.end(),
+                   [](const LoadedPlugin& a, const LoadedPlugin& b) { return a.file_order < b.file_order; });
+  return out;
+}
+
+std::vector<std::pair<std::string, bool>> PluginRegistry::files() const {
+  std::vector<std::pair<std::string, bool>> out;
+  for (const PluginFile& f : files_) out.emplace_back(f.path, f.open);
+  return out;
 }
 
 }  // namespace graspmap

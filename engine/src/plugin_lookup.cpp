@@ -32,14 +32,37 @@ std::string lower_extension(const std::string& source) {
   return ext;
 }
 
+// By --reader name when given, else the first reader of a matching prefix,
+// else of the extension; nullptr when no open library has one.
+const LoadedPlugin* open_reader_for(const std::deque<LoadedPlugin>& plugins, const std::string& source,
+                                    const std::string& ext, const std::string& reader_name) {
+  if (!reader_name.empty()) {
+    for (const LoadedPlugin& p : plugins)
+      if (p.reader() && reader_name == p.name) return &p;
+    return nullptr;
+  }
+  for (const LoadedPlugin& p : plugins)
+    if (p.reader() && has_prefix_of(p.reader()->prefixes, source)) return &p;
+  for (const LoadedPlugin& p : plugins)
+    if (p.reader() && !ext.empty() && list_has(p.reader()->extensions, ext)) return &p;
+  return nullptr;
+}
+
 }  // namespace
 
 const LoadedPlugin& PluginRegistry::metric(const std::string& key) const {
   bool numeric = !key.empty() && std::all_of(key.begin(), key.end(), ::isdigit);
-  for (const LoadedPlugin& p : plugins_) {
-    const gm_metric* m = p.metric();
-    if (!m) continue;
-    if (key == p.name || (numeric && m->id != 0 && std::to_string(m->id) == key)) return p;
+  open_listed([&](const ManifestEntry& e) {
+    return e.kind == PluginKind::metric && (e.name == key || (numeric && e.first != "0" && e.first == key));
+  });
+  for (bool every_library_open = false;; every_library_open = true) {
+    for (const LoadedPlugin& p : plugins_) {
+      const gm_metric* m = p.metric();
+      if (!m) continue;
+      if (key == p.name || (numeric && m->id != 0 && std::to_string(m->id) == key)) return p;
+    }
+    if (every_library_open) break;
+    open_all();
   }
   std::string known;
   for (const LoadedPlugin& p : plugins_)
@@ -52,16 +75,19 @@ const LoadedPlugin& PluginRegistry::metric(const std::string& key) const {
 
 const LoadedPlugin& PluginRegistry::reader_for(const std::string& source,
                                                const std::string& reader_name) const {
-  if (!reader_name.empty()) {
-    for (const LoadedPlugin& p : plugins_)
-      if (p.reader() && reader_name == p.name) return p;
-    throw std::runtime_error("unknown reader '" + reader_name + "' (see `graspmap plugins`)");
-  }
-  for (const LoadedPlugin& p : plugins_)
-    if (p.reader() && has_prefix_of(p.reader()->prefixes, source)) return p;
   const std::string ext = lower_extension(source);
-  for (const LoadedPlugin& p : plugins_)
-    if (p.reader() && !ext.empty() && list_has(p.reader()->extensions, ext)) return p;
+  open_listed([&](const ManifestEntry& e) {
+    if (e.kind != PluginKind::reader) return false;
+    if (!reader_name.empty()) return e.name == reader_name;
+    return has_prefix_of(e.second.c_str(), source) || (!ext.empty() && list_has(e.first.c_str(), ext));
+  });
+  for (bool every_library_open = false;; every_library_open = true) {
+    if (const LoadedPlugin* p = open_reader_for(plugins_, source, ext, reader_name)) return *p;
+    if (every_library_open) break;
+    open_all();
+  }
+  if (!reader_name.empty())
+    throw std::runtime_error("unknown reader '" + reader_name + "' (see `graspmap plugins`)");
   std::string known;
   for (const LoadedPlugin& p : plugins_)
     if (const gm_reader* r = p.reader())
@@ -72,6 +98,7 @@ const LoadedPlugin& PluginRegistry::reader_for(const std::string& source,
 }
 
 std::vector<const LoadedPlugin*> PluginRegistry::exporters() const {
+  open_listed([](const ManifestEntry& e) { return e.kind == PluginKind::exporter; });
   std::vector<const LoadedPlugin*> out;
   for (const LoadedPlugin& p : plugins_) {
     const gm_exporter* x = p.exporter();
@@ -80,10 +107,17 @@ std::vector<const LoadedPlugin*> PluginRegistry::exporters() const {
     for (const LoadedPlugin* q : out) seen |= std::string(q->exporter()->format) == x->format;
     if (!seen) out.push_back(&p);
   }
+  std::stable_sort(out.begin(), out.end(),
+                   [](const LoadedPlugin* a, const LoadedPlugin* b) { return a->file_order < b->file_order; });
   return out;
 }
 
 const LoadedPlugin& PluginRegistry::exporter(const std::string& format) const {
+  open_listed([&](const ManifestEntry& e) { return e.kind == PluginKind::exporter && e.first == format; });
+  // Libraries open in search order, or lazily where no two could answer one
+  // lookup: the first of a format here is the first found.
+  for (const LoadedPlugin& p : plugins_)
+    if (p.exporter() && format == p.exporter()->format) return p;
   for (const LoadedPlugin* p : exporters())
     if (format == p->exporter()->format) return *p;
   std::string known;

@@ -206,5 +206,6 @@ inline io::GraspsDocument document_of(const gm_run_view* v) {
   const gm_exporter kExporter = {sizeof(gm_exporter), NAME, DESCRIPTION, FORMAT, FILES, export_entry};    \
   int register_exporter(const gm_registrar* r) { return r->add_exporter(r->host, &kExporter); }           \
   const gm_plugin_library_info kExporterLibrary = {GM_ABI_VERSION, NAME, "1", register_exporter};         \
+  GM_PLUGIN_MANIFEST(GM_MANIFEST_EXPORTER(NAME, FORMAT));                                                 \
   }                                                                                                       \
   extern "C" GM_PLUGIN_EXPORT const gm_plugin_library_info* graspmap_plugin_info(void) { return &kExporterLibrary; }

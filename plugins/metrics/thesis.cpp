@@ -55,6 +55,12 @@ int register_metrics(const gm_registrar* r) {
 }
 
 const gm_plugin_library_info kLibrary = {GM_ABI_VERSION, "thesis-metrics", "1.0.0", register_metrics};
+// The same names and numbers as kMetrics (the host refuses the library otherwise).
+GM_PLUGIN_MANIFEST(GM_MANIFEST_METRIC("antipodal", 4) GM_MANIFEST_METRIC("coplanarity", 5)
+                       GM_MANIFEST_METRIC("normals", 2) GM_MANIFEST_METRIC("superimposition", 1)
+                           GM_MANIFEST_METRIC("superimposition+antipodal", 6)
+                               GM_MANIFEST_METRIC("superimposition+coplanarity", 7)
+                                   GM_MANIFEST_METRIC("superimposition+normals", 3));
 
 }  // namespace
 

@@ -80,5 +80,6 @@ inline void send_run(const gm_voxel_sink* sink, const Index3& min, uint32_t leng
   const gm_reader kReader = {sizeof(gm_reader), NAME, DESCRIPTION, EXTENSIONS, PREFIXES, read_entry};        \
   int register_reader(const gm_registrar* r) { return r->add_reader(r->host, &kReader); }                    \
   const gm_plugin_library_info kReaderLibrary = {GM_ABI_VERSION, NAME, VERSION, register_reader};            \
+  GM_PLUGIN_MANIFEST(GM_MANIFEST_READER(NAME, EXTENSIONS, PREFIXES));                                        \
   }                                                                                                          \
   extern "C" GM_PLUGIN_EXPORT const gm_plugin_library_info* graspmap_plugin_info(void) { return &kReaderLibrary; }

@@ -50,4 +50,16 @@ foreach(case_name IN ITEMS 1:nan 2:high)
   set_target_properties(gmtest_score_${stem} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${GRASPMAP_TEST_SCORE_PLUGIN_DIR})
 endforeach()
 
+# Manifests (tests/unit/test_plugin_on_demand.cpp): the two-metric library
+# with a manifest that lists both and with one that lists only test-fill.
+set(GRASPMAP_TEST_MANIFEST_PLUGIN_DIR ${CMAKE_BINARY_DIR}/test-manifest-plugins)
+set(GRASPMAP_TEST_MANIFEST_PLUGIN_DIR ${GRASPMAP_TEST_MANIFEST_PLUGIN_DIR} PARENT_SCOPE)
+foreach(variant IN ITEMS right wrong)
+  graspmap_test_plugin(gmtest_manifest_${variant} two_metrics.c)
+  string(TOUPPER ${variant} upper)
+  target_compile_definitions(gmtest_manifest_${variant} PRIVATE GM_TEST_MANIFEST_${upper})
+  set_target_properties(gmtest_manifest_${variant} PROPERTIES LIBRARY_OUTPUT_DIRECTORY
+    ${GRASPMAP_TEST_MANIFEST_PLUGIN_DIR}/${variant})
+endforeach()
+
 set(GRASPMAP_TEST_PLUGINS ${GRASPMAP_TEST_PLUGINS} PARENT_SCOPE)

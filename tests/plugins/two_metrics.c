@@ -38,3 +38,11 @@ static int register_metrics(const gm_registrar* r) {
 static const gm_plugin_library_info kLibrary = {GM_ABI_VERSION, "test-two-metrics", "2.0.0", register_metrics};
 
 GM_PLUGIN_EXPORT const gm_plugin_library_info* graspmap_plugin_info(void) { return &kLibrary; }
+
+/* The manifest variants (tests/unit/test_plugin_on_demand.cpp): one that
+ * lists what the library registers, one that leaves test-clear out. */
+#if defined(GM_TEST_MANIFEST_RIGHT)
+GM_PLUGIN_MANIFEST(GM_MANIFEST_METRIC("test-fill", 0) GM_MANIFEST_METRIC("test-clear", 0));
+#elif defined(GM_TEST_MANIFEST_WRONG)
+GM_PLUGIN_MANIFEST(GM_MANIFEST_METRIC("test-fill", 0));
+#endif

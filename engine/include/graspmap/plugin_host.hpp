@@ -12,8 +12,21 @@
 // group- or world-writable is refused (noted with its path and mode) and
 // skipped. ABI 1 plugins (graspmap/abi/v1.h) load as before: the host adapts
 // their tables to ABI 2's.
+//
+// Libraries open on demand: discovery reads each file's manifest
+// (GM_PLUGIN_MANIFEST) without loading it, and a lookup opens the libraries
+// whose manifests list what it asks for; an unknown name opens every library
+// before it is refused, so the message lists them all. Every library is
+// opened while discovering when some file has no manifest or two manifests
+// could answer one lookup (the same name, number, format, extension, or
+// overlapping prefixes): first found wins, as the search order says. A
+// registry is not safe to use from two threads at once (a lookup may open a
+// library).
 #pragma once
 
+#include <deque>
+#include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,6 +48,7 @@ struct LoadedPlugin {
   PluginKind kind = PluginKind::metric;
   const char* name = "";      // the table's name (ABI 1: the descriptor's)
   const char* version = "";   // its library's version
+  size_t file_order = 0;      // its file's place in the search order
 
   const gm_metric* metric() const { return kind == PluginKind::metric ? &metric_table : nullptr; }
   const gm_reader* reader() const { return kind == PluginKind::reader ? &reader_table : nullptr; }
@@ -53,6 +67,14 @@ struct LoadedPlugin {
   void (*abi1_callback)() = nullptr;
 };
 
+// One line of a library's manifest: a table it registers, with what lookups
+// match (metric: its number; reader: extensions and prefixes, comma lists;
+// exporter: its format in `first`).
+struct ManifestEntry {
+  PluginKind kind = PluginKind::metric;
+  std::string name, first, second;
+};
+
 struct PluginNote {
   std::string path;
   std::string message;  // why it was refused or shadowed
@@ -60,7 +82,8 @@ struct PluginNote {
 
 class PluginRegistry {
  public:
-  // Scans the directories in search order and loads every *.so found.
+  // Scans the directories in search order for *.so files: reads their
+  // manifests and loads those without one (or every one, see above).
   void discover(const std::vector<std::string>& plugin_dirs);
   // Loads one file; returns false (and records a note) when refused: a
   // group- or world-writable file, no entry point, or a descriptor adopt()
@@ -73,7 +96,10 @@ class PluginRegistry {
   // returns false (and records a note) when it adds nothing.
   bool adopt(const std::string& path, const void* descriptor);
 
-  const std::vector<LoadedPlugin>& plugins() const { return plugins_; }
+  // Every table of every library found, in search order (opens them all).
+  std::vector<std::reference_wrapper<const LoadedPlugin>> plugins() const;
+  // The files found and whether each is open, in search order.
+  std::vector<std::pair<std::string, bool>> files() const;
   const std::vector<PluginNote>& notes() const { return notes_; }
   const std::vector<std::string>& searched() const { return searched_; }
 
@@ -82,7 +108,8 @@ class PluginRegistry {
   // The reader for a source: by --reader name when given, else by prefix or
   // file extension; throws NoReaderFor (plugin_errors.hpp) when none takes it.
   const LoadedPlugin& reader_for(const std::string& source, const std::string& reader_name) const;
-  // Exporters in search order, one per format (the first found of a format wins).
+  // Exporters in search order, one per format (the first found of a format
+  // wins); opens every exporter library.
   std::vector<const LoadedPlugin*> exporters() const;
   // The exporter of a format ("ply", "csv", ...); throws UnknownFormat.
   const LoadedPlugin& exporter(const std::string& format) const;
@@ -94,10 +121,29 @@ class PluginRegistry {
   void refuse(const std::string& path, const std::string& why);
 
  private:
-  bool adopt_library(const std::string& path, const gm_plugin_library_info* info);
+  struct PluginFile {
+    std::string path;
+    std::optional<std::vector<ManifestEntry>> manifest;  // none: opened when discovered
+    bool open = false;
+  };
 
-  std::vector<LoadedPlugin> plugins_;
-  std::vector<PluginNote> notes_;
+  bool adopt_library(const std::string& path, const gm_plugin_library_info* info);
+  // dlopen, the entry point, adopt(); load_file() adds the manifest's check.
+  bool open_library(const std::string& path);
+  bool load_file(size_t file) const;
+  // Opens every library not yet open whose manifest has an entry `listed`
+  // accepts; false when no library (open or not) lists one.
+  bool open_listed(const std::function<bool(const ManifestEntry&)>& listed) const;
+  void open_all() const;
+
+  // Lookups open libraries: what they change is mutable. A deque, so that the
+  // tables handed out stay where they are as more are added.
+  mutable std::deque<LoadedPlugin> plugins_;
+  mutable std::vector<PluginNote> notes_;
+  mutable std::vector<PluginFile> files_;
+  mutable size_t loading_file_ = 0;
+  // The tables the library being loaded offered, as manifest lines.
+  mutable std::vector<ManifestEntry> offered_;
   std::vector<std::string> searched_;
 };
 

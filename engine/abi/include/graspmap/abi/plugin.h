@@ -46,6 +46,28 @@ typedef struct gm_plugin_library_info {
 
 typedef const gm_plugin_library_info* (*gm_plugin_library_info_fn)(void);
 
+/* The manifest (optional): one line per table the library registers, kept in
+ * an ELF section the host reads from the file without loading it, so that a
+ * run opens only the libraries of the names it uses (PCL, VTK or assimp come
+ * in with a reader's library). A library without one is loaded whenever the
+ * plugins are discovered, and so is every library while any two manifests, or
+ * a manifest and such a library, could name the same table. The host refuses
+ * a library whose tables differ from its manifest. Use once per library:
+ *
+ *     GM_PLUGIN_MANIFEST(GM_MANIFEST_METRIC("my-metric", 0) GM_MANIFEST_READER("r", "xyz", ""));
+ *
+ * the arguments are string literals (ID a number), as in the tables. */
+#define GM_PLUGIN_MANIFEST_SECTION ".graspmap_manifest"
+#define GM_MANIFEST_METRIC(NAME, ID) "metric\t" NAME "\t" #ID "\n"
+#define GM_MANIFEST_READER(NAME, EXTENSIONS, PREFIXES) "reader\t" NAME "\t" EXTENSIONS "\t" PREFIXES "\n"
+#define GM_MANIFEST_EXPORTER(NAME, FORMAT) "exporter\t" NAME "\t" FORMAT "\n"
+#if defined(__GNUC__) || defined(__clang__)
+#define GM_PLUGIN_MANIFEST(TEXT) \
+  __attribute__((used, section(GM_PLUGIN_MANIFEST_SECTION))) static const char gm_plugin_manifest[] = TEXT
+#else
+#define GM_PLUGIN_MANIFEST(TEXT) static const char gm_plugin_manifest_unused = 0
+#endif
+
 #ifdef __cplusplus
 }
 #endif
