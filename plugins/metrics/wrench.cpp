@@ -94,6 +94,8 @@ const gm_metric kWrench = {sizeof(gm_metric),
 int register_wrench(const gm_registrar* r) { return r->add_metric(r->host, &kWrench); }
 
 const gm_plugin_library_info kLibrary = {GM_ABI_VERSION, "wrench-metric", "1.0.0", register_wrench};
+// The same name and number as kWrench (the host refuses the library otherwise).
+GM_PLUGIN_MANIFEST(GM_MANIFEST_METRIC("wrench", 8));
 
 }  // namespace
 
