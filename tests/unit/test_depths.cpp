@@ -309,5 +309,41 @@ TEST(DepthsCli, BadDepthsAreRefusedInOneLine) {
   }
 }
 
+// What is kept for one standoff only is refused with --depths, in one line
+// and before anything is written: the corridor, a metric's own terms, the
+// state of plan --state; and route refuses a map planned with --depths.
+TEST(DepthsCli, WhatIsKeptAtOneStandoffIsRefusedWithDepths) {
+  test::ScratchDir d;
+  const std::string out = d.str() + "/bad";
+  struct Case {
+    std::vector<std::string> args;
+    std::string says;
+    std::string metric;
+  };
+  std::vector<Case> cases{
+      {{"--depths", "0,0.01", "--approach-clearance", "0.05"}, "--approach-clearance and --depths both given", "7"},
+      {{"--depths", "0,0.01", "--state"}, "--depths is not covered by plan --state and update", "7"},
+  };
+  if (std::filesystem::exists(std::string(GRASPMAP_PLUGIN_DIR) + "/gm_metrics_wrench.so"))
+    cases.push_back({{"--depths", "0,0.01"}, "--depths with metric wrench: its own terms are kept at one standoff", "8"});
+  for (const Case& c : cases) {
+    const test::CliResult r = test::run_cli(rod_args(out, c.args, c.metric));
+    EXPECT_EQ(r.status, 1) << c.says << ": " << r.err;
+    EXPECT_NE(r.err.find(c.says), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out + "/map.ply")) << c.says;
+  }
+  const std::string run = d.str() + "/run";
+  ASSERT_EQ(test::run_cli(rod_args(run, {"--depths", "0,0.005"})).status, 0);
+  const test::CliResult r = test::run_cli({"route", "--from", run, "--start", "0", "0", "0.1", "--goal", "0", "0", "-0.1",
+                                           "--out", d.str() + "/route"});
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find("was planned with --depths 0,0.005: a route needs the map of a plan at one standoff"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(d.str() + "/route/route.json"));
+}
+
 }  // namespace
 }  // namespace graspmap
