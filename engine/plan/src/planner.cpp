@@ -69,7 +69,10 @@ void load_and_prepare(PreparedPlan& p, const PlanRequest& q, const PlanHooks& ho
   // grid is planned, let alone built.
   if (q.score) check_probe_counts(p.gripper, set.leaf, metric_needs(p.metrics));
   // The layout, against the budget, before anything is allocated.
-  LayoutPlan layout = plan_layout(set, grid_margin(p.gripper, set.leaf, farthest_standoff(q)), q.layout, memory_budget_bytes());
+  // With an approach corridor the grid holds the swept boxes too, so that
+  // every probe of the corridor stays inside it.
+  const Gripper& reach = q.approach_clearance > 0 ? swept_back_gripper(p.gripper, q.approach_clearance) : p.gripper;
+  LayoutPlan layout = plan_layout(set, grid_margin(reach, set.leaf, farthest_standoff(q)), q.layout, memory_budget_bytes());
   if (seen) seen->layout_planned(layout);
   {
     auto voxels = std::make_shared<const VoxelRuns>(set);
