@@ -4,13 +4,29 @@
 // binary, and calls of a loaded reader or metric as the engine makes them.
 #pragma once
 
+#include <stdlib.h>
+
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <system_error>
 
 #include "graspmap/plugin_host.hpp"
 
 namespace graspmap::test {
+
+// GRASPMAP_PLUGIN_PATH unset for a scope, so that only the folders a test
+// names (and the default ones) are searched; restored after it.
+struct NoPluginPath {
+  std::optional<std::string> saved;
+  NoPluginPath() {
+    if (const char* v = getenv("GRASPMAP_PLUGIN_PATH")) saved = v;
+    unsetenv("GRASPMAP_PLUGIN_PATH");
+  }
+  ~NoPluginPath() {
+    if (saved) setenv("GRASPMAP_PLUGIN_PATH", saved->c_str(), 1);
+  }
+};
 
 inline const PluginNote* note_for(const PluginRegistry& reg, const std::string& path) {
   for (const PluginNote& n : reg.notes())

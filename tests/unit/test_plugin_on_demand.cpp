@@ -19,19 +19,10 @@ using graspmap::PluginRegistry;
 
 namespace {
 
+using graspmap::test::NoPluginPath;
+
 const std::string kBuildPluginDir = GRASPMAP_PLUGIN_DIR;
 const std::string kManifestDir = GRASPMAP_TEST_MANIFEST_PLUGIN_DIR;
-
-struct NoPluginPath {
-  std::optional<std::string> saved;
-  NoPluginPath() {
-    if (const char* v = getenv("GRASPMAP_PLUGIN_PATH")) saved = v;
-    unsetenv("GRASPMAP_PLUGIN_PATH");
-  }
-  ~NoPluginPath() {
-    if (saved) setenv("GRASPMAP_PLUGIN_PATH", saved->c_str(), 1);
-  }
-};
 
 std::string file_name(const std::string& path) { return path.substr(path.rfind('/') + 1); }
 

@@ -35,6 +35,8 @@ using nlohmann::json;
 
 namespace {
 
+using graspmap::test::NoPluginPath;
+
 const std::string kExtra = std::string(GRASPMAP_TEST_PLUGIN_DIR) + "/gmtest_good_extra.so";
 
 bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
@@ -47,17 +49,6 @@ struct Scratch : test::ScratchDir {
     fs::copy_file(kExtra, dir / "gmtest_good_extra.so");
     fs::permissions(dir / "gmtest_good_extra.so", fs::perms(0755));
     return (dir / "gmtest_good_extra.so").string();
-  }
-};
-
-struct NoPluginPath {
-  std::optional<std::string> saved;
-  NoPluginPath() {
-    if (const char* v = getenv("GRASPMAP_PLUGIN_PATH")) saved = v;
-    unsetenv("GRASPMAP_PLUGIN_PATH");
-  }
-  ~NoPluginPath() {
-    if (saved) setenv("GRASPMAP_PLUGIN_PATH", saved->c_str(), 1);
   }
 };
 
