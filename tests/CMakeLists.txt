@@ -104,3 +104,11 @@ target_link_libraries(graspmap_physics_tests PRIVATE graspmap_plan GTest::gtest 
 target_compile_definitions(graspmap_physics_tests PRIVATE GRASPMAP_EXE="$<TARGET_FILE:graspmap>")
 add_dependencies(graspmap_physics_tests graspmap)
 gtest_discover_tests(graspmap_physics_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# The wrench space's maths, called directly (test_wrench_space.cpp).
+if(GRASPMAP_HAVE_WRENCH)
+  find_package(Qhull CONFIG QUIET)
+  target_sources(graspmap_physics_tests PRIVATE ${CMAKE_SOURCE_DIR}/plugins/metrics/wrench/wrench_space.cpp)
+  target_include_directories(graspmap_physics_tests PRIVATE ${CMAKE_SOURCE_DIR}/plugins/metrics)
+  target_link_libraries(graspmap_physics_tests PRIVATE Qhull::qhull_r)
+  target_compile_definitions(graspmap_physics_tests PRIVATE GRASPMAP_HAVE_WRENCH=1)
+endif()

@@ -1,6 +1,8 @@
 // The wrench-resistance metric `wrench` (id 8, docs/metrics.md): the
 // Ferrari-Canny epsilon of the jaw contacts' friction cones about the
-// target's centre of mass, times the collision factor f, over mu. Built only
+// target's centre of mass (the L1 grasp wrench space, or with gws_linf=1 the
+// L-infinity one), times the collision factor f, over a bound of epsilon
+// (mu, or mu 2P for L-infinity). Built only
 // with Qhull (plugins/CMakeLists.txt); CPU only (gpu_formula 0, and it reads
 // contact geometry, which the cuda backend does not provide).
 #include <cmath>
@@ -21,8 +23,15 @@ const gm_param_info kParams[] = {
      "wrench: edges of each contact's linearised friction cone"},
     {"torque_scale", 0, 0, 0, GM_PARAM_HAS_MIN,
      "wrench: metres a torque is divided by; 0 = the target's radius of gyration"},
+    {"gws_linf", 0, 0, 1, GM_PARAM_HAS_MIN | GM_PARAM_HAS_MAX | GM_PARAM_INTEGER,
+     "wrench: 1 = the L-infinity grasp wrench space (Minkowski sum of the contacts' cones), 0 = the L1 (their union)"},
 };
-enum { kPenalty, kMu, kConeEdges, kTorqueScale };
+enum { kPenalty, kMu, kConeEdges, kTorqueScale, kGwsLinf };
+
+// The L-infinity hull's vertices grow about threefold and its time about
+// tenfold a contact (docs/metrics.md 5: 4 contacts of 8 edges take seconds),
+// so a candidate with more contacts is refused rather than left running.
+constexpr size_t kLinfMaxContacts = 6;
 
 const char* const kTerms[] = {"epsilon", "contacts"};
 enum { kEpsilon, kContacts, kTermCount };
@@ -49,6 +58,10 @@ int score_wrench(const gm_score_args* a) {
               "set --param torque_scale=METRES");
       return GM_ERROR;
     }
+    const bool linf = a->params[kGwsLinf] != 0;
+    // The bound of the normaliser (docs/metrics.md 6): L1 mu, L-infinity mu
+    // for each of the 2P contacts a candidate can have.
+    const double normaliser = linf ? cone.mu * 2.0 * double(a->ctx->pairs) : cone.mu;
     std::vector<double> points;
     for (size_t c = 0; c < a->count; ++c) {
       const gm_probes& p = a->probes[c];
@@ -66,11 +79,21 @@ int score_wrench(const gm_score_args* a) {
         terms[kEpsilon] = std::numeric_limits<double>::quiet_NaN();  // not computed: the score is 0 either way
         continue;
       }
+      if (linf && contacts.size() > kLinfMaxContacts) {
+        char what[256];
+        std::snprintf(what, sizeof what,
+                      "--param gws_linf=1: a candidate has %zu jaw contacts; the L-infinity wrench space is "
+                      "computed for at most %zu (its cost grows about tenfold a contact); use gws_linf=0 (L1) "
+                      "or a gripper with fewer rays",
+                      contacts.size(), kLinfMaxContacts);
+        fail(a, what);
+        return GM_ERROR;
+      }
       points.clear();
       wrench::cone_wrenches(contacts, g, a->contacts->frames[c], a->ctx->leaf, cone, points);
-      const double eps = wrench::ferrari_canny_epsilon(points);
+      const double eps = linf ? wrench::linf_epsilon(points, cone.edges) : wrench::ferrari_canny_epsilon(points);
       terms[kEpsilon] = eps;
-      a->scores[c] = gm_clamp01(f * eps / cone.mu);
+      a->scores[c] = gm_clamp01(f * eps / normaliser);
     }
     return GM_OK;
   } catch (const std::exception& e) {

@@ -66,7 +66,10 @@ const LoadedPlugin* wrench_plugin() {
   return nullptr;
 }
 
-Scored score(const Scene& s, const std::vector<std::string>& params = {}, uint32_t collisions = 0) {
+// `refusal`, when given, receives the plugin's one-line error instead of a
+// failed expectation.
+Scored score(const Scene& s, const std::vector<std::string>& params = {}, uint32_t collisions = 0,
+             std::string* refusal = nullptr) {
   PluginRegistry& reg = test::builtin_registry();
   const std::vector<SelectedMetric> m = select_metrics(reg, "wrench", params);
   std::vector<gm_ray> rays;
@@ -102,7 +105,11 @@ Scored score(const Scene& s, const std::vector<std::string>& params = {}, uint32
   std::vector<double> scratch(rays.size() + 2);
   char err[256] = "";
   const gm_score_args a{sizeof(gm_score_args), m[0].values.data(), &ctx, &p, 1, &out, scratch.data(), err, sizeof err, &g, terms};
-  EXPECT_EQ(m[0].plugin->score(a), GM_OK) << err;
+  const int status = m[0].plugin->score(a);
+  if (refusal)
+    *refusal = status == GM_OK ? "" : err;
+  else
+    EXPECT_EQ(status, GM_OK) << err;
   return {out, terms[0], terms[1]};
 }
 
@@ -232,6 +239,31 @@ TEST_F(WrenchMetric, DefaultConeUsesTheRadiusOfGyration) {
   EXPECT_NE(score(s, {"torque_scale=0.2"}).epsilon, by_default.epsilon);
 }
 
+// gws_linf=1 scores the L-infinity space (its epsilon against every
+// combination: test_wrench_space.cpp) over mu 2P: 2 pairs here.
+TEST_F(WrenchMetric, LinfScoreIsItsEpsilonOverMuPerRay) {
+  Scene s;
+  s.com = {0.002, -0.003, 0.001};
+  s.left = {int(s.add(-5, -2, -2, {1, 0, 0})), int(s.add(-5, 2, 1, {1, 0, 0}))};
+  s.right = {int(s.add(4, 1, -2, {-1, 0, 0})), int(s.add(4, -1, 3, {-1, 0, 0}))};
+  const Scored l1 = score(s, {"mu=0.4", "cone_edges=4", "torque_scale=0.03"});
+  const Scored linf = score(s, {"mu=0.4", "cone_edges=4", "torque_scale=0.03", "gws_linf=1"});
+  ASSERT_GT(l1.epsilon, 0);
+  EXPECT_GT(linf.epsilon, l1.epsilon);  // the union's hull lies inside the sum
+  EXPECT_EQ(linf.contacts, 4);
+  EXPECT_NEAR(linf.score, linf.epsilon / (0.4 * 4), 1e-15);
+  EXPECT_NEAR(l1.score, l1.epsilon / 0.4, 1e-15);
+}
+
+// The squeeze's 8 contacts are past the L-infinity space's limit of 6.
+TEST_F(WrenchMetric, LinfRefusesMoreThanSixContactsInOneLine) {
+  std::string refusal;
+  score(squeeze(), {"gws_linf=1"}, 0, &refusal);
+  EXPECT_NE(refusal.find("gws_linf=1: a candidate has 8 jaw contacts"), std::string::npos) << refusal;
+  EXPECT_NE(refusal.find("at most 6"), std::string::npos) << refusal;
+  EXPECT_EQ(refusal.find('\n'), std::string::npos);
+}
+
 TEST_F(WrenchMetric, TheSameSqueezeOffTheCentreOfMassScoresLower) {
   Scene centred = squeeze(), off = squeeze();
   off.com = {0.0, 0.03, -0.02};
@@ -307,7 +339,8 @@ TEST_F(WrenchMetric, RotatingTheWholeSceneLeavesTheScore) {
 
 TEST_F(WrenchMetric, BadParametersAreRefusedInOneLine) {
   PluginRegistry& reg = test::builtin_registry();
-  for (const char* bad : {"mu=-0.1", "mu=0", "cone_edges=2", "cone_edges=4.5", "mu=nan", "torque_scale=-1"}) {
+  for (const char* bad : {"mu=-0.1", "mu=0", "cone_edges=2", "cone_edges=4.5", "mu=nan", "torque_scale=-1", "gws_linf=2",
+                          "gws_linf=0.5"}) {
     try {
       select_metrics(reg, "wrench", {bad});
       ADD_FAILURE() << bad << " was accepted";

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <numeric>
 
 extern "C" {
 #include <libqhull_r/qhull_ra.h>
@@ -43,6 +44,102 @@ FILE* quiet_stream() {
   };
   thread_local std::unique_ptr<FILE, Closer> sink(std::fopen("/dev/null", "w"));
   return sink.get();
+}
+
+constexpr int kDim = 6;
+using Point = std::array<double, kDim>;
+static_assert(sizeof(Point) == kDim * sizeof(double), "points are packed");
+
+// Sorts [first, last) lexicographically and moves exact duplicates past the
+// returned end.
+Point* sort_unique(Point* first, Point* last) {
+  std::sort(first, last);
+  return std::unique(first, last);
+}
+
+// Builds Qhull's hull of `n` points of dimension `dim` (packed in `coords`,
+// which Qhull reads in place) and hands it to `read`; false when Qhull fails
+// (the points span less than `dim` dimensions, or within its precision).
+template <class Read>
+bool with_hull(int dim, int n, double* coords, Read read) {
+  qhT qh_storage;
+  qhT* qh = &qh_storage;
+  FILE* quiet = quiet_stream();
+  qh_zero(qh, quiet);
+  char options[] = "qhull Pp";
+  const int exit_code = qh_new_qhull(qh, dim, n, coords, False, options, nullptr, quiet);
+  if (exit_code == 0) read(qh);
+  qh_freeqhull(qh, !qh_ALL);
+  int cur_long = 0, tot_long = 0;
+  qh_memfreeshort(qh, &cur_long, &tot_long);
+  return exit_code == 0;
+}
+
+// The smallest distance from the origin to a facet's hyperplane; 0 when the
+// origin is outside the hull or on its boundary.
+double epsilon_of(qhT* qh) {
+  double eps = HUGE_VAL;
+  facetT* facet;
+  FORALLfacets {
+    // Unit outward normal, offset: the origin's signed distance to the
+    // facet's hyperplane; inside every facet it is negative.
+    const double d = facet->offset;
+    if (!(d < 0)) return 0;
+    eps = std::min(eps, -d);
+  }
+  return std::isfinite(eps) ? eps : 0;
+}
+
+// An orthonormal basis of the span of `p` (modified Gram-Schmidt over the
+// points in order, a residual below 1e-9 of the longest point dropped).
+std::vector<Point> span_basis(const std::vector<Point>& p) {
+  double longest = 0;
+  for (const Point& q : p) longest = std::max(longest, std::sqrt(std::inner_product(q.begin(), q.end(), q.begin(), 0.0)));
+  std::vector<Point> basis;
+  for (const Point& q : p) {
+    Point r = q;
+    for (const Point& b : basis) {
+      const double k = std::inner_product(r.begin(), r.end(), b.begin(), 0.0);
+      for (int d = 0; d < kDim; ++d) r[size_t(d)] -= k * b[size_t(d)];
+    }
+    const double len = std::sqrt(std::inner_product(r.begin(), r.end(), r.begin(), 0.0));
+    if (!(len > 1e-9 * longest)) continue;
+    for (double& v : r) v /= len;
+    basis.push_back(r);
+    if (basis.size() == size_t(kDim)) break;
+  }
+  return basis;
+}
+
+// Drops the points of `p` (sorted, distinct, the origin among them) that are
+// no vertex of their hull. The hull is taken in the points' own span (their
+// coordinates on span_basis when they span fewer than 6 dimensions); with a
+// span below 2 dimensions, or when Qhull fails, every point is kept.
+void keep_hull_vertices(std::vector<Point>& p) {
+  const std::vector<Point> basis = span_basis(p);
+  const int dim = int(basis.size());
+  if (dim < 2 || p.size() <= size_t(dim + 1)) return;
+  std::vector<double> coords;
+  coords.reserve(p.size() * size_t(dim));
+  for (const Point& q : p) {
+    if (dim == kDim)
+      coords.insert(coords.end(), q.begin(), q.end());
+    else
+      for (const Point& b : basis) coords.push_back(std::inner_product(q.begin(), q.end(), b.begin(), 0.0));
+  }
+  std::vector<char> vertex(p.size(), 0);
+  const bool built = with_hull(dim, int(p.size()), coords.data(), [&](qhT* qh) {
+    vertexT* vertex_it;
+    for (vertex_it = qh->vertex_list; vertex_it && vertex_it->next; vertex_it = vertex_it->next) {
+      const int id = qh_pointid(qh, vertex_it->point);
+      if (id >= 0 && size_t(id) < p.size()) vertex[size_t(id)] = 1;
+    }
+  });
+  if (!built) return;
+  size_t kept = 0;
+  for (size_t i = 0; i < p.size(); ++i)
+    if (vertex[i]) p[kept++] = p[i];
+  p.resize(kept);
 }
 
 }  // namespace wrench_space_internal
@@ -84,41 +181,44 @@ void cone_wrenches(const std::vector<Contact>& contacts, const gm_contact_geomet
 
 double ferrari_canny_epsilon(std::vector<double>& w) {
   using namespace wrench_space_internal;
-  constexpr int kDim = 6;
-  using Point = std::array<double, kDim>;
-  static_assert(sizeof(Point) == kDim * sizeof(double), "points are packed");
   Point* first = reinterpret_cast<Point*>(w.data());
-  Point* last = first + w.size() / kDim;
-  std::sort(first, last);
-  last = std::unique(first, last);
-  const int n = int(last - first);
-  if (n <= kDim) return 0;  // fewer than 7 points span less than 6 dimensions
-
-  qhT qh_storage;
-  qhT* qh = &qh_storage;
-  FILE* quiet = quiet_stream();
-  qh_zero(qh, quiet);
-  char options[] = "qhull Pp";
-  const int exit_code = qh_new_qhull(qh, kDim, n, w.data(), False, options, nullptr, quiet);
+  const size_t n = size_t(sort_unique(first, first + w.size() / kDim) - first);
   double eps = 0;
-  if (exit_code == 0) {
-    eps = HUGE_VAL;
-    facetT* facet;
-    FORALLfacets {
-      // Unit outward normal, offset: the origin's signed distance to the
-      // facet's hyperplane; inside every facet it is negative.
-      const double d = facet->offset;
-      if (!(d < 0)) {
-        eps = 0;
-        break;
-      }
-      eps = std::min(eps, -d);
-    }
-    if (!std::isfinite(eps)) eps = 0;
+  if (n <= kDim) return 0;  // fewer than 7 points span less than 6 dimensions
+  with_hull(kDim, int(n), w.data(), [&](qhT* qh) { eps = epsilon_of(qh); });
+  return eps;
+}
+
+double linf_epsilon(const std::vector<double>& w, uint32_t edges) {
+  using namespace wrench_space_internal;
+  std::vector<double> l1 = w;
+  if (!(ferrari_canny_epsilon(l1) > 0) || edges == 0) return 0;
+  // Each contact's points sorted, then the contacts in the order of those
+  // lists: the sum's rounding depends on the set of contacts alone.
+  const Point* all = reinterpret_cast<const Point*>(w.data());
+  std::vector<std::vector<Point>> cones;
+  for (size_t c = 0; c < w.size() / kDim / edges; ++c) {
+    cones.emplace_back(all + c * edges, all + (c + 1) * edges);
+    std::sort(cones.back().begin(), cones.back().end());
   }
-  qh_freeqhull(qh, !qh_ALL);
-  int cur_long = 0, tot_long = 0;
-  qh_memfreeshort(qh, &cur_long, &tot_long);
+  std::sort(cones.begin(), cones.end());
+  std::vector<Point> sum = {Point{}}, next;
+  for (size_t c = 0; c < cones.size(); ++c) {
+    next = sum;  // the contact pushing with no force: {0} of its set
+    for (const Point& s : sum)
+      for (const Point& e : cones[c]) {
+        Point p;
+        for (int d = 0; d < kDim; ++d) p[size_t(d)] = s[size_t(d)] + e[size_t(d)];
+        next.push_back(p);
+      }
+    next.resize(size_t(sort_unique(next.data(), next.data() + next.size()) - next.data()));
+    if (c + 1 == cones.size()) break;
+    keep_hull_vertices(next);
+    sum.swap(next);
+  }
+  if (next.size() <= size_t(kDim)) return 0;
+  double eps = 0;
+  with_hull(kDim, int(next.size()), next.data()->data(), [&](qhT* qh) { eps = epsilon_of(qh); });
   return eps;
 }
 

@@ -42,4 +42,15 @@ void cone_wrenches(const std::vector<Contact>& contacts, const gm_contact_geomet
 // order of the same points gives the same bits.
 double ferrari_canny_epsilon(std::vector<double>& w);
 
+// The epsilon of the L-infinity grasp wrench space (docs/metrics.md 5): the
+// hull of the Minkowski sum over the contacts of {0} and that contact's
+// `edges` edge wrenches (each contact at most the grip force, independently),
+// `w` as cone_wrenches writes it (`edges` points per contact, in contact
+// order). The sum is built contact by contact, keeping only the vertices of
+// its hull after each step; the contacts are taken in the order of their
+// sorted points, so that any labelling of the same contacts gives the same
+// bits. 0 when the L1 space's epsilon of the same points is 0 (the origin is
+// inside one space exactly when it is inside the other).
+double linf_epsilon(const std::vector<double>& w, uint32_t edges);
+
 }  // namespace wrench
