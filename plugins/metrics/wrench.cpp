@@ -28,10 +28,11 @@ const gm_param_info kParams[] = {
 };
 enum { kPenalty, kMu, kConeEdges, kTorqueScale, kGwsLinf };
 
-// The L-infinity hull's vertices grow about threefold and its time about
-// tenfold a contact (docs/metrics.md 5: 4 contacts of 8 edges take seconds),
-// so a candidate with more contacts is refused rather than left running.
-constexpr size_t kLinfMaxContacts = 6;
+// The L-infinity sum has (m + 1)^K combinations of K contacts' m edges or
+// none, and its hull's time grows faster still (docs/metrics.md 8: 4 contacts
+// of 8 edges take about 10 s), so a candidate past 9^4 is refused rather than
+// left running for minutes.
+constexpr double kLinfMaxCombinations = 6561;
 
 const char* const kTerms[] = {"epsilon", "contacts"};
 enum { kEpsilon, kContacts, kTermCount };
@@ -79,13 +80,14 @@ int score_wrench(const gm_score_args* a) {
         terms[kEpsilon] = std::numeric_limits<double>::quiet_NaN();  // not computed: the score is 0 either way
         continue;
       }
-      if (linf && contacts.size() > kLinfMaxContacts) {
-        char what[256];
+      const double combinations = std::pow(double(cone.edges) + 1, double(contacts.size()));
+      if (linf && combinations > kLinfMaxCombinations) {
+        char what[320];
         std::snprintf(what, sizeof what,
-                      "--param gws_linf=1: a candidate has %zu jaw contacts; the L-infinity wrench space is "
-                      "computed for at most %zu (its cost grows about tenfold a contact); use gws_linf=0 (L1) "
-                      "or a gripper with fewer rays",
-                      contacts.size(), kLinfMaxContacts);
+                      "--param gws_linf=1: a candidate has %zu jaw contacts, (cone_edges + 1)^%zu = %.0f "
+                      "combinations; the L-infinity wrench space is computed up to %.0f (4 contacts of 8 edges); "
+                      "use gws_linf=0 (L1), fewer cone_edges or a gripper with fewer rays",
+                      contacts.size(), contacts.size(), combinations, kLinfMaxCombinations);
         fail(a, what);
         return GM_ERROR;
       }

@@ -255,13 +255,22 @@ TEST_F(WrenchMetric, LinfScoreIsItsEpsilonOverMuPerRay) {
   EXPECT_NEAR(l1.score, l1.epsilon / 0.4, 1e-15);
 }
 
-// The squeeze's 8 contacts are past the L-infinity space's limit of 6.
-TEST_F(WrenchMetric, LinfRefusesMoreThanSixContactsInOneLine) {
+// The squeeze's 8 contacts of 8 edges are 9^8 combinations, past the
+// L-infinity space's limit of 9^4; 4 of its contacts with 3 edges (4^4) are
+// within it.
+TEST_F(WrenchMetric, LinfRefusesTooManyCombinationsInOneLine) {
   std::string refusal;
   score(squeeze(), {"gws_linf=1"}, 0, &refusal);
-  EXPECT_NE(refusal.find("gws_linf=1: a candidate has 8 jaw contacts"), std::string::npos) << refusal;
-  EXPECT_NE(refusal.find("at most 6"), std::string::npos) << refusal;
+  EXPECT_NE(refusal.find("gws_linf=1: a candidate has 8 jaw contacts, (cone_edges + 1)^8 = 43046721 combinations"),
+            std::string::npos)
+      << refusal;
+  EXPECT_NE(refusal.find("up to 6561"), std::string::npos) << refusal;
   EXPECT_EQ(refusal.find('\n'), std::string::npos);
+  Scene four = squeeze();
+  four.left.resize(2);
+  four.right.resize(2);
+  score(four, {"gws_linf=1", "cone_edges=3"}, 0, &refusal);
+  EXPECT_EQ(refusal, "");
 }
 
 TEST_F(WrenchMetric, TheSameSqueezeOffTheCentreOfMassScoresLower) {
