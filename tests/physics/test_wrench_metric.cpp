@@ -317,9 +317,7 @@ TEST_F(WrenchMetric, RelabellingContactsGivesTheSameBits) {
 
 // A quarter turn about z, then one about x, of every voxel, normal, frame
 // axis and the centre of mass: lattice to lattice.
-TEST_F(WrenchMetric, RotatingTheWholeSceneLeavesTheScore) {
-  Scene s = squeeze();
-  s.com = {0.004, -0.011, 0.007};  // off centre, so that torques about every axis matter
+Scene rotated(const Scene& s) {
   auto rz = [](V3 v) { return V3{-v[1], v[0], v[2]}; };
   auto rx = [](V3 v) { return V3{v[0], -v[2], v[1]}; };
   Scene t = s;
@@ -340,7 +338,41 @@ TEST_F(WrenchMetric, RotatingTheWholeSceneLeavesTheScore) {
   };
   turn(t.frame.origin), turn(t.frame.x), turn(t.frame.y), turn(t.frame.z);
   t.com = rx(rz(s.com));
-  const Scored a = score(s), b = score(t);
+  return t;
+}
+
+TEST_F(WrenchMetric, RotatingTheWholeSceneLeavesTheScore) {
+  Scene s = squeeze();
+  s.com = {0.004, -0.011, 0.007};  // off centre, so that torques about every axis matter
+  const Scored a = score(s), b = score(rotated(s));
+  ASSERT_GT(a.epsilon, 0);
+  EXPECT_NEAR(b.epsilon, a.epsilon, 1e-12 * a.epsilon);
+  EXPECT_NEAR(b.score, a.score, 1e-12);
+}
+
+// Two contacts a jaw, crosswise (not coplanar), through the centre of mass:
+// the L-infinity space within its limit (5^4 combinations with 4 edges).
+Scene crossed_squeeze() {
+  Scene s;
+  s.left = {int(s.add(-5, -2, -2, {1, 0, 0})), int(s.add(-5, 1, 1, {1, 0, 0}))};
+  s.right = {int(s.add(4, -2, 1, {-1, 0, 0})), int(s.add(4, 1, -2, {-1, 0, 0}))};
+  return s;
+}
+
+TEST_F(WrenchMetric, LinfSqueezeOffTheCentreOfMassScoresLower) {
+  Scene centred = crossed_squeeze(), off = crossed_squeeze();
+  off.com = {0.0, 0.03, -0.02};
+  const std::vector<std::string> linf = {"gws_linf=1", "cone_edges=4"};
+  const Scored a = score(centred, linf), b = score(off, linf);
+  EXPECT_GT(a.score, 0);
+  EXPECT_LT(b.score, a.score);
+}
+
+TEST_F(WrenchMetric, LinfRotatingTheWholeSceneLeavesTheScore) {
+  Scene s = crossed_squeeze();
+  s.com = {0.004, -0.011, 0.007};
+  const std::vector<std::string> linf = {"gws_linf=1", "cone_edges=4", "mu=0.6"};
+  const Scored a = score(s, linf), b = score(rotated(s), linf);
   ASSERT_GT(a.epsilon, 0);
   EXPECT_NEAR(b.epsilon, a.epsilon, 1e-12 * a.epsilon);
   EXPECT_NEAR(b.score, a.score, 1e-12);
