@@ -11,6 +11,16 @@ add_executable(graspmap_bench_plot ${CMAKE_CURRENT_SOURCE_DIR}/bench_plot.cpp)
 set_target_properties(graspmap_bench_plot PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
 target_link_libraries(graspmap_bench_plot PRIVATE graspmap_io nlohmann_json::nlohmann_json)
 
+# The wrench metric's hulls, L1 against L-infinity (docs/metrics.md 8).
+if(GRASPMAP_HAVE_WRENCH)
+  find_package(Qhull CONFIG QUIET)
+  add_executable(graspmap_wrench_cost ${CMAKE_CURRENT_SOURCE_DIR}/wrench_space_cost.cpp
+                                      ${CMAKE_SOURCE_DIR}/plugins/metrics/wrench/wrench_space.cpp)
+  set_target_properties(graspmap_wrench_cost PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+  target_include_directories(graspmap_wrench_cost PRIVATE ${CMAKE_SOURCE_DIR}/plugins/metrics ${CMAKE_SOURCE_DIR}/tests/support)
+  target_link_libraries(graspmap_wrench_cost PRIVATE graspmap_plugin_api Qhull::qhull_r benchmark::benchmark)
+endif()
+
 if(GRASPMAP_BUILD_TESTS)
   # Asserts only that the fast and the reference path agree (exit status 1
   # otherwise: largest score difference or any probe term), never a time.

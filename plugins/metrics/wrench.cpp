@@ -30,8 +30,8 @@ enum { kPenalty, kMu, kConeEdges, kTorqueScale, kGwsLinf };
 
 // The L-infinity sum has (m + 1)^K combinations of K contacts' m edges or
 // none, and its hull's time grows faster still (docs/metrics.md 8: 4 contacts
-// of 8 edges take about 10 s), so a candidate past 9^4 is refused rather than
-// left running for minutes.
+// of 8 edges take about 4 s of CPU), so a candidate past 9^4 is refused
+// rather than left running for minutes.
 constexpr double kLinfMaxCombinations = 6561;
 
 const char* const kTerms[] = {"epsilon", "contacts"};

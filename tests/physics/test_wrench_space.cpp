@@ -12,43 +12,13 @@
 #include <cmath>
 #include <vector>
 
-#include "wrench/wrench_space.hpp"
+#include "wrench_contacts.hpp"
 
 namespace {
 
 using W6 = std::array<double, 6>;
-constexpr double kLeaf = 0.01;
-
-// Contacts on surface voxels with their inward normals, the frame whose
-// binormal z gives t1 = z for normals along x (docs/metrics.md 3).
-struct Contacts {
-  std::vector<int32_t> voxels;
-  std::vector<double> normals;
-  std::vector<wrench::Contact> list;
-  gm_frame frame{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-  std::array<double, 3> com{0, 0, 0};
-  void add(uint32_t side, int32_t i, int32_t j, int32_t k, double nx) {
-    list.push_back({side, uint32_t(voxels.size() / 3)});
-    voxels.insert(voxels.end(), {i, j, k});
-    normals.insert(normals.end(), {nx, 0, 0});
-  }
-  std::vector<double> wrenches(double mu, uint32_t edges, double torque_scale) const {
-    gm_contact_geometry g{};
-    g.struct_size = sizeof g;
-    g.frames = &frame;
-    g.surface_voxels = voxels.data();
-    g.surface_normals = normals.data();
-    g.surface_count = voxels.size() / 3;
-    std::copy(com.begin(), com.end(), g.centre_of_mass);
-    wrench::ConeSettings cone;
-    cone.mu = mu;
-    cone.edges = edges;
-    cone.torque_scale = torque_scale;
-    std::vector<double> w;
-    wrench::cone_wrenches(list, g, frame, kLeaf, cone, w);
-    return w;
-  }
-};
+using Contacts = test::WrenchContacts;
+constexpr double kLeaf = Contacts::kLeaf;
 
 std::vector<W6> as_points(const std::vector<double>& w) {
   std::vector<W6> p(w.size() / 6);
