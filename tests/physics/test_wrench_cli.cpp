@@ -3,7 +3,8 @@
 // write its terms beside the probe terms (and only in its own folder), each
 // grasp's score is f x epsilon / mu of its own terms, the reference backend
 // and the sparse layout give the same bits as cpu dense, the cuda backend
-// refuses it in one line, and a bad parameter is one line. Skipped where the
+// refuses it in one line, and a bad parameter or an L-infinity space past its
+// limit is one line. Skipped where the
 // plugin was not built (no Qhull).
 #include <gtest/gtest.h>
 
@@ -121,6 +122,20 @@ TEST_F(WrenchCli, BadParametersAreOneLine) {
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_NE(r.err.find(std::string(bad).substr(0, std::string(bad).find('='))), std::string::npos) << r.err;
   }
+}
+
+// The simple gripper's 16 rays at 1 cm give the box's candidates more than 4
+// contacts (the first scored has 13), past the L-infinity space's limit of
+// 9^4 combinations.
+TEST_F(WrenchCli, LinfPastItsLimitIsOneLineAndWritesNothing) {
+  ScratchDir dir;
+  std::vector<std::string> a = plan_args(dir, "8");
+  a.insert(a.end(), {"--param", "gws_linf=1"});
+  const CliResult r = run_cli(a);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("--param gws_linf=1: a candidate has "), std::string::npos) << r.err;
+  EXPECT_FALSE(std::ifstream(dir.str() + "/grasps.json").good());
 }
 
 }  // namespace
