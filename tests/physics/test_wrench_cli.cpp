@@ -3,9 +3,8 @@
 // write its terms beside the probe terms (and only in its own folder), each
 // grasp's score is f x epsilon / mu of its own terms, the reference backend
 // and the sparse layout give the same bits as cpu dense, the cuda backend
-// refuses it in one line, and a bad parameter or an L-infinity space past its
-// limit is one line. Skipped where the
-// plugin was not built (no Qhull).
+// refuses it in one line, and a bad parameter or an L-infinity space past
+// its limit is one line. Skipped where the plugin was not built (no Qhull).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -124,9 +123,8 @@ TEST_F(WrenchCli, BadParametersAreOneLine) {
   }
 }
 
-// The simple gripper's 16 rays at 1 cm give the box's candidates more than 4
-// contacts (the first scored has 13), past the L-infinity space's limit of
-// 9^4 combinations.
+// The simple gripper's 16 rays at 1 cm give the box's candidates up to 16
+// contacts, past the L-infinity space's limit of 9^4 combinations.
 TEST_F(WrenchCli, LinfPastItsLimitIsOneLineAndWritesNothing) {
   ScratchDir dir;
   std::vector<std::string> a = plan_args(dir, "8");
