@@ -380,8 +380,8 @@ TEST_F(WrenchMetric, LinfRotatingTheWholeSceneLeavesTheScore) {
 
 TEST_F(WrenchMetric, BadParametersAreRefusedInOneLine) {
   PluginRegistry& reg = test::builtin_registry();
-  for (const char* bad : {"mu=-0.1", "mu=0", "cone_edges=2", "cone_edges=4.5", "mu=nan", "torque_scale=-1", "gws_linf=2",
-                          "gws_linf=0.5"}) {
+  for (const char* bad : {"mu=-0.1", "mu=0", "cone_edges=2", "cone_edges=4.5", "mu=nan", "torque_scale=-1",
+                          "gws_linf=2", "gws_linf=0.5"}) {
     try {
       select_metrics(reg, "wrench", {bad});
       ADD_FAILURE() << bad << " was accepted";

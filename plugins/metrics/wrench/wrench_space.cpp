@@ -94,7 +94,8 @@ double epsilon_of(qhT* qh) {
 // points in order, a residual below 1e-9 of the longest point dropped).
 std::vector<Point> span_basis(const std::vector<Point>& p) {
   double longest = 0;
-  for (const Point& q : p) longest = std::max(longest, std::sqrt(std::inner_product(q.begin(), q.end(), q.begin(), 0.0)));
+  for (const Point& q : p)
+    longest = std::max(longest, std::sqrt(std::inner_product(q.begin(), q.end(), q.begin(), 0.0)));
   std::vector<Point> basis;
   for (const Point& q : p) {
     Point r = q;
@@ -111,10 +112,10 @@ std::vector<Point> span_basis(const std::vector<Point>& p) {
   return basis;
 }
 
-// Drops the points of `p` (sorted, distinct, the origin among them) that are
-// no vertex of their hull. The hull is taken in the points' own span (their
-// coordinates on span_basis when they span fewer than 6 dimensions); with a
-// span below 2 dimensions, or when Qhull fails, every point is kept.
+// Drops the points of `p` (sorted, distinct, their hull holding the origin)
+// that are no vertex of their hull. The hull is taken in the points' own span
+// (their coordinates on span_basis when they span fewer than 6 dimensions);
+// with a span below 2 dimensions, or when Qhull fails, every point is kept.
 void keep_hull_vertices(std::vector<Point>& p) {
   const std::vector<Point> basis = span_basis(p);
   const int dim = int(basis.size());
