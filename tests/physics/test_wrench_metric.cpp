@@ -3,8 +3,10 @@
 // with hand-built probes and contact geometry): a symmetric squeeze of a box
 // through its centre of mass against an epsilon found here by brute force
 // over every hyperplane through six wrenches (no Qhull), the same squeeze off
-// the centre of mass, one jaw alone, relabelled contacts and a rotated scene.
-// Skipped where the plugin was not built (no Qhull).
+// the centre of mass, one jaw alone, relabelled contacts and a rotated scene;
+// with gws_linf=1 the L-infinity space's score, its limit, its squeeze off the
+// centre of mass and its rotated scene. Skipped where the plugin was not built
+// (no Qhull).
 #include <gtest/gtest.h>
 
 #include <algorithm>
