@@ -1,6 +1,8 @@
 // The maths of the wrench metric (docs/metrics.md): a candidate's jaw
 // contacts, their linearised friction cones as wrenches about the centre of
-// mass, and the Ferrari-Canny epsilon of the wrenches' convex hull (Qhull).
+// mass, and the Ferrari-Canny epsilon of their L1 grasp wrench space (the
+// hull of the wrenches) or L-infinity one (the Minkowski sum of the contacts'
+// cones), hulls by Qhull.
 #pragma once
 
 #include <cstdint>
