@@ -3,8 +3,10 @@
 // with hand-built probes and contact geometry): a symmetric squeeze of a box
 // through its centre of mass against an epsilon found here by brute force
 // over every hyperplane through six wrenches (no Qhull), the same squeeze off
-// the centre of mass, one jaw alone, relabelled contacts and a rotated scene.
-// Skipped where the plugin was not built (no Qhull).
+// the centre of mass, one jaw alone, relabelled contacts and a rotated scene;
+// with gws_linf=1 the L-infinity space's score, its limit, its squeeze off the
+// centre of mass and its rotated scene. Skipped where the plugin was not built
+// (no Qhull).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -66,7 +68,10 @@ const LoadedPlugin* wrench_plugin() {
   return nullptr;
 }
 
-Scored score(const Scene& s, const std::vector<std::string>& params = {}, uint32_t collisions = 0) {
+// `refusal`, when given, receives the plugin's one-line error instead of a
+// failed expectation.
+Scored score(const Scene& s, const std::vector<std::string>& params = {}, uint32_t collisions = 0,
+             std::string* refusal = nullptr) {
   PluginRegistry& reg = test::builtin_registry();
   const std::vector<SelectedMetric> m = select_metrics(reg, "wrench", params);
   std::vector<gm_ray> rays;
@@ -102,7 +107,11 @@ Scored score(const Scene& s, const std::vector<std::string>& params = {}, uint32
   std::vector<double> scratch(rays.size() + 2);
   char err[256] = "";
   const gm_score_args a{sizeof(gm_score_args), m[0].values.data(), &ctx, &p, 1, &out, scratch.data(), err, sizeof err, &g, terms};
-  EXPECT_EQ(m[0].plugin->score(a), GM_OK) << err;
+  const int status = m[0].plugin->score(a);
+  if (refusal)
+    *refusal = status == GM_OK ? "" : err;
+  else
+    EXPECT_EQ(status, GM_OK) << err;
   return {out, terms[0], terms[1]};
 }
 
@@ -232,6 +241,40 @@ TEST_F(WrenchMetric, DefaultConeUsesTheRadiusOfGyration) {
   EXPECT_NE(score(s, {"torque_scale=0.2"}).epsilon, by_default.epsilon);
 }
 
+// gws_linf=1 scores the L-infinity space (its epsilon against every
+// combination: test_wrench_space.cpp) over mu 2P: 2 pairs here.
+TEST_F(WrenchMetric, LinfScoreIsItsEpsilonOverMuPerRay) {
+  Scene s;
+  s.com = {0.002, -0.003, 0.001};
+  s.left = {int(s.add(-5, -2, -2, {1, 0, 0})), int(s.add(-5, 2, 1, {1, 0, 0}))};
+  s.right = {int(s.add(4, 1, -2, {-1, 0, 0})), int(s.add(4, -1, 3, {-1, 0, 0}))};
+  const Scored l1 = score(s, {"mu=0.4", "cone_edges=4", "torque_scale=0.03"});
+  const Scored linf = score(s, {"mu=0.4", "cone_edges=4", "torque_scale=0.03", "gws_linf=1"});
+  ASSERT_GT(l1.epsilon, 0);
+  EXPECT_GT(linf.epsilon, l1.epsilon);  // the union's hull lies inside the sum
+  EXPECT_EQ(linf.contacts, 4);
+  EXPECT_NEAR(linf.score, linf.epsilon / (0.4 * 4), 1e-15);
+  EXPECT_NEAR(l1.score, l1.epsilon / 0.4, 1e-15);
+}
+
+// The squeeze's 8 contacts of 8 edges are 9^8 combinations, past the
+// L-infinity space's limit of 9^4; 4 of its contacts with 3 edges (4^4) are
+// within it.
+TEST_F(WrenchMetric, LinfRefusesTooManyCombinationsInOneLine) {
+  std::string refusal;
+  score(squeeze(), {"gws_linf=1"}, 0, &refusal);
+  EXPECT_NE(refusal.find("gws_linf=1: a candidate has 8 jaw contacts, (cone_edges + 1)^8 = 43046721 combinations"),
+            std::string::npos)
+      << refusal;
+  EXPECT_NE(refusal.find("up to 6561"), std::string::npos) << refusal;
+  EXPECT_EQ(refusal.find('\n'), std::string::npos);
+  Scene four = squeeze();
+  four.left.resize(2);
+  four.right.resize(2);
+  score(four, {"gws_linf=1", "cone_edges=3"}, 0, &refusal);
+  EXPECT_EQ(refusal, "");
+}
+
 TEST_F(WrenchMetric, TheSameSqueezeOffTheCentreOfMassScoresLower) {
   Scene centred = squeeze(), off = squeeze();
   off.com = {0.0, 0.03, -0.02};
@@ -276,9 +319,7 @@ TEST_F(WrenchMetric, RelabellingContactsGivesTheSameBits) {
 
 // A quarter turn about z, then one about x, of every voxel, normal, frame
 // axis and the centre of mass: lattice to lattice.
-TEST_F(WrenchMetric, RotatingTheWholeSceneLeavesTheScore) {
-  Scene s = squeeze();
-  s.com = {0.004, -0.011, 0.007};  // off centre, so that torques about every axis matter
+Scene rotated(const Scene& s) {
   auto rz = [](V3 v) { return V3{-v[1], v[0], v[2]}; };
   auto rx = [](V3 v) { return V3{v[0], -v[2], v[1]}; };
   Scene t = s;
@@ -299,7 +340,41 @@ TEST_F(WrenchMetric, RotatingTheWholeSceneLeavesTheScore) {
   };
   turn(t.frame.origin), turn(t.frame.x), turn(t.frame.y), turn(t.frame.z);
   t.com = rx(rz(s.com));
-  const Scored a = score(s), b = score(t);
+  return t;
+}
+
+TEST_F(WrenchMetric, RotatingTheWholeSceneLeavesTheScore) {
+  Scene s = squeeze();
+  s.com = {0.004, -0.011, 0.007};  // off centre, so that torques about every axis matter
+  const Scored a = score(s), b = score(rotated(s));
+  ASSERT_GT(a.epsilon, 0);
+  EXPECT_NEAR(b.epsilon, a.epsilon, 1e-12 * a.epsilon);
+  EXPECT_NEAR(b.score, a.score, 1e-12);
+}
+
+// Two contacts a jaw, crosswise (not coplanar), through the centre of mass:
+// the L-infinity space within its limit (5^4 combinations with 4 edges).
+Scene crossed_squeeze() {
+  Scene s;
+  s.left = {int(s.add(-5, -2, -2, {1, 0, 0})), int(s.add(-5, 1, 1, {1, 0, 0}))};
+  s.right = {int(s.add(4, -2, 1, {-1, 0, 0})), int(s.add(4, 1, -2, {-1, 0, 0}))};
+  return s;
+}
+
+TEST_F(WrenchMetric, LinfSqueezeOffTheCentreOfMassScoresLower) {
+  Scene centred = crossed_squeeze(), off = crossed_squeeze();
+  off.com = {0.0, 0.03, -0.02};
+  const std::vector<std::string> linf = {"gws_linf=1", "cone_edges=4"};
+  const Scored a = score(centred, linf), b = score(off, linf);
+  EXPECT_GT(a.score, 0);
+  EXPECT_LT(b.score, a.score);
+}
+
+TEST_F(WrenchMetric, LinfRotatingTheWholeSceneLeavesTheScore) {
+  Scene s = crossed_squeeze();
+  s.com = {0.004, -0.011, 0.007};
+  const std::vector<std::string> linf = {"gws_linf=1", "cone_edges=4", "mu=0.6"};
+  const Scored a = score(s, linf), b = score(rotated(s), linf);
   ASSERT_GT(a.epsilon, 0);
   EXPECT_NEAR(b.epsilon, a.epsilon, 1e-12 * a.epsilon);
   EXPECT_NEAR(b.score, a.score, 1e-12);
@@ -307,7 +382,8 @@ TEST_F(WrenchMetric, RotatingTheWholeSceneLeavesTheScore) {
 
 TEST_F(WrenchMetric, BadParametersAreRefusedInOneLine) {
   PluginRegistry& reg = test::builtin_registry();
-  for (const char* bad : {"mu=-0.1", "mu=0", "cone_edges=2", "cone_edges=4.5", "mu=nan", "torque_scale=-1"}) {
+  for (const char* bad : {"mu=-0.1", "mu=0", "cone_edges=2", "cone_edges=4.5", "mu=nan", "torque_scale=-1",
+                          "gws_linf=2", "gws_linf=0.5"}) {
     try {
       select_metrics(reg, "wrench", {bad});
       ADD_FAILURE() << bad << " was accepted";

@@ -1,6 +1,8 @@
 // The maths of the wrench metric (docs/metrics.md): a candidate's jaw
 // contacts, their linearised friction cones as wrenches about the centre of
-// mass, and the Ferrari-Canny epsilon of the wrenches' convex hull (Qhull).
+// mass, and the Ferrari-Canny epsilon of their L1 grasp wrench space (the
+// hull of the wrenches) or L-infinity one (the Minkowski sum of the contacts'
+// cones), hulls by Qhull.
 #pragma once
 
 #include <cstdint>
@@ -41,5 +43,16 @@ void cone_wrenches(const std::vector<Contact>& contacts, const gm_contact_geomet
 // sorted and their duplicates dropped first (`w` is reordered), so that any
 // order of the same points gives the same bits.
 double ferrari_canny_epsilon(std::vector<double>& w);
+
+// The epsilon of the L-infinity grasp wrench space (docs/metrics.md 5): the
+// hull of the Minkowski sum over the contacts of {0} and that contact's
+// `edges` edge wrenches (each contact at most the grip force, independently),
+// `w` as cone_wrenches writes it (`edges` points per contact, in contact
+// order). The sum is built contact by contact, keeping only the vertices of
+// its hull after each step; the contacts are taken in the order of their
+// sorted points, so that any labelling of the same contacts gives the same
+// bits. 0 when the L1 space's epsilon of the same points is 0 (the origin is
+// inside one space exactly when it is inside the other).
+double linf_epsilon(const std::vector<double>& w, uint32_t edges);
 
 }  // namespace wrench
