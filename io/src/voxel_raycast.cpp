@@ -19,28 +19,33 @@ VoxelScene::VoxelScene(const std::vector<Index3>& voxels, double leaf, uint64_t 
     for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], c[a]), hi[a] = std::max(hi[a], c[a]);
   }
   for (int a = 0; a < 3; ++a) lo_[a] = lo[a], dim_[a] = hi[a] - lo[a] + 1;
-  const double cells = double(dim_[0]) * double(dim_[1]) * double(dim_[2]);
-  if (cells / 8 > double(max_bytes))
+  for (int a = 0; a < 3; ++a)
+    bdim_[a] = floor_div(lo_[a] + dim_[a] - 1, kBlock) - floor_div(lo_[a], kBlock) + 1, blo_[a] = floor_div(lo_[a], kBlock);
+  const double block_cells = double(bdim_[0]) * double(bdim_[1]) * double(bdim_[2]);
+  // The bitset of blocks and its ranks: 1.5 bits per block of the box.
+  if (block_cells * 1.5 / 8 > double(max_bytes))
     throw std::runtime_error("ray casting: the voxels' bounding box of " + std::to_string(dim_[0]) + " x " +
                              std::to_string(dim_[1]) + " x " + std::to_string(dim_[2]) +
                              " cells is too large; use a coarser leaf");
-  bits_.assign(size_t((uint64_t(cells) + 63) / 64), 0);
+  blocks_.assign(size_t((uint64_t(block_cells) + 63) / 64), 0);
+  for (const Index3& v : voxels) {
+    const auto b = uint64_t(block_of(v.i, v.j, v.k));
+    blocks_[b >> 6] |= uint64_t(1) << (b & 63);
+  }
+  blocks_before_.resize(blocks_.size());
+  uint64_t occupied_blocks = 0;
+  for (size_t w = 0; w < blocks_.size(); ++w)
+    blocks_before_[w] = uint32_t(occupied_blocks), occupied_blocks += uint64_t(__builtin_popcountll(blocks_[w]));
+  if (occupied_blocks > UINT32_MAX) throw std::runtime_error("ray casting: more than 2^32 occupied blocks");
+  bits_.assign(size_t(occupied_blocks) * 8, 0);
   keys_.resize(n_);
   for (size_t n = 0; n < n_; ++n) {
     const Index3& v = voxels[n];
-    uint64_t key = (uint64_t(v.k - lo_[2]) * uint64_t(dim_[1]) + uint64_t(v.j - lo_[1])) * uint64_t(dim_[0]) +
-                   uint64_t(v.i - lo_[0]);
-    keys_[n] = key;
-    bits_[key >> 6] |= uint64_t(1) << (key & 63);
-  }
-  for (int a = 0; a < 3; ++a)
-    bdim_[a] = floor_div(lo_[a] + dim_[a] - 1, kBlock) - floor_div(lo_[a], kBlock) + 1, blo_[a] = floor_div(lo_[a], kBlock);
-  blocks_.assign(size_t((uint64_t(bdim_[0]) * uint64_t(bdim_[1]) * uint64_t(bdim_[2]) + 63) / 64), 0);
-  for (const Index3& v : voxels) {
-    uint64_t b = (uint64_t(floor_div(v.k, kBlock) - blo_[2]) * uint64_t(bdim_[1]) +
-                  uint64_t(floor_div(v.j, kBlock) - blo_[1])) * uint64_t(bdim_[0]) +
-                 uint64_t(floor_div(v.i, kBlock) - blo_[0]);
-    blocks_[b >> 6] |= uint64_t(1) << (b & 63);
+    keys_[n] = (uint64_t(v.k - lo_[2]) * uint64_t(dim_[1]) + uint64_t(v.j - lo_[1])) * uint64_t(dim_[0]) +
+               uint64_t(v.i - lo_[0]);
+    int bit = 0;
+    const size_t w = bit_word(uint64_t(block_of(v.i, v.j, v.k)), v.i, v.j, v.k, &bit);
+    bits_[w] |= uint64_t(1) << bit;
   }
   order_.resize(n_);
   std::iota(order_.begin(), order_.end(), size_t(0));
@@ -57,11 +62,29 @@ Vec3 VoxelScene::hi() const {
   return {double(lo_[0] + dim_[0]) * h_, double(lo_[1] + dim_[1]) * h_, double(lo_[2] + dim_[2]) * h_};
 }
 
+int64_t VoxelScene::block_of(int64_t i, int64_t j, int64_t k) const {
+  i = floor_div(i, kBlock) - blo_[0], j = floor_div(j, kBlock) - blo_[1], k = floor_div(k, kBlock) - blo_[2];
+  if (i < 0 || j < 0 || k < 0 || i >= bdim_[0] || j >= bdim_[1] || k >= bdim_[2]) return -1;
+  return (k * bdim_[1] + j) * bdim_[0] + i;
+}
+
 bool VoxelScene::occupied(int64_t i, int64_t j, int64_t k) const {
-  i -= lo_[0], j -= lo_[1], k -= lo_[2];
-  if (i < 0 || j < 0 || k < 0 || i >= dim_[0] || j >= dim_[1] || k >= dim_[2]) return false;
-  uint64_t key = (uint64_t(k) * uint64_t(dim_[1]) + uint64_t(j)) * uint64_t(dim_[0]) + uint64_t(i);
-  return (bits_[key >> 6] >> (key & 63)) & 1;
+  if (i < lo_[0] || j < lo_[1] || k < lo_[2] || i >= lo_[0] + dim_[0] || j >= lo_[1] + dim_[1] || k >= lo_[2] + dim_[2])
+    return false;
+  const auto b = uint64_t(block_of(i, j, k));
+  if (!((blocks_[b >> 6] >> (b & 63)) & 1)) return false;
+  int bit = 0;
+  const size_t w = bit_word(b, i, j, k, &bit);
+  return (bits_[w] >> bit) & 1;
+}
+
+size_t VoxelScene::bit_word(uint64_t b, int64_t i, int64_t j, int64_t k, int* bit) const {
+  const uint64_t rank =
+      blocks_before_[b >> 6] + uint64_t(__builtin_popcountll(blocks_[b >> 6] & ((uint64_t(1) << (b & 63)) - 1)));
+  const int64_t local = (k - floor_div(k, kBlock) * kBlock) * 64 + (j - floor_div(j, kBlock) * kBlock) * 8 +
+                        (i - floor_div(i, kBlock) * kBlock);
+  *bit = int(local & 63);
+  return size_t(rank) * 8 + size_t(local >> 6);
 }
 
 bool VoxelScene::block_occupied(int64_t i, int64_t j, int64_t k) const {
@@ -112,7 +135,7 @@ bool walk(const double O[3], const double D[3], double cs, const int64_t lo[3], 
 
 }  // namespace
 
-RayHit VoxelScene::cast(const Vec3& o, const Vec3& d) const {
+RayHit VoxelScene::cast(const Vec3& o, const Vec3& d, double t_start) const {
   RayHit r;
   if (!n_) return r;
   const double O[3] = {o.x, o.y, o.z}, D[3] = {d.x, d.y, d.z};
@@ -131,6 +154,8 @@ RayHit VoxelScene::cast(const Vec3& o, const Vec3& d) const {
     if (ta > t0) t0 = ta, entry_axis = a;
     t1 = std::min(t1, tb);
   }
+  // A later start is located by floor on every axis, as a walk from inside the box is.
+  if (t_start > t0) t0 = t_start, entry_axis = -1;
   if (t0 > t1) return r;
   // Coarse blocks of kBlock^3 voxels first (empty space is skipped a block
   // at a time), then the voxels of each occupied block.

@@ -1,6 +1,8 @@
 // Exporter: map.png (isometric) and map_front.png, map_side.png, map_top.png,
 // rendered headless by ray casting the mapped surface voxels
-// (io/voxel_raycast.hpp) with an orthographic camera: each voxel face coloured
+// (io/voxel_raycast.hpp) with an orthographic camera, each ray cast from the
+// depth where the voxels' splatted shadows say it can first meet one
+// (io/ortho_starts.hpp), none where no shadow covers it: each voxel face coloured
 // by its map value through viridis (io/colormap.cpp) and shaded by the
 // face's angle to the view, the best grasps drawn as gripper outlines (palm,
 // jaws, closing arrows; dimmed where the surface hides them) and, so that
@@ -21,6 +23,7 @@
 
 #include "exporter_common.hpp"
 #include "graspmap/io/colormap.hpp"
+#include "graspmap/io/ortho_starts.hpp"
 #include "graspmap/io/png_write.hpp"
 #include "graspmap/io/voxel_raycast.hpp"
 
@@ -101,27 +104,12 @@ class Text {
 
 Vec3 unit(Vec3 a) { return graspmap::normalized(a); }
 
-struct Camera {
-  Vec3 x, y, z;     // right, down, forward (OpenCV), unit
-  Vec3 centre;      // world point at the middle of the render area
-  double s = 1;     // metres per pixel
-  double far = 1;   // rays start this far before the centre plane
-  // Ray origin of render pixel (u, v) (centre of the pixel).
-  Vec3 origin(double u, double v) const {
-    return centre + ((u - kRenderW / 2.0) * s) * x + ((v - kRenderH / 2.0) * s) * y - far * z;
-  }
-  // Pixel coordinates and depth (along z, from the ray start plane) of p.
-  void project(const Vec3& p, double* u, double* v, double* t) const {
-    Vec3 d = p - centre;
-    *u = graspmap::dot(d, x) / s + kRenderW / 2.0;
-    *v = graspmap::dot(d, y) / s + kRenderH / 2.0;
-    *t = graspmap::dot(d, z) + far;
-  }
-};
+using Camera = graspmap::io::OrthoCamera;
 
 // Fits the projected voxels (centres, grown by half a voxel diagonal) into the render area.
 Camera fit(const gm_run_view* v, const VoxelScene& scene, Vec3 towards_eye, Vec3 up) {
   Camera c;
+  c.width = kRenderW, c.height = kRenderH;
   c.z = unit(-1.0 * towards_eye);
   Vec3 u = up - graspmap::dot(up, c.z) * c.z;
   c.y = unit(-1.0 * u);
@@ -261,10 +249,13 @@ std::string render(const gm_run_view* v, const VoxelScene& scene, const View& vi
     const Camera cam = fit(v, scene, view.towards_eye, view.up);
     const double zc[3] = {cam.z.x, cam.z.y, cam.z.z};
     const uint8_t* fragile = graspmap::exporters::voxel_fragile(v);  // grey, outside the score colours
+    const std::vector<double> start = graspmap::io::ortho_start_depths(cam, v->voxels, v->voxel_count, v->leaf);
 #pragma omp parallel for schedule(dynamic, 8)
     for (int y = 0; y < kRenderH; ++y)
       for (int x = 0; x < kRenderW; ++x) {
-        RayHit hit = scene.cast(cam.origin(x + 0.5, y + 0.5), cam.z);
+        const double t_start = start[size_t(y) * kRenderW + size_t(x)];
+        if (!std::isfinite(t_start)) continue;  // no voxel's shadow covers the pixel
+        RayHit hit = scene.cast(cam.origin(x + 0.5, y + 0.5), cam.z, t_start);
         if (!hit.hit) continue;
         zbuf[size_t(y) * kRenderW + size_t(x)] = hit.t;
         RGB c = fragile && fragile[hit.index]

@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "graspmap/io/colormap.hpp"
+#include "graspmap/io/ortho_starts.hpp"
 #include "graspmap/io/voxel_raycast.hpp"
 #include "ply_reader.hpp"
 #include "run_cli.hpp"
@@ -501,4 +502,99 @@ TEST(Depthmap, AMeshIsCastExactlyAgainstItsTriangles) {
   }
   EXPECT_GT(worst, 1e-4);
   EXPECT_LT(worst, 0.02);
+}
+
+TEST(VoxelRaycast, SplattedStartsGiveTheHitsOfAWalkFromTheOrigin) {
+  // An asymmetric scene: a slab that hides what lies behind it, scattered
+  // voxels, a far cluster; cameras along the axes (rays parallel to cell
+  // faces) and oblique ones, at scales where a voxel is smaller and larger
+  // than a pixel.
+  uint64_t s = 987654321;
+  auto rnd = [&] { return (s = s * 6364136223846793005ull + 1442695040888963407ull) >> 11; };
+  auto uni = [&] { return double(rnd()) / double(1ull << 53); };
+  std::vector<Index3> voxels;
+  std::set<std::tuple<int, int, int>> seen;
+  auto add = [&](Index3 v) {
+    if (seen.insert({v.i, v.j, v.k}).second) voxels.push_back(v);
+  };
+  for (int i = -6; i < 9; ++i)
+    for (int k = -2; k < 5; ++k) add({i, 3, k});
+  while (voxels.size() < 420) {
+    Index3 v{int32_t(rnd() % 30) - 12, int32_t(rnd() % 20) - 8, int32_t(rnd() % 16) - 5};
+    if (rnd() % 9 == 0) v.i += 45;
+    add(v);
+  }
+  const double h = 0.01;
+  io::VoxelScene scene(voxels, h);
+  std::vector<int32_t> ijk;
+  for (const Index3& v : voxels) ijk.insert(ijk.end(), {v.i, v.j, v.k});
+  const Vec3 mid = 0.5 * (scene.lo() + scene.hi());
+  struct Look {
+    Vec3 towards_eye, up;
+    double metres_per_pixel;
+  };
+  std::vector<Look> looks = {{{1, -1.3, 0.9}, {0, 0, 1}, 0.0071}, {{0, -1, 0}, {0, 0, 1}, 0.0093},
+                             {{1, 0, 0}, {0, 0, 1}, 0.0102},      {{0, 0, 1}, {0, 1, 0}, 0.0087},
+                             {{1, -1.3, 0.9}, {0, 0, 1}, 0.0013}, {{0, 0, -1}, {1, 0, 0}, 0.0021}};
+  for (int n = 0; n < 3; ++n) looks.push_back({{uni() - 0.5, uni() - 0.5, uni() - 0.5}, {0, 0, 1}, 0.004 + 0.01 * uni()});
+  size_t hits = 0, skipped = 0, covered_misses = 0;
+  for (size_t l = 0; l < looks.size(); ++l) {
+    io::OrthoCamera cam;
+    cam.width = 97, cam.height = 71;
+    cam.z = normalized(-1.0 * looks[l].towards_eye);
+    cam.y = normalized(-1.0 * (looks[l].up - dot(looks[l].up, cam.z) * cam.z));
+    cam.x = cross(cam.y, cam.z);
+    cam.centre = mid + (0.013 * double(l)) * cam.x;  // off centre: part of the scene leaves the picture
+    cam.s = looks[l].metres_per_pixel;
+    cam.far = norm(scene.hi() - scene.lo()) + h;
+    const std::vector<double> start = io::ortho_start_depths(cam, ijk.data(), voxels.size(), h);
+    ASSERT_EQ(start.size(), size_t(cam.width) * size_t(cam.height));
+    for (int y = 0; y < cam.height; ++y)
+      for (int x = 0; x < cam.width; ++x) {
+        const Vec3 o = cam.origin(x + 0.5, y + 0.5), d = cam.z;
+        const double O[3] = {o.x, o.y, o.z}, D[3] = {d.x, d.y, d.z};
+        // Brute force: the slab test against every voxel, faces parallel to
+        // the ray holding the ray on their low side only, as cells do.
+        auto entry = [&](const Index3& v) {
+          const double lo[3] = {v.i * h, v.j * h, v.k * h};
+          double t0 = 0, t1 = INFINITY;
+          for (int a = 0; a < 3; ++a) {
+            if (D[a] == 0) {
+              if (O[a] < lo[a] || O[a] >= lo[a] + h) return double(INFINITY);
+              continue;
+            }
+            double ta = (lo[a] - O[a]) / D[a], tb = (lo[a] + h - O[a]) / D[a];
+            if (ta > tb) std::swap(ta, tb);
+            t0 = std::max(t0, ta), t1 = std::min(t1, tb);
+          }
+          return t0 <= t1 ? t0 : double(INFINITY);
+        };
+        double best = INFINITY;
+        for (const Index3& v : voxels) best = std::min(best, entry(v));
+        const io::RayHit whole = scene.cast(o, d);
+        const double t_start = start[size_t(y) * size_t(cam.width) + size_t(x)];
+        ASSERT_EQ(whole.hit, std::isfinite(best)) << l << " " << x << " " << y;
+        if (!std::isfinite(t_start)) {
+          EXPECT_FALSE(whole.hit) << l << " " << x << " " << y;
+          ++skipped;
+          continue;
+        }
+        EXPECT_LT(t_start, best - h) << l << " " << x << " " << y;
+        const io::RayHit part = scene.cast(o, d, t_start);
+        ASSERT_EQ(part.hit, whole.hit) << l << " " << x << " " << y;
+        if (!whole.hit) {
+          ++covered_misses;  // a shadow's spare pixel, or a ray between voxels
+          continue;
+        }
+        ++hits;
+        EXPECT_EQ(part.t, whole.t) << l << " " << x << " " << y;  // the same bits
+        EXPECT_EQ(part.index, whole.index) << l << " " << x << " " << y;
+        EXPECT_EQ(part.axis, whole.axis) << l << " " << x << " " << y;
+        EXPECT_NEAR(whole.t, best, 1e-9);
+        EXPECT_NEAR(entry(voxels[whole.index]), best, 1e-9);  // one of the nearest voxels
+      }
+  }
+  EXPECT_GT(hits, 3000u) << hits;
+  EXPECT_GT(skipped, 5000u) << skipped;
+  EXPECT_GT(covered_misses, 300u) << covered_misses;
 }
