@@ -314,10 +314,13 @@ void run_exporters(const std::vector<const LoadedPlugin*>& exporters, io::Grasps
                    const io::MapPlyData& map, const std::vector<uint32_t>& grasp_map_index,
                    const std::string& dir, PendingOutputs& pending) {
   auto t0 = std::chrono::steady_clock::now();
+  // One view for every exporter (a plugin sees it const): a map of millions
+  // of voxels is copied into it once, not once per format.
+  ViewStorage st;
+  build_view(st, doc, map, grasp_map_index, dir);
   for (const LoadedPlugin* p : exporters) {
     doc.s_write = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    ViewStorage st;
-    build_view(st, doc, map, grasp_map_index, dir);
+    st.v.seconds_write = doc.s_write;
     SinkState sink_state;
     sink_state.dir = dir;
     gm_output_sink sink{&sink_state, sink_open, sink_write};
