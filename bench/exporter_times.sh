@@ -17,10 +17,10 @@ bin=$1
 out=$2
 shift 2
 work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+trap '[ $? -eq 0 ] && rm -rf "$work" || echo "exporter_times: traces kept in $work" >&2' EXIT
 rm -rf "$out"
 perf record -q -k CLOCK_REALTIME -e cpu-clock -c 1000000 -o "$work/perf.data" -- \
-  strace -f -ttt -e trace=openat -o "$work/strace" "$bin" plan --out "$out" --quiet "$@" >/dev/null
+  strace -f -ttt -s 4096 -e trace=openat -o "$work/strace" "$bin" plan --out "$out" --quiet "$@" >/dev/null
 perf script -i "$work/perf.data" -F comm,time 2>/dev/null | awk '$1 == "graspmap" {sub(":", "", $2); print $2}' \
   >"$work/samples"
 python3 - "$work/strace" "$work/samples" "$out/grasps.json" <<'PY'

@@ -184,6 +184,8 @@ inline io::MapPlyData map_of(const gm_run_view* v) {
   io::MapPlyData d;
   d.leaf = v->leaf;
   d.rolls = v->rolls;
+  d.voxels.reserve(v->voxel_count);
+  d.normals.reserve(v->voxel_count);
   for (size_t i = 0; i < v->voxel_count; ++i) {
     d.voxels.push_back({v->voxels[3 * i], v->voxels[3 * i + 1], v->voxels[3 * i + 2]});
     d.normals.push_back(vec_of(v->normals + 3 * i));

@@ -9,6 +9,8 @@ int export_ot(const gm_run_view* v, const gm_output_sink* out, char* err, size_t
     graspmap::exporters::check_view(v);
     std::vector<graspmap::Index3> voxels;
     std::vector<std::array<uint8_t, 3>> colours;
+    voxels.reserve(v->voxel_count);
+    colours.reserve(v->voxel_count);
     for (size_t i = 0; i < v->voxel_count; ++i) {
       voxels.push_back({v->voxels[3 * i], v->voxels[3 * i + 1], v->voxels[3 * i + 2]});
       colours.push_back(graspmap::io::viridis(v->value[i]));

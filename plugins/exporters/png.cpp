@@ -351,6 +351,7 @@ int export_png(const gm_run_view* v, const gm_output_sink* out, char* err, size_
   return graspmap::exporters::guarded("png exporter", err, err_len, [&] {
     graspmap::exporters::check_view(v);
     std::vector<graspmap::Index3> voxels;
+    voxels.reserve(v->voxel_count);
     for (size_t i = 0; i < v->voxel_count; ++i) voxels.push_back({v->voxels[3 * i], v->voxels[3 * i + 1], v->voxels[3 * i + 2]});
     VoxelScene scene(voxels, v->leaf);
     Text text;

@@ -195,6 +195,8 @@ void build_view(ViewStorage& st, const io::GraspsDocument& d, const io::MapPlyDa
   v.top_k = d.top_k;
   v.candidates_evaluated = d.candidates;
   v.voxel_count = m.voxels.size();
+  st.voxels.reserve(3 * m.voxels.size());
+  st.normals.reserve(3 * m.normals.size());
   for (const Index3& x : m.voxels) st.voxels.insert(st.voxels.end(), {x.i, x.j, x.k});
   for (const Vec3& n : m.normals) st.normals.insert(st.normals.end(), {n.x, n.y, n.z});
   v.voxels = st.voxels.data();
