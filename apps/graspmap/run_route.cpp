@@ -1,7 +1,7 @@
 // `graspmap route --from RUN_DIR --start X Y Z --goal X Y Z --out DIR`: reads
 // a plan's map.ply, finds the re-grasp route through the plan layer
-// (graspmap/plan/route.hpp), writes route.json and, through the png
-// exporter, route.png; without a route it names the gap and writes nothing.
+// (graspmap/plan/route.hpp), writes route.json and, through the png and html
+// exporters, route.png and route.html; without a route it names the gap and writes nothing.
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
@@ -125,18 +125,20 @@ std::string route_json(const RouteOptions& o, const std::string& map_path, const
 }
 
 // The route's grasps as a run's best grasps, over the map: what the png
-// exporter draws (route.png).
+// exporter draws (route.png) and the html exporter shows (route.html).
 void route_picture(const RouteOptions& o, const io::MapPlyData& ply, const MapComments& c, const RouteResult& r,
                    PendingOutputs& pending) {
   PluginRegistry reg;
   reg.discover(o.plugin_dirs);
-  std::vector<const LoadedPlugin*> png;
-  for (const LoadedPlugin* p : reg.exporters())
-    if (std::strcmp(p->exporter()->format, "png") == 0) png.push_back(p);
-  if (png.empty()) {
-    if (!o.quiet) std::fprintf(stderr, "graspmap: note: no png exporter found; route.png is not written\n");
-    return;
+  std::vector<const LoadedPlugin*> views;
+  for (const char* format : {"png", "html"}) {
+    size_t found = 0;
+    for (const LoadedPlugin* p : reg.exporters())
+      if (std::strcmp(p->exporter()->format, format) == 0) views.push_back(p), ++found;
+    if (!found && !o.quiet)
+      std::fprintf(stderr, "graspmap: note: no %s exporter found; route.%s is not written\n", format, format);
   }
+  if (views.empty()) return;
   io::GraspsDocument doc;
   doc.source = c.text("source");
   doc.leaf = ply.leaf;
@@ -162,7 +164,7 @@ void route_picture(const RouteOptions& o, const io::MapPlyData& ply, const MapCo
     doc.grasps.push_back(x);
     map_index.push_back(g.surface_index);
   }
-  run_exporters(png, doc, ply, map_index, o.out, pending);
+  run_exporters(views, doc, ply, map_index, o.out, pending);
 }
 
 // Six significant digits, rounded up beyond the steps' rounding (route.hpp):

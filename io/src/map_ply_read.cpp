@@ -60,8 +60,12 @@ MapPlyData read_map_ply(const std::string& path) {
       const std::string kv = line.substr(17);
       const size_t eq = kv.find('=');
       if (eq == std::string::npos) continue;
-      comment[kv.substr(0, eq)] = kv.substr(eq + 1);
-      d.comments.push_back({kv.substr(0, eq), kv.substr(eq + 1)});
+      // As the writer keeps them: no line break inside a value.
+      std::string value = kv.substr(eq + 1);
+      for (char& c : value)
+        if (c == '\r') c = ' ';
+      comment[kv.substr(0, eq)] = value;
+      d.comments.push_back({kv.substr(0, eq), value});
     } else if (w == "element") {
       std::string name;
       if (!(ls >> name >> count) || name != "vertex" || vertex) throw bad("one element, vertex, expected");
@@ -95,11 +99,22 @@ MapPlyData read_map_ply(const std::string& path) {
       }
     throw bad("no property '" + name + "'");
   };
+  auto has = [&](const std::string& name) {
+    for (const Property& p : props)
+      if (p.name == name) return true;
+    return false;
+  };
   const size_t ox = column("x", "float"), oy = column("y", "float"), oz = column("z", "float");
   const size_t onx = column("nx", "double"), ony = column("ny", "double"), onz = column("nz", "double");
   const size_t os = column("score", "double"), ob = column("best_roll", "uchar");
   std::vector<size_t> orolls;
   for (uint32_t k = 0; k < d.rolls; ++k) orolls.push_back(column("score_r" + std::to_string(k), "double"));
+  // The approach corridor's flags, every roll's or none.
+  std::vector<size_t> ocorridor;
+  if (has("corridor_r0"))
+    for (uint32_t k = 0; k < d.rolls; ++k) ocorridor.push_back(column("corridor_r" + std::to_string(k), "uchar"));
+  d.has_filters = has("filtered");
+  const size_t ofiltered = d.has_filters ? column("filtered", "uchar") : 0;
   const size_t body = end + std::strlen("end_header\n");
   if (stride == 0 || (bytes.size() - body) / stride != count || (bytes.size() - body) % stride != 0)
     throw bad("the body does not hold " + std::to_string(count) + " vertices");
@@ -110,11 +125,25 @@ MapPlyData read_map_ply(const std::string& path) {
       if (!(std::fabs(i) < 2147483647.0)) throw bad("vertex " + std::to_string(v) + " lies outside the voxel lattice");
       return int32_t(i);
     };
-    d.voxels.push_back({index(ox), index(oy), index(oz)});
-    d.normals.push_back({get<double>(r + onx), get<double>(r + ony), get<double>(r + onz)});
+    const Index3 voxel{index(ox), index(oy), index(oz)};
+    const Vec3 normal{get<double>(r + onx), get<double>(r + ony), get<double>(r + onz)};
+    if (const uint8_t by = d.has_filters ? get<uint8_t>(r + ofiltered) : 0) {
+      if (by > (kFilteredByCone | kFilteredByReach))
+        throw bad("vertex " + std::to_string(v) + " has filtered " + std::to_string(by));
+      d.filtered_voxels.push_back(voxel);
+      d.filtered_normals.push_back(normal);
+      d.filtered_by.push_back(by);
+      continue;
+    }
+    d.voxels.push_back(voxel);
+    d.normals.push_back(normal);
     d.value.push_back(get<double>(r + os));
     d.best_roll.push_back(get<uint8_t>(r + ob));
+    if (d.best_roll.back() >= d.rolls)
+      throw bad("vertex " + std::to_string(v) + " has best_roll " + std::to_string(d.best_roll.back()) + " of " +
+                std::to_string(d.rolls) + " rolls");
     for (size_t o : orolls) d.roll_scores.push_back(get<double>(r + o));
+    for (size_t o : ocorridor) d.corridor_failed.push_back(get<uint8_t>(r + o));
   }
   return d;
 }

@@ -155,6 +155,17 @@ inline void put_corridor_and_filters(const gm_run_view* v, io::GraspsDocument& d
   f.filtered = v->candidates_filtered;
 }
 
+// The corridor flags of the map's voxels and rolls, or null: a run without a
+// corridor, or a host whose view ends before them.
+inline const uint8_t* voxel_corridor_failed(const gm_run_view* v) {
+  return GM_VIEW_COVERS(v, voxel_corridor_failed) && has_corridor(v) ? v->voxel_corridor_failed : nullptr;
+}
+
+// Whether the run was given a candidate filter (--approach-cone, --reach).
+inline bool has_filters(const gm_run_view* v) {
+  return GM_VIEW_COVERS(v, candidates_filtered) && (v->has_approach_cone || v->has_reach);
+}
+
 // Whether the view's grasps are a route's steps (graspmap route).
 inline bool grasps_are_route(const gm_run_view* v) { return GM_VIEW_COVERS(v, grasps_are_route) && v->grasps_are_route; }
 
@@ -199,6 +210,14 @@ inline io::MapPlyData map_of(const gm_run_view* v) {
   if (const uint8_t* f = voxel_fragile(v)) d.fragile.assign(f, f + v->voxel_count);
   if (has_p_success(v)) d.p_success.assign(v->p_success, v->p_success + v->voxel_count);
   if (has_depths(v)) d.best_depth.assign(v->voxel_best_depth, v->voxel_best_depth + v->voxel_count);
+  if (const uint8_t* c = voxel_corridor_failed(v)) d.corridor_failed.assign(c, c + v->voxel_count * v->rolls);
+  d.has_filters = has_filters(v);
+  for (size_t f = 0; GM_VIEW_COVERS(v, filtered_by) && f < v->filtered_voxel_count; ++f) {
+    const int32_t* x = v->filtered_voxels + 3 * f;
+    d.filtered_voxels.push_back({x[0], x[1], x[2]});
+    d.filtered_normals.push_back(vec_of(v->filtered_normals + 3 * f));
+    d.filtered_by.push_back(v->filtered_by[f]);
+  }
   return d;
 }
 

@@ -2,7 +2,10 @@
 // browser: the mapped voxels coloured by score (three.js, inlined), orbit
 // and zoom, a threshold slider, the best grasps listed and drawn (the probe
 // terms of the one clicked), per-roll scores of a clicked voxel; with plan
-// --calibration also p_success on hover and click, and a colouring by it. three.js
+// --calibration also p_success on hover and click, and a colouring by it;
+// with --approach-clearance the failed corridors, with --approach-cone and
+// --reach the filters and the voxels they removed; a view whose grasps are a
+// route (graspmap route) gives route.html, its steps joined. three.js
 // comes from the npm registry at configure time (plugins/CMakeLists.txt) and
 // is compiled into this module together with the page template
 // (viewer.html), so nothing is read at run time and nothing is fetched when
@@ -80,6 +83,7 @@ int export_html(const gm_run_view* v, const gm_output_sink* out, char* err, size
       for (const graspmap::TermField& t : graspmap::term_fields(graspmap::exporters::terms_of_view(g)))
         if (computed & t.bit) terms[t.name] = t.value;
       if (grasp_fragile) terms["fragile"] = grasp_fragile[i] == 1;
+      if (const uint32_t* c = graspmap::exporters::grasp_corridor(v)) terms["corridor_collisions"] = c[i];
       gs.push_back({{"rank", g.rank},
                     {"score", g.score},
                     {"map_index", g.map_index},
@@ -93,6 +97,23 @@ int export_html(const gm_run_view* v, const gm_output_sink* out, char* err, size
       if (calibrated) gs.back()["p_success"] = v->grasp_p_success[i];
     }
     d["grasps"] = gs;
+    // The layers of a plan's reach (viewer.html): the corridor's failures,
+    // the filters' shapes and the voxels they removed, a route's steps.
+    if (graspmap::exporters::has_corridor(v))
+      d["corridor"] = {{"clearance", v->approach_clearance}, {"failed", v->corridor_candidates_failed}};
+    if (graspmap::exporters::has_filters(v)) {
+      ordered_json f = ordered_json::object();
+      auto a3 = [](const double* x) { return ordered_json::array({x[0], x[1], x[2]}); };
+      if (v->has_approach_cone)
+        f["cone"] = {{"axis", a3(v->approach_cone_axis)}, {"degrees", v->approach_cone_deg},
+                     {"filtered", v->approach_cone_filtered}};
+      if (v->has_reach)
+        f["reach"] = {{"centre", a3(v->reach_centre)}, {"radius", v->reach_radius}, {"filtered", v->reach_filtered}};
+      f["filtered_voxels"] = v->filtered_voxel_count;
+      d["filters"] = f;
+    }
+    const bool route = graspmap::exporters::grasps_are_route(v);
+    if (route) d["route"] = true;
     std::string data = d.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
     // Inside <script>: no "</" may end the element early.
     for (size_t at = 0; (at = data.find("</", at)) != std::string::npos; at += 3) data.replace(at, 2, "<\\/");
@@ -103,7 +124,7 @@ int export_html(const gm_run_view* v, const gm_output_sink* out, char* err, size
     replace_once(page, "GM_BUFFERS", graspmap::exporters::base64(buffers.bytes));
     replace_once(page, "/*GM_THREE_JS*/", std::string("/* three.js " GRASPMAP_THREE_VERSION " (MIT) */\n") + gm_three_js);
     replace_once(page, "GM_TITLE", html_escape(graspmap::exporters::source_name(v->source) + ", " + v->metric_name));
-    graspmap::exporters::write_output(out, "map.html", page);
+    graspmap::exporters::write_output(out, route ? "route.html" : "map.html", page);
   });
 }
 

@@ -6,7 +6,10 @@
 // roll and per-roll scores are written only for the voxels that have a score
 // above 0 (the others are 0 under every roll, best roll 0). Every value is
 // the view's, rounded to float32 where it is a score. The page's decoder
-// (viewer.html, `decodeMap`) reads exactly this layout.
+// (viewer.html, `decodeMap`) reads exactly this layout. With an approach
+// corridor, one bit per voxel and roll where it failed; with a candidate
+// filter, the voxels it removed: their keys (over the same box), normals and
+// the filters' bits.
 #pragma once
 
 #include <cmath>
@@ -17,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "exporter_common.hpp"
 #include "graspmap/plugin_abi.h"
 
 namespace graspmap::exporters {
@@ -61,6 +65,40 @@ inline bool scored(const gm_run_view* v, size_t n) {
   return false;
 }
 
+// The box of the map's and the filtered voxels, in voxel indices.
+struct KeyBox {
+  int64_t lo[3] = {0, 0, 0}, hi[3] = {-1, -1, -1};
+  bool empty = true;
+  void add(const int32_t* p) {
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = empty ? p[a] : std::min(lo[a], int64_t(p[a]));
+      hi[a] = empty ? p[a] : std::max(hi[a], int64_t(p[a]));
+    }
+    empty = false;
+  }
+  int64_t size(int a) const { return hi[a] - lo[a] + 1; }
+};
+
+// Voxels in voxel order as zigzag varints of the step between their linear
+// keys over the box, and their normals as int8 x 127.
+inline void put_voxels(const KeyBox& box, const int32_t* voxels, const double* normals, size_t n,
+                       std::vector<uint8_t>* keys, std::vector<int8_t>* out_normals) {
+  const int64_t nx = box.size(0), ny = box.size(1);
+  keys->reserve(2 * n);
+  out_normals->resize(3 * n);
+  int64_t previous = 0;
+  for (size_t v = 0; v < n; ++v) {
+    const int32_t* p = voxels + 3 * v;
+    int64_t key = ((p[2] - box.lo[2]) * ny + (p[1] - box.lo[1])) * nx + (p[0] - box.lo[0]), step = key - previous;
+    put_varint(keys, step >= 0 ? uint64_t(step) << 1 : (uint64_t(-(step + 1)) << 1) | 1);  // zigzag
+    previous = key;
+    for (size_t a = 0; a < 3; ++a) {
+      double c = std::round(127.0 * normals[3 * v + a]);
+      (*out_normals)[3 * v + a] = int8_t(std::max(-127.0, std::min(127.0, std::isfinite(c) ? c : 0.0)));
+    }
+  }
+}
+
 }  // namespace viewer_detail
 
 inline ViewerBuffers viewer_buffers(const gm_run_view* v, const uint8_t* fragile, const double* p_success) {
@@ -68,35 +106,26 @@ inline ViewerBuffers viewer_buffers(const gm_run_view* v, const uint8_t* fragile
   const size_t n_voxels = v->voxel_count, rolls = v->rolls;
   ViewerBuffers out;
   Block block(&out);
-  int64_t lo[3] = {0, 0, 0}, hi[3] = {-1, -1, -1};
-  for (size_t n = 0; n < n_voxels; ++n)
-    for (int a = 0; a < 3; ++a) {
-      int64_t c = v->voxels[3 * n + size_t(a)];
-      lo[a] = n ? std::min(lo[a], c) : c;
-      hi[a] = n ? std::max(hi[a], c) : c;
-    }
-  const int64_t nx = hi[0] - lo[0] + 1, ny = hi[1] - lo[1] + 1, nz = hi[2] - lo[2] + 1;
+  const uint8_t* corridor = voxel_corridor_failed(v);
+  const size_t n_filtered = has_filters(v) ? v->filtered_voxel_count : 0;
+  KeyBox box;
+  for (size_t n = 0; n < n_voxels; ++n) box.add(v->voxels + 3 * n);
+  for (size_t f = 0; f < n_filtered; ++f) box.add(v->filtered_voxels + 3 * f);
+  const int64_t nx = box.size(0), ny = box.size(1), nz = box.size(2);
   // The page decodes keys as JavaScript numbers: exact below 2^53.
-  if (n_voxels && double(nx) * double(ny) * double(nz) >= 9007199254740992.0)
+  if (!box.empty && double(nx) * double(ny) * double(nz) >= 9007199254740992.0)
     throw std::runtime_error("the map's box is too large for the viewer; write it without html (--formats)");
-  out.index["box"] = {{"lo", {lo[0], lo[1], lo[2]}}, {"size", {nx, ny, nz}}};
+  out.index["box"] = {{"lo", {box.lo[0], box.lo[1], box.lo[2]}}, {"size", {nx, ny, nz}}};
 
   std::vector<uint8_t> keys, scored_bits((n_voxels + 7) / 8), fragile_bits(fragile ? (n_voxels + 7) / 8 : 0),
-      best;
-  std::vector<int8_t> normals(3 * n_voxels);
+      best, corridor_bits(corridor ? (n_voxels * rolls + 7) / 8 : 0);
+  std::vector<int8_t> normals;
   std::vector<float> value, roll_scores;
-  keys.reserve(2 * n_voxels);
-  int64_t previous = 0;
+  put_voxels(box, v->voxels, v->normals, n_voxels, &keys, &normals);
   for (size_t n = 0; n < n_voxels; ++n) {
-    const int32_t* p = v->voxels + 3 * n;
-    int64_t key = ((p[2] - lo[2]) * ny + (p[1] - lo[1])) * nx + (p[0] - lo[0]), step = key - previous;
-    put_varint(&keys, step >= 0 ? uint64_t(step) << 1 : (uint64_t(-(step + 1)) << 1) | 1);  // zigzag
-    previous = key;
-    for (size_t a = 0; a < 3; ++a) {
-      double c = std::round(127.0 * v->normals[3 * n + a]);
-      normals[3 * n + a] = int8_t(std::max(-127.0, std::min(127.0, std::isfinite(c) ? c : 0.0)));
-    }
     if (fragile && fragile[n]) set_bit(&fragile_bits, n);
+    for (size_t q = 0; corridor && q < rolls; ++q)
+      if (corridor[n * rolls + q]) set_bit(&corridor_bits, n * rolls + q);
     if (!scored(v, n)) continue;
     set_bit(&scored_bits, n);
     value.push_back(float(v->value[n]));
@@ -113,6 +142,15 @@ inline ViewerBuffers viewer_buffers(const gm_run_view* v, const uint8_t* fragile
   if (p_success) {
     std::vector<float> p(p_success, p_success + n_voxels);
     block.add("p_success", "float32", p.data(), p.size(), 4);
+  }
+  if (corridor) block.add("corridor", "uint8", corridor_bits.data(), corridor_bits.size(), 1);
+  if (has_filters(v)) {
+    std::vector<uint8_t> filtered_keys;
+    std::vector<int8_t> filtered_normals;
+    put_voxels(box, v->filtered_voxels, v->filtered_normals, n_filtered, &filtered_keys, &filtered_normals);
+    block.add("filtered_keys", "uint8", filtered_keys.data(), filtered_keys.size(), 1);
+    block.add("filtered_normals", "int8", filtered_normals.data(), filtered_normals.size(), 1);
+    block.add("filtered_by", "uint8", v->filtered_by, n_filtered, 1);
   }
   return out;
 }

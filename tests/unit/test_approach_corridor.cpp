@@ -4,6 +4,7 @@
 // tested against the swept boxes in the gripper frame by plain arithmetic.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -11,6 +12,7 @@
 #include "graspmap/io/octree_write.hpp"
 #include "graspmap/plan/plan.hpp"
 #include "graspmap/pose.hpp"
+#include "ply_reader.hpp"
 #include "run_cli.hpp"
 
 namespace graspmap {
@@ -203,6 +205,48 @@ TEST(ApproachCorridor, GraspsJsonCountsFailuresAndHoldsTheTermOnlyWhenOn) {
   const auto through = nlohmann::json::parse(test::slurp(out.str() + "/through/grasps.json"));
   EXPECT_EQ(through.at("approach_corridor").at("candidates_failed"), through.at("candidates_evaluated"));
   EXPECT_TRUE(through.at("grasps").empty());
+}
+
+// map.ply's corridor_rK: per vertex and roll, 1 exactly where the hand count
+// of that candidate's corridor is above 0 (and then its score is 0); a run
+// without the option writes no such property.
+TEST(ApproachCorridor, MapPlyFlagsEachRollWhoseCorridorFailed) {
+  Well w;
+  test::ScratchDir out;
+  const double L = 0.061;
+  std::vector<std::string> args{"plan",  "--target", w.path, "--gripper", "simple", "--rolls", "4",
+                                "--formats", "ply", "--quiet", "--roi", "-0.02", "-0.02", "0.045", "0.02", "0.02",
+                                "0.05"};
+  std::vector<std::string> on = args;
+  on.insert(on.end(), {"--approach-clearance", "0.061", "--out", out.str() + "/on"});
+  args.insert(args.end(), {"--out", out.str() + "/off"});
+  ASSERT_EQ(test::run_cli(args).status, 0);
+  const test::CliResult r = test::run_cli(on);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const test::Ply off = test::read_ply(out.str() + "/off/map.ply");
+  EXPECT_EQ(off.columns.count("corridor_r0"), 0u);
+  const test::Ply ply = test::read_ply(out.str() + "/on/map.ply");
+  ASSERT_EQ(ply.count, 64u);
+  ASSERT_EQ(ply.columns.count("corridor_r4"), 0u);
+  const std::vector<Index3> occupied = well_voxels();
+  Gripper g;
+  ASSERT_NO_THROW(g = gripper_preset("simple", kLeaf));
+  size_t failed = 0, free = 0;
+  for (size_t v = 0; v < ply.count; ++v) {
+    const auto at = [&](const char* name) { return ply.columns.at(name)[v]; };
+    const Vec3 c{(std::floor(at("x") / kLeaf) + 0.5) * kLeaf, (std::floor(at("y") / kLeaf) + 0.5) * kLeaf,
+                 (std::floor(at("z") / kLeaf) + 0.5) * kLeaf};
+    for (uint32_t k = 0; k < 4; ++k) {
+      const Frame f = candidate_frame(c, {at("nx"), at("ny"), at("nz")}, 0, k, 4);
+      const bool blocked = corridor_by_hand(g, L, f, occupied) > 0;
+      const std::string roll = std::to_string(k);
+      EXPECT_EQ(ply.columns.at("corridor_r" + roll)[v], blocked ? 1.0 : 0.0) << v << " roll " << k;
+      if (blocked) EXPECT_EQ(ply.columns.at("score_r" + roll)[v], 0.0) << v << " roll " << k;
+      failed += blocked, free += !blocked;
+    }
+  }
+  EXPECT_GT(failed, 0u);
+  EXPECT_GT(free, 0u);
 }
 
 }  // namespace

@@ -78,7 +78,10 @@ TEST(CandidateFilters, KeptVoxelsAndCountsMatchABruteForce) {
   EXPECT_GT(kept.size(), 0u);
 }
 
-TEST(CandidateFilters, GraspsJsonCountsThemAndTheMapHoldsOnlyTheKept) {
+// grasps.json counts what each filter removed; map.ply holds every voxel of
+// the unfiltered map in the same order, the removed ones with `filtered` set
+// to the filters that removed them and every score NaN, the kept ones scored.
+TEST(CandidateFilters, GraspsJsonCountsThemAndTheMapMarksTheFilteredVoxels) {
   test::ScratchDir out;
   std::vector<std::string> args{"plan", "--target", "builtin:box:0.08x0.06x0.05", "--leaf", "0.005", "--rolls", "3",
                                 "--standoff", "0.01", "--formats", "ply,json", "--quiet"};
@@ -94,9 +97,13 @@ TEST(CandidateFilters, GraspsJsonCountsThemAndTheMapHoldsOnlyTheKept) {
   EXPECT_FALSE(off.contains("candidate_filters"));
   const auto& cf = doc["candidate_filters"];
   const test::Ply all = test::read_ply(out.str() + "/off/map.ply");
-  const test::Ply kept = test::read_ply(out.str() + "/on/map.ply");
-  uint64_t cone = 0, reach = 0, either = 0;
+  const test::Ply map = test::read_ply(out.str() + "/on/map.ply");
+  EXPECT_EQ(all.columns.count("filtered"), 0u);
+  ASSERT_EQ(map.count, all.count);
+  ASSERT_EQ(map.columns.count("filtered"), 1u);
+  uint64_t cone = 0, reach = 0, either = 0, kept = 0;
   for (size_t v = 0; v < all.count; ++v) {
+    for (const char* a : {"x", "y", "z", "nx", "ny", "nz"}) ASSERT_EQ(map.columns.at(a)[v], all.columns.at(a)[v]) << v;
     const Vec3 n{all.columns.at("nx")[v], all.columns.at("ny")[v], all.columns.at("nz")[v]};
     // The PLY's float centres, rounded back onto the lattice.
     const Vec3 c{(std::floor(all.columns.at("x")[v] / 0.005) + 0.5) * 0.005,
@@ -104,14 +111,21 @@ TEST(CandidateFilters, GraspsJsonCountsThemAndTheMapHoldsOnlyTheKept) {
                  (std::floor(all.columns.at("z")[v] / 0.005) + 0.5) * 0.005};
     const bool a = in_cone(n) == 1, b = in_reach(c, n) == 1;
     cone += a ? 0 : 3, reach += b ? 0 : 3, either += a && b ? 0 : 3;
+    EXPECT_EQ(map.columns.at("filtered")[v], (a ? 0 : 1) + (b ? 0 : 2)) << v;
+    const bool scored = a && b;
+    kept += scored;
+    for (const char* s : {"score", "score_r0", "score_r1", "score_r2"})
+      EXPECT_EQ(std::isnan(map.columns.at(s)[v]), !scored) << v << " " << s;
   }
+  EXPECT_GT(kept, 0u);
+  EXPECT_LT(kept, all.count);
   EXPECT_EQ(cf["approach_cone"]["candidates_filtered"], cone);
   EXPECT_EQ(cf["approach_cone"]["degrees"], 50.0);
   EXPECT_EQ(cf["reach"]["candidates_filtered"], reach);
   EXPECT_EQ(cf["reach"]["radius"], 0.05);
   EXPECT_EQ(cf["candidates_filtered"], either);
   EXPECT_EQ(doc["candidates_evaluated"].get<uint64_t>() + either, off["candidates_evaluated"].get<uint64_t>());
-  EXPECT_EQ(kept.count * 3 + either, all.count * 3);
+  EXPECT_EQ(kept * 3 + either, all.count * 3);
 }
 
 TEST(CandidateFilters, RefusesAnEmptyResultAndABadConeInOneLine) {

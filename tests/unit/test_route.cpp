@@ -135,6 +135,7 @@ TEST(Route, CommandWritesTheRouteAndNamesTheGapWhenThereIsNone) {
   }
   EXPECT_EQ(doc["grasps"][0]["approach"], nlohmann::json::array({0.0, 0.0, -1.0}));
   EXPECT_TRUE(std::filesystem::exists(out + "/route.png"));
+  EXPECT_TRUE(std::filesystem::exists(out + "/route.html"));
 
   // A hole over x in [0.3, 0.7]: grasps at 0.255 and 0.705 (the first kept
   // past the hole) are 0.45 apart, the largest gap on any connection.

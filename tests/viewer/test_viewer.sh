@@ -3,7 +3,10 @@
 # offline, shows the right numbers of voxels and grasps, the threshold slider
 # and a voxel pick work, and a screenshot is not blank; then a calibrated
 # run's page shows p_success and colours by it; then a large map (a box at a
-# fine leaf, about 0.9 M candidates) decodes to map.ply's values.
+# fine leaf, about 0.9 M candidates) decodes to map.ply's values; then a run
+# with an approach corridor and both filters shows each layer's data as
+# map.ply and grasps.json have them, and a route's page (route.html) its
+# grasps as route.json has them.
 # Usage: test_viewer.sh GRASPMAP_EXE PLAYWRIGHT_PREFIX
 # Exits 77 (skipped) when chromium, node or playwright-core is missing.
 set -eu
@@ -29,6 +32,10 @@ trap 'rm -rf "$out"' EXIT
   --out "$out" --quiet
 NODE_PATH="$pw/node_modules" CHROMIUM="$chrome" node "$here/viewer_check.js" "$out/map.html" "$out/map.ply" \
   "$out/grasps.json" "${GRASPMAP_VIEWER_SHOT:-$out/screenshot.png}"
+# A route across that map, corner to corner of the bus, in route.html.
+"$exe" route --from "$out" --start 0.5 -0.5 -0.6 --goal -0.5 0.5 0.6 --step-max 0.3 --out "$out/route" --quiet
+NODE_PATH="$pw/node_modules" CHROMIUM="$chrome" node "$here/route_check.js" "$out/route/route.html" \
+  "$out/route/route.json" "$out/map.ply"
 # The same checks on a calibrated run (plan --calibration), from two trials,
 # with a fragile corner (grey voxels).
 printf '%s' '{"format_version": 1, "gripper": {"name": "simple"}, "protocol": {}, "trials": [
@@ -44,3 +51,8 @@ NODE_PATH="$pw/node_modules" CHROMIUM="$chrome" node "$here/viewer_check.js" "$o
   --out "$out/large" --quiet
 NODE_PATH="$pw/node_modules" CHROMIUM="$chrome" node "$here/viewer_check.js" "$out/large/map.html" "$out/large/map.ply" \
   "$out/large/grasps.json" "$out/large/screenshot.png"
+# The corridor and both filters, on the satellite.
+"$exe" plan --target builtin:satellite --leaf 0.02 --gripper simple --threads 2 --formats ply,json,html \
+  --approach-clearance 0.3 --approach-cone 0 0 -1 120 --reach 0 0 0 1.2 --out "$out/reach" --quiet
+NODE_PATH="$pw/node_modules" CHROMIUM="$chrome" node "$here/viewer_check.js" "$out/reach/map.html" "$out/reach/map.ply" \
+  "$out/reach/grasps.json" "$out/reach/screenshot.png"

@@ -12,8 +12,9 @@ function fail(msg) { console.error('FAIL: ' + msg); process.exit(1); }
 const header = fs.readFileSync(ply).subarray(0, 4096).toString('latin1');
 const m = /element vertex (\d+)/.exec(header);
 if (!m) fail('no vertex count in ' + ply);
-const voxels = Number(m[1]);
-const graspList = JSON.parse(fs.readFileSync(graspsJson, 'utf8')).grasps;
+const vertices = Number(m[1]);
+const graspsDoc = JSON.parse(fs.readFileSync(graspsJson, 'utf8'));
+const graspList = graspsDoc.grasps;
 const grasps = graspList.length;
 const rolls = Number(/comment graspmap rolls=(\d+)/.exec(header)[1]);
 const leaf = Number(/comment graspmap resolution=([^\s]+)/.exec(header)[1]);
@@ -32,7 +33,14 @@ function readPly(file) {
                 ushort: (o) => b.readUInt16LE(o), int: (o) => b.readInt32LE(o), uint: (o) => b.readUInt32LE(o)};
   return (n) => Object.fromEntries(props.map((p) => [p.name, read[p.type](end + n * stride + p.at)]));
 }
-const vertex = readPly(ply);
+const plyVertex = readPly(ply);
+// The page's map voxels are map.ply's scored vertices; the filtered ones
+// (plan --approach-cone, --reach) are a layer of their own.
+const hasFiltered = /property uchar filtered\n/.test(header), scoredVertex = [], filteredVertex = [];
+for (let n = 0; n < vertices; ++n) (hasFiltered && plyVertex(n).filtered ? filteredVertex : scoredVertex).push(n);
+const voxels = scoredVertex.length;
+const vertex = (n) => plyVertex(scoredVertex[n]);
+const hasCorridor = /property uchar corridor_r0\n/.test(header);
 
 (async () => {
   const browser = await launch(process.env.CHROMIUM);
@@ -65,7 +73,7 @@ const vertex = readPly(ply);
     const samples = new Set([0, voxels - 1]);
     for (let n = 0; n < voxels; n += Math.max(1, Math.floor(voxels / 1500))) samples.add(n);
     const decoded = await page.evaluate((ns) => ns.map((n) => window.graspmap.voxel(n)), [...samples]);
-    let scoredSamples = 0, fragileSamples = 0;
+    let scoredSamples = 0, fragileSamples = 0, corridorSamples = 0;
     [...samples].forEach((n, q) => {
       const want = vertex(n), got = decoded[q];
       const ijk = ['x', 'y', 'z'].map((a) => Math.round(want[a] / leaf - 0.5));
@@ -76,9 +84,68 @@ const vertex = readPly(ply);
         if (got.rolls[r] !== Math.fround(want['score_r' + r])) fail(`voxel ${n} roll ${r}: ${got.rolls[r]} vs ${want['score_r' + r]}`);
       if ('p_success' in want && got.p_success !== Math.fround(want.p_success)) fail(`voxel ${n}: p_success ${got.p_success}`);
       if (got.fragile !== (want.fragile === 1)) fail(`voxel ${n}: page fragile ${got.fragile}, map.ply ${want.fragile}`);
+      // plan --approach-clearance: each roll's corridor flag, none without.
+      if (hasCorridor !== (got.corridor !== null)) fail(`voxel ${n}: corridor flags ${got.corridor}, map.ply has ${hasCorridor}`);
+      for (let r = 0; hasCorridor && r < rolls; ++r)
+        if (got.corridor[r] !== (want['corridor_r' + r] === 1)) fail(`voxel ${n} roll ${r}: corridor ${got.corridor[r]}`);
+      if (hasCorridor) corridorSamples += got.corridor.some((f) => f);
       fragileSamples += got.fragile;
       scoredSamples += want.score > 0;
     });
+    const layers = await page.evaluate(() => window.graspmap.layers());
+    // The corridor layer recolours the failed voxels (every roll failed:
+    // red, some: orange) and gives back the score colours when off.
+    if (hasCorridor !== layers.includes('show-corridor')) fail(`corridor layer ${layers}, map.ply corridor ${hasCorridor}`);
+    if (hasCorridor) {
+      const ns = [...samples];
+      const before = await page.evaluate((ns) => ns.map((n) => window.graspmap.voxel(n).colour), ns);
+      const toggle = (on) => page.evaluate((on) => {
+        const b = document.getElementById('show-corridor');
+        b.checked = on; b.dispatchEvent(new Event('change'));
+      }, on);
+      await toggle(true);
+      const shown = await page.evaluate((ns) => ns.map((n) => window.graspmap.voxel(n)), ns);
+      await toggle(false);
+      const after = await page.evaluate((ns) => ns.map((n) => window.graspmap.voxel(n).colour), ns);
+      let recoloured = 0;
+      ns.forEach((n, q) => {
+        const failed = shown[q].corridor.filter((f) => f).length;
+        const want = failed === rolls ? '214,39,40' : failed ? '255,127,14' : before[q].join();
+        if (shown[q].colour.join() !== want) fail(`voxel ${n}: ${failed} rolls failed, coloured ${shown[q].colour} with the layer on`);
+        if (after[q].join() !== before[q].join()) fail(`voxel ${n}: coloured ${after[q]} once the layer is off, ${before[q]} before`);
+        recoloured += failed > 0;
+      });
+      if (!recoloured) fail('no sampled voxel has a failed corridor');
+      console.log(`  corridor: ${recoloured} of ${ns.length} sampled voxels recoloured, back to their scores when off`);
+    }
+    // The filters: the removed voxels as map.ply has them (indices and the
+    // filters' bits), the sphere and the cone as grasps.json gives them.
+    const filtersDoc = graspsDoc.candidate_filters;
+    const pageFiltered = await page.evaluate(() => window.graspmap.filtered());
+    if (hasFiltered !== (pageFiltered !== null)) fail(`filtered voxels: page ${pageFiltered !== null}, map.ply ${hasFiltered}`);
+    if (hasFiltered) {
+      if (pageFiltered.length !== filteredVertex.length) fail(`filtered: page ${pageFiltered.length}, map.ply ${filteredVertex.length}`);
+      filteredVertex.forEach((v, f) => {
+        const want = plyVertex(v), ijk = ['x', 'y', 'z'].map((a) => Math.round(want[a] / leaf - 0.5));
+        if (pageFiltered[f].ijk.join() !== ijk.join() || pageFiltered[f].by !== want.filtered)
+          fail(`filtered voxel ${f}: page (${pageFiltered[f].ijk}) by ${pageFiltered[f].by}, map.ply (${ijk}) by ${want.filtered}`);
+      });
+      if (filteredVertex.length * rolls !== filtersDoc.candidates_filtered)
+        fail(`${filteredVertex.length} filtered voxels x ${rolls} rolls, grasps.json ${filtersDoc.candidates_filtered}`);
+      const shapes = await page.evaluate(() => window.graspmap.shapes());
+      if (filtersDoc.reach && (shapes.reach.centre.join() !== filtersDoc.reach.centre.join() ||
+                               shapes.reach.radius !== filtersDoc.reach.radius))
+        fail(`reach sphere ${JSON.stringify(shapes.reach)}, grasps.json ${JSON.stringify(filtersDoc.reach)}`);
+      if (filtersDoc.approach_cone) {
+        const a = filtersDoc.approach_cone.axis, len = Math.hypot(...a);
+        if (shapes.cone.degrees !== filtersDoc.approach_cone.degrees ||
+            shapes.cone.axis.some((c, i) => Math.abs(c - a[i] / len) > 1e-6))
+          fail(`approach cone ${JSON.stringify(shapes.cone)}, grasps.json ${JSON.stringify(filtersDoc.approach_cone)}`);
+      }
+      if (!layers.includes('show-filtered') || !layers.includes('show-reach')) fail(`filter layers missing: ${layers}`);
+      console.log(`  filters: ${pageFiltered.length} filtered voxels as map.ply has them, ` +
+                  `${filtersDoc.reach ? 'reach sphere' : ''} ${filtersDoc.approach_cone ? 'approach cone' : ''} as grasps.json gives them`);
+    }
     // The best grasps' markers: one per grasp, numbered by rank, labels apart.
     const marks = await page.evaluate(() => window.graspmap.markers());
     if (marks.length !== grasps || marks.some((m, i) => m.rank !== graspList[i].rank || m.text !== String(m.rank)))

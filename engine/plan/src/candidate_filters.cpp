@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "graspmap/io/map_ply.hpp"
 #include "graspmap/plan/plan_refused.hpp"
 #include "plan_internal.hpp"
 
@@ -27,10 +28,14 @@ void apply_candidate_filters(PreparedPlan& p, const PlanRequest& q) {
     const bool out_of_reach = f.reach && !(norm(origin - f.reach->centre) <= f.reach->radius);
     p.filtered.cone += out_of_cone ? q.rolls : 0;
     p.filtered.reach += out_of_reach ? q.rolls : 0;
-    if (out_of_cone || out_of_reach)
+    if (out_of_cone || out_of_reach) {
       p.filtered.either += q.rolls;
-    else
+      p.filtered_voxels.push_back(si);
+      p.filtered_by.push_back(
+          uint8_t((out_of_cone ? io::kFilteredByCone : 0) | (out_of_reach ? io::kFilteredByReach : 0)));
+    } else {
       kept.push_back(si);
+    }
   }
   if (kept.empty()) throw PlanRefused(PlanRefused::Reason::NoCandidateAfterFilters);
   p.candidates = std::move(kept);

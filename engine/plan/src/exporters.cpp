@@ -85,6 +85,8 @@ struct ViewStorage {
   std::vector<uint32_t> grasp_corridor;
   std::vector<const char*> metric_term_names;
   std::vector<double> grasp_metric_terms;
+  std::vector<int32_t> filtered_voxels;
+  std::vector<double> filtered_normals;
 };
 
 void put_corridor_and_filters(ViewStorage& st, const io::GraspsDocument& d) {
@@ -105,6 +107,18 @@ void put_corridor_and_filters(ViewStorage& st, const io::GraspsDocument& d) {
   v.reach_filtered = f.reach_filtered;
   v.candidates_filtered = f.filtered;
   v.grasps_are_route = d.grasps_are_route;
+}
+
+// The map's corridor flags and the voxels the filters removed.
+void put_map_corridor_and_filtered(ViewStorage& st, const io::MapPlyData& m) {
+  gm_run_view& v = st.v;
+  v.voxel_corridor_failed = m.corridor_failed.empty() ? nullptr : m.corridor_failed.data();
+  for (const Index3& x : m.filtered_voxels) st.filtered_voxels.insert(st.filtered_voxels.end(), {x.i, x.j, x.k});
+  for (const Vec3& n : m.filtered_normals) st.filtered_normals.insert(st.filtered_normals.end(), {n.x, n.y, n.z});
+  v.filtered_voxel_count = m.filtered_voxels.size();
+  v.filtered_voxels = st.filtered_voxels.empty() ? nullptr : st.filtered_voxels.data();
+  v.filtered_normals = st.filtered_normals.empty() ? nullptr : st.filtered_normals.data();
+  v.filtered_by = m.filtered_by.empty() ? nullptr : m.filtered_by.data();
 }
 
 void put_mass_properties(ViewStorage& st, const io::GraspsDocument& d) {
@@ -239,6 +253,7 @@ void build_view(ViewStorage& st, const io::GraspsDocument& d, const io::MapPlyDa
   put_mass_properties(st, d);
   put_depths(st, d, m);
   put_corridor_and_filters(st, d);
+  put_map_corridor_and_filtered(st, m);
   put_metric_terms(st, d);
   if (!m.p_success.empty()) {
     for (const io::GraspRecord& r : d.grasps) st.grasp_p_success.push_back(r.p_success);

@@ -144,6 +144,14 @@ MapPlyData map_document(const PlanResult& result, const PlanRequest& q, size_t m
   if (!r.depths.empty())
     for (size_t v = 0; v < mv.value.size(); ++v) d.best_depth.push_back(r.standoff_of(metric, v * r.rolls + mv.best_roll[v]));
   d.fragile = result.fragile_voxel;
+  if (!result.corridor.empty())
+    for (uint32_t n : result.corridor) d.corridor_failed.push_back(n > 0);
+  d.has_filters = !q.filters.empty();
+  for (size_t f = 0; f < job.filtered_voxels.size(); ++f) {
+    d.filtered_voxels.push_back(job.target.surface.voxels[job.filtered_voxels[f]]);
+    d.filtered_normals.push_back(job.target.surface.normals[job.filtered_voxels[f]]);
+  }
+  d.filtered_by = job.filtered_by;
   auto& c = d.comments;
   c.push_back({"metric", m.name});
   c.push_back({"metric_id", std::to_string(m.id)});

@@ -3,8 +3,10 @@
 // normal), double score, uchar best_roll, double score_r0..score_r{R-1},
 // uchar red green blue (viridis), then ushort material where the target has
 // labels, then double p_success where the run was calibrated (plan
-// --calibration), then double best_depth where it swept --depths. Header
-// comments "graspmap key=value".
+// --calibration), then double best_depth where it swept --depths, then uchar
+// corridor_r0..corridor_r{R-1} where it checked an approach corridor, then
+// uchar filtered where a candidate filter was given. Header comments
+// "graspmap key=value".
 #pragma once
 
 #include <string>
@@ -39,7 +41,24 @@ struct MapPlyData {
   // Per voxel, the standoff of the map value's candidate (plan --depths);
   // empty: the property is not written.
   std::vector<double> best_depth;
+  // Per voxel and roll (voxel*rolls + k), 1 where the approach corridor held
+  // an occupied voxel, so that the score was set to 0 (plan
+  // --approach-clearance); empty: the properties are not written.
+  std::vector<uint8_t> corridor_failed;
+  // The voxels a candidate filter removed (plan --approach-cone, --reach),
+  // in voxel order, with their normals and the filters that removed them
+  // (kFilteredByCone | kFilteredByReach). They are written as vertices of
+  // their own among the scored ones, in voxel order, with `filtered` set
+  // and every score NaN (never computed); `filtered` is written (0 on the
+  // scored vertices) when filtered_voxels or has_filters is set.
+  std::vector<Index3> filtered_voxels;
+  std::vector<Vec3> filtered_normals;
+  std::vector<uint8_t> filtered_by;
+  bool has_filters = false;
 };
+
+constexpr uint8_t kFilteredByCone = 1;
+constexpr uint8_t kFilteredByReach = 2;
 
 // The colour of a fragile voxel in the map and the pictures: a neutral grey,
 // outside viridis.
@@ -49,8 +68,9 @@ std::string encode_map_ply(const MapPlyData& d);
 void write_map_ply(const std::string& path, const MapPlyData& d);
 
 // A map.ply written by encode_map_ply, read back: voxels (from the centres
-// and the `resolution` comment), normals, value, best_roll, roll_scores and
-// the comments; the labels, fragile flags and p_success are not read.
+// and the `resolution` comment), normals, value, best_roll, roll_scores,
+// the corridor flags, the filtered vertices (into filtered_*) and the
+// comments; the labels, fragile flags, p_success and best_depth are not read.
 // Throws one line naming the file for anything else (another format, a
 // missing property or comment, a body of the wrong length).
 MapPlyData read_map_ply(const std::string& path);

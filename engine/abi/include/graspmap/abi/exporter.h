@@ -183,9 +183,24 @@ typedef struct gm_run_view {
   uint32_t metric_term_count;
   const char* const* metric_term_names;
   const double* grasp_metric_terms;
+  /* per map voxel and roll (voxel_count * rolls, voxel v roll k at v*rolls
+   * + k), 1 where the approach corridor held an occupied voxel and the
+   * score was set to 0 (present when struct_size covers it; NULL when no
+   * corridor was checked) */
+  const uint8_t* voxel_corridor_failed;
+  /* the surface voxels a candidate filter removed, never scored and not in
+   * the map's arrays above (present when struct_size covers them; 0 and
+   * NULL without filters): 3 ints and 3 normal components each, in voxel
+   * order, and the filters that removed each (GM_FILTERED_BY_* bits) */
+  size_t filtered_voxel_count;
+  const int32_t* filtered_voxels;
+  const double* filtered_normals;
+  const uint8_t* filtered_by;
 } gm_run_view;
 
 #define GM_NO_LABEL 0xffffffffu
+#define GM_FILTERED_BY_CONE 1u
+#define GM_FILTERED_BY_REACH 2u
 
 /* The bits of gm_run_view.terms_computed, one per term of gm_probes in field
  * order. The engine computes the region terms always, `collisions` when a

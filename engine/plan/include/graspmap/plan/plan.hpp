@@ -118,6 +118,10 @@ struct PreparedPlan {
   double nms_radius = 0;         // the request's, or W/2
   std::optional<Grid> fragile;   // with a fragile specification: its voxels (graspmap/fragile.hpp)
   FilterCounts filtered;         // candidates the request's filters removed before the sweep
+  // The voxels the filters removed (surface indices, ascending) and, for
+  // each, the filters that removed it (io::kFilteredByCone | kFilteredByReach).
+  std::vector<uint32_t> filtered_voxels;
+  std::vector<uint8_t> filtered_by;
   // The occupied voxels, from the read set that the grid consumes, when the
   // request keeps them (keep_voxels: a capture trial's collision geometry);
   // the mass properties are made of them either way.
