@@ -241,7 +241,9 @@ TEST(ApproachCorridor, MapPlyFlagsEachRollWhoseCorridorFailed) {
       const bool blocked = corridor_by_hand(g, L, f, occupied) > 0;
       const std::string roll = std::to_string(k);
       EXPECT_EQ(ply.columns.at("corridor_r" + roll)[v], blocked ? 1.0 : 0.0) << v << " roll " << k;
-      if (blocked) EXPECT_EQ(ply.columns.at("score_r" + roll)[v], 0.0) << v << " roll " << k;
+      if (blocked) {
+        EXPECT_EQ(ply.columns.at("score_r" + roll)[v], 0.0) << v << " roll " << k;
+      }
       failed += blocked, free += !blocked;
     }
   }
