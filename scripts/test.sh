@@ -5,7 +5,7 @@
 #   3. every libFuzzer target on its seed corpus (scripts/fuzz.sh): seed 1, at most
 #      3000 inputs and 6 s a target (nearly the same inputs on every machine; see
 #      tests/fuzz/README.md for why not exactly).
-# GRASPMAP_FUZZ_SECONDS sets the seconds per fuzz target (default 6: 12 targets, about a minute and a half in all);
+# GRASPMAP_FUZZ_SECONDS sets the seconds per fuzz target (default 6: 13 targets, about a minute and a half in all);
 # GRASPMAP_TEST_QUICK=1 runs step 1 only. The last line is the ctest summary
 # of step 1, repeated once steps 2 and 3 have passed.
 set -euo pipefail

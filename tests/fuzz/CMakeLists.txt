@@ -31,6 +31,7 @@ graspmap_fuzzer(fuzz_builtin_spec fuzz_builtin_spec.cpp)
 graspmap_fuzzer(fuzz_binvox fuzz_binvox.cpp)
 graspmap_fuzzer(fuzz_calibration fuzz_calibration.cpp)
 target_link_libraries(fuzz_calibration PRIVATE graspmap_plan)
+graspmap_fuzzer(fuzz_map_ply fuzz_map_ply.cpp)
 
 # Mesh files through assimp (the mesh reader's io/mesh library), one target
 # per format so that each corpus stays in its format.

@@ -19,6 +19,7 @@
 #include "graspmap/io/cloud.hpp"
 #include "graspmap/io/mesh.hpp"
 #include "graspmap/io/gripper_file.hpp"
+#include "graspmap/io/map_ply.hpp"
 #include "graspmap/io/octree_stream.hpp"
 #include "graspmap/io/octree_write.hpp"
 #include "graspmap/metric_set.hpp"
@@ -55,6 +56,18 @@ std::string ot_bytes(const octomap::OcTree& t) {
   std::stringstream s;
   EXPECT_TRUE(t.write(s));
   return s.str();
+}
+
+// The map.ply of a real plan of a small box (32 surface voxels, 2 rolls).
+std::string plan_map_ply(const std::vector<std::string>& options) {
+  test::ScratchDir out;
+  std::vector<std::string> args{"plan", "--target", "builtin:box:0.03x0.03x0.02", "--leaf", "0.01", "--rolls", "2",
+                                "--gripper", "simple", "--threads", "1", "--formats", "ply", "--quiet",
+                                "--out", out.str()};
+  args.insert(args.end(), options.begin(), options.end());
+  const test::CliResult r = test::run_cli(args);
+  EXPECT_EQ(r.status, 0) << r.err;
+  return test::slurp(out.str() + "/map.ply");
 }
 
 // target -> file name -> bytes
@@ -150,6 +163,9 @@ std::map<std::string, std::map<std::string, std::string>> seeds() {
       "\"00\"}], \"curves\": [{\"metric\": \"m\", \"gripper\": \"g\", \"trials\": 3, \"successes\": 2, \"steps\": "
       "[[0.1, 0.2, 0.5, 2, 1], [0.4, 0.6, 1.0, 1, 1]]}]}\n";
   s["fuzz_binvox"]["full.binvox"] = std::string("#binvox 1\ndim 3 3 3\ndata\n") + std::string("\x01\x1b", 2);
+  s["fuzz_map_ply"]["box.ply"] = plan_map_ply({});
+  s["fuzz_map_ply"]["corridor_reach.ply"] =
+      plan_map_ply({"--approach-clearance", "0.02", "--reach", "0", "0", "0", "0.02"});
   return s;
 }
 
@@ -186,6 +202,12 @@ void accept(const std::string& target, const std::string& name, const std::strin
     io::BinvoxInfo info;
     EXPECT_NO_THROW(info = io::read_binvox(name, bytes, sink));
     EXPECT_GT(info.occupied, 0u);
+  } else if (target == "fuzz_map_ply") {
+    test::ScratchDir dir;
+    std::ofstream(dir.str() + "/map.ply", std::ios::binary) << bytes;
+    io::MapPlyData m;
+    EXPECT_NO_THROW(m = io::read_map_ply(dir.str() + "/map.ply"));
+    EXPECT_GT(m.voxels.size(), 0u);
   } else if (target.rfind("fuzz_mesh_", 0) == 0) {
     const std::string path = test::temp_dir() + "/seed." + target.substr(10);
     std::ofstream(path, std::ios::binary) << bytes;
