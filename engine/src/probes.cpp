@@ -284,6 +284,11 @@ namespace {
 #else
 #define GM_HOT_CLONES
 #endif
+#if defined(__GNUC__) && !defined(__clang__)
+#define GM_HOT_FLATTEN __attribute__((flatten))
+#else
+#define GM_HOT_FLATTEN
+#endif
 
 template <class View>
 GM_HOT_CLONES void probe_boxes(const View& g, const BoxSet& bs, const Frame& f, gm_probes& out,
@@ -328,23 +333,26 @@ GM_HOT_CLONES uint64_t envelopes_free(const View& g, const ProbeSetup& setup, co
   return m;
 }
 
-// The jaw rays through the view's accessor, cloned likewise (floor and the
-// walk's arithmetic inline with SSE4.1 and later).
+// The jaw rays through the view's accessor, cloned likewise and flattened:
+// the walk and the surface lookup are compiled into each clone, so that the
+// walk's floor is an instruction (SSE4.1 and later), not a library call, and
+// the occupancy test is inline.
 template <class View>
-GM_HOT_CLONES void probe_rays_fast(const View& view, const Surface& s, const ProbeSetup& setup, const Frame& f, gm_probes& out, gm_ray* rays,
-                                   ProbeStats* stats) {
+GM_HOT_CLONES GM_HOT_FLATTEN void probe_rays_fast(const View& view, const SurfaceView& s, const ProbeSetup& setup, const Frame& f,
+                                   gm_probes& out, gm_ray* rays, ProbeStats* stats) {
   GridAccessor<View> acc(view);
+  const RaySet rs = setup.ray_set();
   if (stats) {
-    probe_rays(s, view, setup, f,
-               [&](int32_t i, int32_t j, int32_t k) {
-                 ++stats->ray_cells;
-                 return acc.occupied(i, j, k);
-               },
-               out, rays);
+    probe_rays_core(s, view.shape(), rs, f,
+                    [&](int32_t i, int32_t j, int32_t k) {
+                      ++stats->ray_cells;
+                      return acc.occupied(i, j, k);
+                    },
+                    out, rays);
     stats->surface_lookups += out.hits;
   } else {
-    probe_rays(s, view, setup, f, [&](int32_t i, int32_t j, int32_t k) { return acc.occupied(i, j, k); }, out,
-               rays);
+    probe_rays_core(s, view.shape(), rs, f, [&](int32_t i, int32_t j, int32_t k) { return acc.occupied(i, j, k); },
+                    out, rays);
   }
 }
 
@@ -379,7 +387,7 @@ bool probe_fast(const G& g, const Surface& s, const ProbeSetup& setup, const Fra
   } else if (!(tpl && probe_boxes_spans(view, tpl, opt.at, out, bp, stats))) {
     probe_boxes(view, setup.boxes, f, out, bp, stats, opt.free_body);
   }
-  if (setup.rays()) probe_rays_fast(view, s, setup, f, out, rays, stats);
+  if (setup.rays()) probe_rays_fast(view, surface_view(s), setup, f, out, rays, stats);
   return false;
 }
 
