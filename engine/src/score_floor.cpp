@@ -16,6 +16,7 @@ ScoreFloor::ScoreFloor(const std::vector<SelectedMetric>& metrics) {
     switch (m.gpu_formula) {
       case GM_GPU_THESIS_M1: needs_.push_back({true, p[0], p[1]}); break;
       case GM_GPU_THESIS_M2:
+      case GM_GPU_THESIS_M4:
       case GM_GPU_THESIS_M5: needs_.push_back({false, 0, p[0]}); break;
       case GM_GPU_THESIS_M3:
       case GM_GPU_THESIS_M6:
@@ -23,7 +24,7 @@ ScoreFloor::ScoreFloor(const std::vector<SelectedMetric>& metrics) {
         needs_.push_back({true, p[0], p[1]});
         needs_.push_back({false, 0, p[1]});
         break;
-      default: needs_.clear(); return;  // M4, or a formula the engine does not know
+      default: needs_.clear(); return;  // a formula the engine does not know
     }
   }
   active_ = true;

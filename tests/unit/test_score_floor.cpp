@@ -73,10 +73,7 @@ TEST(ScoreFloor, CapIsTheFirstCountThatSettlesEveryScore) {
 }
 
 TEST(ScoreFloor, OffWhereNoCountSettlesTheScore) {
-  // M4's score with f = 0 is +0 or -0 by its rays' sum: no floor. A
-  // metric without a thesis formula switches it off for the whole run.
-  EXPECT_FALSE(ScoreFloor(select_metrics(registry(), "4", {})).active());
-  EXPECT_FALSE(ScoreFloor(select_metrics(registry(), "1,4,7", {})).active());
+  // A metric without a thesis formula switches it off for the whole run.
   EXPECT_FALSE(ScoreFloor(std::vector<SelectedMetric>{}).active());
   std::vector<SelectedMetric> user = select_metrics(registry(), "1", {});
   user[0].gpu_formula = GM_GPU_NONE;
@@ -85,7 +82,22 @@ TEST(ScoreFloor, OffWhereNoCountSettlesTheScore) {
   // Penalty 0: collisions never settle anything (but no occupied voxel does).
   const ScoreFloor free_body(select_metrics(registry(), "1,7", {"penalty=0"}));
   EXPECT_EQ(free_body.cap(36, 25), ScoreFloor::kNone);
-  EXPECT_TRUE(ScoreFloor(select_metrics(registry(), "1,2,3,5,6,7", {})).active());
+  EXPECT_TRUE(ScoreFloor(select_metrics(registry(), "1,2,3,4,5,6,7", {})).active());
+}
+
+TEST(ScoreFloor, Metric4SettlesWhereTheCollisionFactorIsZero) {
+  // M4 alone needs f = 0 (penalty c >= total): with penalty 4, total 36
+  // needs 9 collisions, and a region of 0 voxels 1. With M1 also selected,
+  // the larger of the two caps.
+  const ScoreFloor m4(select_metrics(registry(), "4", {"penalty=4"}));
+  ASSERT_TRUE(m4.active());
+  EXPECT_EQ(m4.cap(36, 25), 9u);
+  EXPECT_EQ(m4.cap(36, 0), 9u);
+  EXPECT_EQ(m4.cap(0, 0), 1u);
+  const ScoreFloor m14(select_metrics(registry(), "1,4", {"penalty=4", "reward=2"}));
+  EXPECT_EQ(m14.cap(36, 25), 13u);  // M1: 2 * 25 - 4 c <= 0 from c = 13
+  EXPECT_EQ(m14.cap(36, 10), 9u);
+  EXPECT_EQ(ScoreFloor(select_metrics(registry(), "4", {"penalty=0"})).cap(36, 25), ScoreFloor::kNone);
 }
 
 // The sweep with the floor against the sweep with every term: the scores
@@ -115,8 +127,8 @@ TEST(ScoreFloor, SweepScoresAreTheBitsOfEveryTermCounted) {
     std::vector<uint32_t> voxels;
     for (uint32_t i = 0; i < t.surface.voxels.size(); i += (c.name[0] == 's' ? 5 : 1)) voxels.push_back(i);
     const std::vector<std::pair<std::string, std::vector<std::string>>> runs = {
-        {"1", {}}, {"2", {}}, {"3", {}}, {"5", {}}, {"6", {}}, {"7", {}}, {"1,5,7", {}},
-        {"1,7", {"penalty=25", "reward=1.5"}}};
+        {"1", {}}, {"2", {}}, {"3", {}}, {"4", {}}, {"5", {}}, {"6", {}}, {"7", {}}, {"1,5,7", {}},
+        {"1,7", {"penalty=25", "reward=1.5"}}, {"4,6", {"penalty=3", "zero_crossing=30"}}};
     for (const auto& [list, params] : runs) {
       const std::vector<SelectedMetric> metrics = select_metrics(registry(), list, params);
       SCOPED_TRACE(std::string(c.name) + ", metrics " + list + (params.empty() ? "" : ", " + params[0]));
@@ -144,13 +156,14 @@ TEST(ScoreFloor, SweepScoresAreTheBitsOfEveryTermCounted) {
         ASSERT_LE(a.collisions, b.collisions) << q;
         for (size_t m = 0; m < metrics.size(); ++m) ASSERT_EQ(exact.scores[m][q], 0.0) << q;
       }
-      EXPECT_GT(settled, exact.terms.size() / 10);
+      // A low penalty settles fewer candidates (4,6 with penalty 3: about 1 %).
+      EXPECT_GT(settled, exact.terms.size() / (list == std::string("4,6") ? 200 : 10));
       EXPECT_LT(settled, exact.terms.size());
     }
   }
 }
 
-TEST(ScoreFloor, Metric4RunsEveryTerm) {
+TEST(ScoreFloor, Metric4FlooredHoldsNoNegativeZero) {
   const double h = 0.0835 / 8;
   const Gripper g = gripper_preset("robotiq-2f85", h);
   PreparedTarget t =
@@ -161,13 +174,12 @@ TEST(ScoreFloor, Metric4RunsEveryTerm) {
   const ProbeSetup st = make_probe_setup(g, t.leaf, metric_needs(metrics));
   SweepOptions o;
   const SweepResult r = run_sweep(t.grid, t.surface, st, metrics, voxels, o);
-  EXPECT_TRUE(r.settled.empty());
   o.exact_terms = true;
   const SweepResult e = run_sweep(t.grid, t.surface, st, metrics, voxels, o);
-  for (size_t q = 0; q < e.terms.size(); ++q) ASSERT_TRUE(r.terms[q] == e.terms[q]);
+  ASSERT_EQ(r.settled.size(), e.terms.size());
   // With f = 0, M4's formula gives -0.0 or +0.0 by the sign of the rays'
-  // sum, which only the rays tell: the reason M4 has no floor. The host
-  // writes either as +0.0 (checked_scores), so the sweep holds no -0.0.
+  // sum; the host writes either as +0.0 (checked_scores), so a settled
+  // candidate's +0.0 from unwalked rays is the same bits.
   gm_ray rays[2] = {};
   rays[0].hit = rays[1].hit = 1;  // two hits without a normal: a sum of -2
   gm_probes p{};
@@ -178,10 +190,12 @@ TEST(ScoreFloor, Metric4RunsEveryTerm) {
   p.ray = rays;
   const double m4 = gm_m4(&p, 10, 45);
   EXPECT_TRUE(m4 == 0.0 && std::signbit(m4));
-  size_t zeros = 0;
-  for (double s : r.scores[0]) {
-    EXPECT_FALSE(s == 0.0 && std::signbit(s));
-    zeros += s == 0.0;
+  size_t settled = 0;
+  for (size_t q = 0; q < e.terms.size(); ++q) {
+    EXPECT_FALSE(r.scores[0][q] == 0.0 && std::signbit(r.scores[0][q]));
+    EXPECT_FALSE(e.scores[0][q] == 0.0 && std::signbit(e.scores[0][q]));
+    settled += r.settled[q];
   }
-  EXPECT_GT(zeros, 0u);
+  EXPECT_EQ(std::memcmp(r.scores[0].data(), e.scores[0].data(), e.scores[0].size() * 8), 0);
+  EXPECT_GT(settled, e.terms.size() / 10);
 }

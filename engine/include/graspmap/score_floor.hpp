@@ -13,10 +13,11 @@
 // (gm_metric.gpu_formula), whose score() the ABI says equals the
 // formula. M1 is +0 once gm_m1 is; M2 and M5 once the factor f is 0 (their
 // other factors are finite and non-negative); M3, M6 and M7 once both are
-// (M6's M4 may then be -0.0, and a*(+0) + (1-a)*(-0) is +0). M4 alone is
-// not floored: with f = 0 its score is +0 or -0 by the sign of its rays'
-// sum, which only the rays tell. A metric without a thesis formula (a
-// user's plugin) switches the floor off for the whole run.
+// (M6's M4 may then be -0.0, and a*(+0) + (1-a)*(-0) is +0). M4 once f is
+// 0: its formula then gives +0 or -0 by the sign of its rays' sum, and the
+// host stores either as +0 (checked_scores), as it does the +0 of a settled
+// candidate's unwalked rays. A metric without a thesis formula (a user's
+// plugin) switches the floor off for the whole run.
 #pragma once
 
 #include <cstdint>
