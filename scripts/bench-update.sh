@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Times `graspmap update` against a full `graspmap plan` of the same changed
-# target (whole process, median of 3 runs each) and checks that both wrote
+# target (whole process, CPU time, median of 3 runs each) and checks that both wrote
 # the same map.ply and grasps.json. Cases: the built-in satellite with a
 # 12 cm box added to its +x face and removed again, and the bunny scan
 # bun0.pcd merged with bun4.pcd (../shared/data/pcl).
@@ -42,15 +42,18 @@ f 4 5 8
 OBJ
 "$bin" voxelize "$work/part.obj" --leaf 0.01 -o "$work/part.bt" --quiet
 
-# median_seconds CMD...: the median wall time of three runs of CMD.
+# median_seconds CMD...: the median CPU time (user + sys) of three runs of
+# CMD, which other processes' load does not inflate the way it does wall time.
 median_seconds() {
   python3 - "$@" <<'PY'
-import subprocess, sys, time
+import os, subprocess, sys
 t = []
 for _ in range(3):
-    s = time.perf_counter()
-    subprocess.run(sys.argv[1:], check=True, stdout=subprocess.DEVNULL)
-    t.append(time.perf_counter() - s)
+    p = subprocess.Popen(sys.argv[1:], stdout=subprocess.DEVNULL)
+    _, status, use = os.wait4(p.pid, 0)
+    if status != 0:
+        sys.exit(f"{sys.argv[1]} failed")
+    t.append(use.ru_utime + use.ru_stime)
 print(f"{sorted(t)[1]:.3f}")
 PY
 }

@@ -56,7 +56,7 @@ int run_update(const RunOptions& o) {
   if (request.backend == PlanBackend::Mpi)
     throw std::runtime_error("--backend mpi is for plan: update runs in one process; use --backend cpu");
   const std::string path = o.from + "/" + io::kRunStateFile;
-  auto old = std::make_shared<const io::RunState>(io::read_run_state(path));
+  io::OpenedRunState old = io::open_run_state(path);
   start_run(o);
   std::optional<Calibration> cal;
   if (!o.calibration.empty()) cal = read_calibration(o.calibration);
@@ -65,7 +65,7 @@ int run_update(const RunOptions& o) {
   const PlanRequest q = request;
   UpdateResult u;
   try {
-    u = run_update(std::move(request), old, std::move(hooks));
+    u = run_update(std::move(request), std::move(old), std::move(hooks));
   } catch (const UpdateRefused& e) {
     throw std::runtime_error("update: " + path + ": " + e.what());
   }

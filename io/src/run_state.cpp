@@ -1,8 +1,9 @@
 #include "graspmap/io/run_state.hpp"
 
 #include <cstring>
-#include <fstream>
 #include <stdexcept>
+
+#include "graspmap/io/mapped_file.hpp"
 
 namespace graspmap::io {
 
@@ -10,9 +11,9 @@ namespace {
 
 constexpr char kMagic[8] = {'G', 'M', 'S', 'T', 'A', 'T', 'E', '\n'};
 
-uint64_t fnv1a(const std::string& bytes, size_t from) {
+uint64_t fnv1a(const char* bytes, size_t from, size_t size) {
   uint64_t h = 1469598103934665603ull;
-  for (size_t i = from; i < bytes.size(); ++i) {
+  for (size_t i = from; i < size; ++i) {
     h ^= uint8_t(bytes[i]);
     h *= 1099511628211ull;
   }
@@ -48,7 +49,8 @@ void put_double(std::string& out, double v) {
 // A reader over the payload that refuses to run past its end.
 class Cursor {
  public:
-  Cursor(const std::string& bytes, size_t at, const std::string& path) : b_(bytes), at_(at), path_(path) {}
+  Cursor(const char* bytes, size_t size, size_t at, const std::string& path)
+      : b_(bytes), size_(size), at_(at), path_(path) {}
   uint64_t u64() {
     need(8);
     uint64_t v = 0;
@@ -73,7 +75,7 @@ class Cursor {
   // A count of items each at least `min_bytes` long: bounded by what is left.
   uint64_t count(uint64_t min_bytes) {
     const uint64_t n = var();
-    if (n > (b_.size() - at_) / min_bytes) corrupt();
+    if (n > (size_ - at_) / min_bytes) corrupt();
     return n;
   }
   int32_t i32() {
@@ -88,7 +90,7 @@ class Cursor {
   }
   std::string text() {
     const uint64_t n = count(1);
-    std::string s = b_.substr(at_, size_t(n));
+    std::string s(b_ + at_, size_t(n));
     at_ += size_t(n);
     return s;
   }
@@ -102,7 +104,8 @@ class Cursor {
     need(1);
     return uint8_t(b_[at_++]);
   }
-  bool at_end() const { return at_ == b_.size(); }
+  bool at_end() const { return at_ == size_; }
+  size_t at() const { return at_; }
   [[noreturn]] void corrupt() const {
     throw std::runtime_error("state file '" + path_ +
                              "' is truncated or corrupt; rerun `graspmap plan --state` to write it again");
@@ -110,9 +113,10 @@ class Cursor {
 
  private:
   void need(size_t n) const {
-    if (b_.size() - at_ < n) corrupt();
+    if (size_ - at_ < n) corrupt();
   }
-  const std::string& b_;
+  const char* b_;
+  size_t size_;
   size_t at_;
   const std::string& path_;
 };
@@ -163,25 +167,44 @@ std::string encode_run_state(const RunState& s) {
       if (bits) put_u64(out, bits);
     }
   }
-  const uint64_t h = fnv1a(out, payload);
+  const uint64_t h = fnv1a(out.data(), payload, out.size());
   for (int b = 0; b < 8; ++b) out[checksum_at + size_t(b)] = char(uint8_t(h >> (8 * b)));
   return out;
 }
 
-RunState read_run_state(const std::string& path) {
-  std::ifstream f(path, std::ios::binary | std::ios::ate);
-  if (!f)
+namespace {
+
+// One record: its terms, settled flag and scores, as encode_run_state writes them.
+void decode_record(Cursor& in, bool settled, uint32_t metrics, ProbeTerms& t, uint8_t& flag, double* scores) {
+  for (uint32_t* field : {&t.region_total, &t.region_occupied, &t.collisions, &t.rays, &t.hits, &t.hits_left,
+                          &t.hits_right, &t.hits_with_normal})
+    *field = in.u32();
+  flag = settled ? in.byte() : 0;
+  for (uint32_t m = 0; m < metrics; ++m) {
+    uint64_t bits = in.byte() ? in.u64() : 0;
+    std::memcpy(&scores[m], &bits, sizeof bits);
+  }
+}
+
+}  // namespace
+
+struct RunStateOpener {
+  static OpenedRunState open(const std::string& path);
+};
+
+OpenedRunState RunStateOpener::open(const std::string& path) {
+  auto file = std::make_shared<const MappedFile>(path);
+  if (!file->ok())
     throw std::runtime_error("cannot open the state file '" + path +
                              "'; --from takes the folder of a `graspmap plan --state` run");
-  std::string bytes(size_t(f.tellg()), '\0');
-  f.seekg(0);
-  if (!f.read(bytes.data(), std::streamsize(bytes.size())))
-    throw std::runtime_error("cannot read the state file '" + path + "'");
-  if (bytes.size() < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
+  const char* bytes = file->data();
+  const size_t size = file->size();
+  if (size < sizeof kMagic || std::memcmp(bytes, kMagic, sizeof kMagic) != 0)
     throw std::runtime_error("'" + path + "' is not a graspmap state file; --from takes the folder of a "
                              "`graspmap plan --state` run");
-  Cursor head(bytes, sizeof kMagic, path);
-  RunState s;
+  Cursor head(bytes, size, sizeof kMagic, path);
+  OpenedRunState o;
+  RunState& s = o.head;
   s.version = head.u32();
   if (s.version != kRunStateVersion)
     throw std::runtime_error("state file '" + path + "' has version " + std::to_string(s.version) +
@@ -189,8 +212,8 @@ RunState read_run_state(const std::string& path) {
                              ": rerun `graspmap plan --state` with this graspmap");
   const uint64_t checksum = head.u64();
   const size_t payload = sizeof kMagic + 1 + 8;  // the version takes one byte while it is below 128
-  if (fnv1a(bytes, payload) != checksum) head.corrupt();
-  Cursor in(bytes, payload, path);
+  if (fnv1a(bytes, payload, size) != checksum) head.corrupt();
+  Cursor in(bytes, size, payload, path);
   const uint64_t options = in.count(2);
   for (uint64_t o = 0; o < options; ++o) {
     std::string k = in.text();
@@ -226,23 +249,56 @@ RunState read_run_state(const std::string& path) {
     scored += s.candidate[v] != 0;
   }
   const uint64_t candidates = scored * s.rolls;
-  if (s.rolls == 0 || candidates > bytes.size()) in.corrupt();  // each candidate takes at least 8 bytes
-  s.terms.resize(size_t(candidates));
-  if (settled) s.settled.resize(size_t(candidates));
-  s.scores.assign(s.metrics, std::vector<double>(size_t(candidates)));
-  for (uint64_t c = 0; c < candidates; ++c) {
-    ProbeTerms& t = s.terms[size_t(c)];
-    for (uint32_t* field : {&t.region_total, &t.region_occupied, &t.collisions, &t.rays, &t.hits, &t.hits_left,
-                            &t.hits_right, &t.hits_with_normal})
-      *field = in.u32();
-    if (settled) s.settled[size_t(c)] = in.byte();
-    for (std::vector<double>& m : s.scores) {
-      uint64_t bits = in.byte() ? in.u64() : 0;
-      std::memcpy(&m[size_t(c)], &bits, sizeof bits);
-    }
+  if (s.rolls == 0 || candidates > size) in.corrupt();  // each candidate takes at least 8 bytes
+  StateRecords& r = o.records;
+  r.file_ = std::move(file);
+  r.path_ = path;
+  r.at_ = in.at();
+  r.count_ = candidates;
+  r.metrics_ = s.metrics;
+  r.settled_ = settled;
+  return o;
+}
+
+void StateRecords::read(ProbeTerms& terms, uint8_t& settled, double* scores) {
+  Cursor in(file_->data(), file_->size(), at_, path_);
+  if (next_ >= count_) in.corrupt();
+  decode_record(in, settled_, metrics_, terms, settled, scores);
+  at_ = in.at();
+  ++next_;
+}
+
+void StateRecords::skip() {
+  ProbeTerms t;
+  uint8_t flag;
+  scratch_.resize(metrics_);
+  read(t, flag, scratch_.data());
+}
+
+void StateRecords::check_end() const {
+  Cursor in(file_->data(), file_->size(), at_, path_);
+  if (next_ != count_ || !in.at_end()) in.corrupt();
+}
+
+OpenedRunState open_run_state(const std::string& path) { return RunStateOpener::open(path); }
+
+RunState read_run_state(const std::string& path) {
+  OpenedRunState o = open_run_state(path);
+  RunState& s = o.head;
+  StateRecords& in = o.records;
+  const size_t n = size_t(in.size());
+  s.terms.resize(n);
+  if (in.has_settled()) s.settled.resize(n);
+  s.scores.assign(s.metrics, std::vector<double>(n));
+  std::vector<double> scores(s.metrics);
+  for (size_t c = 0; c < n; ++c) {
+    uint8_t flag;
+    in.read(s.terms[c], flag, scores.data());
+    if (!s.settled.empty()) s.settled[c] = flag;
+    for (uint32_t m = 0; m < s.metrics; ++m) s.scores[m][c] = scores[m];
   }
-  if (!in.at_end()) in.corrupt();
-  return s;
+  in.check_end();
+  return std::move(s);
 }
 
 }  // namespace graspmap::io

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstring>
 #include <exception>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -42,11 +43,19 @@ inline void check_view(const gm_run_view* v) {
 }
 
 // One whole file through the sink.
-inline void write_output(const gm_output_sink* out, const std::string& name, const std::string& bytes) {
+// Opens output `name`; `write(data, size)` then appends to it.
+inline std::function<void(const char*, size_t)> open_output(const gm_output_sink* out, const std::string& name) {
   char err[512] = {0};
   int f = out->open(out->host, name.c_str(), err, sizeof err);
   if (f < 0) throw std::runtime_error(err);
-  if (out->write(out->host, f, bytes.data(), bytes.size(), err, sizeof err) != GM_OK) throw std::runtime_error(err);
+  return [out, f](const char* data, size_t size) {
+    char e[512] = {0};
+    if (out->write(out->host, f, data, size, e, sizeof e) != GM_OK) throw std::runtime_error(e);
+  };
+}
+
+inline void write_output(const gm_output_sink* out, const std::string& name, const std::string& bytes) {
+  open_output(out, name)(bytes.data(), bytes.size());
 }
 
 // Shortest decimal form that reads back to the same double.
@@ -180,25 +189,25 @@ inline bool has_depths(const gm_run_view* v) {
          v->depths && v->voxel_best_depth && v->grasp_standoff;
 }
 
-inline io::MapPlyData map_of(const gm_run_view* v) {
-  io::MapPlyData d;
+// The view's map as the map.ply writer reads it, pointing into the view.
+inline io::MapPlyView map_view_of(const gm_run_view* v) {
+  io::MapPlyView d;
   d.leaf = v->leaf;
   d.rolls = v->rolls;
-  for (size_t i = 0; i < v->voxel_count; ++i) {
-    d.voxels.push_back({v->voxels[3 * i], v->voxels[3 * i + 1], v->voxels[3 * i + 2]});
-    d.normals.push_back(vec_of(v->normals + 3 * i));
-  }
-  d.value.assign(v->value, v->value + v->voxel_count);
-  d.best_roll.assign(v->best_roll, v->best_roll + v->voxel_count);
-  d.roll_scores.assign(v->roll_scores, v->roll_scores + v->voxel_count * v->rolls);
+  d.count = v->voxel_count;
+  d.voxels = v->voxels;
+  d.normals = v->normals;
+  d.value = v->value;
+  d.best_roll = v->best_roll;
+  d.roll_scores = v->roll_scores;
   for (size_t i = 0; i < v->property_count; ++i) d.comments.push_back({v->properties[i].key, v->properties[i].value});
   if (has_labels(v)) {
     d.label_names.assign(v->label_names, v->label_names + v->label_count);
-    d.label.assign(v->voxel_label, v->voxel_label + v->voxel_count);
+    d.label = v->voxel_label;
   }
-  if (const uint8_t* f = voxel_fragile(v)) d.fragile.assign(f, f + v->voxel_count);
-  if (has_p_success(v)) d.p_success.assign(v->p_success, v->p_success + v->voxel_count);
-  if (has_depths(v)) d.best_depth.assign(v->voxel_best_depth, v->voxel_best_depth + v->voxel_count);
+  d.fragile = voxel_fragile(v);
+  if (has_p_success(v)) d.p_success = v->p_success;
+  if (has_depths(v)) d.best_depth = v->voxel_best_depth;
   return d;
 }
 

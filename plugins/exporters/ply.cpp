@@ -5,7 +5,7 @@ namespace {
 int export_ply(const gm_run_view* v, const gm_output_sink* out, char* err, size_t err_len) {
   return graspmap::exporters::guarded("ply exporter", err, err_len, [&] {
     graspmap::exporters::check_view(v);
-    graspmap::exporters::write_output(out, "map.ply", graspmap::io::encode_map_ply(graspmap::exporters::map_of(v)));
+    graspmap::io::write_map_ply(graspmap::exporters::map_view_of(v), graspmap::exporters::open_output(out, "map.ply"));
   });
 }
 }  // namespace

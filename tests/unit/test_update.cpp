@@ -303,3 +303,53 @@ TEST(Update, StateFileRoundTrips) {
     EXPECT_THROW(io::read_run_state(p), std::runtime_error) << cut;
   }
 }
+
+TEST(Update, StateRecordsReadInOrderWithSkipsAndRefuseRunningPastTheEnd) {
+  io::RunState s;
+  s.options = {{"leaf", "0.01"}};
+  s.leaf = 0.01;
+  s.rolls = 3;
+  s.metrics = 2;
+  for (int32_t v = 0; v < 5; ++v) {
+    s.voxels.push_back({v, 0, 0});
+    s.normals.push_back({0, 0, 1});
+    s.candidate.push_back(v != 2);  // four candidates, 12 records
+  }
+  for (uint32_t c = 0; c < 12; ++c) {
+    ProbeTerms t;
+    t.region_total = 1000 + c, t.hits = c * c, t.hits_with_normal = c % 3;
+    s.terms.push_back(t);
+    s.settled.push_back(uint8_t(c % 2));
+    if (c == 0) s.scores.assign(2, {});
+    s.scores[0].push_back(c % 4 ? 0.1 * c : 0.0);
+    s.scores[1].push_back(1.0 / (1 + c));
+  }
+  test::ScratchDir dir;
+  const std::string path = dir.write("s.gmstate", io::encode_run_state(s));
+  io::OpenedRunState o = io::open_run_state(path);
+  EXPECT_TRUE(o.head.terms.empty() && o.head.scores.empty());
+  EXPECT_EQ(o.head.voxels, s.voxels);
+  ASSERT_EQ(o.records.size(), 12u);
+  // Read every third record, step over the others.
+  for (uint32_t c = 0; c < 12; ++c) {
+    if (c % 3) {
+      o.records.skip();
+      continue;
+    }
+    ProbeTerms t;
+    uint8_t flag = 9;
+    double scores[2];
+    o.records.read(t, flag, scores);
+    EXPECT_EQ(t, s.terms[c]) << c;
+    EXPECT_EQ(flag, s.settled[c]) << c;
+    EXPECT_EQ(scores[0], s.scores[0][c]) << c;
+    EXPECT_EQ(scores[1], s.scores[1][c]) << c;
+  }
+  EXPECT_EQ(o.records.position(), 12u);
+  EXPECT_NO_THROW(o.records.check_end());
+  EXPECT_THROW(o.records.skip(), std::runtime_error);
+  // Stopped short, the records are not all accounted for.
+  io::OpenedRunState p = io::open_run_state(path);
+  p.records.skip();
+  EXPECT_THROW(p.records.check_end(), std::runtime_error);
+}

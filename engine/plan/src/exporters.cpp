@@ -72,8 +72,6 @@ struct ViewStorage {
   std::vector<gm_named_value> normal_params, metric_params;
   std::vector<std::string> normal_names;
   std::vector<gm_box3> body;
-  std::vector<int32_t> voxels;
-  std::vector<double> normals;
   std::vector<gm_grasp_view> grasps;
   std::vector<gm_option> props;
   std::vector<const char*> label_names;
@@ -195,10 +193,8 @@ void build_view(ViewStorage& st, const io::GraspsDocument& d, const io::MapPlyDa
   v.top_k = d.top_k;
   v.candidates_evaluated = d.candidates;
   v.voxel_count = m.voxels.size();
-  for (const Index3& x : m.voxels) st.voxels.insert(st.voxels.end(), {x.i, x.j, x.k});
-  for (const Vec3& n : m.normals) st.normals.insert(st.normals.end(), {n.x, n.y, n.z});
-  v.voxels = st.voxels.data();
-  v.normals = st.normals.data();
+  v.voxels = io::voxel_triples(m.voxels);
+  v.normals = io::normal_triples(m.normals);
   v.value = m.value.data();
   v.best_roll = m.best_roll.data();
   v.roll_scores = m.roll_scores.data();

@@ -130,6 +130,8 @@ MapPlyData map_document(const PlanResult& result, const PlanRequest& q, size_t m
   MapPlyData d;
   d.leaf = job.target.leaf;
   d.rolls = r.rolls;
+  d.voxels.reserve(r.voxels.size());
+  d.normals.reserve(r.voxels.size());
   for (uint32_t si : r.voxels) {
     d.voxels.push_back(job.target.surface.voxels[si]);
     d.normals.push_back(job.target.surface.normals[si]);

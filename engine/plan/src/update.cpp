@@ -42,7 +42,6 @@ void check_state(const io::RunState& old, const std::vector<std::pair<std::strin
       throw UpdateRefused("the state was made with " + key + " " + was + ", this update has " + is +
                           ": give the plan's options, or run a full plan");
   }
-  if (old.metrics != 0 && old.scores.size() != old.metrics) throw UpdateRefused("the state's scores are incomplete");
 }
 
 }  // namespace
@@ -116,11 +115,13 @@ io::RunState run_state_of(const PlanResult& r, const PlanRequest& q) {
   return s;
 }
 
-UpdateResult run_update(PlanRequest request, std::shared_ptr<const io::RunState> earlier, PlanHooks hooks) {
+UpdateResult run_update(PlanRequest request, io::OpenedRunState earlier, PlanHooks hooks) {
   check_state_request(request);
   if (request.backend == PlanBackend::Mpi) throw UpdateRefused("--backend mpi is for plan: update runs in one process");
-  const io::RunState& old = *earlier;
-  request.earlier = std::move(earlier);
+  auto head = std::make_shared<const io::RunState>(std::move(earlier.head));
+  const io::RunState& old = *head;
+  io::StateRecords& records = earlier.records;
+  request.earlier = std::move(head);
   const PlanRequest q = request;
   const std::atomic<bool>* cancel = hooks.cancel;
   Planner planner(std::move(request), std::move(hooks));
@@ -157,22 +158,32 @@ UpdateResult run_update(PlanRequest request, std::shared_ptr<const io::RunState>
   all.rolls = R;
   all.terms.resize(size_t(p.candidates.size()) * R);
   all.scores.assign(p.metrics.size(), std::vector<double>(all.terms.size()));
-  const bool settled = !part.settled.empty() || !old.settled.empty();
+  const bool settled = !part.settled.empty() || records.has_settled();
   if (settled) all.settled.assign(all.terms.size(), 0);
+  std::vector<double> scores(all.scores.size());
   size_t next = 0;  // in `again`, which is in candidate order
   for (size_t c = 0; c < p.candidates.size(); ++c) {
     const bool fresh = touched[c] || was[c] < 0;
+    // The state's records are in candidate order, as `was` is.
+    while (!fresh && records.position() < uint64_t(was[c]) * R) records.skip();
     for (uint32_t k = 0; k < R; ++k) {
       const size_t to = c * R + k;
-      const size_t from = (fresh ? next : size_t(was[c])) * R + k;
-      all.terms[to] = fresh ? part.terms[from] : old.terms[from];
-      const std::vector<uint8_t>& flags = fresh ? part.settled : old.settled;
-      if (settled && !flags.empty()) all.settled[to] = flags[from];
-      for (size_t m = 0; m < all.scores.size(); ++m)
-        all.scores[m][to] = fresh ? part.scores[m][from] : old.scores[m][from];
+      if (fresh) {
+        const size_t from = next * R + k;
+        all.terms[to] = part.terms[from];
+        if (!part.settled.empty()) all.settled[to] = part.settled[from];
+        for (size_t m = 0; m < all.scores.size(); ++m) all.scores[m][to] = part.scores[m][from];
+      } else {
+        uint8_t flag;
+        records.read(all.terms[to], flag, scores.data());
+        if (settled) all.settled[to] = flag;
+        for (size_t m = 0; m < all.scores.size(); ++m) all.scores[m][to] = scores[m];
+      }
     }
     next += fresh;
   }
+  while (records.position() < records.size()) records.skip();
+  records.check_end();
   all.threads = part.threads;
   all.seconds = part.seconds;
   all.seconds_setup = part.seconds_setup;

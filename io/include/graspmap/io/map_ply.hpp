@@ -7,7 +7,10 @@
 // comments "graspmap key=value".
 #pragma once
 
+#include <cstdint>
+#include <functional>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -44,6 +47,40 @@ struct MapPlyData {
 // The colour of a fragile voxel in the map and the pictures: a neutral grey,
 // outside viridis.
 constexpr uint8_t kFragileGrey = 128;
+
+// A map.ply's arrays where they already are (no copy): what the writer
+// reads. Per voxel: voxels i j k, normals x y z; an optional array is null
+// where the property is not written (label_names empty: no labels).
+struct MapPlyView {
+  double leaf = 0;
+  uint32_t rolls = 0;
+  size_t count = 0;
+  const int32_t* voxels = nullptr;
+  const double* normals = nullptr;
+  const double* value = nullptr;
+  const uint8_t* best_roll = nullptr;
+  const double* roll_scores = nullptr;  // count * rolls
+  std::vector<std::pair<std::string, std::string>> comments;
+  std::vector<std::string> label_names;
+  const uint32_t* label = nullptr;
+  const uint8_t* fragile = nullptr;
+  const double* p_success = nullptr;
+  const double* best_depth = nullptr;
+};
+
+// Voxels and normals as the int32 and double triples a view (and the
+// exporters' gm_run_view) passes: the same memory, not a copy.
+static_assert(sizeof(Index3) == 3 * sizeof(int32_t) && std::is_standard_layout_v<Index3>);
+static_assert(sizeof(Vec3) == 3 * sizeof(double) && std::is_standard_layout_v<Vec3>);
+inline const int32_t* voxel_triples(const std::vector<Index3>& v) { return reinterpret_cast<const int32_t*>(v.data()); }
+inline const double* normal_triples(const std::vector<Vec3>& n) { return reinterpret_cast<const double*>(n.data()); }
+
+// The view of `d`; throws std::logic_error when its arrays' sizes disagree.
+MapPlyView view_of(const MapPlyData& d);
+
+// Writes the map.ply of `d` through `put`, header first, in pieces of at
+// most a few hundred KiB, so that a large map is never held whole.
+void write_map_ply(const MapPlyView& d, const std::function<void(const char*, size_t)>& put);
 
 std::string encode_map_ply(const MapPlyData& d);
 void write_map_ply(const std::string& path, const MapPlyData& d);

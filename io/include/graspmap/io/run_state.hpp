@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -40,11 +41,53 @@ struct RunState {
   std::vector<std::vector<double>> scores;  // per metric, same indexing
 };
 
+class MappedFile;
+
+// The per-candidate records of a state file (candidate * rolls + roll, in
+// order), decoded one at a time: an update decodes the ones it reuses
+// straight into its result and steps over the others, so that the state's
+// terms and scores are never held as a second copy.
+class StateRecords {
+ public:
+  uint64_t size() const { return count_; }
+  uint64_t position() const { return next_; }
+  bool has_settled() const { return settled_; }
+  // The next record: its terms, its settled flag (0 where the state keeps
+  // none) and one score per metric, scores[0, metrics).
+  void read(ProbeTerms& terms, uint8_t& settled, double* scores);
+  // Steps over the next record.
+  void skip();
+  // Throws (truncated or corrupt) unless every record was read or skipped
+  // and the file ends with the last.
+  void check_end() const;
+
+ private:
+  friend struct RunStateOpener;
+  std::shared_ptr<const MappedFile> file_;
+  std::string path_;
+  size_t at_ = 0;
+  uint64_t count_ = 0, next_ = 0;
+  uint32_t metrics_ = 0;
+  bool settled_ = false;
+  std::vector<double> scratch_;  // skip()'s scores
+};
+
+// A state file opened: everything up to the records decoded into `head`
+// (its terms, settled and scores left empty), the records to read in order.
+struct OpenedRunState {
+  RunState head;
+  StateRecords records;
+};
+
 // The bytes of a state file.
 std::string encode_run_state(const RunState& s);
 
-// Reads a state file; throws std::runtime_error with one line naming `path`
-// (missing, not a state file, an unknown version, truncated or corrupt).
+// Opens a state file; throws std::runtime_error with one line naming `path`
+// (missing, not a state file, an unknown version, a checksum that does not
+// match, truncated or corrupt).
+OpenedRunState open_run_state(const std::string& path);
+
+// Reads a state file whole (open_run_state, then every record); throws as it does.
 RunState read_run_state(const std::string& path);
 
 }  // namespace graspmap::io

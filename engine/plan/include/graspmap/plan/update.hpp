@@ -46,9 +46,10 @@ struct UpdateResult {
 
 // Prepares the request's target (the normals no changed voxel reaches
 // taken from `earlier`), finds the candidates a changed voxel can reach,
-// scores them and takes every other one from `earlier`. Throws
-// UpdateRefused when `earlier` does not match the request's score options, or
-// for a request check_state_request refuses or the mpi backend.
-UpdateResult run_update(PlanRequest request, std::shared_ptr<const io::RunState> earlier, PlanHooks hooks = {});
+// scores them and takes every other one from `earlier`'s records, decoded
+// straight into the result. Throws UpdateRefused when `earlier` does not
+// match the request's score options, or for a request check_state_request
+// refuses or the mpi backend; std::runtime_error for corrupt records.
+UpdateResult run_update(PlanRequest request, io::OpenedRunState earlier, PlanHooks hooks = {});
 
 }  // namespace graspmap
