@@ -11,12 +11,33 @@ namespace {
 
 constexpr char kMagic[8] = {'G', 'M', 'S', 'T', 'A', 'T', 'E', '\n'};
 
-uint64_t fnv1a(const char* bytes, size_t from, size_t size) {
-  uint64_t h = 1469598103934665603ull;
-  for (size_t i = from; i < size; ++i) {
-    h ^= uint8_t(bytes[i]);
-    h *= 1099511628211ull;
-  }
+// The payload's checksum (outputs.md, state.gmstate): four lanes over its
+// 64-bit little-endian words, so that the multiplications of a large state
+// overlap rather than wait on each other byte by byte; then FNV-1a over
+// the lanes' bytes.
+uint64_t checksum_of(const char* bytes, size_t from, size_t size) {
+  constexpr uint64_t kBasis = 1469598103934665603ull, kPrime = 1099511628211ull;
+  uint64_t lane[4] = {kBasis, kBasis, kBasis, kBasis};
+  const auto mix = [](uint64_t h, uint64_t w) {
+    h = (h ^ w) * kPrime;
+    return h ^ (h >> 29);
+  };
+  const auto word = [&](size_t at) {  // zero past the end
+    uint64_t w = 0;
+    for (size_t b = 0; b < 8 && at + b < size; ++b) w |= uint64_t(uint8_t(bytes[at + b])) << (8 * b);
+    return w;
+  };
+  size_t at = from;
+  for (; size - at >= 32; at += 32)
+    for (int l = 0; l < 4; ++l) {
+      uint64_t w;
+      std::memcpy(&w, bytes + at + 8 * size_t(l), 8);  // x86-64 and aarch64 are little-endian
+      lane[l] = mix(lane[l], w);
+    }
+  for (int l = 0; at < size; ++l, at += 8) lane[l] = mix(lane[l], word(at));
+  uint64_t h = kBasis;
+  for (uint64_t x : lane)
+    for (int b = 0; b < 8; ++b) h = (h ^ uint8_t(x >> (8 * b))) * kPrime;
   return h;
 }
 
@@ -167,7 +188,7 @@ std::string encode_run_state(const RunState& s) {
       if (bits) put_u64(out, bits);
     }
   }
-  const uint64_t h = fnv1a(out.data(), payload, out.size());
+  const uint64_t h = checksum_of(out.data(), payload, out.size());
   for (int b = 0; b < 8; ++b) out[checksum_at + size_t(b)] = char(uint8_t(h >> (8 * b)));
   return out;
 }
@@ -212,7 +233,7 @@ OpenedRunState RunStateOpener::open(const std::string& path) {
                              ": rerun `graspmap plan --state` with this graspmap");
   const uint64_t checksum = head.u64();
   const size_t payload = sizeof kMagic + 1 + 8;  // the version takes one byte while it is below 128
-  if (fnv1a(bytes, payload, size) != checksum) head.corrupt();
+  if (checksum_of(bytes, payload, size) != checksum) head.corrupt();
   Cursor in(bytes, size, payload, path);
   const uint64_t options = in.count(2);
   for (uint64_t o = 0; o < options; ++o) {

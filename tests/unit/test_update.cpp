@@ -352,4 +352,14 @@ TEST(Update, StateRecordsReadInOrderWithSkipsAndRefuseRunningPastTheEnd) {
   io::OpenedRunState p = io::open_run_state(path);
   p.records.skip();
   EXPECT_THROW(p.records.check_end(), std::runtime_error);
+  // Any one bit flipped after the checksum, in the four lanes' words or the
+  // padded last one, is caught before anything is decoded.
+  const std::string bytes = io::encode_run_state(s);
+  ASSERT_GT(bytes.size(), 17u + 64u);
+  for (size_t at = 17; at < bytes.size(); ++at)
+    for (int bit : {0, 7}) {
+      std::string flipped = bytes;
+      flipped[at] = char(uint8_t(flipped[at]) ^ (1u << bit));
+      EXPECT_THROW(io::open_run_state(dir.write("f.gmstate", flipped)), std::runtime_error) << at << " " << bit;
+    }
 }

@@ -156,10 +156,14 @@ UpdateResult run_update(PlanRequest request, io::OpenedRunState earlier, PlanHoo
   SweepResult all;
   all.voxels = p.candidates;
   all.rolls = R;
-  all.terms.resize(size_t(p.candidates.size()) * R);
-  all.scores.assign(p.metrics.size(), std::vector<double>(all.terms.size()));
+  // Appended in candidate order rather than sized first: each array's
+  // pages are touched once, by the values themselves.
+  const size_t n = size_t(p.candidates.size()) * R;
+  all.terms.reserve(n);
+  all.scores.resize(p.metrics.size());
+  for (std::vector<double>& m : all.scores) m.reserve(n);
   const bool settled = !part.settled.empty() || records.has_settled();
-  if (settled) all.settled.assign(all.terms.size(), 0);
+  if (settled) all.settled.reserve(n);
   std::vector<double> scores(all.scores.size());
   size_t next = 0;  // in `again`, which is in candidate order
   for (size_t c = 0; c < p.candidates.size(); ++c) {
@@ -167,17 +171,16 @@ UpdateResult run_update(PlanRequest request, io::OpenedRunState earlier, PlanHoo
     // The state's records are in candidate order, as `was` is.
     while (!fresh && records.position() < uint64_t(was[c]) * R) records.skip();
     for (uint32_t k = 0; k < R; ++k) {
-      const size_t to = c * R + k;
       if (fresh) {
         const size_t from = next * R + k;
-        all.terms[to] = part.terms[from];
-        if (!part.settled.empty()) all.settled[to] = part.settled[from];
-        for (size_t m = 0; m < all.scores.size(); ++m) all.scores[m][to] = part.scores[m][from];
+        all.terms.push_back(part.terms[from]);
+        if (settled) all.settled.push_back(part.settled.empty() ? 0 : part.settled[from]);
+        for (size_t m = 0; m < all.scores.size(); ++m) all.scores[m].push_back(part.scores[m][from]);
       } else {
         uint8_t flag;
-        records.read(all.terms[to], flag, scores.data());
-        if (settled) all.settled[to] = flag;
-        for (size_t m = 0; m < all.scores.size(); ++m) all.scores[m][to] = scores[m];
+        records.read(all.terms.emplace_back(), flag, scores.data());
+        if (settled) all.settled.push_back(flag);
+        for (size_t m = 0; m < all.scores.size(); ++m) all.scores[m].push_back(scores[m]);
       }
     }
     next += fresh;

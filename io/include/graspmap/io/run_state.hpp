@@ -18,7 +18,7 @@
 namespace graspmap::io {
 
 // The version this graspmap writes and the only one it reads.
-constexpr uint32_t kRunStateVersion = 1;
+constexpr uint32_t kRunStateVersion = 2;
 
 // The file's name inside a run's output folder.
 constexpr const char* kRunStateFile = "state.gmstate";
