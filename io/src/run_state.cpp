@@ -16,7 +16,7 @@ constexpr char kMagic[8] = {'G', 'M', 'S', 'T', 'A', 'T', 'E', '\n'};
 // overlap rather than wait on each other byte by byte; then FNV-1a over
 // the lanes' bytes.
 uint64_t checksum_of(const char* bytes, size_t from, size_t size) {
-  constexpr uint64_t kBasis = 1469598103934665603ull, kPrime = 1099511628211ull;
+  constexpr uint64_t kBasis = 14695981039346656037ull, kPrime = 1099511628211ull;
   uint64_t lane[4] = {kBasis, kBasis, kBasis, kBasis};
   const auto mix = [](uint64_t h, uint64_t w) {
     h = (h ^ w) * kPrime;
