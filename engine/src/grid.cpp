@@ -10,11 +10,19 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "graspmap/huge_page_allocator.hpp"
+
 namespace graspmap {
 
 OccupancyGrid::OccupancyGrid(double leaf, const GridShape& shape)
     : leaf_(leaf), shape_(shape), wpr_(shape.words_per_row()) {
-  words_.assign(size_t(wpr_ * shape.rows()), 0u);
+  // Huge pages asked for before the words' first touch, where the block
+  // holds whole ones (huge_page_allocator.hpp: a small page's first touch
+  // is what building a grid costs most on this project's virtual machines).
+  const size_t n = size_t(wpr_ * shape.rows());
+  words_.reserve(n);
+  if (n * sizeof(uint64_t) >= huge_pages::kHuge) huge_pages::advise(words_.data(), n * sizeof(uint64_t));
+  words_.assign(n, 0u);
 }
 
 void OccupancyGrid::set_span(int32_t i0, int32_t i1, int32_t j, int32_t k) {
