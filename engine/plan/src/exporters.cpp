@@ -72,8 +72,6 @@ struct ViewStorage {
   std::vector<gm_named_value> normal_params, metric_params;
   std::vector<std::string> normal_names;
   std::vector<gm_box3> body;
-  std::vector<int32_t> voxels;
-  std::vector<double> normals;
   std::vector<gm_grasp_view> grasps;
   std::vector<gm_option> props;
   std::vector<const char*> label_names;
@@ -85,8 +83,6 @@ struct ViewStorage {
   std::vector<uint32_t> grasp_corridor;
   std::vector<const char*> metric_term_names;
   std::vector<double> grasp_metric_terms;
-  std::vector<int32_t> filtered_voxels;
-  std::vector<double> filtered_normals;
 };
 
 void put_corridor_and_filters(ViewStorage& st, const io::GraspsDocument& d) {
@@ -113,11 +109,9 @@ void put_corridor_and_filters(ViewStorage& st, const io::GraspsDocument& d) {
 void put_map_corridor_and_filtered(ViewStorage& st, const io::MapPlyData& m) {
   gm_run_view& v = st.v;
   v.voxel_corridor_failed = m.corridor_failed.empty() ? nullptr : m.corridor_failed.data();
-  for (const Index3& x : m.filtered_voxels) st.filtered_voxels.insert(st.filtered_voxels.end(), {x.i, x.j, x.k});
-  for (const Vec3& n : m.filtered_normals) st.filtered_normals.insert(st.filtered_normals.end(), {n.x, n.y, n.z});
   v.filtered_voxel_count = m.filtered_voxels.size();
-  v.filtered_voxels = st.filtered_voxels.empty() ? nullptr : st.filtered_voxels.data();
-  v.filtered_normals = st.filtered_normals.empty() ? nullptr : st.filtered_normals.data();
+  v.filtered_voxels = m.filtered_voxels.empty() ? nullptr : io::voxel_triples(m.filtered_voxels);
+  v.filtered_normals = m.filtered_normals.empty() ? nullptr : io::normal_triples(m.filtered_normals);
   v.filtered_by = m.filtered_by.empty() ? nullptr : m.filtered_by.data();
 }
 
@@ -209,12 +203,8 @@ void build_view(ViewStorage& st, const io::GraspsDocument& d, const io::MapPlyDa
   v.top_k = d.top_k;
   v.candidates_evaluated = d.candidates;
   v.voxel_count = m.voxels.size();
-  st.voxels.reserve(3 * m.voxels.size());
-  st.normals.reserve(3 * m.normals.size());
-  for (const Index3& x : m.voxels) st.voxels.insert(st.voxels.end(), {x.i, x.j, x.k});
-  for (const Vec3& n : m.normals) st.normals.insert(st.normals.end(), {n.x, n.y, n.z});
-  v.voxels = st.voxels.data();
-  v.normals = st.normals.data();
+  v.voxels = io::voxel_triples(m.voxels);
+  v.normals = io::normal_triples(m.normals);
   v.value = m.value.data();
   v.best_roll = m.best_roll.data();
   v.roll_scores = m.roll_scores.data();
