@@ -1,8 +1,11 @@
 // Micro-benchmarks of the hot operations: a row-span popcount, the region and
 // body counts of one posed box, one jaw-ray walk, one whole candidate per
 // metric family, with and without the score floor and span templates, and
-// the build of one span template, and the first touch of fresh memory. Run: ./build/bench/graspmap_micro (Google Benchmark flags apply).
+// the build of one span template, the first touch of fresh memory, and the
+// target's preparation: the surface extraction and the normals of every
+// surface voxel. Run: ./build/bench/graspmap_micro (Google Benchmark flags apply).
 #include <benchmark/benchmark.h>
+#include <omp.h>
 #include <sys/mman.h>
 
 #include <cmath>
@@ -190,6 +193,34 @@ void BM_FirstTouch(benchmark::State& st) {
   st.SetLabel(huge ? "huge pages, per 4 KiB" : "small pages, per 4 KiB");
 }
 BENCHMARK(BM_FirstTouch)->Arg(0)->Arg(1);
+
+// The preparation of the scene's target on one thread: its surface voxels
+// (per occupied voxel of the grid), and the normals of all of them (per
+// surface voxel) at the default radius and a larger one.
+void BM_Surface(benchmark::State& st) {
+  Scene& s = scene();
+  for (auto _ : st) benchmark::DoNotOptimize(extract_surface(s.grid).voxels.size());
+  st.SetItemsProcessed(st.iterations() * int64_t(s.grid.count_all()));
+  st.SetLabel("per occupied voxel");
+}
+BENCHMARK(BM_Surface)->Unit(benchmark::kMillisecond);
+
+void BM_Normals(benchmark::State& st) {
+  Scene& s = scene();
+  Surface surface = s.surface;
+  NormalParams p;
+  p.radius = int(st.range(0));
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  for (auto _ : st) {
+    estimate_normals(s.grid, surface, p);
+    benchmark::DoNotOptimize(surface.normals.data());
+  }
+  omp_set_num_threads(threads);
+  st.SetItemsProcessed(st.iterations() * int64_t(surface.voxels.size()));
+  st.SetLabel("per surface voxel, one thread, radius " + std::to_string(p.radius));
+}
+BENCHMARK(BM_Normals)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

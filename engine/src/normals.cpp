@@ -24,6 +24,8 @@
 // final covariance and the 3x3 eigen decomposition are in double.
 #include "graspmap/normals.hpp"
 
+#include "ball_memo.hpp"
+
 #include "graspmap/core/cancel.hpp"
 #include "graspmap/normal_core.hpp"
 #include "graspmap/core/parallel_error.hpp"
@@ -31,6 +33,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace graspmap {
@@ -63,6 +66,7 @@ NormalTableData::NormalTableData(int r) {
       for (int x = -r; x <= r; ++x) {
         const int row = (y + r) + (z + r) * side;
         if (x * x + y * y + z * z <= r * r) {
+          if (!ball_mask[size_t(row)]) ball_rows.push_back(uint16_t(row));
           ball_mask[size_t(row)] |= uint64_t(1) << (x + r);
           ++ball;
         }
@@ -77,9 +81,39 @@ NormalTableData::NormalTableData(int r) {
   view.r = r;
   view.side = side;
   view.ball = ball;
+  view.slices = 0;
+  while ((2 * r) >> view.slices) ++view.slices;
   view.ball_mask = ball_mask.data();
   view.hide = hide.data();
 }
+
+namespace {
+
+// normal_of (the gather, the memo and ball_normal, all inlined) compiled
+// twice, for the baseline x86-64 and with the POPCNT instruction (GCC
+// function multiversioning, picked at load time): the occupied-voxel sums
+// are popcounts, a libgcc call without it. Only POPCNT:
+// the double maths keeps the baseline's SSE2 instructions, hence its bits.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
+#define GM_POPCNT_CLONES __attribute__((target_clones("popcnt", "default")))
+#else
+#define GM_POPCNT_CLONES
+#endif
+
+template <class View>
+GM_POPCNT_CLONES Vec3 normal_of(const View& g, const View& surf, const NormalTables& t, Index3 v, uint64_t* rows,
+                                Off* pts, normal_memo::BallMemo& memo) {
+  const size_t n = size_t(t.side * t.side);
+  uint64_t *occ = rows, *srf = rows + n, *inner = rows + 2 * n;
+  gather_ball(g, surf, t, v, occ, srf, inner);
+  size_t slot = 0;
+  if (const Vec3* seen = memo.find(occ, srf, slot)) return *seen;
+  const Vec3 normal = ball_normal(t, occ, srf, inner, pts);
+  memo.keep(slot, occ, srf, normal);
+  return normal;
+}
+
+}  // namespace
 
 template <class G>
 void estimate_normals(const G& g, Surface& s, const NormalParams& p) {
@@ -99,17 +133,17 @@ void estimate_normals(const G& g, Surface& s, const NormalParams& p) {
     // This thread's scratch: the cube's rows, and the ball's surface voxels.
     std::vector<uint64_t> rows;
     std::vector<Off> pts;
+    std::unique_ptr<normal_memo::BallMemo> memo;
     error.run(-1, [&] {
       rows.resize(size_t(3 * t.side * t.side));
       pts.resize(t.ball);
+      memo = std::make_unique<normal_memo::BallMemo>(tables);
     });
-    const size_t n = size_t(t.side * t.side);
 #pragma omp for schedule(dynamic, 1024)
     for (int64_t idx = 0; idx < count; ++idx) {
       if (error.failed() || cancelled(p.cancel)) continue;  // failed or interrupted: skip the rest promptly
       if (p.only && !(*p.only)[size_t(idx)]) continue;
-      s.normals[size_t(idx)] = voxel_normal(gv, sv, t, s.voxels[size_t(idx)], rows.data(), rows.data() + n,
-                                            rows.data() + 2 * n, pts.data());
+      s.normals[size_t(idx)] = normal_of(gv, sv, t, s.voxels[size_t(idx)], rows.data(), pts.data(), *memo);
     }
   }
   error.rethrow();

@@ -27,24 +27,86 @@ constexpr double kLineVariance = 0.5;
 constexpr double kSignEpsilon = 0.05;  // material offset from the surface layer: none below
 constexpr double kSheetOffset = 0.75;  // voxel offset from a one-voxel sheet's plane: <= ~0.6
 
-// Bits [a, a+len) of a row of either layout (local voxel indices, may stick
-// out of [0, nx)), bit 0 of the result is voxel a. len <= 63.
-template <class Row>
-GM_HD_INLINE uint64_t row_bits(const Row& r, int64_t a, int64_t len, int64_t nx, int64_t wpr) {
-  if (!r) return 0;
-  int64_t lo = hd_max<int64_t>(a, 0), hi = hd_min<int64_t>(a + len - 1, nx - 1);
-  if (lo > hi) return 0;
-  int64_t w = lo >> 6, off = lo & 63;
-  uint64_t v = row_word(r, w) >> off;
-  if (off && w + 1 < wpr) v |= row_word(r, w + 1) << (64 - off);
-  int64_t n = hi - lo + 1;  // <= 63
-  v &= (uint64_t(1) << n) - 1u;
-  return v << (lo - a);
+// Where bits [a, a+len) of a grid row lie (local voxel indices, may stick
+// out of [0, nx)), len <= 63: the same for every row of one voxel's cube,
+// so found once per voxel and then read off each row with two loads.
+struct RowWindow {
+  int64_t w = 0;      // the word of the first bit inside the grid
+  int off = 0;        // that bit's offset in word w
+  bool two = false;   // the window reaches into word w + 1
+  int shift = 0;      // where that bit goes in the result
+  uint64_t mask = 0;  // the window's bits inside the grid; 0 when none is
+};
+
+GM_HD_INLINE RowWindow row_window(int64_t a, int64_t len, int64_t nx, int64_t wpr) {
+  RowWindow win;
+  const int64_t lo = hd_max<int64_t>(a, 0), hi = hd_min<int64_t>(a + len - 1, nx - 1);
+  if (lo > hi) return win;
+  win.w = lo >> 6;
+  win.off = int(lo & 63);
+  win.two = win.off && win.w + 1 < wpr;
+  win.shift = int(lo - a);
+  win.mask = (uint64_t(1) << (hi - lo + 1)) - 1u;
+  return win;
 }
 
+// The window's bits of row r of either layout: bit 0 of the result is voxel a.
+template <class Row>
+GM_HD_INLINE uint64_t window_bits(const Row& r, const RowWindow& win) {
+  if (!r || !win.mask) return 0;
+  uint64_t v = row_word(r, win.w) >> win.off;
+  if (win.two) v |= row_word(r, win.w + 1) << (64 - win.off);
+  return (v & win.mask) << win.shift;
+}
+
+// The bits b of a word whose index has bit k set (k < 6).
+GM_HD_INLINE uint64_t index_bit_mask(int k) {
+  switch (k) {
+    case 0: return 0xAAAAAAAAAAAAAAAAull;
+    case 1: return 0xCCCCCCCCCCCCCCCCull;
+    case 2: return 0xF0F0F0F0F0F0F0F0ull;
+    case 3: return 0xFF00FF00FF00FF00ull;
+    case 4: return 0xFFFF0000FFFF0000ull;
+    default: return 0xFFFFFFFF00000000ull;
+  }
+}
+
+// The sum of the indices of the set bits of m, all below 2^slices (<= 6):
+// sum over k of 2^k popcount(m & index_bit_mask(k)), the same integer as
+// adding the indices one bit at a time.
+GM_HD_INLINE int64_t bit_index_sum(uint64_t m, const uint64_t* slice, int slices) {
+  int64_t s = 0;
+  for (int k = 0; k < slices; ++k) s += int64_t(popcount64(m & slice[k])) << k;
+  return s;
+}
+
+// A surface voxel of the ball: its offset from the voxel whose normal is
+// estimated (|x|, |y|, |z| <= kMaxRadius).
 struct Off {
-  int x, y, z;   // voxel offset from the voxel whose normal is estimated
-  bool visible;  // no interior voxel between it and that voxel
+  int8_t x, y, z;
+};
+
+// The integer moments of a set of offsets, gathered a cube row (y, z) at a
+// time from the row's count and sums of x and x^2. Exact, so the same set
+// gives the same moments in any order.
+struct Moments {
+  int64_t n = 0, sx = 0, sy = 0, sz = 0, sxx = 0, syy = 0, szz = 0, sxy = 0, sxz = 0, syz = 0;
+  GM_HD_INLINE void add_row(int64_t y, int64_t z, int64_t rn, int64_t rx, int64_t rxx) {
+    n += rn;
+    sx += rx;
+    sy += y * rn;
+    sz += z * rn;
+    sxx += rxx;
+    syy += y * y * rn;
+    szz += z * z * rn;
+    sxy += y * rx;
+    sxz += z * rx;
+    syz += y * z * rn;
+  }
+  GM_HD_INLINE bool operator==(const Moments& o) const {
+    return n == o.n && sx == o.sx && sy == o.sy && sz == o.sz && sxx == o.sxx && syy == o.syy && szz == o.szz &&
+           sxy == o.sxy && sxz == o.sxz && syz == o.syz;
+  }
 };
 
 struct Fit {
@@ -52,38 +114,21 @@ struct Fit {
   Vec3 c, n;        // centroid and unit normal (smallest-eigenvalue eigenvector)
 };
 
-// Least-squares plane of the kept offsets. Integer moments are exact, so the
-// covariance does not depend on the order of accumulation.
-template <class Keep>
-GM_HD inline Fit fit_plane(const Off* pts, uint32_t count, Keep keep) {
-  int64_t n = 0, sx = 0, sy = 0, sz = 0, sxx = 0, syy = 0, szz = 0, sxy = 0, sxz = 0, syz = 0;
-  for (uint32_t q = 0; q < count; ++q) {
-    const Off& o = pts[q];
-    if (!keep(o)) continue;
-    const int64_t x = o.x, y = o.y, z = o.z;
-    ++n;
-    sx += x;
-    sy += y;
-    sz += z;
-    sxx += x * x;
-    syy += y * y;
-    szz += z * z;
-    sxy += x * y;
-    sxz += x * z;
-    syz += y * z;
-  }
+// Least-squares plane of offsets with moments m: a function of the moments
+// alone, so equal moments give the same bits.
+GM_HD inline Fit fit_moments(const Moments& m) {
   Fit f;
-  if (n < 3) return f;
-  const double dn = double(n);
-  f.c = {double(sx) / dn, double(sy) / dn, double(sz) / dn};
+  if (m.n < 3) return f;
+  const double dn = double(m.n);
+  f.c = {double(m.sx) / dn, double(m.sy) / dn, double(m.sz) / dn};
   // n times the covariance: S2 - s s^T / n.
   Eigen::Matrix3d c;
-  c(0, 0) = double(sxx) - double(sx) * f.c.x;
-  c(1, 1) = double(syy) - double(sy) * f.c.y;
-  c(2, 2) = double(szz) - double(sz) * f.c.z;
-  c(0, 1) = c(1, 0) = double(sxy) - double(sx) * f.c.y;
-  c(0, 2) = c(2, 0) = double(sxz) - double(sx) * f.c.z;
-  c(1, 2) = c(2, 1) = double(syz) - double(sy) * f.c.z;
+  c(0, 0) = double(m.sxx) - double(m.sx) * f.c.x;
+  c(1, 1) = double(m.syy) - double(m.sy) * f.c.y;
+  c(2, 2) = double(m.szz) - double(m.sz) * f.c.z;
+  c(0, 1) = c(1, 0) = double(m.sxy) - double(m.sx) * f.c.y;
+  c(0, 2) = c(2, 0) = double(m.sxz) - double(m.sx) * f.c.z;
+  c(1, 2) = c(2, 1) = double(m.syz) - double(m.sy) * f.c.z;
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(c);
   // Collinear voxels (a one-voxel line, straight or digital): a 26-connected
   // digital line strays at most half a voxel from its axis in each of the two
@@ -95,6 +140,30 @@ GM_HD inline Fit fit_plane(const Off* pts, uint32_t count, Keep keep) {
   f.n = {e(0), e(1), e(2)};
   f.ok = true;
   return f;
+}
+
+// The moments of the offsets pts[0, count) (in cube-row order) within
+// `slab` of the plane of `cur`. The distance is the one expression
+// ((x - c.x) n.x + (y - c.y) n.y) + (z - c.z) n.z, its three products
+// taken from a table over x and once per row.
+GM_HD inline Moments slab_moments(const Off* pts, uint32_t count, const Fit& cur, double slab, int r) {
+  double xt[2 * kMaxRadius + 1];
+  for (int x = -r; x <= r; ++x) xt[x + r] = (double(x) - cur.c.x) * cur.n.x;
+  Moments m;
+  for (uint32_t q = 0; q < count;) {
+    const int y = pts[q].y, z = pts[q].z;
+    const double ty = (double(y) - cur.c.y) * cur.n.y, tz = (double(z) - cur.c.z) * cur.n.z;
+    int64_t rn = 0, rx = 0, rxx = 0;
+    for (; q < count && pts[q].y == y && pts[q].z == z; ++q) {
+      // Without a branch: on a curved patch the test goes either way.
+      const int64_t x = pts[q].x, keep = -int64_t(std::fabs((xt[x + r] + ty) + tz) <= slab);
+      rn -= keep;
+      rx += x & keep;
+      rxx += (x * x) & keep;
+    }
+    m.add_row(y, z, rn, rx, rxx);
+  }
+  return m;
 }
 
 }  // namespace normal_detail
@@ -114,72 +183,90 @@ struct NormalTables {
   const uint64_t* ball_mask = nullptr;  // side^2
   const CubeSample* hide = nullptr;     // 3 side^3
   uint32_t ball = 0;                    // offsets in the ball: the capacity `pts` needs
+  int slices = 4;                       // bits of a cube row's highest index, 2r
 };
 
 // The fixed unit vector of voxels without a defined normal (normals.hpp).
 GM_HD_INLINE Vec3 undefined_normal_hd() { return {0.0, 0.0, 1.0}; }
 
-// The inward normal of surface voxel v of grid g, `surf` being the grid of
-// the same layout holding the surface voxels only. Scratch: occ, srf, inner
-// (side^2 words each) and pts (t.ball entries).
+// The ball's bits of surface voxel v's cube, `surf` being the grid of the
+// same layout holding the surface voxels only: occ (occupied), srf
+// (surface) and inner (occupied, not surface), side^2 words each, of which
+// only the rows the ball reaches are written, and only their ball bits
+// kept. The hiding samples t d of an offset d of the ball lie in rows no
+// farther out than d's own, inside the ball.
 template <class G>
-GM_HD inline Vec3 voxel_normal(const G& g, const G& surf, const NormalTables& t, Index3 v, uint64_t* occ,
-                               uint64_t* srf, uint64_t* inner, normal_detail::Off* pts) {
+GM_HD_INLINE void gather_ball(const G& g, const G& surf, const NormalTables& t, Index3 v, uint64_t* occ,
+                              uint64_t* srf, uint64_t* inner) {
   using namespace normal_detail;
   const int r = t.r, side = t.side;
   const GridShape& sh = g.shape();
-  const int64_t nx = sh.nx, wpr = sh.words_per_row();
-  const int64_t i0 = int64_t(v.i) - sh.min.i - r;  // local index of the cube's x = -r
+  // The cube's x = -r is local voxel v.i - min.i - r of every row.
+  const RowWindow win = row_window(int64_t(v.i) - sh.min.i - r, side, sh.nx, sh.words_per_row());
   for (int z = -r; z <= r; ++z)
     for (int y = -r; y <= r; ++y) {
       const int row = (y + r) + (z + r) * side;
-      occ[row] = row_bits(g.row(v.j + y, v.k + z), i0, side, nx, wpr);
-      srf[row] = row_bits(surf.row(v.j + y, v.k + z), i0, side, nx, wpr);
+      const uint64_t ball = t.ball_mask[row];
+      if (!ball) continue;
+      occ[row] = window_bits(g.row(v.j + y, v.k + z), win) & ball;
+      srf[row] = window_bits(surf.row(v.j + y, v.k + z), win) & ball;
       inner[row] = occ[row] & ~srf[row];
     }
+}
+
+// The inward normal from a gathered ball (gather_ball): a function of the
+// ball's occ and srf bits alone. Scratch: pts (t.ball entries).
+GM_HD_INLINE Vec3 ball_normal(const NormalTables& t, const uint64_t* occ, const uint64_t* srf, const uint64_t* inner,
+                              normal_detail::Off* pts) {
+  using namespace normal_detail;
+  const int r = t.r, side = t.side;
+  uint64_t slice[6];
+  for (int k = 0; k < t.slices; ++k) slice[k] = index_bit_mask(k);
   int64_t on = 0, ox = 0, oy = 0, oz = 0;  // occupied voxels in the ball: centre of volume
+  Moments visible;                         // of the visible surface voxels: the first plane
   uint32_t np = 0;
   for (int z = -r; z <= r; ++z)
     for (int y = -r; y <= r; ++y) {
       const int row = (y + r) + (z + r) * side;
-      uint64_t o = occ[row] & t.ball_mask[row];
-      int64_t c = 0;  // counted in the loop: no popcount instruction in the baseline ISA
-      while (o) {
-        ox += int64_t(lowest_bit(o)) - r;
-        o &= o - 1;
-        ++c;
-      }
+      if (!t.ball_mask[row]) continue;
+      const uint64_t o = occ[row];
+      const int64_t c = popcount64(o);
       on += c;
+      ox += bit_index_sum(o, slice, t.slices) - r * c;
       oy += y * c;
       oz += z * c;
       // Surface voxels hidden behind an interior voxel (the far face of
       // a plate) are left out; the near face, and both faces of a wall
       // too thin to have an interior, remain.
-      uint64_t m = srf[row] & t.ball_mask[row];
+      int64_t rn = 0, rx = 0, rxx = 0;
+      uint64_t m = srf[row];
       while (m) {
         const int bit = lowest_bit(m);
         m &= m - 1;
         const CubeSample* h = t.hide + 3 * (int64_t(row) * side + bit);
-        bool hidden = false;
-        for (int q = 0; q < 3; ++q) hidden = hidden || ((inner[h[q].row] >> h[q].bit) & 1u);
-        pts[np++] = {bit - r, y, z, !hidden};
+        const uint64_t hidden =
+            ((inner[h[0].row] >> h[0].bit) | (inner[h[1].row] >> h[1].bit) | (inner[h[2].row] >> h[2].bit)) & 1u;
+        const int64_t x = bit - r, keep = int64_t(hidden) - 1;  // all ones when visible
+        pts[np++] = {int8_t(x), int8_t(y), int8_t(z)};
+        rn -= keep;
+        rx += x & keep;
+        rxx += (x * x) & keep;
       }
+      visible.add_row(y, z, rn, rx, rxx);
     }
-  Fit f = fit_plane(pts, np, [](const Off& o) { return o.visible; });
+  Fit f = fit_moments(visible);
   if (!f.ok) return undefined_normal_hd();  // isolated voxel, line: undefined
   // Refine on all the ball's surface voxels within a slab about the
-  // current plane: the far face of a plate stays outside it.
+  // current plane: the far face of a plate stays outside it. The same
+  // voxels as the last fit give the same plane, without a second solve.
+  Moments last = visible;
   for (int it = 0; it < kRefinements; ++it) {
-    const Fit cur = f;
-    const double slab = it == 0 ? kSlab0 : kSlab1;
-    auto in_slab = [&cur, slab](const Off& o) {
-      double dist = (double(o.x) - cur.c.x) * cur.n.x + (double(o.y) - cur.c.y) * cur.n.y +
-                    (double(o.z) - cur.c.z) * cur.n.z;
-      return std::fabs(dist) <= slab;
-    };
-    Fit refined = fit_plane(pts, np, in_slab);
+    const Moments kept = slab_moments(pts, np, f, it == 0 ? kSlab0 : kSlab1, r);
+    if (kept == last) continue;
+    const Fit refined = fit_moments(kept);
     if (!refined.ok) break;  // the slab cut a strip out of a curved patch
     f = refined;
+    last = kept;
   }
   Vec3 nv = f.n;
 
@@ -209,6 +296,15 @@ GM_HD inline Vec3 voxel_normal(const G& g, const G& surf, const NormalTables& t,
   }
   if (flip) nv = {-nv.x, -nv.y, -nv.z};
   return nv;
+}
+
+// The inward normal of surface voxel v of grid g (surf: gather_ball).
+// Scratch: occ, srf, inner (side^2 words each) and pts (t.ball entries).
+template <class G>
+GM_HD_INLINE Vec3 voxel_normal(const G& g, const G& surf, const NormalTables& t, Index3 v, uint64_t* occ,
+                               uint64_t* srf, uint64_t* inner, normal_detail::Off* pts) {
+  gather_ball(g, surf, t, v, occ, srf, inner);
+  return ball_normal(t, occ, srf, inner, pts);
 }
 
 }  // namespace graspmap

@@ -45,6 +45,7 @@ struct NormalTableData {
   NormalTableData& operator=(const NormalTableData&) = delete;
   std::vector<uint64_t> ball_mask;
   std::vector<CubeSample> hide;
+  std::vector<uint16_t> ball_rows;  // the cube rows the ball reaches, ascending
   NormalTables view;
 };
 
