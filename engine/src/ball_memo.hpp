@@ -28,7 +28,7 @@ class BallMemo {
       h += ((occ[rows_[q]] + q) ^ (srf[rows_[q]] * 0x9E3779B97F4A7C15ull)) * 0xD6E8FEB86659FD93ull;
     h = (h ^ (h >> 29)) * 0xBF58476D1CE4E5B9ull;
     h |= 1u;  // 0 marks an empty slot
-    slot = size_t(h >> 60);
+    slot = size_t(h >> 58);
     hash_now_ = h;
     return hash_[slot] == h && same(&keys_[slot * words_], occ, srf) ? &normal_[slot] : nullptr;
   }
@@ -43,7 +43,7 @@ class BallMemo {
   }
 
  private:
-  static constexpr size_t kSlots = 16;  // the slot is the hash's top 4 bits: 20 KiB of keys at radius 5
+  static constexpr size_t kSlots = 64;  // the slot is the hash's top 6 bits: 83 KiB of keys at radius 5
   bool same(const uint64_t* key, const uint64_t* occ, const uint64_t* srf) const {
     for (size_t q = 0; q < rows_.size(); ++q)
       if (key[2 * q] != occ[rows_[q]] || key[2 * q + 1] != srf[rows_[q]]) return false;
