@@ -105,7 +105,7 @@ GM_POPCNT_CLONES Vec3 normal_of(const View& g, const View& surf, const NormalTab
                                 Off* pts, normal_memo::BallMemo& memo) {
   const size_t n = size_t(t.side * t.side);
   uint64_t *occ = rows, *srf = rows + n, *inner = rows + 2 * n;
-  gather_ball(g, surf, t, v, occ, srf, inner);
+  gather_ball(g, surf, t, v, occ, srf);
   size_t slot = 0;
   if (const Vec3* seen = memo.find(occ, srf, slot)) return *seen;
   const Vec3 normal = ball_normal(t, occ, srf, inner, pts);

@@ -190,14 +190,12 @@ struct NormalTables {
 GM_HD_INLINE Vec3 undefined_normal_hd() { return {0.0, 0.0, 1.0}; }
 
 // The ball's bits of surface voxel v's cube, `surf` being the grid of the
-// same layout holding the surface voxels only: occ (occupied), srf
-// (surface) and inner (occupied, not surface), side^2 words each, of which
-// only the rows the ball reaches are written, and only their ball bits
-// kept. The hiding samples t d of an offset d of the ball lie in rows no
-// farther out than d's own, inside the ball.
+// same layout holding the surface voxels only: occ (occupied) and srf
+// (surface), side^2 words each, of which only the rows the ball reaches are
+// written, and only their ball bits kept.
 template <class G>
 GM_HD_INLINE void gather_ball(const G& g, const G& surf, const NormalTables& t, Index3 v, uint64_t* occ,
-                              uint64_t* srf, uint64_t* inner) {
+                              uint64_t* srf) {
   using namespace normal_detail;
   const int r = t.r, side = t.side;
   const GridShape& sh = g.shape();
@@ -210,16 +208,21 @@ GM_HD_INLINE void gather_ball(const G& g, const G& surf, const NormalTables& t, 
       if (!ball) continue;
       occ[row] = window_bits(g.row(v.j + y, v.k + z), win) & ball;
       srf[row] = window_bits(surf.row(v.j + y, v.k + z), win) & ball;
-      inner[row] = occ[row] & ~srf[row];
     }
 }
 
 // The inward normal from a gathered ball (gather_ball): a function of the
-// ball's occ and srf bits alone. Scratch: pts (t.ball entries).
-GM_HD_INLINE Vec3 ball_normal(const NormalTables& t, const uint64_t* occ, const uint64_t* srf, const uint64_t* inner,
+// ball's occ and srf bits alone. Scratch: inner (side^2 words) and pts
+// (t.ball entries).
+GM_HD_INLINE Vec3 ball_normal(const NormalTables& t, const uint64_t* occ, const uint64_t* srf, uint64_t* inner,
                               normal_detail::Off* pts) {
   using namespace normal_detail;
   const int r = t.r, side = t.side;
+  // Occupied, not surface: what hides a voxel. The hiding samples t d of an
+  // offset d of the ball lie in rows no farther out than d's own, inside
+  // the ball.
+  for (int row = 0; row < side * side; ++row)
+    if (t.ball_mask[row]) inner[row] = occ[row] & ~srf[row];
   uint64_t slice[6];
   for (int k = 0; k < t.slices; ++k) slice[k] = index_bit_mask(k);
   int64_t on = 0, ox = 0, oy = 0, oz = 0;  // occupied voxels in the ball: centre of volume
@@ -303,7 +306,7 @@ GM_HD_INLINE Vec3 ball_normal(const NormalTables& t, const uint64_t* occ, const 
 template <class G>
 GM_HD_INLINE Vec3 voxel_normal(const G& g, const G& surf, const NormalTables& t, Index3 v, uint64_t* occ,
                                uint64_t* srf, uint64_t* inner, normal_detail::Off* pts) {
-  gather_ball(g, surf, t, v, occ, srf, inner);
+  gather_ball(g, surf, t, v, occ, srf);
   return ball_normal(t, occ, srf, inner, pts);
 }
 
