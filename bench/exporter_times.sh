@@ -2,10 +2,12 @@
 # Where the writing of one `graspmap plan` run goes: the CPU seconds and the
 # wall seconds of each output file, read from a CPU-clock profile of the
 # whole process (perf, one sample per millisecond of CPU on any thread) cut
-# at the moments the exporters open their files (strace). An exporter
-# encodes a file whole and then opens it, so a file's window runs from the
+# at the moments the exporters open their files (strace). Most exporters
+# encode a file whole and then open it, so a file's window runs from the
 # previous file's opening to its own; the first window starts where the
 # write phase does (grasps.json `seconds.write` before its own opening).
+# map.ply is the exception: it opens its output first and streams into it,
+# so its encoding falls in the next file's window (map.ot's, by default).
 #
 #   bench/exporter_times.sh GRASPMAP OUT_DIR [plan arguments...]
 #
@@ -27,7 +29,7 @@ python3 - "$work/strace" "$work/samples" "$out/grasps.json" <<'PY'
 import bisect, json, re, sys
 opens = []
 for line in open(sys.argv[1]):
-    m = re.search(r'^\d+ ([0-9.]+) openat\(.*"[^"]*/\.([^"/]+)\.tmp\.\d+\.\d+"', line)
+    m = re.search(r'^\d+\s+([0-9.]+) openat\(.*"[^"]*/\.([^"/]+)\.tmp\.\d+\.\d+"', line)
     if m: opens.append((float(m.group(1)), m.group(2)))
 samples = sorted(float(t) for t in open(sys.argv[2]))
 seconds = json.load(open(sys.argv[3]))["seconds"]
