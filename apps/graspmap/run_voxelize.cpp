@@ -40,12 +40,8 @@ int run_voxelize(const RunOptions& o) {
   // Several inputs merged without registration overlap where the views do: a
   // voxel seen twice is one voxel (the count printed is of distinct voxels).
   if (o.targets.size() > 1) {
-    std::sort(voxels.begin(), voxels.end(), [](const Index3& a, const Index3& b) {
-      return a.k != b.k ? a.k < b.k : a.j != b.j ? a.j < b.j : a.i < b.i;
-    });
-    voxels.erase(std::unique(voxels.begin(), voxels.end(),
-                             [](const Index3& a, const Index3& b) { return a.i == b.i && a.j == b.j && a.k == b.k; }),
-                 voxels.end());
+    std::sort(voxels.begin(), voxels.end(), in_voxel_order);
+    voxels.erase(std::unique(voxels.begin(), voxels.end()), voxels.end());
   }
   io::write_binary_octree(o.output, lt.set.leaf, voxels);
   double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -238,12 +238,7 @@ uint64_t voxelize_points(const std::vector<Vec3>& points, double h,
   cells.reserve(points.size());
   for (const Vec3& p : points)
     cells.push_back({int32_t(cell_of(p.x, h)), int32_t(cell_of(p.y, h)), int32_t(cell_of(p.z, h))});
-  auto less = [](const Index3& a, const Index3& b) {
-    if (a.k != b.k) return a.k < b.k;
-    if (a.j != b.j) return a.j < b.j;
-    return a.i < b.i;
-  };
-  std::sort(cells.begin(), cells.end(), less);
+  std::sort(cells.begin(), cells.end(), in_voxel_order);
   cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
   for (size_t s = 0; s < cells.size();) {
     size_t e = s + 1;

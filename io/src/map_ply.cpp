@@ -5,7 +5,6 @@
 #include <cstring>
 #include <limits>
 #include <stdexcept>
-#include <tuple>
 
 #include "graspmap/io/atomic_file.hpp"
 #include "graspmap/io/colormap.hpp"
@@ -23,9 +22,6 @@ char* put(char* at, T v) {
   std::memcpy(at, &v, sizeof(T));  // x86-64 and aarch64 are little-endian
   return at + sizeof(T);
 }
-
-// The spec's voxel order: ascending k, j, i.
-bool before(const Index3& a, const Index3& b) { return std::tie(a.k, a.j, a.i) < std::tie(b.k, b.j, b.i); }
 
 std::string one_line(std::string v) {
   for (char& c : v)
@@ -134,7 +130,7 @@ void write_map_ply(const MapPlyView& d, const std::function<void(const char*, si
   size_t f = 0;
   for (size_t v = 0; v < d.count; ++v) {
     const Index3 voxel = index_of(d.voxels + 3 * v);
-    for (; f < d.filtered_count && before(index_of(d.filtered_voxels + 3 * f), voxel); ++f) put_filtered(f);
+    for (; f < d.filtered_count && in_voxel_order(index_of(d.filtered_voxels + 3 * f), voxel); ++f) put_filtered(f);
     room();
     Vec3 c = voxel_centre(voxel, d.leaf);
     at = put(at, float(c.x)), at = put(at, float(c.y)), at = put(at, float(c.z));

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <tuple>
 
 #include "graspmap/core/cancel.hpp"
 #include "graspmap/core/text.hpp"
@@ -17,8 +16,6 @@ std::string box_text(const Box& b) {
          exact_text(b.hi.y) + "," + exact_text(b.hi.z);
 }
 
-bool voxel_less(const Index3& a, const Index3& b) { return std::tie(a.k, a.j, a.i) < std::tie(b.k, b.j, b.i); }
-
 // Per new candidate, its index in the state's voxels, or -1 when it was
 // not a candidate there (both lists ascending in voxel order).
 std::vector<int64_t> old_index_of(const std::vector<Index3>& old_voxels, const Surface& s,
@@ -27,7 +24,7 @@ std::vector<int64_t> old_index_of(const std::vector<Index3>& old_voxels, const S
   size_t p = 0;
   for (size_t c = 0; c < candidates.size(); ++c) {
     const Index3& v = s.voxels[candidates[c]];
-    while (p < old_voxels.size() && voxel_less(old_voxels[p], v)) ++p;
+    while (p < old_voxels.size() && in_voxel_order(old_voxels[p], v)) ++p;
     if (p < old_voxels.size() && old_voxels[p] == v) out[c] = int64_t(p);
   }
   return out;

@@ -38,6 +38,12 @@ struct Index3 {
   GM_HD bool operator!=(const Index3& o) const { return !(*this == o); }
 };
 
+// The spec's voxel order: ascending k, then j, then i (x fastest), the order
+// of the grid's words and of every per-voxel output.
+inline bool in_voxel_order(const Index3& a, const Index3& b) {
+  return a.k != b.k ? a.k < b.k : a.j != b.j ? a.j < b.j : a.i < b.i;
+}
+
 // Centre coordinate of voxel index v along one axis: (v + 1/2) * h.
 GM_HD inline double voxel_centre(int32_t v, double h) { return (double(v) + 0.5) * h; }
 GM_HD inline Vec3 voxel_centre(Index3 v, double h) {
