@@ -16,19 +16,23 @@ std::string box_text(const Box& b) {
          exact_text(b.hi.y) + "," + exact_text(b.hi.z);
 }
 
-// Per new candidate, its index in the state's voxels, or -1 when it was
-// not a candidate there (both lists ascending in voxel order).
-std::vector<int64_t> old_index_of(const std::vector<Index3>& old_voxels, const Surface& s,
-                                  const std::vector<uint32_t>& candidates) {
-  std::vector<int64_t> out(candidates.size(), -1);
-  size_t p = 0;
-  for (size_t c = 0; c < candidates.size(); ++c) {
-    const Index3& v = s.voxels[candidates[c]];
-    while (p < old_voxels.size() && in_voxel_order(old_voxels[p], v)) ++p;
-    if (p < old_voxels.size() && old_voxels[p] == v) out[c] = int64_t(p);
+// The state's candidates, walked once in voxel order: a voxel's record
+// index (candidate * rolls is its first record) or -1 where it was not a
+// candidate there. Voxels are asked for in ascending order.
+class StateCandidates {
+ public:
+  explicit StateCandidates(const io::RunState& s) : s_(s) {}
+  int64_t index_of(const Index3& v) {
+    const std::vector<Index3>& old = s_.voxels;
+    while (at_ < old.size() && in_voxel_order(old[at_], v)) before_ += s_.candidate[at_++] != 0;
+    return at_ < old.size() && old[at_] == v && s_.candidate[at_] ? int64_t(before_) : -1;
   }
-  return out;
-}
+
+ private:
+  const io::RunState& s_;
+  size_t at_ = 0;        // in the state's surface voxels
+  uint64_t before_ = 0;  // candidates before at_
+};
 
 void check_state(const io::RunState& old, const std::vector<std::pair<std::string, std::string>>& now) {
   for (size_t o = 0; o < std::max(old.options.size(), now.size()); ++o) {
@@ -135,14 +139,15 @@ UpdateResult run_update(PlanRequest request, io::OpenedRunState earlier, PlanHoo
   NormalParams np;
   np.radius = q.normal_radius;
   const InfluenceSetup in(p.setup, q.standoff, q.rolls, normal_radius(np));
-  const std::vector<uint8_t> touched = touched_voxels(changed, in, p.target.surface, p.candidates, q.threads);
-  std::vector<Index3> old_candidates;
-  for (size_t v = 0; v < old.voxels.size(); ++v)
-    if (old.candidate[v]) old_candidates.push_back(old.voxels[v]);
-  const std::vector<int64_t> was = old_index_of(old_candidates, p.target.surface, p.candidates);
+  const std::vector<Index3>& voxels = p.target.surface.voxels;
+  // 1 for a candidate scored again: touched by a change, or new.
+  std::vector<uint8_t> fresh = touched_voxels(changed, in, p.target.surface, p.candidates, q.threads);
   std::vector<uint32_t> again;
-  for (size_t c = 0; c < p.candidates.size(); ++c)
-    if (touched[c] || was[c] < 0) again.push_back(p.candidates[c]);
+  StateCandidates was(old);
+  for (size_t c = 0; c < p.candidates.size(); ++c) {
+    fresh[c] = fresh[c] || was.index_of(voxels[p.candidates[c]]) < 0;
+    if (fresh[c]) again.push_back(p.candidates[c]);
+  }
   out.rescored = again.size();
   out.seconds_dirty = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -163,12 +168,15 @@ UpdateResult run_update(PlanRequest request, io::OpenedRunState earlier, PlanHoo
   if (settled) all.settled.reserve(n);
   std::vector<double> scores(all.scores.size());
   size_t next = 0;  // in `again`, which is in candidate order
+  StateCandidates record_of(old);
   for (size_t c = 0; c < p.candidates.size(); ++c) {
-    const bool fresh = touched[c] || was[c] < 0;
-    // The state's records are in candidate order, as `was` is.
-    while (!fresh && records.position() < uint64_t(was[c]) * R) records.skip();
+    // The state's records are in candidate order, as the candidates are.
+    if (!fresh[c]) {
+      const uint64_t first = uint64_t(record_of.index_of(voxels[p.candidates[c]])) * R;
+      while (records.position() < first) records.skip();
+    }
     for (uint32_t k = 0; k < R; ++k) {
-      if (fresh) {
+      if (fresh[c]) {
         const size_t from = next * R + k;
         all.terms.push_back(part.terms[from]);
         if (settled) all.settled.push_back(part.settled.empty() ? 0 : part.settled[from]);
@@ -180,7 +188,7 @@ UpdateResult run_update(PlanRequest request, io::OpenedRunState earlier, PlanHoo
         for (size_t m = 0; m < all.scores.size(); ++m) all.scores[m].push_back(scores[m]);
       }
     }
-    next += fresh;
+    next += fresh[c];
   }
   while (records.position() < records.size()) records.skip();
   records.check_end();
