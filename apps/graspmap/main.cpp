@@ -9,6 +9,7 @@
 #include "graspmap/io/atomic_file.hpp"
 #include "backends/cuda/cuda_backend.hpp"
 #include "cli_values.hpp"
+#include "huge_page_heap.hpp"
 #include "graspmap/plan/error_text.hpp"
 #include "options.hpp"
 #include "targets.hpp"
@@ -102,6 +103,7 @@ void add_run_options(CLI::App* c, RunOptions& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  graspmap::app::keep_heap_in_huge_pages();
   CLI::App app{"graspmap: global graspability maps of voxelised targets"};
   app.require_subcommand(1);
   // The version and what this build can run (--backend).
