@@ -130,15 +130,21 @@ std::vector<Grasp> best_grasps(const SweepResult& r, const std::vector<double>& 
   for (uint64_t c = 0; c < scores.size(); ++c)
     if (scores[c] > 0) order.push_back(c);
   // Candidate index order is voxel order, then roll: the spec's tie-breaks.
-  // A total order (score, then index) with std::sort: the same result as a
-  // stable sort, without its temporary buffer (which GCC 12's libstdc++
-  // frees in a way ASan reports as an alloc-dealloc mismatch).
-  std::sort(order.begin(), order.end(),
-            [&](uint64_t a, uint64_t b) { return scores[a] > scores[b] || (scores[a] == scores[b] && a < b); });
+  // A total order (score, then index): sorting it in pieces, best first,
+  // gives the order a whole sort (or a stable one) gives, and the walk below
+  // usually stops within the first piece.
+  const auto better = [&](uint64_t a, uint64_t b) {
+    return scores[a] > scores[b] || (scores[a] == scores[b] && a < b);
+  };
   const double radius = nms_radius + 1e-6 * h;
   std::vector<Grasp> kept;
-  for (uint64_t c : order) {
-    if (kept.size() >= top_k) break;
+  size_t sorted = 0;
+  for (size_t o = 0; o < order.size() && kept.size() < top_k; ++o) {
+    if (o == sorted) {
+      sorted = std::min(order.size(), std::max<size_t>(2 * sorted, 64 * size_t(top_k) + 1024));
+      std::partial_sort(order.begin() + ptrdiff_t(o), order.begin() + ptrdiff_t(sorted), order.end(), better);
+    }
+    const uint64_t c = order[o];
     Grasp gsp;
     gsp.candidate = c;
     gsp.surface_index = r.voxels[c / r.rolls];

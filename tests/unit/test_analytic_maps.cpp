@@ -2,6 +2,7 @@
 // through the real metric plugins, and determinism across thread counts.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -149,6 +150,48 @@ TEST(AnalyticMaps, BestGraspsOrderAndSuppression) {
   EXPECT_EQ(mv.best_roll[1], 0u);  // 0.9 vs 0.1
   std::vector<double> tie = {0.3, 0.3};
   EXPECT_EQ(reduce_map(tie, 2).best_roll[0], 0u);  // lowest roll on ties
+}
+
+// Many tied scores and a suppression radius of 40.5 voxels: the walk runs
+// far past the first sorted piece; the grasps are the ones a stable sort of
+// every candidate, then the greedy suppression over voxel centres, keep.
+TEST(AnalyticMaps, BestGraspsEqualAWholeStableSortFarIntoTheOrder) {
+  const double h = 0.01, radius = 0.405;
+  const uint32_t rolls = 3, top_k = 60, n = 4000;
+  SweepResult r;
+  r.rolls = rolls;
+  Surface s;
+  for (uint32_t v = 0; v < n; ++v) {
+    r.voxels.push_back(v);
+    s.voxels.push_back({int32_t(v), 0, 0});
+  }
+  s.normals.assign(n, Vec3{0, 0, 1});
+  // 0 to 0.75 on the first half, an eighth of that on the second: many
+  // ties, some zeros, and half the grasps below every score of the first half.
+  std::vector<double> sc(size_t(n) * rolls);
+  uint64_t x = 12345;
+  for (size_t c = 0; c < sc.size(); ++c) {
+    x = x * 6364136223846793005ull + 1442695040888963407ull;
+    sc[c] = double((x >> 33) % 7) / 8.0 * (c / rolls < n / 2 ? 1.0 : 0.125);
+  }
+  std::vector<uint64_t> order(sc.size());
+  for (uint64_t c = 0; c < order.size(); ++c) order[c] = c;
+  std::stable_sort(order.begin(), order.end(), [&](uint64_t a, uint64_t b) { return sc[a] > sc[b]; });
+  std::vector<uint64_t> want;
+  for (uint64_t c : order) {
+    if (want.size() == top_k || sc[c] <= 0) break;
+    bool near = false;
+    for (uint64_t w : want) near = near || std::fabs(double(c / rolls) - double(w / rolls)) * h <= radius;
+    if (!near) want.push_back(c);
+  }
+  const std::vector<Grasp> got = best_grasps(r, sc, s, h, 0, top_k, radius);
+  ASSERT_EQ(got.size(), want.size());
+  ASSERT_GT(want.size(), 40u);
+  for (size_t g = 0; g < want.size(); ++g) EXPECT_EQ(got[g].candidate, want[g]) << "grasp " << g;
+  // The last kept candidate lies past the first piece the walk sorts.
+  size_t at = 0;
+  while (order[at] != want.back()) ++at;
+  EXPECT_GT(at, size_t(64) * top_k + 1024);
 }
 
 TEST(Resolution, GuardRefusesAndWarns) {
