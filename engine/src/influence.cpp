@@ -103,7 +103,10 @@ ChangedVoxels::ChangedVoxels(const std::vector<VoxelRun>& before, const std::vec
   if (runs.empty()) return;
   VoxelSet set;
   set.leaf = leaf;
+  box_ = IndexRange{{runs[0].i0, runs[0].j, runs[0].k}, {runs[0].i1 - 1, runs[0].j, runs[0].k}};
   for (const VoxelRun& x : runs) {
+    const int64_t lo[3] = {x.i0, x.j, x.k}, hi[3] = {int64_t(x.i1) - 1, x.j, x.k};
+    for (int a = 0; a < 3; ++a) box_.lo[a] = std::min(box_.lo[a], lo[a]), box_.hi[a] = std::max(box_.hi[a], hi[a]);
     VoxelBox b;
     b.min = {x.i0, x.j, x.k};
     b.size[0] = uint32_t(int64_t(x.i1) - x.i0), b.size[1] = 1, b.size[2] = 1;
@@ -114,8 +117,8 @@ ChangedVoxels::ChangedVoxels(const std::vector<VoxelRun>& before, const std::vec
   bricks_ = BrickIndex(grid_);
 }
 
-bool ChangedVoxels::touches(const IndexRange& r) const {
-  if (!count_ || !bricks_.any(r.lo[0], r.hi[0], r.lo[1], r.hi[1], r.lo[2], r.hi[2])) return false;
+bool ChangedVoxels::touches_inside(const IndexRange& r) const {
+  if (!bricks_.any(r.lo[0], r.hi[0], r.lo[1], r.hi[1], r.lo[2], r.hi[2])) return false;
   const GridShape& g = grid_.shape();
   const int64_t j0 = std::max<int64_t>(r.lo[1], g.min.j), j1 = std::min<int64_t>(r.hi[1], g.min.j + g.ny - 1);
   const int64_t k0 = std::max<int64_t>(r.lo[2], g.min.k), k1 = std::min<int64_t>(r.hi[2], g.min.k + g.nz - 1);

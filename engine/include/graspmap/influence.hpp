@@ -52,11 +52,18 @@ class ChangedVoxels {
  public:
   ChangedVoxels(const std::vector<VoxelRun>& before, const std::vector<VoxelRun>& after, double leaf);
   uint64_t count() const { return count_; }
-  // True when some changed voxel lies in r.
-  bool touches(const IndexRange& r) const;
+  // True when some changed voxel lies in r. Inline up to the changed
+  // voxels' bounding box, which most of a surface's boxes miss.
+  bool touches(const IndexRange& r) const {
+    for (int a = 0; a < 3; ++a)
+      if (r.hi[a] < box_.lo[a] || r.lo[a] > box_.hi[a]) return false;
+    return count_ && touches_inside(r);
+  }
 
  private:
+  bool touches_inside(const IndexRange& r) const;
   uint64_t count_ = 0;
+  IndexRange box_{{0, 0, 0}, {-1, -1, -1}};  // the changed voxels' bounding box; empty: none
   OccupancyGrid grid_;  // over the changed voxels' bounding box
   BrickIndex bricks_;
 };
