@@ -1,5 +1,6 @@
 #include "graspmap/io/run_state.hpp"
 
+#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 
@@ -74,18 +75,23 @@ class Cursor {
       : b_(bytes), size_(size), at_(at), path_(path) {}
   uint64_t u64() {
     need(8);
-    uint64_t v = 0;
-    for (int b = 0; b < 8; ++b) v |= uint64_t(uint8_t(b_[at_ + size_t(b)])) << (8 * b);
+    uint64_t v;
+    std::memcpy(&v, b_ + at_, 8);  // x86-64 and aarch64 are little-endian
     at_ += 8;
     return v;
   }
   uint64_t var() {
+    // Ten bytes hold any 64-bit value: with as many left, no byte needs its
+    // own bounds check.
+    const size_t room = std::min<size_t>(size_ - at_, 10);
     uint64_t v = 0;
-    for (int shift = 0; shift < 64; shift += 7) {
-      need(1);
-      const uint8_t c = uint8_t(b_[at_++]);
+    for (size_t b = 0, shift = 0; b < room && shift < 64; ++b, shift += 7) {
+      const uint8_t c = uint8_t(b_[at_ + b]);
       v |= uint64_t(c & 0x7f) << shift;
-      if (!(c & 0x80)) return v;
+      if (!(c & 0x80)) {
+        at_ += b + 1;
+        return v;
+      }
     }
     corrupt();
   }
@@ -253,21 +259,24 @@ OpenedRunState RunStateOpener::open(const std::string& path) {
   s.rolls = in.u32();
   s.metrics = in.u32();
   const bool settled = in.byte() != 0;
-  s.voxels.resize(size_t(in.count(3)));
+  // Reserved and appended, not sized first: each page is written once.
+  const size_t voxels = size_t(in.count(3));
+  s.voxels.reserve(voxels);
   Index3 last{0, 0, 0};
-  for (Index3& v : s.voxels) {
-    v.k = int32_t(last.k + in.signed_var());
-    v.j = int32_t(last.j + in.signed_var());
-    v.i = int32_t(last.i + in.signed_var());
-    last = v;
+  for (size_t v = 0; v < voxels; ++v) {
+    Index3 x;
+    x.k = int32_t(last.k + in.signed_var());
+    x.j = int32_t(last.j + in.signed_var());
+    x.i = int32_t(last.i + in.signed_var());
+    s.voxels.push_back(last = x);
   }
-  s.normals.resize(s.voxels.size());
-  s.candidate.resize(s.voxels.size());
+  s.normals.reserve(voxels);
+  s.candidate.reserve(voxels);
   uint64_t scored = 0;
-  for (size_t v = 0; v < s.voxels.size(); ++v) {
-    s.normals[v].x = in.real(), s.normals[v].y = in.real(), s.normals[v].z = in.real();
-    s.candidate[v] = in.byte();
-    scored += s.candidate[v] != 0;
+  for (size_t v = 0; v < voxels; ++v) {
+    Vec3& n = s.normals.emplace_back();
+    n.x = in.real(), n.y = in.real(), n.z = in.real();
+    scored += s.candidate.emplace_back(in.byte()) != 0;
   }
   const uint64_t candidates = scored * s.rolls;
   if (s.rolls == 0 || candidates > size) in.corrupt();  // each candidate takes at least 8 bytes
