@@ -1,3 +1,5 @@
+#include <omp.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -169,7 +171,12 @@ SweepResult Planner::sweep(const std::vector<uint32_t>& voxels) const {
   so.progress = hooks_.progress;
   so.centre_of_mass = p.mass.centre_of_mass;
   so.radius_of_gyration = radius_of_gyration(p.mass);
-  return run_sweep(p.target.grid, p.target.surface, p.setup, p.metrics, voxels, so);
+  SweepResult r = run_sweep(p.target.grid, p.target.surface, p.setup, p.metrics, voxels, so);
+  // The sweep is a run's last parallel phase: its threads are released
+  // rather than left to wait actively (libgomp's default) through the serial
+  // rest, the maps, the best grasps and the files, where they only burn CPU.
+  omp_pause_resource_all(omp_pause_soft);
+  return r;
 }
 
 PlanResult Planner::finish(SweepResult sweep) && {
