@@ -172,9 +172,10 @@ SweepResult Planner::sweep(const std::vector<uint32_t>& voxels) const {
   so.centre_of_mass = p.mass.centre_of_mass;
   so.radius_of_gyration = radius_of_gyration(p.mass);
   SweepResult r = run_sweep(p.target.grid, p.target.surface, p.setup, p.metrics, voxels, so);
-  // The sweep is a run's last parallel phase: its threads are released
-  // rather than left to wait actively (libgomp's default) through the serial
-  // rest, the maps, the best grasps and the files, where they only burn CPU.
+  // What follows the sweep is serial (the maps, the best grasps, the files):
+  // its threads are released rather than left to wait actively through it
+  // (libgomp's default), where they only burn CPU; a later parallel region
+  // starts them again.
   omp_pause_resource_all(omp_pause_soft);
   return r;
 }
