@@ -132,16 +132,17 @@ bool ChangedVoxels::touches_inside(const IndexRange& r) const {
 
 std::vector<uint8_t> reuse_normals(const NormalReuse& r, Surface& s, int normal_radius) {
   const std::vector<Index3>& old = *r.voxels;
-  s.normals.assign(s.voxels.size(), undefined_normal());
-  std::vector<uint8_t> estimate(s.voxels.size(), 1);
+  // Appended rather than sized first: each page is written once.
+  s.normals.clear();
+  s.normals.reserve(s.voxels.size());
+  std::vector<uint8_t> estimate;
+  estimate.reserve(s.voxels.size());
   size_t p = 0;
-  for (size_t v = 0; v < s.voxels.size(); ++v) {
-    const Index3& x = s.voxels[v];
-    while (p < old.size() && std::tie(old[p].k, old[p].j, old[p].i) < std::tie(x.k, x.j, x.i)) ++p;
-    if (p < old.size() && old[p] == x && !r.changed->touches(normal_influence(x, normal_radius))) {
-      s.normals[v] = (*r.normals)[p];
-      estimate[v] = 0;
-    }
+  for (const Index3& x : s.voxels) {
+    while (p < old.size() && in_voxel_order(old[p], x)) ++p;
+    const bool reuse = p < old.size() && old[p] == x && !r.changed->touches(normal_influence(x, normal_radius));
+    s.normals.push_back(reuse ? (*r.normals)[p] : undefined_normal());
+    estimate.push_back(!reuse);
   }
   return estimate;
 }
