@@ -10,40 +10,6 @@ namespace graspmap {
 
 namespace mass_properties_internal {
 
-using Wide = __int128;
-
-// Moments of unit-density voxels in voxel units, relative to a reference
-// corner, each scaled by an integer so that every sum is an exact integer
-// (any order of summation gives the same bits).
-struct ExactMoments {
-  Wide volume = 0;          // V
-  Wide first2[3] = {};      // 2 S_a
-  Wide square3[3] = {};     // 3 S_aa
-  Wide product4[3] = {};    // 4 S_xy, 4 S_xz, 4 S_yz
-};
-
-void add_run(ExactMoments& m, int64_t a, int64_t b, int64_t j, int64_t k) {
-  const Wide n = b - a, x2 = Wide(b) * b - Wide(a) * a, x3 = Wide(b) * b * b - Wide(a) * a * a;
-  const Wide y2 = 2 * j + 1, z2 = 2 * k + 1;
-  m.volume += n;
-  m.first2[0] += x2;
-  m.first2[1] += n * y2;
-  m.first2[2] += n * z2;
-  m.square3[0] += x3;
-  m.square3[1] += n * (3 * Wide(j) * j + 3 * j + 1);
-  m.square3[2] += n * (3 * Wide(k) * k + 3 * k + 1);
-  m.product4[0] += x2 * y2;
-  m.product4[1] += x2 * z2;
-  m.product4[2] += n * y2 * z2;
-}
-
-ExactMoments exact_moments(const VoxelRuns& voxels, Index3 ref) {
-  ExactMoments m;
-  for (const VoxelRun& r : voxels.runs())
-    add_run(m, int64_t(r.i0) - ref.i, int64_t(r.i1) - ref.i, int64_t(r.j) - ref.j, int64_t(r.k) - ref.k);
-  return m;
-}
-
 Index3 reference_corner(const VoxelRuns& voxels) {
   Index3 ref = {voxels.runs().front().i0, voxels.runs().front().j, voxels.runs().front().k};
   for (const VoxelRun& r : voxels.runs()) {
@@ -63,16 +29,64 @@ void require_positive(const char* what, double v, const char* unit) {
 
 }  // namespace mass_properties_internal
 
+// sum of x over a <= x < b, and of x^2: P(b) - P(a) with P(n) = n (n - 1) / 2
+// and Q(n) = (n - 1) n (2n - 1) / 6 (P(n + 1) - P(n) = n, Q(n + 1) - Q(n) = n^2,
+// both integers for every integer n).
+void VoxelMoments::add_run(int64_t a, int64_t b, int64_t j, int64_t k) {
+  auto p = [](Wide n) { return n * (n - 1) / 2; };
+  auto q = [](Wide n) { return (n - 1) * n * (2 * n - 1) / 6; };
+  add_row(b - a, p(b) - p(a), q(b) - q(a), j, k);
+}
+
+// The unit cubes [x, x + 1): sum (2x + 1) = 2 sx + n and
+// sum (3x^2 + 3x + 1) = 3 sxx + 3 sx + n, the integers add_run's closed forms give.
+void VoxelMoments::add_row(int64_t n, Wide sx, Wide sxx, int64_t j, int64_t k) {
+  const Wide x2 = 2 * sx + n, x3 = 3 * sxx + 3 * sx + n;
+  const Wide y2 = 2 * j + 1, z2 = 2 * k + 1;
+  volume += n;
+  first2[0] += x2;
+  first2[1] += n * y2;
+  first2[2] += n * z2;
+  square3[0] += x3;
+  square3[1] += n * (3 * Wide(j) * j + 3 * j + 1);
+  square3[2] += n * (3 * Wide(k) * k + 3 * k + 1);
+  product4[0] += x2 * y2;
+  product4[1] += x2 * z2;
+  product4[2] += n * y2 * z2;
+}
+
+VoxelMoments& VoxelMoments::operator+=(const VoxelMoments& o) {
+  volume += o.volume;
+  for (int a = 0; a < 3; ++a) {
+    first2[a] += o.first2[a];
+    square3[a] += o.square3[a];
+    product4[a] += o.product4[a];
+  }
+  return *this;
+}
+
+VoxelMoments voxel_moments(const VoxelRuns& voxels, Index3 ref) {
+  VoxelMoments m;
+  for (const VoxelRun& r : voxels.runs())
+    m.add_run(int64_t(r.i0) - ref.i, int64_t(r.i1) - ref.i, int64_t(r.j) - ref.j, int64_t(r.k) - ref.k);
+  return m;
+}
+
 MassProperties mass_properties(const VoxelRuns& voxels, double leaf, std::optional<double> mass,
                                double density) {
-  using namespace mass_properties_internal;
   if (voxels.empty()) throw std::runtime_error("the target has no occupied voxel: it has no mass");
+  const Index3 ref = mass_properties_internal::reference_corner(voxels);
+  return mass_properties(voxel_moments(voxels, ref), ref, leaf, mass, density);
+}
+
+MassProperties mass_properties(const VoxelMoments& m, Index3 ref, double leaf, std::optional<double> mass,
+                               double density) {
+  using namespace mass_properties_internal;
+  if (m.volume == 0) throw std::runtime_error("the target has no occupied voxel: it has no mass");
   require_positive("the leaf size", leaf, "m");
   if (mass) require_positive("the target's mass", *mass, "kg");
   else require_positive("the target's density", density, "kg/m^3");
 
-  const Index3 ref = reference_corner(voxels);
-  const ExactMoments m = exact_moments(voxels, ref);
   using Real = long double;
   const Real v = Real(m.volume);
   Real mean[3], central[3][3];

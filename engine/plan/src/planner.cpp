@@ -6,6 +6,7 @@
 #include "graspmap/core/memory_budget.hpp"
 #include "graspmap/core/text.hpp"
 #include "graspmap/corridor.hpp"
+#include "graspmap/grid_moments.hpp"
 #include "graspmap/plan/gripper_choice.hpp"
 #include "graspmap/plan/mass_summary.hpp"
 #include "graspmap/plan/plan.hpp"
@@ -74,12 +75,14 @@ void load_and_prepare(PreparedPlan& p, const PlanRequest& q, const PlanHooks& ho
   const Gripper& reach = q.approach_clearance > 0 ? swept_back_gripper(p.gripper, q.approach_clearance) : p.gripper;
   LayoutPlan layout = plan_layout(set, grid_margin(reach, set.leaf, farthest_standoff(q)), q.layout, memory_budget_bytes());
   if (seen) seen->layout_planned(layout);
-  {
+  // The voxels as sorted runs only where they are kept or compared with an
+  // earlier plan's; the mass properties come from the grid's words.
+  if (q.keep_voxels || q.earlier) {
     auto voxels = std::make_shared<const VoxelRuns>(set);
-    if (!voxels->empty()) p.mass = mass_properties(*voxels, set.leaf, q.mass, q.density);
     if (q.earlier) p.changed = std::make_shared<const ChangedVoxels>(q.earlier->occupied, voxels->runs(), set.leaf);
-    if (q.keep_voxels || q.earlier) p.voxels = std::move(voxels);
+    p.voxels = std::move(voxels);
   }
+  const Index3 occupied_corner = bounds_of(set).lo;
   NormalParams np;
   np.radius = q.normal_radius;
   np.cancel = hooks.cancel;
@@ -87,6 +90,9 @@ void load_and_prepare(PreparedPlan& p, const PlanRequest& q, const PlanHooks& ho
   if (q.earlier) reuse = NormalReuse{p.changed.get(), &q.earlier->voxels, &q.earlier->normals};
   p.target = prepare_target(std::move(set), std::move(layout), np, q.threads, q.backend == PlanBackend::Cuda,
                             reuse ? &*reuse : nullptr);
+  if (p.target.occupied > 0)
+    p.mass = mass_properties(occupied_moments(p.target.grid, occupied_corner, q.threads), occupied_corner,
+                             p.target.leaf, q.mass, q.density);
   p.target.source = loaded.source;
   p.target.reader = loaded.reader;
   p.target.seconds_load = load_s;
