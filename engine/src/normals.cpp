@@ -30,6 +30,8 @@
 #include "graspmap/normal_core.hpp"
 #include "graspmap/core/parallel_error.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -113,6 +115,31 @@ GM_POPCNT_CLONES Vec3 normal_of(const View& g, const View& surf, const NormalTab
   return normal;
 }
 
+// The surface voxels' bits in `surf` (a blank grid of the occupancy's
+// layout), set by the run's threads a run of whole layers each: rows of
+// different layers are different words in both layouts, so no two threads
+// write one word, and a surface voxel's brick is one of the occupancy's
+// bricks, which blank_like keeps (the sparse grid adds none here).
+template <class G>
+void mark_surface(G& surf, const std::vector<Index3>& voxels) {
+  const int64_t n = int64_t(voxels.size());
+  const int64_t parts = std::min<int64_t>(n, int64_t(omp_get_max_threads()) * 4);
+  // Part p starts at the first voxel of the layer holding voxel n p / parts.
+  auto start = [&](int64_t p) -> int64_t {
+    if (p <= 0) return 0;
+    if (p >= parts) return n;
+    const int32_t k = voxels[size_t(n * p / parts)].k;
+    return std::lower_bound(voxels.begin(), voxels.end(), k, [](const Index3& v, int32_t x) { return v.k < x; }) -
+           voxels.begin();
+  };
+#pragma omp parallel for schedule(dynamic, 1)
+  for (int64_t p = 0; p < parts; ++p)
+    for (int64_t v = start(p), e = start(p + 1); v < e; ++v) {
+      const Index3& x = voxels[size_t(v)];
+      surf.set(x.i, x.j, x.k);
+    }
+}
+
 }  // namespace
 
 template <class G>
@@ -121,7 +148,7 @@ void estimate_normals(const G& g, Surface& s, const NormalParams& p) {
   // row of the neighbourhood is one word like the occupancy.
   require_memory(g.bytes(), "the surface mask for normal estimation");
   G surf = G::blank_like(g);
-  for (const Index3& v : s.voxels) surf.set(v.i, v.j, v.k);
+  mark_surface(surf, s.voxels);
   const NormalTableData tables(normal_radius(p));
   const NormalTables& t = tables.view;
   const auto gv = g.view(), sv = surf.view();
