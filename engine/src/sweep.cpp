@@ -130,30 +130,38 @@ std::vector<Grasp> best_grasps(const SweepResult& r, const std::vector<double>& 
   for (uint64_t c = 0; c < scores.size(); ++c)
     if (scores[c] > 0) order.push_back(c);
   // Candidate index order is voxel order, then roll: the spec's tie-breaks.
-  // A total order (score, then index) with std::sort: the same result as a
-  // stable sort, without its temporary buffer (which GCC 12's libstdc++
-  // frees in a way ASan reports as an alloc-dealloc mismatch).
-  std::sort(order.begin(), order.end(),
-            [&](uint64_t a, uint64_t b) { return scores[a] > scores[b] || (scores[a] == scores[b] && a < b); });
+  // A total order (score, then index), so that any way of sorting gives the
+  // one sequence. Only its head is needed (top_k grasps, and those the
+  // suppression drops before them): it is sorted a growing block at a time,
+  // each block the next smallest of the rest (nth_element), instead of
+  // sorting every candidate above 0.
+  auto before = [&](uint64_t a, uint64_t b) { return scores[a] > scores[b] || (scores[a] == scores[b] && a < b); };
   const double radius = nms_radius + 1e-6 * h;
   std::vector<Grasp> kept;
-  for (uint64_t c : order) {
-    if (kept.size() >= top_k) break;
-    Grasp gsp;
-    gsp.candidate = c;
-    gsp.surface_index = r.voxels[c / r.rolls];
-    gsp.roll = uint32_t(c % r.rolls);
-    gsp.score = scores[c];
-    gsp.standoff = r.best_depth.empty() ? standoff : r.standoff_of(metric, c);
-    gsp.frame = candidate_frame(voxel_centre(s.voxels[gsp.surface_index], h),
-                                s.normals[gsp.surface_index], gsp.standoff, gsp.roll, r.rolls);
-    bool near = false;
-    for (const Grasp& k : kept)
-      if (norm(gsp.frame.o - k.frame.o) <= radius) {
-        near = true;
-        break;
-      }
-    if (!near) kept.push_back(gsp);
+  size_t block = std::max<size_t>(size_t(top_k) * 16, 1024);
+  for (size_t first = 0; first < order.size() && kept.size() < top_k; block *= 2) {
+    const size_t last = order.size() - first > block ? first + block : order.size();
+    const auto b = order.begin() + ptrdiff_t(first), e = order.begin() + ptrdiff_t(last);
+    if (e != order.end()) std::nth_element(b, e, order.end(), before);
+    std::sort(b, e, before);
+    for (; first < last && kept.size() < top_k; ++first) {
+      const uint64_t c = order[first];
+      Grasp gsp;
+      gsp.candidate = c;
+      gsp.surface_index = r.voxels[c / r.rolls];
+      gsp.roll = uint32_t(c % r.rolls);
+      gsp.score = scores[c];
+      gsp.standoff = r.best_depth.empty() ? standoff : r.standoff_of(metric, c);
+      gsp.frame = candidate_frame(voxel_centre(s.voxels[gsp.surface_index], h),
+                                  s.normals[gsp.surface_index], gsp.standoff, gsp.roll, r.rolls);
+      bool near = false;
+      for (const Grasp& k : kept)
+        if (norm(gsp.frame.o - k.frame.o) <= radius) {
+          near = true;
+          break;
+        }
+      if (!near) kept.push_back(gsp);
+    }
   }
   return kept;
 }
