@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "graspmap/sparse_grid.hpp"
+#include "prepare_passes.hpp"
 
 namespace graspmap {
 
@@ -43,11 +44,13 @@ void add_word(VoxelMoments& m, uint64_t word, Wide first_x, int64_t j, int64_t k
 }
 
 // Each thread sums its share of `parts` with part(m, index); the sums are
-// exact, so the order they are added in does not matter.
+// exact, so the order they are added in does not matter. A small grid is
+// summed on the calling thread.
 template <class Part>
-VoxelMoments summed(int64_t parts, int threads, Part&& part) {
+VoxelMoments summed(int64_t parts, int threads, uint64_t grid_bytes, Part&& part) {
   VoxelMoments total;
-#pragma omp parallel num_threads(threads > 0 ? threads : omp_get_num_procs())
+  const bool many = prepare_passes::on_threads(grid_bytes);
+#pragma omp parallel num_threads(threads > 0 ? threads : omp_get_num_procs()) if (many)
   {
     VoxelMoments mine;
 #pragma omp for schedule(static) nowait
@@ -62,7 +65,7 @@ VoxelMoments summed(int64_t parts, int threads, Part&& part) {
 VoxelMoments occupied_moments(const OccupancyGrid& g, Index3 c, int threads) {
   const GridShape& s = g.shape();
   const int64_t wpr = s.words_per_row();
-  return summed(s.nz, threads, [&](VoxelMoments& m, int64_t dk) {
+  return summed(s.nz, threads, g.bytes(), [&](VoxelMoments& m, int64_t dk) {
     for (int64_t dj = 0; dj < s.ny; ++dj) {
       const uint64_t* row = g.row_local(dj, dk);
       for (int64_t w = 0; w < wpr; ++w)
@@ -79,7 +82,7 @@ VoxelMoments occupied_moments(const SparseGrid& g, Index3 c, int threads) {
   const int64_t bx = s.words_per_row(), by = SparseGrid::bricks_y(s);
   const std::vector<uint32_t>& top = g.top();
   const uint64_t* words = g.words().data();
-  return summed(int64_t(top.size()), threads, [&](VoxelMoments& m, int64_t t) {
+  return summed(int64_t(top.size()), threads, g.bytes(), [&](VoxelMoments& m, int64_t t) {
     if (top[size_t(t)] == 0) return;
     const int64_t bw = t % bx, bj = t / bx % by, bk = t / bx / by;
     const uint64_t* brick = words + uint64_t(top[size_t(t)]) * SparseGrid::kBrickWords;

@@ -25,6 +25,7 @@
 #include "graspmap/normals.hpp"
 
 #include "ball_memo.hpp"
+#include "prepare_passes.hpp"
 
 #include "graspmap/core/cancel.hpp"
 #include "graspmap/normal_core.hpp"
@@ -116,14 +117,15 @@ GM_POPCNT_CLONES Vec3 normal_of(const View& g, const View& surf, const NormalTab
 }
 
 // The surface voxels' bits in `surf` (a blank grid of the occupancy's
-// layout), set by the run's threads a run of whole layers each: rows of
-// different layers are different words in both layouts, so no two threads
-// write one word, and a surface voxel's brick is one of the occupancy's
-// bricks, which blank_like keeps (the sparse grid adds none here).
+// layout), set by the run's threads (on a large grid) a run of whole layers
+// each: rows of different layers are different words in both layouts, so
+// no two threads write one word, and a surface voxel's brick is one of the
+// occupancy's bricks, which blank_like keeps (the sparse grid adds none here).
 template <class G>
 void mark_surface(G& surf, const std::vector<Index3>& voxels) {
   const int64_t n = int64_t(voxels.size());
-  const int64_t parts = std::min<int64_t>(n, int64_t(omp_get_max_threads()) * 4);
+  const int threads = prepare_passes::on_threads(surf.bytes()) ? omp_get_max_threads() : 1;
+  const int64_t parts = std::min<int64_t>(n, int64_t(threads) * 4);
   // Part p starts at the first voxel of the layer holding voxel n p / parts.
   auto start = [&](int64_t p) -> int64_t {
     if (p <= 0) return 0;
@@ -132,7 +134,7 @@ void mark_surface(G& surf, const std::vector<Index3>& voxels) {
     return std::lower_bound(voxels.begin(), voxels.end(), k, [](const Index3& v, int32_t x) { return v.k < x; }) -
            voxels.begin();
   };
-#pragma omp parallel for schedule(dynamic, 1)
+#pragma omp parallel for schedule(dynamic, 1) if (threads > 1)
   for (int64_t p = 0; p < parts; ++p)
     for (int64_t v = start(p), e = start(p + 1); v < e; ++v) {
       const Index3& x = voxels[size_t(v)];

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "graspmap/core/parallel_error.hpp"
+#include "prepare_passes.hpp"
 
 namespace graspmap {
 
@@ -60,14 +61,14 @@ void extract_layers(const G& g, int64_t k0, int64_t k1, Surface& out) {
 
 // The layers cut into consecutive parts, each extracted on its own by the
 // run's threads and joined in part order: the voxel order, whatever the
-// thread count. One thread extracts straight into the result.
+// thread count. One thread, or a small grid, extracts straight into the result.
 template <class G>
 Surface extract_surface(const G& g) {
   using surface_internal::extract_layers;
   const int64_t nz = g.shape().nz;
   const int threads = omp_get_max_threads();
   Surface out;
-  if (threads <= 1 || nz < 2) {
+  if (threads <= 1 || nz < 2 || !prepare_passes::on_threads(g.bytes())) {
     extract_layers(g, 0, nz, out);
     return out;
   }

@@ -1,7 +1,8 @@
 // The parts of a plan outside the sweep that run on the run's threads give
-// the same result for any thread count: the surface (against a brute-force
-// 26-neighbour test, both layouts), the normals of a sparse grid (whose
-// surface mask is set by whole layers per thread), and the best grasps
+// the same result for any thread count, on grids below and above the size
+// from which they are threaded: the surface (against a brute-force
+// 26-neighbour test, both layouts), the normals (whose surface mask is set
+// by whole layers per thread), the mass moments, and the best grasps
 // (against a full sort of every candidate, many tied scores, a suppression
 // radius that makes the walk go deep).
 #include <gtest/gtest.h>
@@ -13,7 +14,10 @@
 #include <random>
 #include <type_traits>
 
+#include "graspmap/core/mass_properties.hpp"
+#include "graspmap/core/voxel_runs.hpp"
 #include "graspmap/grid_layout.hpp"
+#include "graspmap/grid_moments.hpp"
 #include "graspmap/normals.hpp"
 #include "graspmap/pose.hpp"
 #include "graspmap/sparse_grid.hpp"
@@ -38,6 +42,28 @@ VoxelSet random_boxes(uint32_t seed) {
     v.size[2] = 1 + rng() % 9;
     s.boxes.push_back(v);
   }
+  return s;
+}
+
+// Small cubes on a jittered lattice of one per 64 x 8 x 8 brick, and a few
+// long bars: a grid of about 5 MiB in either layout, above the size from
+// which the preparation's passes run on several threads.
+VoxelSet spread_cubes(uint32_t seed) {
+  std::mt19937 rng(seed);
+  VoxelSet s;
+  s.leaf = 0.01;
+  auto box = [&](Index3 lo, uint32_t x, uint32_t y, uint32_t z) {
+    VoxelBox v;
+    v.min = lo;
+    v.size[0] = x, v.size[1] = y, v.size[2] = z;
+    s.boxes.push_back(v);
+  };
+  for (int32_t k = -120; k < 120; k += 8)
+    for (int32_t j = -120; j < 120; j += 8)
+      for (int32_t i = -350; i < 350; i += 64)
+        box({i + int32_t(rng() % 60), j + int32_t(rng() % 5), k + int32_t(rng() % 5)}, 1 + rng() % 4, 1 + rng() % 3,
+            1 + rng() % 3);
+  for (int b = 0; b < 6; ++b) box({-300 + 40 * b, -50 + 15 * b, -60 + 20 * b}, 400, 5 + b, 4);
   return s;
 }
 
@@ -72,8 +98,7 @@ std::vector<Index3> brute_surface(const Grid& grid) {
 }
 
 TEST(PrepareThreads, SurfaceIsTheBruteForceOneForAnyThreadCountOnBothLayouts) {
-  for (uint32_t seed : {1u, 23u}) {
-    const VoxelSet set = random_boxes(seed);
+  for (const VoxelSet& set : {random_boxes(1), random_boxes(23), spread_cubes(4)}) {
     for (GridLayout layout : {GridLayout::Dense, GridLayout::Sparse}) {
       const Grid g = built(set, layout);
       const std::vector<Index3> want = brute_surface(g);
@@ -92,24 +117,50 @@ TEST(PrepareThreads, SurfaceIsTheBruteForceOneForAnyThreadCountOnBothLayouts) {
   }
 }
 
-TEST(PrepareThreads, SparseNormalsAreTheSameBitsForAnyThreadCount) {
-  const VoxelSet set = random_boxes(7);
-  const Grid sparse = built(set, GridLayout::Sparse), dense = built(set, GridLayout::Dense);
-  ASSERT_EQ(sparse.layout(), GridLayout::Sparse);
-  NormalParams np;
-  Surface one;
-  {
-    Threads use(1);
-    one = extract_surface(dense);
-    estimate_normals(dense, one, np);
+TEST(PrepareThreads, NormalsAreTheSameBitsForAnyThreadCountOnBothLayouts) {
+  for (const VoxelSet& set : {random_boxes(7), spread_cubes(8)}) {
+    const Grid sparse = built(set, GridLayout::Sparse), dense = built(set, GridLayout::Dense);
+    ASSERT_EQ(sparse.layout(), GridLayout::Sparse);
+    NormalParams np;
+    Surface one;
+    {
+      Threads use(1);
+      one = extract_surface(dense);
+      estimate_normals(dense, one, np);
+    }
+    for (const Grid* g : {&dense, &sparse})
+      for (int threads : {2, 5}) {
+        Threads use(threads);
+        Surface s = extract_surface(*g);
+        estimate_normals(*g, s, np);
+        ASSERT_EQ(s.normals.size(), one.normals.size());
+        EXPECT_EQ(0, std::memcmp(s.normals.data(), one.normals.data(), s.normals.size() * sizeof(Vec3))) << threads;
+      }
   }
-  for (int threads : {1, 2, 5}) {
-    Threads use(threads);
-    Surface s = extract_surface(sparse);
-    estimate_normals(sparse, s, np);
-    ASSERT_EQ(s.normals.size(), one.normals.size());
-    EXPECT_EQ(0, std::memcmp(s.normals.data(), one.normals.data(), s.normals.size() * sizeof(Vec3))) << threads;
+}
+
+TEST(PrepareThreads, MassMomentsOfALargeGridAreThoseOfTheVoxelRuns) {
+  const VoxelSet set = spread_cubes(6);
+  const Index3 corner = bounds_of(set).lo;
+  const MassProperties want = mass_properties(VoxelRuns(set), set.leaf, std::nullopt, 1200);
+  for (GridLayout layout : {GridLayout::Dense, GridLayout::Sparse}) {
+    const Grid g = built(set, layout);
+    for (int threads : {1, 2, 3}) {
+      const MassProperties m =
+          mass_properties(occupied_moments(g, corner, threads), corner, set.leaf, std::nullopt, 1200);
+      EXPECT_EQ(0, std::memcmp(m.inertia, want.inertia, sizeof m.inertia)) << threads;
+      const double c[3] = {m.centre_of_mass.x, m.centre_of_mass.y, m.centre_of_mass.z};
+      const double w[3] = {want.centre_of_mass.x, want.centre_of_mass.y, want.centre_of_mass.z};
+      EXPECT_EQ(0, std::memcmp(c, w, sizeof c)) << threads;
+      EXPECT_EQ(m.volume, want.volume);
+    }
   }
+}
+
+TEST(PrepareThreads, TheLargeTestGridsAreThreadedOnBothLayouts) {
+  const VoxelSet set = spread_cubes(4);
+  for (GridLayout layout : {GridLayout::Dense, GridLayout::Sparse})
+    EXPECT_GE(built(set, layout).bytes(), uint64_t(4) << 20);  // prepare_passes.hpp's threshold
 }
 
 // The best grasps as the spec states them: every candidate above 0 sorted
