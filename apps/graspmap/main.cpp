@@ -50,6 +50,15 @@ void add_mass_options(CLI::App* c, RunOptions& o) {
       ->capture_default_str();
 }
 
+// The candidate filters of plan and update.
+void add_filter_options(CLI::App* c, RunOptions& o) {
+  c->add_option("--approach-cone", o.approach_cone,
+                "AX AY AZ DEG: only candidates whose approach lies within DEG degrees of the direction")
+      ->expected(4);
+  c->add_option("--reach", o.reach, "X Y Z R: only candidates whose origin lies within R m of the point")
+      ->expected(4);
+}
+
 void add_run_options(CLI::App* c, RunOptions& o) {
   c->add_option("--target", o.targets,
                  "octree/mesh/cloud file or builtin:NAME (default builtin:satellite); repeat to merge views");
@@ -122,17 +131,14 @@ int main(int argc, char** argv) {
                    "output formats, comma separated: ply,ot,json,csv,png,html (default: every exporter found)");
   plan->add_option("--calibration", plan_o.calibration,
                    "cal.json of `graspmap calibrate`: adds p_success (of the best roll's score) to the outputs");
-  plan->add_option("--approach-cone", plan_o.approach_cone,
-                   "AX AY AZ DEG: only candidates whose approach lies within DEG degrees of the direction")
-      ->expected(4);
-  plan->add_option("--reach", plan_o.reach, "X Y Z R: only candidates whose origin lies within R m of the point")
-      ->expected(4);
+  add_filter_options(plan, plan_o);
   plan->add_flag("--state", plan_o.state, "also write state.gmstate, what `graspmap update` starts from");
   RunOptions update_o;  // `graspmap update` (run_update.cpp)
   auto* update = app.add_subcommand("update", "a plan's map for a changed target, scoring only what the change reaches");
   add_run_options(update, update_o);
   add_mass_options(update, update_o);
   update->add_option("--from", update_o.from, "output folder of a `plan --state` run (its state.gmstate)")->required();
+  add_filter_options(update, update_o);
   update->add_option("--formats", update_o.formats, "output formats, as for plan");
   update->add_option("--calibration", update_o.calibration, "cal.json, as for plan");
   update->add_flag("--state", update_o.state, "also write state.gmstate for the next update");

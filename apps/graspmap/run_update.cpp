@@ -29,7 +29,7 @@ const std::set<std::string> kHandled = {
     "--metric",   "--param",    "--rolls",       "--standoff",      "--top",        "--threads",
     "--out",      "--roi",      "--nms-radius",  "--normal-radius", "--plugin-dir", "--backend",
     "--quiet",    "--mass",     "--density",     "--formats",       "--calibration", "--state",
-    "--from",     "--help"};
+    "--from",     "--help",     "--approach-clearance", "--approach-cone", "--reach", "--fragile"};
 
 bool is_folder(const std::string& p) {
   struct stat st{};
@@ -78,7 +78,8 @@ int run_update(const RunOptions& o) {
   std::snprintf(note, sizeof note, "update   %llu voxels changed; %llu of %llu candidate voxels scored again (%.2f%%)",
                 (unsigned long long)u.changed_voxels, (unsigned long long)u.rescored, (unsigned long long)total,
                 total ? 100.0 * double(u.rescored) / double(total) : 0.0);
-  return write_plan_outputs(u.plan, q, o, curves, state ? &*state : nullptr, note);
+  const std::string line = u.rescored_why.empty() ? std::string(note) : std::string(note) + ": " + u.rescored_why;
+  return write_plan_outputs(u.plan, q, o, curves, state ? &*state : nullptr, line);
 }
 
 }  // namespace graspmap::app

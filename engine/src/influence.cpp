@@ -62,14 +62,21 @@ double farthest_corner(const Box& b, double eps) {
 
 }  // namespace
 
-InfluenceSetup::InfluenceSetup(const ProbeSetup& s, double standoff_m, uint32_t roll_count, int radius)
-    : setup(&s), standoff(standoff_m), rolls(roll_count), normal_radius(radius) {
+InfluenceSetup::InfluenceSetup(const ProbeSetup& s, std::vector<double> standoffs_m, uint32_t roll_count, int radius,
+                               std::optional<std::vector<Box>> body_boxes)
+    : setup(&s), standoffs(std::move(standoffs_m)), rolls(roll_count), normal_radius(radius) {
   const BoxSet& b = s.boxes;
+  if (body_boxes)
+    body = std::move(*body_boxes);
+  else
+    body.assign(b.body, b.body + b.nbody);
   double far = farthest_corner(b.region, b.eps);
   int64_t growth = region_growth(s, radius);
-  for (uint32_t x = 0; x < b.nbody; ++x) far = std::max(far, farthest_corner(b.body[x], b.eps));
+  for (const Box& x : body) far = std::max(far, farthest_corner(x, b.eps));
+  double standoff = 0;
+  for (double d : standoffs) standoff = std::max(standoff, std::fabs(d));
   // The posed boxes' index ranges round outwards by at most one voxel.
-  reach = int64_t(std::ceil((far + std::fabs(standoff)) / s.leaf)) + 1 + std::max<int64_t>(growth, 1);
+  reach = int64_t(std::ceil((far + standoff) / s.leaf)) + 1 + std::max<int64_t>(growth, 1);
   reach = std::max<int64_t>(reach, int64_t(radius) + 1);
 }
 
@@ -86,15 +93,16 @@ std::vector<IndexRange> candidate_influence(const InfluenceSetup& in, const Inde
   const BoxSet& boxes = setup.boxes;
   const double h = setup.leaf;
   std::vector<IndexRange> out;
-  out.reserve(1 + size_t(in.rolls) * (1 + boxes.nbody));
+  out.reserve(1 + in.standoffs.size() * in.rolls * (1 + in.body.size()));
   out.push_back(normal_influence(v, in.normal_radius));
   const int64_t growth = region_growth(setup, in.normal_radius);
   const Vec3 c = voxel_centre(v, h);
-  for (uint32_t k = 0; k < in.rolls; ++k) {
-    const Frame f = candidate_frame(c, n, in.standoff, k, in.rolls);
-    out.push_back(grown(box_index_range(boxes.region, f, h, boxes.eps), growth));
-    for (uint32_t b = 0; b < boxes.nbody; ++b) out.push_back(grown(box_index_range(boxes.body[b], f, h, boxes.eps), 1));
-  }
+  for (double standoff : in.standoffs)
+    for (uint32_t k = 0; k < in.rolls; ++k) {
+      const Frame f = candidate_frame(c, n, standoff, k, in.rolls);
+      out.push_back(grown(box_index_range(boxes.region, f, h, boxes.eps), growth));
+      for (const Box& b : in.body) out.push_back(grown(box_index_range(b, f, h, boxes.eps), 1));
+    }
   return out;
 }
 

@@ -67,6 +67,19 @@ void put_double(std::string& out, double v) {
   put_u64(out, bits);
 }
 
+// Sorted runs, each relative to the one before.
+void put_runs(std::string& out, const std::vector<VoxelRun>& runs) {
+  put_var(out, runs.size());
+  VoxelRun prev;
+  for (const VoxelRun& r : runs) {
+    put_signed(out, int64_t(r.k) - prev.k);
+    put_signed(out, int64_t(r.j) - prev.j);
+    put_signed(out, int64_t(r.i0) - prev.i0);
+    put_var(out, uint64_t(int64_t(r.i1) - r.i0));
+    prev = r;
+  }
+}
+
 // A reader over the payload that refuses to run past its end.
 class Cursor {
  public:
@@ -153,15 +166,7 @@ std::string encode_run_state(const RunState& s) {
   put_var(out, s.options.size());
   for (const auto& [k, v] : s.options) put_text(out, k), put_text(out, v);
   put_double(out, s.leaf);
-  put_var(out, s.occupied.size());
-  VoxelRun prev;
-  for (const VoxelRun& r : s.occupied) {
-    put_signed(out, int64_t(r.k) - prev.k);
-    put_signed(out, int64_t(r.j) - prev.j);
-    put_signed(out, int64_t(r.i0) - prev.i0);
-    put_var(out, uint64_t(int64_t(r.i1) - r.i0));
-    prev = r;
-  }
+  put_runs(out, s.occupied);
   put_var(out, s.rolls);
   put_var(out, s.metrics);
   out.push_back(char(s.settled.empty() ? 0 : 1));
@@ -176,6 +181,16 @@ std::string encode_run_state(const RunState& s) {
   for (size_t v = 0; v < s.voxels.size(); ++v) {
     put_double(out, s.normals[v].x), put_double(out, s.normals[v].y), put_double(out, s.normals[v].z);
     out.push_back(char(s.candidate[v]));
+  }
+  put_runs(out, s.fragile);
+  put_double(out, s.centre_of_mass.x), put_double(out, s.centre_of_mass.y), put_double(out, s.centre_of_mass.z);
+  put_double(out, s.radius_of_gyration);
+  put_var(out, s.corridor.size());
+  for (uint32_t c : s.corridor) put_var(out, c);
+  put_var(out, s.metric_terms.size());
+  for (const std::vector<double>& m : s.metric_terms) {
+    put_var(out, m.size());
+    for (double t : m) put_double(out, t);
   }
   for (size_t c = 0; c < s.terms.size(); ++c) {
     for (const TermField& t : term_fields(s.terms[c])) put_var(out, t.value);
@@ -205,6 +220,19 @@ void decode_record(Cursor& in, bool settled, uint32_t metrics, ProbeTerms& t, ui
     uint64_t bits = in.byte() ? in.u64() : 0;
     std::memcpy(&scores[m], &bits, sizeof bits);
   }
+}
+
+std::vector<VoxelRun> read_runs(Cursor& in) {
+  std::vector<VoxelRun> runs(size_t(in.count(4)));
+  VoxelRun prev;
+  for (VoxelRun& r : runs) {
+    r.k = int32_t(prev.k + in.signed_var());
+    r.j = int32_t(prev.j + in.signed_var());
+    r.i0 = int32_t(prev.i0 + in.signed_var());
+    r.i1 = int32_t(r.i0 + int64_t(in.var()));
+    prev = r;
+  }
+  return runs;
 }
 
 }  // namespace
@@ -241,15 +269,7 @@ OpenedRunState RunStateOpener::open(const std::string& path) {
     s.options.emplace_back(std::move(k), in.text());
   }
   s.leaf = in.real();
-  s.occupied.resize(size_t(in.count(4)));
-  VoxelRun prev;
-  for (VoxelRun& r : s.occupied) {
-    r.k = int32_t(prev.k + in.signed_var());
-    r.j = int32_t(prev.j + in.signed_var());
-    r.i0 = int32_t(prev.i0 + in.signed_var());
-    r.i1 = int32_t(r.i0 + int64_t(in.var()));
-    prev = r;
-  }
+  s.occupied = read_runs(in);
   s.rolls = in.u32();
   s.metrics = in.u32();
   const bool settled = in.byte() != 0;
@@ -271,6 +291,19 @@ OpenedRunState RunStateOpener::open(const std::string& path) {
   }
   const uint64_t candidates = scored * s.rolls;
   if (s.rolls == 0 || candidates > size) in.corrupt();  // each candidate takes at least 8 bytes
+  s.fragile = read_runs(in);
+  s.centre_of_mass.x = in.real(), s.centre_of_mass.y = in.real(), s.centre_of_mass.z = in.real();
+  s.radius_of_gyration = in.real();
+  s.corridor.resize(size_t(in.count(1)));
+  for (uint32_t& c : s.corridor) c = in.u32();
+  if (!s.corridor.empty() && s.corridor.size() != candidates) in.corrupt();
+  s.metric_terms.resize(size_t(in.count(1)));
+  if (!s.metric_terms.empty() && s.metric_terms.size() != s.metrics) in.corrupt();
+  for (std::vector<double>& m : s.metric_terms) {
+    m.resize(size_t(in.count(8)));
+    for (double& t : m) t = in.real();
+    if (candidates && m.size() % candidates) in.corrupt();
+  }
   StateRecords& r = o.records;
   r.file_ = std::move(file);
   r.path_ = path;

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <optional>
 #include <random>
 #include <set>
 #include <tuple>
@@ -81,8 +82,9 @@ std::string comparable_json(const std::string& path) {
 
 // The options every run of a case shares: several metrics (rays and
 // normals among their needs), a standoff, 3 rolls, a second gripper.
-std::vector<std::string> options(const std::string& layout, const std::string& threads) {
-  return {"--gripper", "simple", "--metric", "1,4,7", "--rolls", "3", "--standoff", "0.003", "--layout", layout,
+std::vector<std::string> options(const std::string& layout, const std::string& threads,
+                                 const std::string& metrics = "1,4,7") {
+  return {"--gripper", "simple", "--metric", metrics, "--rolls", "3", "--standoff", "0.003", "--layout", layout,
           "--threads", threads, "--formats", "ply,json", "--quiet"};
 }
 
@@ -91,15 +93,24 @@ std::vector<std::string> join(std::vector<std::string> a, const std::vector<std:
   return a;
 }
 
-// Plans `before` with --state, then the full plan and the update of `after`;
-// expects identical outputs for every metric; returns the update's summary.
+const std::vector<std::string> kThesisMaps = {"superimposition", "antipodal", "superimposition+coplanarity"};
+
+// Plans `before` with --state, then the full plan and the update of `after`,
+// each with `extra` options (`extra_before` for the state's plan, `extra`
+// when not given); expects identical outputs for every metric of `maps`;
+// returns the update's summary.
 std::string expect_update_equals_plan(const fs::path& dir, const std::string& before, const std::string& after,
-                                      const std::string& layout, const std::string& threads) {
+                                      const std::string& layout, const std::string& threads,
+                                      const std::vector<std::string>& extra = {},
+                                      const std::vector<std::string>& maps = kThesisMaps,
+                                      const std::optional<std::vector<std::string>>& extra_before = std::nullopt,
+                                      const std::string& metrics = "1,4,7") {
   const std::string tag = layout + threads;
-  const std::vector<std::string> o = options(layout, threads);
+  const std::vector<std::string> o = join(options(layout, threads, metrics), extra);
   const std::string old_run = (dir / ("old" + tag)).string(), full = (dir / ("full" + tag)).string(),
                     upd = (dir / ("upd" + tag)).string();
-  auto r = test::run_cli(join({"plan", "--target", before, "--state", "--out", old_run}, o));
+  auto r = test::run_cli(join({"plan", "--target", before, "--state", "--out", old_run},
+                              extra_before ? join(options(layout, threads, metrics), *extra_before) : o));
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(fs::exists(old_run + "/state.gmstate"));
   r = test::run_cli(join({"plan", "--target", after, "--out", full}, o));
@@ -108,7 +119,7 @@ std::string expect_update_equals_plan(const fs::path& dir, const std::string& be
   u.erase(std::find(u.begin(), u.end(), "--quiet"));
   r = test::run_cli(u);
   EXPECT_EQ(r.status, 0) << r.err;
-  for (const char* m : {"superimposition", "antipodal", "superimposition+coplanarity"}) {
+  for (const std::string& m : maps) {
     const std::string a = full + "/" + m, b = upd + "/" + m;
     const std::string ply = test::slurp(a + "/map.ply");
     EXPECT_GT(ply.size(), 1000u) << a;
@@ -168,6 +179,116 @@ TEST(Update, AnUnchangedTargetRescoresNothingAndChainsItsState) {
   EXPECT_TRUE(test::slurp(full + "/antipodal/map.ply") == test::slurp(second + "/antipodal/map.ply"));
 }
 
+namespace {
+
+// A slab floating 4 voxels above the block's top face (k = 9): beyond the
+// probes of the top face's candidates under it, inside their corridors.
+Voxels with_canopy(const Voxels& base) {
+  Voxels v = base;
+  add_box(v, {8, 4, 13}, {12, 8, 13});
+  return v;
+}
+
+nlohmann::json grasps_json(const fs::path& run, const std::string& map) {
+  return nlohmann::json::parse(test::slurp((run / map / "grasps.json").string()));
+}
+
+}  // namespace
+
+TEST(Update, AnApproachCorridorRescoresTheCandidatesWhoseCorridorAChangeCrosses) {
+  test::ScratchDir dir;
+  const Voxels base = base_target();
+  const std::string a = write_target(dir.path, "a", base);
+  const std::string b = write_target(dir.path, "b", edited(with_canopy(base), 7, 3, 12));
+  const std::vector<std::string> corridor = {"--approach-clearance", "0.06"};
+  for (const char* layout : {"dense", "sparse"})
+    for (const char* threads : {"1", "2"}) {
+      const std::string out = expect_update_equals_plan(dir.path / "add", a, b, layout, threads, corridor);
+      EXPECT_GT(rescored_fraction(out), 0) << out;
+      EXPECT_LT(rescored_fraction(out), 1) << out;
+    }
+  // The canopy gone again: the candidates under it pass their corridor again.
+  expect_update_equals_plan(dir.path / "remove", b, a, "sparse", "2", corridor);
+  // The canopy fails corridors that passed without it, so the reuse was put to the test.
+  const auto failed = [&](const std::string& run) {
+    return grasps_json(dir.path / run, "antipodal")["approach_corridor"]["candidates_failed"].get<uint64_t>();
+  };
+  EXPECT_GT(failed("add/fulldense1"), failed("remove/fullsparse2"));
+}
+
+TEST(Update, ConeAndReachFiltersGiveAFullPlansOutputs) {
+  test::ScratchDir dir;
+  const Voxels base = base_target();
+  Voxels after = edited(base, 5, 3, 12);
+  add_box(after, {10, -6, 3}, {14, -1, 6});  // a lug on the -y face
+  const std::string a = write_target(dir.path, "a", base), b = write_target(dir.path, "b", after);
+  const std::vector<std::string> filters = {"--approach-cone", "0", "0.3", "-1", "70", "--reach", "0.12", "0.1", "0.05",
+                                            "0.16"};
+  for (const char* layout : {"dense", "sparse"})
+    for (const char* threads : {"1", "2"}) {
+      const std::string out = expect_update_equals_plan(dir.path, a, b, layout, threads, filters);
+      EXPECT_GT(rescored_fraction(out), 0) << out;
+      EXPECT_LT(rescored_fraction(out), 1) << out;
+    }
+  // Both filters removed candidates, not all of them.
+  const nlohmann::json g = grasps_json(dir.path / "fulldense1", "antipodal")["candidate_filters"];
+  EXPECT_GT(g["approach_cone"]["candidates_filtered"].get<uint64_t>(), 0u) << g.dump();
+  EXPECT_GT(g["reach"]["candidates_filtered"].get<uint64_t>(), 0u) << g.dump();
+  EXPECT_GT(grasps_json(dir.path / "fulldense1", "antipodal")["candidates_evaluated"].get<uint64_t>(), 0u);
+  // A state planned without filters serves an update with them, and back.
+  expect_update_equals_plan(dir.path / "on", a, b, "dense", "2", filters, kThesisMaps, std::vector<std::string>{});
+  expect_update_equals_plan(dir.path / "off", a, b, "sparse", "1", {}, kThesisMaps, filters);
+}
+
+TEST(Update, FragileZonesThatMoveOrStayGiveAFullPlansOutputs) {
+  test::ScratchDir dir;
+  const Voxels base = base_target();
+  const std::string a = write_target(dir.path, "a", base);
+  const std::string b = write_target(dir.path, "b", edited(base, 9, 3, 12));
+  const std::vector<std::string> zone = {"--fragile", "box:0.04,0.03,0,0.12,0.1,0.1"};
+  const std::vector<std::string> moved = {"--fragile", "box:0.15,0.02,0.05,0.2,0.08,0.1"};
+  for (const char* layout : {"dense", "sparse"})
+    for (const char* threads : {"1", "2"}) {
+      const std::string out = expect_update_equals_plan(dir.path / "edit", a, b, layout, threads, zone);
+      EXPECT_GT(rescored_fraction(out), 0) << out;
+      EXPECT_LT(rescored_fraction(out), 1) << out;
+    }
+  // The same target, the zone moved: what the zones' change reaches is scored again.
+  const std::string out = expect_update_equals_plan(dir.path / "moved", a, a, "dense", "2", moved, kThesisMaps, zone);
+  EXPECT_GT(rescored_fraction(out), 0) << out;
+  EXPECT_LT(rescored_fraction(out), 1) << out;
+  EXPECT_NE(grasps_json(dir.path / "moved/fulldense2", "antipodal").dump(),
+            grasps_json(dir.path / "edit/fulldense2", "antipodal").dump());
+  // Zones added to a state without them, and taken away.
+  expect_update_equals_plan(dir.path / "added", a, b, "sparse", "1", zone, kThesisMaps, std::vector<std::string>{});
+  expect_update_equals_plan(dir.path / "removed", a, b, "dense", "1", {}, kThesisMaps, zone);
+}
+
+TEST(Update, AMetricWithItsOwnTermsKeepsThemAndIsRescoredWholeWhenTheMassMoves) {
+  if (!fs::exists(std::string(GRASPMAP_PLUGIN_DIR) + "/gm_metrics_wrench.so"))
+    GTEST_SKIP() << "the wrench metric is built with Qhull";
+  test::ScratchDir dir;
+  const Voxels base = base_target();
+  Voxels after = base;
+  add_box(after, {20, 10, 10}, {24, 14, 11});  // a lug on the top, far from the region of interest
+  const std::string a = write_target(dir.path, "a", base), b = write_target(dir.path, "b", after);
+  const std::vector<std::string> maps = {"antipodal", "wrench"};
+  // The metric's hulls are slow: the candidates of one corner, where the lug changes no probe.
+  const std::vector<std::string> corner = {"--roi", "0", "0", "0", "0.05", "0.05", "0.1"};
+  // Unchanged: every term and score from the state.
+  std::string out =
+      expect_update_equals_plan(dir.path / "same", a, a, "dense", "2", corner, maps, std::nullopt, "4,8");
+  EXPECT_EQ(rescored_fraction(out), 0) << out;
+  // The grasps carry the metric's own terms, taken from the state.
+  EXPECT_NE(test::slurp((dir.path / "same/upddense2/wrench/grasps.json").string()).find("epsilon"), std::string::npos);
+  // Changed: the centre of mass moved, so every candidate is scored again, and the line says why.
+  for (const char* layout : {"dense", "sparse"}) {
+    out = expect_update_equals_plan(dir.path / "edit", a, b, layout, "2", corner, maps, std::nullopt, "4,8");
+    EXPECT_EQ(rescored_fraction(out), 1) << out;
+    EXPECT_NE(out.find("metric wrench reads the target's centre of mass"), std::string::npos) << out;
+  }
+}
+
 TEST(Update, RefusalsAreOneLineExitOneAndWriteNothing) {
   test::ScratchDir dir;
   const std::string a = write_target(dir.path, "a", base_target());
@@ -199,8 +320,7 @@ TEST(Update, RefusalsAreOneLineExitOneAndWriteNothing) {
       {join({"update", "--from", not_state, "--target", a}, {"--gripper", "simple"}), "not a graspmap state file"},
       {join({"update", "--from", (dir.path / "nowhere").string(), "--target", a}, {"--gripper", "simple"}),
        "is not a folder"},
-      {join({"update", "--from", run, "--target", a, "--fragile", "box:0,0,0,0.1,0.1,0.1"}, {"--gripper", "simple"}),
-       "--fragile"},
+      {join({"update", "--from", run, "--target", a, "--depths", "0,0.01"}, {"--gripper", "simple"}), "--depths"},
       {join({"update", "--from", run, "--target", a, "--backend", "mpi"}, {"--gripper", "simple"}), "mpi"},
   };
   for (const Case& c : cases) {
@@ -214,10 +334,10 @@ TEST(Update, RefusalsAreOneLineExitOneAndWriteNothing) {
     EXPECT_FALSE(fs::exists(out)) << c.says;
   }
   // plan --state refuses what no state can stand for.
-  const auto r = test::run_cli(join({"plan", "--target", a, "--state", "--fragile", "box:0,0,0,0.1,0.1,0.1", "--out",
+  const auto r = test::run_cli(join({"plan", "--target", a, "--state", "--depths", "0,0.01", "--out",
                                      (dir.path / "f").string()}, o));
   EXPECT_EQ(r.status, 1);
-  EXPECT_NE(r.err.find("--fragile"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--depths"), std::string::npos) << r.err;
 }
 
 TEST(Update, ChangedVoxelsAreTheSymmetricDifference) {
@@ -250,7 +370,7 @@ TEST(Update, ChangedVoxelsAreTheSymmetricDifference) {
 TEST(Update, TheBoundHoldsEveryInfluenceBoxForAnyNormal) {
   Gripper g = gripper_preset("robotiq-2f85", kLeaf);
   const ProbeSetup setup = make_probe_setup(g, kLeaf, GM_NEEDS_REGION | GM_NEEDS_BODY | GM_NEEDS_RAYS);
-  const InfluenceSetup in(setup, 0.02, 5, 4);
+  const InfluenceSetup in(setup, {0.02}, 5, 4);
   std::mt19937 rng(5);
   std::normal_distribution<double> d;
   for (int t = 0; t < 200; ++t) {
@@ -261,6 +381,49 @@ TEST(Update, TheBoundHoldsEveryInfluenceBoxForAnyNormal) {
       for (int a = 0; a < 3; ++a) {
         EXPECT_GE(r.lo[a], b.lo[a]);
         EXPECT_LE(r.hi[a], b.hi[a]);
+      }
+  }
+}
+
+// Points sampled inside every posed box a corridor at several depths reads
+// (the region, each body box swept back by the clearance), at each roll and
+// standoff, fall in a voxel that one of candidate_influence's boxes holds.
+TEST(Update, TheInfluenceHoldsTheSweptCorridorAtEveryDepth) {
+  Gripper g = gripper_preset("simple", kLeaf);
+  const ProbeSetup setup = make_probe_setup(g, kLeaf, GM_NEEDS_REGION);  // no body: the corridor's boxes alone
+  const double clearance = 0.07;
+  const std::vector<double> standoffs = {0.004, -0.012};
+  std::vector<Box> swept = g.body;
+  for (Box& b : swept) b.lo.y -= clearance;
+  const InfluenceSetup in(setup, standoffs, 3, 2, swept);
+  std::vector<Box> read = swept;
+  read.push_back(g.region());
+  std::mt19937 rng(9);
+  std::normal_distribution<double> d;
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int t = 0; t < 40; ++t) {
+    const Vec3 n = normalized(Vec3{d(rng), d(rng), d(rng)});
+    const Index3 v{int32_t(rng() % 60) - 30, int32_t(rng() % 60), int32_t(rng() % 60)};
+    const std::vector<IndexRange> boxes = candidate_influence(in, v, n);
+    const IndexRange bound = influence_bound(in, v);
+    for (double standoff : standoffs)
+      for (uint32_t k = 0; k < 3; ++k) {
+        const Frame f = candidate_frame(voxel_centre(v, kLeaf), n, standoff, k, 3);
+        for (const Box& b : read)
+          for (int p = 0; p < 50; ++p) {
+            const double x = b.lo.x + u(rng) * (b.hi.x - b.lo.x), y = b.lo.y + u(rng) * (b.hi.y - b.lo.y),
+                         z = b.lo.z + u(rng) * (b.hi.z - b.lo.z);
+            const Vec3 w = f.o + x * f.x + y * f.y + z * f.z;
+            const int64_t at[3] = {int64_t(std::floor(w.x / kLeaf)), int64_t(std::floor(w.y / kLeaf)),
+                                   int64_t(std::floor(w.z / kLeaf))};
+            const auto holds = [&](const IndexRange& r) {
+              for (int a = 0; a < 3; ++a)
+                if (at[a] < r.lo[a] || at[a] > r.hi[a]) return false;
+              return true;
+            };
+            EXPECT_TRUE(std::any_of(boxes.begin(), boxes.end(), holds)) << t << " " << standoff << " " << k;
+            EXPECT_TRUE(holds(bound)) << t;
+          }
       }
   }
 }

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "graspmap/core/geometry.hpp"
@@ -16,11 +17,17 @@ namespace graspmap {
 
 // The pose-independent part of the influence of the candidates of one sweep.
 struct InfluenceSetup {
-  InfluenceSetup(const ProbeSetup& setup, double standoff, uint32_t rolls, int normal_radius);
+  // `standoffs`: the sweep's one standoff, or every depth of --depths;
+  // `body`: the body boxes whose occupancy decides a candidate's result,
+  // when more than the setup's are read (the approach corridor's swept
+  // boxes, the fragile test's whole body).
+  InfluenceSetup(const ProbeSetup& setup, std::vector<double> standoffs, uint32_t rolls, int normal_radius,
+                 std::optional<std::vector<Box>> body = std::nullopt);
   const ProbeSetup* setup;
-  double standoff;
+  std::vector<double> standoffs;
   uint32_t rolls;
   int normal_radius;  // effective (normal_radius() of the run's NormalParams)
+  std::vector<Box> body;  // the setup's body boxes, or those given
   // Voxels from a candidate's voxel to the farthest voxel of any of its
   // candidate_influence boxes, whatever its normal: the boxes' corners'
   // farthest distance from the gripper origin, the standoff and the growth

@@ -36,9 +36,13 @@ Grid fragile_target_grid(const PreparedTarget& t, const FragileSpec& spec, PlanO
 // each scored 0 under every metric.
 void mark_fragile(const PreparedPlan& p, const PlanRequest& q, PlanResult& out);
 
-// The corridor count of every candidate of out.sweep (out.corridor), each
-// one with a count above 0 scored 0 under every metric.
-void mark_corridor(const PreparedPlan& p, const PlanRequest& q, PlanResult& out);
+// The corridor count of each candidate of `voxels` (voxel * rolls + roll).
+std::vector<uint32_t> count_corridor(const PreparedPlan& p, const PlanRequest& q, const std::vector<uint32_t>& voxels);
+
+// The corridor count of every candidate of out.sweep (out.corridor: `counts`
+// when given, else counted), each one with a count above 0 scored 0 under
+// every metric.
+void mark_corridor(const PreparedPlan& p, const PlanRequest& q, PlanResult& out, std::vector<uint32_t> counts);
 
 // The candidate voxels that pass the request's approach cone and reach
 // sphere, and how many candidates each filter removed (p.filtered).

@@ -2,10 +2,14 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstring>
 
 #include "graspmap/core/cancel.hpp"
 #include "graspmap/core/text.hpp"
+#include "graspmap/corridor.hpp"
 #include "graspmap/influence.hpp"
+#include "graspmap/plan/mass_summary.hpp"
+#include "plan_internal.hpp"
 
 namespace graspmap {
 
@@ -66,36 +70,71 @@ std::vector<std::pair<std::string, std::string>> score_options(const PreparedPla
   np.radius = q.normal_radius;
   o.emplace_back("normal_radius", std::to_string(normal_radius(np)));
   o.emplace_back("roi", q.roi ? box_text(*q.roi) : "none");
+  o.emplace_back("approach_clearance", exact_text(q.approach_clearance));
   return o;
 }
 
 void check_state_request(const PlanRequest& q) {
-  if (!q.fragile.empty())
-    throw UpdateRefused("--fragile is not covered by plan --state and update: run a full plan");
   if (q.at) throw UpdateRefused("a state covers a whole map; `local` scores one voxel");
-  // Their probes reach beyond the influence boxes (graspmap/influence.hpp) or
-  // their candidates are not the surface's: a state cannot say what they changed.
+  // Their probes reach beyond the influence boxes (graspmap/influence.hpp):
+  // a state cannot say what they changed.
   if (!q.depths.empty()) throw UpdateRefused("--depths is not covered by plan --state and update: run a full plan");
-  if (q.approach_clearance > 0)
-    throw UpdateRefused("--approach-clearance is not covered by plan --state and update: run a full plan");
-  if (!q.filters.empty())
-    throw UpdateRefused("--approach-cone and --reach are not covered by plan --state and update: run a full plan");
 }
 
 namespace {
 
-// The state keeps the probe terms and scores, not a metric's own terms.
-void check_state_metrics(const PreparedPlan& p) {
+// The fragile voxels of a plan, as sorted runs.
+std::vector<VoxelRun> fragile_runs(const PreparedPlan& p) {
+  if (!p.fragile) return {};
+  VoxelSet set;
+  set.leaf = p.target.leaf;
+  p.fragile->visit([&](const auto& g) {
+    const GridShape& sh = g.shape();
+    g.for_each_word([&](int64_t w, int64_t dj, int64_t dk, uint64_t word) {
+      while (word) {
+        const int b = __builtin_ctzll(word);
+        const uint64_t rest = ~(word >> b);
+        const int len = rest ? __builtin_ctzll(rest) : 64 - b;
+        VoxelBox x;
+        x.min = {int32_t(sh.min.i + w * 64 + b), int32_t(sh.min.j + dj), int32_t(sh.min.k + dk)};
+        x.size[0] = uint32_t(len);
+        set.boxes.push_back(x);
+        word = len + b >= 64 ? 0 : word & ~(((uint64_t(1) << len) - 1) << b);
+      }
+    });
+  });
+  return VoxelRuns(set).runs();
+}
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// Why every candidate is scored again, or "": a metric that reads contacts
+// also reads the whole target's centre of mass and radius of gyration.
+std::string whole_target_changed(const io::RunState& old, const PreparedPlan& p) {
+  const Vec3& c = p.mass.centre_of_mass;
+  if (same_bits(old.centre_of_mass.x, c.x) && same_bits(old.centre_of_mass.y, c.y) &&
+      same_bits(old.centre_of_mass.z, c.z) && same_bits(old.radius_of_gyration, radius_of_gyration(p.mass)))
+    return "";
   for (const SelectedMetric& m : p.metrics)
-    if (m.api->term_count)
-      throw UpdateRefused("metric " + m.name + " has terms of its own, which plan --state does not keep: run a full plan");
+    if (m.api->needs & GM_NEEDS_CONTACTS)
+      return "metric " + m.name + " reads the target's centre of mass and radius of gyration, which changed";
+  return "";
+}
+
+// The body boxes whose occupancy decides a candidate's result: with a
+// corridor the gripper's swept back (they hold the posed ones), with
+// fragile zones the gripper's whole body (the fragile test reads it
+// whatever the metrics need), else the probes' (InfluenceSetup's default).
+std::optional<std::vector<Box>> read_body(const PreparedPlan& p, const PlanRequest& q) {
+  if (q.approach_clearance > 0) return swept_back_gripper(p.gripper, q.approach_clearance).body;
+  if (p.fragile) return p.gripper.body;
+  return std::nullopt;
 }
 
 }  // namespace
 
 io::RunState run_state_of(const PlanResult& r, const PlanRequest& q) {
   const PreparedPlan& p = *r.prepared;
-  check_state_metrics(p);
   io::RunState s;
   s.options = score_options(p, q);
   s.leaf = p.target.leaf;
@@ -109,6 +148,11 @@ io::RunState run_state_of(const PlanResult& r, const PlanRequest& q) {
   s.terms.assign(r.sweep.terms.begin(), r.sweep.terms.end());
   s.settled = r.sweep.settled;
   s.scores = r.sweep.scores;
+  s.fragile = fragile_runs(p);
+  s.centre_of_mass = p.mass.centre_of_mass;
+  s.radius_of_gyration = radius_of_gyration(p.mass);
+  s.corridor = r.corridor;
+  s.metric_terms = r.sweep.metric_terms;
   return s;
 }
 
@@ -125,8 +169,9 @@ UpdateResult run_update(PlanRequest request, io::OpenedRunState earlier, PlanHoo
   planner.prepare();
   const PreparedPlan& p = planner.prepared();
   check_state(old, score_options(p, q));
-  check_state_metrics(p);
   if (old.rolls != q.rolls || old.metrics != p.metrics.size()) throw UpdateRefused("the state's rolls or metrics differ");
+  if (old.corridor.size() != (q.approach_clearance > 0 ? records.size() : 0))
+    throw UpdateRefused("the state's corridor counts do not match its candidates: run a full plan");
 
   UpdateResult out;
   const auto t0 = std::chrono::steady_clock::now();
@@ -134,8 +179,19 @@ UpdateResult run_update(PlanRequest request, io::OpenedRunState earlier, PlanHoo
   out.changed_voxels = changed.count();
   NormalParams np;
   np.radius = q.normal_radius;
-  const InfluenceSetup in(p.setup, q.standoff, q.rolls, normal_radius(np));
-  const std::vector<uint8_t> touched = touched_voxels(changed, in, p.target.surface, p.candidates, q.threads);
+  const InfluenceSetup in(p.setup, {q.standoff}, q.rolls, normal_radius(np), read_body(p, q));
+  out.rescored_why = whole_target_changed(old, p);
+  std::vector<uint8_t> touched(p.candidates.size(), 1);
+  if (out.rescored_why.empty()) {
+    touched = touched_voxels(changed, in, p.target.surface, p.candidates, q.threads);
+    // A voxel that became fragile, or stopped being, changes the candidates
+    // whose boxes hold it as an occupancy change would.
+    const ChangedVoxels fragile(old.fragile, fragile_runs(p), p.target.leaf);
+    if (fragile.count()) {
+      const std::vector<uint8_t> more = touched_voxels(fragile, in, p.target.surface, p.candidates, q.threads);
+      for (size_t c = 0; c < touched.size(); ++c) touched[c] |= more[c];
+    }
+  }
   std::vector<Index3> old_candidates;
   for (size_t v = 0; v < old.voxels.size(); ++v)
     if (old.candidate[v]) old_candidates.push_back(old.voxels[v]);
@@ -148,6 +204,8 @@ UpdateResult run_update(PlanRequest request, io::OpenedRunState earlier, PlanHoo
 
   SweepResult part = planner.sweep(again);
   if (part.cancelled || cancelled(cancel)) throw Interrupted();
+  const std::vector<uint32_t> part_corridor =
+      q.approach_clearance > 0 ? plan_detail::count_corridor(p, q, again) : std::vector<uint32_t>{};
   // The whole sweep: the rescored candidates' results and the state's.
   const uint32_t R = q.rolls;
   SweepResult all;
@@ -161,6 +219,18 @@ UpdateResult run_update(PlanRequest request, io::OpenedRunState earlier, PlanHoo
   for (std::vector<double>& m : all.scores) m.reserve(n);
   const bool settled = !part.settled.empty() || records.has_settled();
   if (settled) all.settled.reserve(n);
+  const bool with_corridor = q.approach_clearance > 0;
+  std::vector<uint32_t> corridor;
+  if (with_corridor) corridor.reserve(n);
+  // A metric's own terms, `width` per candidate (0: none).
+  all.metric_terms.resize(p.metrics.size());
+  std::vector<size_t> width(p.metrics.size(), 0);
+  for (size_t m = 0; m < width.size(); ++m)
+    if ((width[m] = p.metrics[m].api->term_count)) {
+      if (old.metric_terms.size() <= m || old.metric_terms[m].size() != records.size() * width[m])
+        throw UpdateRefused("the state lacks metric " + p.metrics[m].name + "'s own terms: run a full plan");
+      all.metric_terms[m].reserve(n * width[m]);
+    }
   std::vector<double> scores(all.scores.size());
   size_t next = 0;  // in `again`, which is in candidate order
   for (size_t c = 0; c < p.candidates.size(); ++c) {
@@ -168,8 +238,8 @@ UpdateResult run_update(PlanRequest request, io::OpenedRunState earlier, PlanHoo
     // The state's records are in candidate order, as `was` is.
     while (!fresh && records.position() < uint64_t(was[c]) * R) records.skip();
     for (uint32_t k = 0; k < R; ++k) {
+      const size_t from = fresh ? next * R + k : size_t(was[c]) * R + k;
       if (fresh) {
-        const size_t from = next * R + k;
         all.terms.push_back(part.terms[from]);
         if (settled) all.settled.push_back(part.settled.empty() ? 0 : part.settled[from]);
         for (size_t m = 0; m < all.scores.size(); ++m) all.scores[m].push_back(part.scores[m][from]);
@@ -178,6 +248,12 @@ UpdateResult run_update(PlanRequest request, io::OpenedRunState earlier, PlanHoo
         records.read(all.terms.emplace_back(), flag, scores.data());
         if (settled) all.settled.push_back(flag);
         for (size_t m = 0; m < all.scores.size(); ++m) all.scores[m].push_back(scores[m]);
+      }
+      if (with_corridor) corridor.push_back(fresh ? part_corridor[from] : old.corridor[from]);
+      for (size_t m = 0; m < width.size(); ++m) {
+        if (!width[m]) continue;
+        const double* t = (fresh ? part.metric_terms[m].data() : old.metric_terms[m].data()) + from * width[m];
+        all.metric_terms[m].insert(all.metric_terms[m].end(), t, t + width[m]);
       }
     }
     next += fresh;
@@ -192,7 +268,7 @@ UpdateResult run_update(PlanRequest request, io::OpenedRunState earlier, PlanHoo
   all.templates = part.templates;
   all.device = part.device;
   all.notes = part.notes;
-  out.plan = std::move(planner).finish(std::move(all));
+  out.plan = std::move(planner).finish(std::move(all), std::move(corridor));
   return out;
 }
 

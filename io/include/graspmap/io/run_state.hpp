@@ -18,7 +18,7 @@
 namespace graspmap::io {
 
 // The version this graspmap writes and the only one it reads.
-constexpr uint32_t kRunStateVersion = 2;
+constexpr uint32_t kRunStateVersion = 3;
 
 // The file's name inside a run's output folder.
 constexpr const char* kRunStateFile = "state.gmstate";
@@ -35,6 +35,17 @@ struct RunState {
   std::vector<Index3> voxels;      // every surface voxel, ascending (k, j, i)
   std::vector<Vec3> normals;       // per surface voxel
   std::vector<uint8_t> candidate;  // per surface voxel: 1 when it was scored (the region of interest)
+  std::vector<VoxelRun> fragile;   // the fragile voxels (--fragile), sorted by (k, j, i); empty without
+  // What a metric that reads contacts (GM_NEEDS_CONTACTS) takes from the
+  // whole target, metres: its centre of mass and radius of gyration.
+  Vec3 centre_of_mass{0, 0, 0};
+  double radius_of_gyration = 0;
+  // Per candidate and roll (candidate * rolls + roll), its corridor count
+  // (--approach-clearance); empty without a corridor.
+  std::vector<uint32_t> corridor;
+  // Per metric, its own terms (term_count per candidate and roll,
+  // candidate-major, NaN: not computed); empty for a metric without terms.
+  std::vector<std::vector<double>> metric_terms;
   // Per candidate (the surface voxels with candidate 1, in order) and roll:
   std::vector<ProbeTerms> terms;   // candidate * rolls + roll
   std::vector<uint8_t> settled;    // same indexing; empty when no candidate could be settled

@@ -174,7 +174,9 @@ class Planner {
   // backend.
   SweepResult sweep(const std::vector<uint32_t>& voxels) const;
   // The maps and grasps of a sweep over every candidate; spends the planner.
-  PlanResult finish(SweepResult sweep) &&;
+  // `corridor`: the candidates' corridor counts where the caller has them
+  // (an update: the state's and the rescored ones'); empty: counted here.
+  PlanResult finish(SweepResult sweep, std::vector<uint32_t> corridor = {}) &&;
 
  private:
   PlanRequest request_;

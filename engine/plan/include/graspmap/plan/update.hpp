@@ -19,12 +19,12 @@ namespace graspmap {
 
 // The options that shape a plan's scores, as (name, exact text): leaf,
 // gripper and its boxes, metrics and their parameters, rolls, standoff,
-// normal radius, region of interest. What a state records and an update
-// must match.
+// normal radius, region of interest, approach clearance. What a state
+// records and an update must match.
 std::vector<std::pair<std::string, std::string>> score_options(const PreparedPlan& p, const PlanRequest& q);
 
 // The state of a finished plan, whose request kept its voxels
-// (PlanRequest::keep_voxels) and had no fragile zones.
+// (PlanRequest::keep_voxels).
 io::RunState run_state_of(const PlanResult& r, const PlanRequest& q);
 
 // What a state cannot stand for, or a state that does not fit the request
@@ -34,13 +34,14 @@ struct UpdateRefused : std::runtime_error {
 };
 
 // Refuses (throws UpdateRefused) a request whose state could not be
-// reproduced: fragile zones, one voxel (`at`). Called before anything is read.
+// reproduced: several depths, one voxel (`at`). Called before anything is read.
 void check_state_request(const PlanRequest& q);
 
 struct UpdateResult {
   PlanResult plan;
   uint64_t changed_voxels = 0;  // occupied in exactly one of the two targets
   uint64_t rescored = 0;        // candidate voxels scored again (the rest reused)
+  std::string rescored_why;     // why every candidate was scored again, or ""
   double seconds_dirty = 0;     // finding them
 };
 
