@@ -181,11 +181,12 @@ TEST(Update, AnUnchangedTargetRescoresNothingAndChainsItsState) {
 
 namespace {
 
-// A slab floating 4 voxels above the block's top face (k = 9): beyond the
-// probes of the top face's candidates under it, inside their corridors.
+// A slab floating 10 voxels above the block's top face (k = 9): beyond the
+// probes of the top face's candidates under it (their rays' growth reaches
+// 7 voxels), inside their corridors.
 Voxels with_canopy(const Voxels& base) {
   Voxels v = base;
-  add_box(v, {8, 4, 13}, {12, 8, 13});
+  add_box(v, {8, 4, 19}, {12, 8, 19});
   return v;
 }
 
@@ -199,8 +200,8 @@ TEST(Update, AnApproachCorridorRescoresTheCandidatesWhoseCorridorAChangeCrosses)
   test::ScratchDir dir;
   const Voxels base = base_target();
   const std::string a = write_target(dir.path, "a", base);
-  const std::string b = write_target(dir.path, "b", edited(with_canopy(base), 7, 3, 12));
-  const std::vector<std::string> corridor = {"--approach-clearance", "0.06"};
+  const std::string b = write_target(dir.path, "b", with_canopy(base));
+  const std::vector<std::string> corridor = {"--approach-clearance", "0.13"};
   for (const char* layout : {"dense", "sparse"})
     for (const char* threads : {"1", "2"}) {
       const std::string out = expect_update_equals_plan(dir.path / "add", a, b, layout, threads, corridor);
@@ -209,6 +210,10 @@ TEST(Update, AnApproachCorridorRescoresTheCandidatesWhoseCorridorAChangeCrosses)
     }
   // The canopy gone again: the candidates under it pass their corridor again.
   expect_update_equals_plan(dir.path / "remove", b, a, "sparse", "2", corridor);
+  // With random edits besides (which reach most of this small target's candidates).
+  const std::string c = write_target(dir.path, "c", with_canopy(edited(base, 7, 3, 12)));
+  expect_update_equals_plan(dir.path / "edit", a, c, "dense", "2", corridor);
+  expect_update_equals_plan(dir.path / "edit", c, a, "sparse", "1", corridor);
   // The canopy fails corridors that passed without it, so the reuse was put to the test.
   const auto failed = [&](const std::string& run) {
     return grasps_json(dir.path / run, "antipodal")["approach_corridor"]["candidates_failed"].get<uint64_t>();
@@ -270,20 +275,20 @@ TEST(Update, AMetricWithItsOwnTermsKeepsThemAndIsRescoredWholeWhenTheMassMoves) 
   test::ScratchDir dir;
   const Voxels base = base_target();
   Voxels after = base;
-  add_box(after, {20, 10, 10}, {24, 14, 11});  // a lug on the top, far from the region of interest
+  add_box(after, {2, 20, 10}, {5, 24, 11});  // a lug on the top, far from the region of interest
   const std::string a = write_target(dir.path, "a", base), b = write_target(dir.path, "b", after);
   const std::vector<std::string> maps = {"antipodal", "wrench"};
-  // The metric's hulls are slow: the candidates of one corner, where the lug changes no probe.
-  const std::vector<std::string> corner = {"--roi", "0", "0", "0", "0.05", "0.05", "0.1"};
+  // The metric's hulls are slow: the candidates of the rail's middle, where grasps score.
+  const std::vector<std::string> rail = {"--roi", "0.29", "0.03", "0.02", "0.34", "0.08", "0.05"};
   // Unchanged: every term and score from the state.
   std::string out =
-      expect_update_equals_plan(dir.path / "same", a, a, "dense", "2", corner, maps, std::nullopt, "4,8");
+      expect_update_equals_plan(dir.path / "same", a, a, "dense", "2", rail, maps, std::nullopt, "4,8");
   EXPECT_EQ(rescored_fraction(out), 0) << out;
   // The grasps carry the metric's own terms, taken from the state.
   EXPECT_NE(test::slurp((dir.path / "same/upddense2/wrench/grasps.json").string()).find("epsilon"), std::string::npos);
   // Changed: the centre of mass moved, so every candidate is scored again, and the line says why.
   for (const char* layout : {"dense", "sparse"}) {
-    out = expect_update_equals_plan(dir.path / "edit", a, b, layout, "2", corner, maps, std::nullopt, "4,8");
+    out = expect_update_equals_plan(dir.path / "edit", a, b, layout, "2", rail, maps, std::nullopt, "4,8");
     EXPECT_EQ(rescored_fraction(out), 1) << out;
     EXPECT_NE(out.find("metric wrench reads the target's centre of mass"), std::string::npos) << out;
   }
