@@ -183,6 +183,8 @@ std::string encode_run_state(const RunState& s) {
     out.push_back(char(s.candidate[v]));
   }
   put_runs(out, s.fragile);
+  put_var(out, s.fragile_candidates.size());
+  out.append(s.fragile_candidates.begin(), s.fragile_candidates.end());
   put_double(out, s.centre_of_mass.x), put_double(out, s.centre_of_mass.y), put_double(out, s.centre_of_mass.z);
   put_double(out, s.radius_of_gyration);
   put_var(out, s.corridor.size());
@@ -292,6 +294,9 @@ OpenedRunState RunStateOpener::open(const std::string& path) {
   const uint64_t candidates = scored * s.rolls;
   if (s.rolls == 0 || candidates > size) in.corrupt();  // each candidate takes at least 8 bytes
   s.fragile = read_runs(in);
+  s.fragile_candidates.resize(size_t(in.count(1)));
+  for (uint8_t& f : s.fragile_candidates) f = in.byte();
+  if (!s.fragile_candidates.empty() && s.fragile_candidates.size() != candidates) in.corrupt();
   s.centre_of_mass.x = in.real(), s.centre_of_mass.y = in.real(), s.centre_of_mass.z = in.real();
   s.radius_of_gyration = in.real();
   s.corridor.resize(size_t(in.count(1)));

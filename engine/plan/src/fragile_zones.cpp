@@ -93,18 +93,23 @@ Grid fragile_target_grid(const PreparedTarget& t, const FragileSpec& spec, PlanO
   return fragile_grid(t.grid, voxels);
 }
 
-void mark_fragile(const PreparedPlan& p, const PlanRequest& q, PlanResult& out) {
-  const SweepResult& r = out.sweep;
+std::vector<uint8_t> count_fragile(const PreparedPlan& p, const PlanRequest& q, const std::vector<uint32_t>& voxels) {
   const FragileCount how = q.backend == PlanBackend::Reference ? FragileCount::BruteForce : FragileCount::Spans;
   // Each depth's poses have their own boxes: one block of flags per depth,
   // as the sweep's scores, before each candidate keeps its best depth.
-  out.fragile.clear();
-  for (uint32_t d = 0; d < r.depth_blocks(); ++d) {
-    const double standoff = r.depths.empty() ? q.standoff : r.depths[d];
+  std::vector<uint8_t> out;
+  const std::vector<double> standoffs = q.depths.empty() ? std::vector<double>{q.standoff} : q.depths;
+  for (double standoff : standoffs) {
     const std::vector<uint8_t> block =
-        fragile_candidates(*p.fragile, p.target.surface, p.gripper, r.voxels, r.rolls, standoff, q.threads, how);
-    out.fragile.insert(out.fragile.end(), block.begin(), block.end());
+        fragile_candidates(*p.fragile, p.target.surface, p.gripper, voxels, q.rolls, standoff, q.threads, how);
+    out.insert(out.end(), block.begin(), block.end());
   }
+  return out;
+}
+
+void mark_fragile(const PreparedPlan& p, const PlanRequest& q, PlanResult& out, std::vector<uint8_t> flags) {
+  const SweepResult& r = out.sweep;
+  out.fragile = flags.empty() ? count_fragile(p, q, r.voxels) : std::move(flags);
   out.fragile_voxel.resize(r.voxels.size());
   p.fragile->visit([&](const auto& g) {
     for (size_t v = 0; v < r.voxels.size(); ++v) {

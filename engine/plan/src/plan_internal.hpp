@@ -32,9 +32,13 @@ void check_depths(const std::vector<double>& depths);
 // reported to `seen`. Throws one line for an unreadable label file.
 Grid fragile_target_grid(const PreparedTarget& t, const FragileSpec& spec, PlanObserver* seen);
 
-// The fragile candidates of out.sweep (out.fragile, out.fragile_voxel),
-// each scored 0 under every metric.
-void mark_fragile(const PreparedPlan& p, const PlanRequest& q, PlanResult& out);
+// The fragile flag of each candidate of `voxels` (voxel * rolls + roll; one
+// block per depth).
+std::vector<uint8_t> count_fragile(const PreparedPlan& p, const PlanRequest& q, const std::vector<uint32_t>& voxels);
+
+// The fragile candidates of out.sweep (out.fragile: `flags` when given,
+// else counted; out.fragile_voxel), each scored 0 under every metric.
+void mark_fragile(const PreparedPlan& p, const PlanRequest& q, PlanResult& out, std::vector<uint8_t> flags);
 
 // The corridor count of each candidate of `voxels` (voxel * rolls + roll).
 std::vector<uint32_t> count_corridor(const PreparedPlan& p, const PlanRequest& q, const std::vector<uint32_t>& voxels);

@@ -172,11 +172,11 @@ SweepResult Planner::sweep(const std::vector<uint32_t>& voxels) const {
   return run_sweep(p.target.grid, p.target.surface, p.setup, p.metrics, voxels, so);
 }
 
-PlanResult Planner::finish(SweepResult sweep, std::vector<uint32_t> corridor) && {
+PlanResult Planner::finish(SweepResult sweep, CandidateMarks known) && {
   PlanResult out;
   out.sweep = std::move(sweep);
-  if (prepared_->fragile) plan_detail::mark_fragile(*prepared_, request_, out);
-  if (request_.approach_clearance > 0) plan_detail::mark_corridor(*prepared_, request_, out, std::move(corridor));
+  if (prepared_->fragile) plan_detail::mark_fragile(*prepared_, request_, out, std::move(known.fragile));
+  if (request_.approach_clearance > 0) plan_detail::mark_corridor(*prepared_, request_, out, std::move(known.corridor));
   keep_best_depths(out.sweep);
   const SweepResult& r = out.sweep;
   for (size_t i = 0; i < r.scores.size(); ++i) {

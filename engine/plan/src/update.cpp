@@ -149,6 +149,7 @@ io::RunState run_state_of(const PlanResult& r, const PlanRequest& q) {
   s.settled = r.sweep.settled;
   s.scores = r.sweep.scores;
   s.fragile = fragile_runs(p);
+  s.fragile_candidates = r.fragile;
   s.centre_of_mass = p.mass.centre_of_mass;
   s.radius_of_gyration = radius_of_gyration(p.mass);
   s.corridor = r.corridor;
@@ -172,6 +173,8 @@ UpdateResult run_update(PlanRequest request, io::OpenedRunState earlier, PlanHoo
   if (old.rolls != q.rolls || old.metrics != p.metrics.size()) throw UpdateRefused("the state's rolls or metrics differ");
   if (old.corridor.size() != (q.approach_clearance > 0 ? records.size() : 0))
     throw UpdateRefused("the state's corridor counts do not match its candidates: run a full plan");
+  if (!old.fragile_candidates.empty() && old.fragile_candidates.size() != records.size())
+    throw UpdateRefused("the state's fragile flags do not match its candidates: run a full plan");
 
   UpdateResult out;
   const auto t0 = std::chrono::steady_clock::now();
@@ -206,6 +209,7 @@ UpdateResult run_update(PlanRequest request, io::OpenedRunState earlier, PlanHoo
   if (part.cancelled || cancelled(cancel)) throw Interrupted();
   const std::vector<uint32_t> part_corridor =
       q.approach_clearance > 0 ? plan_detail::count_corridor(p, q, again) : std::vector<uint32_t>{};
+  const std::vector<uint8_t> part_fragile = p.fragile ? plan_detail::count_fragile(p, q, again) : std::vector<uint8_t>{};
   // The whole sweep: the rescored candidates' results and the state's.
   const uint32_t R = q.rolls;
   SweepResult all;
@@ -220,8 +224,12 @@ UpdateResult run_update(PlanRequest request, io::OpenedRunState earlier, PlanHoo
   const bool settled = !part.settled.empty() || records.has_settled();
   if (settled) all.settled.reserve(n);
   const bool with_corridor = q.approach_clearance > 0;
-  std::vector<uint32_t> corridor;
-  if (with_corridor) corridor.reserve(n);
+  CandidateMarks marks;
+  if (with_corridor) marks.corridor.reserve(n);
+  // A state without fragile zones had no fragile candidate, and a reused
+  // candidate's boxes hold no voxel whose fragility changed.
+  const bool with_fragile = p.fragile.has_value();
+  if (with_fragile) marks.fragile.reserve(n);
   // A metric's own terms, `width` per candidate (0: none).
   all.metric_terms.resize(p.metrics.size());
   std::vector<size_t> width(p.metrics.size(), 0);
@@ -249,7 +257,9 @@ UpdateResult run_update(PlanRequest request, io::OpenedRunState earlier, PlanHoo
         if (settled) all.settled.push_back(flag);
         for (size_t m = 0; m < all.scores.size(); ++m) all.scores[m].push_back(scores[m]);
       }
-      if (with_corridor) corridor.push_back(fresh ? part_corridor[from] : old.corridor[from]);
+      if (with_corridor) marks.corridor.push_back(fresh ? part_corridor[from] : old.corridor[from]);
+      if (with_fragile)
+        marks.fragile.push_back(fresh ? part_fragile[from] : old.fragile_candidates.empty() ? 0 : old.fragile_candidates[from]);
       for (size_t m = 0; m < width.size(); ++m) {
         if (!width[m]) continue;
         const double* t = (fresh ? part.metric_terms[m].data() : old.metric_terms[m].data()) + from * width[m];
@@ -268,7 +278,7 @@ UpdateResult run_update(PlanRequest request, io::OpenedRunState earlier, PlanHoo
   all.templates = part.templates;
   all.device = part.device;
   all.notes = part.notes;
-  out.plan = std::move(planner).finish(std::move(all), std::move(corridor));
+  out.plan = std::move(planner).finish(std::move(all), std::move(marks));
   return out;
 }
 

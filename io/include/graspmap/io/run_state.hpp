@@ -36,6 +36,9 @@ struct RunState {
   std::vector<Vec3> normals;       // per surface voxel
   std::vector<uint8_t> candidate;  // per surface voxel: 1 when it was scored (the region of interest)
   std::vector<VoxelRun> fragile;   // the fragile voxels (--fragile), sorted by (k, j, i); empty without
+  // Per candidate and roll (candidate * rolls + roll), 1 where it is
+  // fragile; empty without fragile zones.
+  std::vector<uint8_t> fragile_candidates;
   // What a metric that reads contacts (GM_NEEDS_CONTACTS) takes from the
   // whole target, metres: its centre of mass and radius of gyration.
   Vec3 centre_of_mass{0, 0, 0};

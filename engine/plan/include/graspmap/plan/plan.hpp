@@ -160,6 +160,12 @@ struct PlanResult {
   std::vector<uint32_t> corridor;
 };
 
+// A sweep's marks, indexed as PlanResult's (empty: not known).
+struct CandidateMarks {
+  std::vector<uint32_t> corridor;  // PlanResult::corridor
+  std::vector<uint8_t> fragile;    // PlanResult::fragile
+};
+
 // The phases of a plan, for a caller that runs them apart (several
 // processes each sweep a block of the candidates, one gathers them).
 class Planner {
@@ -174,9 +180,9 @@ class Planner {
   // backend.
   SweepResult sweep(const std::vector<uint32_t>& voxels) const;
   // The maps and grasps of a sweep over every candidate; spends the planner.
-  // `corridor`: the candidates' corridor counts where the caller has them
-  // (an update: the state's and the rescored ones'); empty: counted here.
-  PlanResult finish(SweepResult sweep, std::vector<uint32_t> corridor = {}) &&;
+  // `known`: the candidates' marks where the caller has them (an update:
+  // the state's and the rescored ones'); the others are counted here.
+  PlanResult finish(SweepResult sweep, CandidateMarks known = {}) &&;
 
  private:
   PlanRequest request_;
