@@ -7,7 +7,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <filesystem>
+#include <limits>
 #include <optional>
 #include <random>
 #include <set>
@@ -448,6 +450,13 @@ TEST(Update, StateFileRoundTrips) {
   s.terms = {t, {}, {}, t};
   s.settled = {0, 1, 1, 0};
   s.scores = {{0.25, 0, 0, 1}, {-0.0 + 0.0, 0.5, 1e-300, 0.75}};
+  s.fragile = {{-3, 2, -5, -4}, {7, 0, 2, 9}};
+  s.fragile_candidates = {0, 1, 1, 0};
+  s.centre_of_mass = {0.125, -3e-17, 2.5};
+  s.radius_of_gyration = 0.3;
+  s.corridor = {0, 300, 1, 70000};
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  s.metric_terms = {{}, {0.5, 2, nan, 0, -1e-9, 3, 4, nan}};  // two terms per candidate
   const std::string bytes = io::encode_run_state(s);
   test::ScratchDir dir;
   const std::string path = dir.write("s.gmstate", bytes);
@@ -465,6 +474,20 @@ TEST(Update, StateFileRoundTrips) {
   EXPECT_EQ(r.terms, s.terms);
   EXPECT_EQ(r.settled, s.settled);
   EXPECT_EQ(r.scores, s.scores);
+  ASSERT_EQ(r.fragile.size(), s.fragile.size());
+  for (size_t x = 0; x < s.fragile.size(); ++x)
+    EXPECT_TRUE(r.fragile[x].k == s.fragile[x].k && r.fragile[x].j == s.fragile[x].j &&
+                r.fragile[x].i0 == s.fragile[x].i0 && r.fragile[x].i1 == s.fragile[x].i1);
+  EXPECT_EQ(r.fragile_candidates, s.fragile_candidates);
+  EXPECT_TRUE(r.centre_of_mass.x == s.centre_of_mass.x && r.centre_of_mass.y == s.centre_of_mass.y &&
+              r.centre_of_mass.z == s.centre_of_mass.z);
+  EXPECT_EQ(r.radius_of_gyration, s.radius_of_gyration);
+  EXPECT_EQ(r.corridor, s.corridor);
+  ASSERT_EQ(r.metric_terms.size(), 2u);
+  EXPECT_TRUE(r.metric_terms[0].empty());
+  ASSERT_EQ(r.metric_terms[1].size(), 8u);
+  for (size_t x = 0; x < 8; ++x)
+    EXPECT_TRUE(std::memcmp(&r.metric_terms[1][x], &s.metric_terms[1][x], sizeof(double)) == 0) << x;
   // Cut short anywhere: refused, never read past the end.
   for (size_t cut : {size_t(9), bytes.size() / 3, bytes.size() - 1}) {
     const std::string p = dir.write("cut.gmstate", bytes.substr(0, cut));
