@@ -165,7 +165,7 @@ int run_plan(const RunOptions& o) {
     start_run(ro);
     if (!ro.calibration.empty()) cal = read_calibration(ro.calibration);
     PlanRequest request = plan_request(ro, true);
-    if (ro.state) check_state_request(request), request.keep_voxels = true;
+    if (ro.state) check_state_request(request), request.keep_voxels = request.keep_depth_scores = true;
     request.guard_resources = mpi_root();  // rank 0 holds every candidate and writes every file
     PlanHooks hooks = command_hooks(observer);
     hooks.progress = progress_to(bar);

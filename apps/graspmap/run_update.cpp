@@ -29,7 +29,7 @@ const std::set<std::string> kHandled = {
     "--metric",   "--param",    "--rolls",       "--standoff",      "--top",        "--threads",
     "--out",      "--roi",      "--nms-radius",  "--normal-radius", "--plugin-dir", "--backend",
     "--quiet",    "--mass",     "--density",     "--formats",       "--calibration", "--state",
-    "--from",     "--help",     "--approach-clearance", "--approach-cone", "--reach", "--fragile"};
+    "--from",     "--help",     "--approach-clearance", "--approach-cone", "--reach", "--fragile", "--depths"};
 
 bool is_folder(const std::string& p) {
   struct stat st{};
@@ -53,6 +53,7 @@ int run_update(const RunOptions& o) {
                              "' is not a folder; give the output folder of a `graspmap plan --state` run");
   PlanRequest request = plan_request(o, true);
   check_state_request(request);
+  request.keep_depth_scores = o.state;
   if (request.backend == PlanBackend::Mpi)
     throw std::runtime_error("--backend mpi is for plan: update runs in one process; use --backend cpu");
   const std::string path = o.from + "/" + io::kRunStateFile;

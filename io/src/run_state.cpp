@@ -169,6 +169,7 @@ std::string encode_run_state(const RunState& s) {
   put_runs(out, s.occupied);
   put_var(out, s.rolls);
   put_var(out, s.metrics);
+  put_var(out, s.depth_blocks);
   out.push_back(char(s.settled.empty() ? 0 : 1));
   put_var(out, s.voxels.size());
   Index3 last{0, 0, 0};
@@ -274,6 +275,7 @@ OpenedRunState RunStateOpener::open(const std::string& path) {
   s.occupied = read_runs(in);
   s.rolls = in.u32();
   s.metrics = in.u32();
+  s.depth_blocks = in.u32();
   const bool settled = in.byte() != 0;
   s.voxels.resize(size_t(in.count(3)));
   Index3 last{0, 0, 0};
@@ -291,8 +293,8 @@ OpenedRunState RunStateOpener::open(const std::string& path) {
     s.candidate[v] = in.byte();
     scored += s.candidate[v] != 0;
   }
-  const uint64_t candidates = scored * s.rolls;
-  if (s.rolls == 0 || candidates > size) in.corrupt();  // each candidate takes at least 8 bytes
+  const uint64_t candidates = scored * s.rolls * s.depth_blocks;  // the records
+  if (s.rolls == 0 || s.depth_blocks == 0 || s.depth_blocks > 255 || candidates > size) in.corrupt();  // each takes 8 bytes or more
   s.fragile = read_runs(in);
   s.fragile_candidates.resize(size_t(in.count(1)));
   for (uint8_t& f : s.fragile_candidates) f = in.byte();

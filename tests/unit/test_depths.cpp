@@ -310,8 +310,8 @@ TEST(DepthsCli, BadDepthsAreRefusedInOneLine) {
 }
 
 // What is kept for one standoff only is refused with --depths, in one line
-// and before anything is written: the corridor, a metric's own terms, the
-// state of plan --state; and route refuses a map planned with --depths.
+// and before anything is written: the corridor, a metric's own terms; and
+// route refuses a map planned with --depths.
 TEST(DepthsCli, WhatIsKeptAtOneStandoffIsRefusedWithDepths) {
   test::ScratchDir d;
   const std::string out = d.str() + "/bad";
@@ -322,7 +322,6 @@ TEST(DepthsCli, WhatIsKeptAtOneStandoffIsRefusedWithDepths) {
   };
   std::vector<Case> cases{
       {{"--depths", "0,0.01", "--approach-clearance", "0.05"}, "--approach-clearance and --depths both given", "7"},
-      {{"--depths", "0,0.01", "--state"}, "--depths is not covered by plan --state and update", "7"},
   };
   if (std::filesystem::exists(std::string(GRASPMAP_PLUGIN_DIR) + "/gm_metrics_wrench.so"))
     cases.push_back({{"--depths", "0,0.01"}, "--depths with metric wrench: its own terms are kept at one standoff", "8"});

@@ -84,10 +84,16 @@ std::string comparable_json(const std::string& path) {
 
 // The options every run of a case shares: several metrics (rays and
 // normals among their needs), a standoff, 3 rolls, a second gripper.
+// (With `depths`, those standoffs instead.)
 std::vector<std::string> options(const std::string& layout, const std::string& threads,
-                                 const std::string& metrics = "1,4,7") {
-  return {"--gripper", "simple", "--metric", metrics, "--rolls", "3", "--standoff", "0.003", "--layout", layout,
-          "--threads", threads, "--formats", "ply,json", "--quiet"};
+                                 const std::string& metrics = "1,4,7", const std::string& depths = "") {
+  std::vector<std::string> o = {"--gripper", "simple", "--metric", metrics, "--rolls", "3", "--layout", layout,
+                                "--threads", threads, "--formats", "ply,json", "--quiet"};
+  if (depths.empty())
+    o.insert(o.end(), {"--standoff", "0.003"});
+  else
+    o.insert(o.end(), {"--depths", depths});
+  return o;
 }
 
 std::vector<std::string> join(std::vector<std::string> a, const std::vector<std::string>& b) {
@@ -106,13 +112,13 @@ std::string expect_update_equals_plan(const fs::path& dir, const std::string& be
                                       const std::vector<std::string>& extra = {},
                                       const std::vector<std::string>& maps = kThesisMaps,
                                       const std::optional<std::vector<std::string>>& extra_before = std::nullopt,
-                                      const std::string& metrics = "1,4,7") {
+                                      const std::string& metrics = "1,4,7", const std::string& depths = "") {
   const std::string tag = layout + threads;
-  const std::vector<std::string> o = join(options(layout, threads, metrics), extra);
+  const std::vector<std::string> o = join(options(layout, threads, metrics, depths), extra);
   const std::string old_run = (dir / ("old" + tag)).string(), full = (dir / ("full" + tag)).string(),
                     upd = (dir / ("upd" + tag)).string();
   auto r = test::run_cli(join({"plan", "--target", before, "--state", "--out", old_run},
-                              extra_before ? join(options(layout, threads, metrics), *extra_before) : o));
+                              extra_before ? join(options(layout, threads, metrics, depths), *extra_before) : o));
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(fs::exists(old_run + "/state.gmstate"));
   r = test::run_cli(join({"plan", "--target", after, "--out", full}, o));
@@ -271,6 +277,33 @@ TEST(Update, FragileZonesThatMoveOrStayGiveAFullPlansOutputs) {
   expect_update_equals_plan(dir.path / "removed", a, b, "dense", "1", {}, kThesisMaps, zone);
 }
 
+TEST(Update, DepthsGiveAFullPlansOutputs) {
+  test::ScratchDir dir;
+  const Voxels base = base_target();
+  Voxels after = base;
+  add_box(after, {10, -6, 3}, {14, -1, 6});  // a lug on the -y face
+  const std::string a = write_target(dir.path, "a", base), b = write_target(dir.path, "b", after);
+  const std::string c = write_target(dir.path, "c", edited(base, 13, 3, 12));
+  const std::string depths = "-0.004,0.003,0.012";  // the deepest first: its probes reach least far out
+  for (const char* layout : {"dense", "sparse"})
+    for (const char* threads : {"1", "2"}) {
+      const std::string out =
+          expect_update_equals_plan(dir.path / "part", a, b, layout, threads, {}, kThesisMaps, std::nullopt, "1,4,7",
+                                    depths);
+      EXPECT_GT(rescored_fraction(out), 0) << out;
+      EXPECT_LT(rescored_fraction(out), 1) << out;
+    }
+  expect_update_equals_plan(dir.path / "edit", a, c, "sparse", "2", {}, kThesisMaps, std::nullopt, "1,4,7", depths);
+  // With fragile zones, whose flags are kept per depth.
+  expect_update_equals_plan(dir.path / "fragile", a, c, "dense", "1", {"--fragile", "box:0.04,0.03,0,0.12,0.1,0.1"},
+                            kThesisMaps, std::nullopt, "1,4,7", depths);
+  // The depths were put to the test: the best grasps kept more than one of them.
+  std::set<double> kept;
+  const nlohmann::json full = grasps_json(dir.path / "part/fulldense1", "antipodal");
+  for (const auto& g : full["grasps"]) kept.insert(g["standoff"].get<double>());
+  EXPECT_GT(kept.size(), 1u);
+}
+
 TEST(Update, AMetricWithItsOwnTermsKeepsThemAndIsRescoredWholeWhenTheMassMoves) {
   if (!fs::exists(std::string(GRASPMAP_PLUGIN_DIR) + "/gm_metrics_wrench.so"))
     GTEST_SKIP() << "the wrench metric is built with Qhull";
@@ -327,7 +360,8 @@ TEST(Update, RefusalsAreOneLineExitOneAndWriteNothing) {
       {join({"update", "--from", not_state, "--target", a}, {"--gripper", "simple"}), "not a graspmap state file"},
       {join({"update", "--from", (dir.path / "nowhere").string(), "--target", a}, {"--gripper", "simple"}),
        "is not a folder"},
-      {join({"update", "--from", run, "--target", a, "--depths", "0,0.01"}, {"--gripper", "simple"}), "--depths"},
+      {join({"update", "--from", run, "--target", a, "--depths", "0,0.01"}, {"--gripper", "simple", "--metric", "7"}),
+       "depths none"},
       {join({"update", "--from", run, "--target", a, "--backend", "mpi"}, {"--gripper", "simple"}), "mpi"},
   };
   for (const Case& c : cases) {
@@ -340,11 +374,6 @@ TEST(Update, RefusalsAreOneLineExitOneAndWriteNothing) {
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_FALSE(fs::exists(out)) << c.says;
   }
-  // plan --state refuses what no state can stand for.
-  const auto r = test::run_cli(join({"plan", "--target", a, "--state", "--depths", "0,0.01", "--out",
-                                     (dir.path / "f").string()}, o));
-  EXPECT_EQ(r.status, 1);
-  EXPECT_NE(r.err.find("--depths"), std::string::npos) << r.err;
 }
 
 TEST(Update, ChangedVoxelsAreTheSymmetricDifference) {

@@ -177,6 +177,7 @@ PlanResult Planner::finish(SweepResult sweep, CandidateMarks known) && {
   out.sweep = std::move(sweep);
   if (prepared_->fragile) plan_detail::mark_fragile(*prepared_, request_, out, std::move(known.fragile));
   if (request_.approach_clearance > 0) plan_detail::mark_corridor(*prepared_, request_, out, std::move(known.corridor));
+  if (request_.keep_depth_scores && !out.sweep.depths.empty()) out.depth_scores = out.sweep.scores;
   keep_best_depths(out.sweep);
   const SweepResult& r = out.sweep;
   for (size_t i = 0; i < r.scores.size(); ++i) {

@@ -71,14 +71,14 @@ std::vector<std::pair<std::string, std::string>> score_options(const PreparedPla
   o.emplace_back("normal_radius", std::to_string(normal_radius(np)));
   o.emplace_back("roi", q.roi ? box_text(*q.roi) : "none");
   o.emplace_back("approach_clearance", exact_text(q.approach_clearance));
+  std::string depths;
+  for (double d : q.depths) depths += (depths.empty() ? "" : ",") + exact_text(d);
+  o.emplace_back("depths", depths.empty() ? "none" : depths);
   return o;
 }
 
 void check_state_request(const PlanRequest& q) {
   if (q.at) throw UpdateRefused("a state covers a whole map; `local` scores one voxel");
-  // Their probes reach beyond the influence boxes (graspmap/influence.hpp):
-  // a state cannot say what they changed.
-  if (!q.depths.empty()) throw UpdateRefused("--depths is not covered by plan --state and update: run a full plan");
 }
 
 namespace {
@@ -147,7 +147,10 @@ io::RunState run_state_of(const PlanResult& r, const PlanRequest& q) {
   for (uint32_t si : r.sweep.voxels) s.candidate[si] = 1;
   s.terms.assign(r.sweep.terms.begin(), r.sweep.terms.end());
   s.settled = r.sweep.settled;
-  s.scores = r.sweep.scores;
+  s.depth_blocks = r.sweep.depth_blocks();
+  if (s.depth_blocks > 1 && r.depth_scores.empty())
+    throw UpdateRefused("a state of a plan with depths needs every depth's scores (PlanRequest::keep_depth_scores)");
+  s.scores = s.depth_blocks > 1 ? r.depth_scores : r.sweep.scores;
   s.fragile = fragile_runs(p);
   s.fragile_candidates = r.fragile;
   s.centre_of_mass = p.mass.centre_of_mass;
@@ -170,7 +173,9 @@ UpdateResult run_update(PlanRequest request, io::OpenedRunState earlier, PlanHoo
   planner.prepare();
   const PreparedPlan& p = planner.prepared();
   check_state(old, score_options(p, q));
-  if (old.rolls != q.rolls || old.metrics != p.metrics.size()) throw UpdateRefused("the state's rolls or metrics differ");
+  const uint32_t D = q.depths.empty() ? 1u : uint32_t(q.depths.size());
+  if (old.rolls != q.rolls || old.metrics != p.metrics.size() || old.depth_blocks != D)
+    throw UpdateRefused("the state's rolls, metrics or depths differ");
   if (old.corridor.size() != (q.approach_clearance > 0 ? records.size() : 0))
     throw UpdateRefused("the state's corridor counts do not match its candidates: run a full plan");
   if (!old.fragile_candidates.empty() && old.fragile_candidates.size() != records.size())
@@ -182,7 +187,8 @@ UpdateResult run_update(PlanRequest request, io::OpenedRunState earlier, PlanHoo
   out.changed_voxels = changed.count();
   NormalParams np;
   np.radius = q.normal_radius;
-  const InfluenceSetup in(p.setup, {q.standoff}, q.rolls, normal_radius(np), read_body(p, q));
+  const InfluenceSetup in(p.setup, q.depths.empty() ? std::vector<double>{q.standoff} : q.depths, q.rolls,
+                          normal_radius(np), read_body(p, q));
   out.rescored_why = whole_target_changed(old, p);
   std::vector<uint8_t> touched(p.candidates.size(), 1);
   if (out.rescored_why.empty()) {
@@ -215,9 +221,14 @@ UpdateResult run_update(PlanRequest request, io::OpenedRunState earlier, PlanHoo
   SweepResult all;
   all.voxels = p.candidates;
   all.rolls = R;
+  all.standoff = part.standoff;
+  all.depths = part.depths;
   // Appended in candidate order rather than sized first: each array's
-  // pages are touched once, by the values themselves.
-  const size_t n = size_t(p.candidates.size()) * R;
+  // pages are touched once, by the values themselves. With depths, one
+  // block of every candidate per depth, as the state's records and the
+  // rescored sweep's.
+  const size_t n = size_t(p.candidates.size()) * R * D;
+  const uint64_t old_block = records.size() / D, part_block = uint64_t(again.size()) * R;
   all.terms.reserve(n);
   all.scores.resize(p.metrics.size());
   for (std::vector<double>& m : all.scores) m.reserve(n);
@@ -240,33 +251,37 @@ UpdateResult run_update(PlanRequest request, io::OpenedRunState earlier, PlanHoo
       all.metric_terms[m].reserve(n * width[m]);
     }
   std::vector<double> scores(all.scores.size());
-  size_t next = 0;  // in `again`, which is in candidate order
-  for (size_t c = 0; c < p.candidates.size(); ++c) {
-    const bool fresh = touched[c] || was[c] < 0;
-    // The state's records are in candidate order, as `was` is.
-    while (!fresh && records.position() < uint64_t(was[c]) * R) records.skip();
-    for (uint32_t k = 0; k < R; ++k) {
-      const size_t from = fresh ? next * R + k : size_t(was[c]) * R + k;
-      if (fresh) {
-        all.terms.push_back(part.terms[from]);
-        if (settled) all.settled.push_back(part.settled.empty() ? 0 : part.settled[from]);
-        for (size_t m = 0; m < all.scores.size(); ++m) all.scores[m].push_back(part.scores[m][from]);
-      } else {
-        uint8_t flag;
-        records.read(all.terms.emplace_back(), flag, scores.data());
-        if (settled) all.settled.push_back(flag);
-        for (size_t m = 0; m < all.scores.size(); ++m) all.scores[m].push_back(scores[m]);
+  for (uint32_t d = 0; d < D; ++d) {
+    size_t next = 0;  // in `again`, which is in candidate order
+    for (size_t c = 0; c < p.candidates.size(); ++c) {
+      const bool fresh = touched[c] || was[c] < 0;
+      // The state's records are in candidate order, as `was` is.
+      while (!fresh && records.position() < d * old_block + uint64_t(was[c]) * R) records.skip();
+      for (uint32_t k = 0; k < R; ++k) {
+        const size_t from = fresh ? d * part_block + next * R + k : d * old_block + size_t(was[c]) * R + k;
+        if (fresh) {
+          all.terms.push_back(part.terms[from]);
+          if (settled) all.settled.push_back(part.settled.empty() ? 0 : part.settled[from]);
+          for (size_t m = 0; m < all.scores.size(); ++m) all.scores[m].push_back(part.scores[m][from]);
+        } else {
+          uint8_t flag;
+          records.read(all.terms.emplace_back(), flag, scores.data());
+          if (settled) all.settled.push_back(flag);
+          for (size_t m = 0; m < all.scores.size(); ++m) all.scores[m].push_back(scores[m]);
+        }
+        if (with_corridor) marks.corridor.push_back(fresh ? part_corridor[from] : old.corridor[from]);
+        if (with_fragile)
+          marks.fragile.push_back(fresh                              ? part_fragile[from]
+                                  : old.fragile_candidates.empty() ? uint8_t(0)
+                                                                   : old.fragile_candidates[from]);
+        for (size_t m = 0; m < width.size(); ++m) {
+          if (!width[m]) continue;
+          const double* t = (fresh ? part.metric_terms[m].data() : old.metric_terms[m].data()) + from * width[m];
+          all.metric_terms[m].insert(all.metric_terms[m].end(), t, t + width[m]);
+        }
       }
-      if (with_corridor) marks.corridor.push_back(fresh ? part_corridor[from] : old.corridor[from]);
-      if (with_fragile)
-        marks.fragile.push_back(fresh ? part_fragile[from] : old.fragile_candidates.empty() ? 0 : old.fragile_candidates[from]);
-      for (size_t m = 0; m < width.size(); ++m) {
-        if (!width[m]) continue;
-        const double* t = (fresh ? part.metric_terms[m].data() : old.metric_terms[m].data()) + from * width[m];
-        all.metric_terms[m].insert(all.metric_terms[m].end(), t, t + width[m]);
-      }
+      next += fresh;
     }
-    next += fresh;
   }
   while (records.position() < records.size()) records.skip();
   records.check_end();

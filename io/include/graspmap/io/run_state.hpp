@@ -32,12 +32,15 @@ struct RunState {
   std::vector<VoxelRun> occupied;  // the target's occupied voxels, sorted by (k, j, i)
   uint32_t rolls = 0;
   uint32_t metrics = 0;
+  // Blocks of records: one per depth of --depths (each every candidate and
+  // roll, depth-major), else 1.
+  uint32_t depth_blocks = 1;
   std::vector<Index3> voxels;      // every surface voxel, ascending (k, j, i)
   std::vector<Vec3> normals;       // per surface voxel
   std::vector<uint8_t> candidate;  // per surface voxel: 1 when it was scored (the region of interest)
   std::vector<VoxelRun> fragile;   // the fragile voxels (--fragile), sorted by (k, j, i); empty without
-  // Per candidate and roll (candidate * rolls + roll), 1 where it is
-  // fragile; empty without fragile zones.
+  // Per record (the terms' indexing), 1 where it is fragile; empty
+  // without fragile zones.
   std::vector<uint8_t> fragile_candidates;
   // What a metric that reads contacts (GM_NEEDS_CONTACTS) takes from the
   // whole target, metres: its centre of mass and radius of gyration.
@@ -49,8 +52,9 @@ struct RunState {
   // Per metric, its own terms (term_count per candidate and roll,
   // candidate-major, NaN: not computed); empty for a metric without terms.
   std::vector<std::vector<double>> metric_terms;
-  // Per candidate (the surface voxels with candidate 1, in order) and roll:
-  std::vector<ProbeTerms> terms;   // candidate * rolls + roll
+  // Per depth block, candidate (the surface voxels with candidate 1, in
+  // order) and roll:
+  std::vector<ProbeTerms> terms;   // (depth * candidates + candidate) * rolls + roll
   std::vector<uint8_t> settled;    // same indexing; empty when no candidate could be settled
   std::vector<std::vector<double>> scores;  // per metric, same indexing
 };

@@ -73,6 +73,9 @@ struct PlanRequest {
   // Keep the occupied voxels (PreparedPlan::voxels) after the grid is built:
   // what capture trials are made of. Off, only the mass properties are kept.
   bool keep_voxels = false;
+  // Keep every depth's scores (PlanResult::depth_scores) when each candidate
+  // keeps its best: what a state made with depths holds.
+  bool keep_depth_scores = false;
   std::string output_folder;
   // The target's mass: `mass` kg when given, else `density` kg/m^3 x its
   // occupied volume (mass_properties.hpp).
@@ -158,6 +161,10 @@ struct PlanResult {
   // With an approach clearance (empty otherwise): each candidate's corridor
   // count (graspmap/corridor.hpp; above 0: every score of it is 0).
   std::vector<uint32_t> corridor;
+  // With depths and PlanRequest::keep_depth_scores (empty otherwise): per
+  // metric, every depth's score in the sweep's indexing (a fragile one 0),
+  // as they were before each candidate kept its best.
+  std::vector<std::vector<double>> depth_scores;
 };
 
 // A sweep's marks, indexed as PlanResult's (empty: not known).
