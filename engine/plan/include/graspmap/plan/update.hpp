@@ -34,7 +34,7 @@ struct UpdateRefused : std::runtime_error {
 };
 
 // Refuses (throws UpdateRefused) a request whose state could not be
-// reproduced: several depths, one voxel (`at`). Called before anything is read.
+// reproduced: one voxel (`at`). Called before anything is read.
 void check_state_request(const PlanRequest& q);
 
 struct UpdateResult {
