@@ -8,7 +8,9 @@
 #   scripts/bench-update.sh GRASPMAP [WORKDIR]
 #
 # Prints one line per case: candidate voxels scored again, the two medians
-# and their ratio. GRASPMAP_BENCH_FORMATS picks the outputs (default ply,json).
+# and their ratio. GRASPMAP_BENCH_FORMATS picks the outputs (default ply,json);
+# GRASPMAP_BENCH_FLAGS adds plan options to every run of every case (e.g.
+# "--approach-clearance 0.05", "--depths=-0.004,0.003,0.012").
 set -euo pipefail
 bin=$1
 work=${2:-$(mktemp -d)}
@@ -60,7 +62,7 @@ PY
 
 # case NAME "OLD TARGET FLAGS" "NEW TARGET FLAGS" "OTHER FLAGS"
 run_case() {
-  local name=$1 old=$2 new=$3 flags=$4
+  local name=$1 old=$2 new=$3 flags="$4 ${GRASPMAP_BENCH_FLAGS:-}"
   local d="$work/$name"
   rm -rf "$d" && mkdir -p "$d"
   # shellcheck disable=SC2086
