@@ -7,7 +7,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <filesystem>
+#include <limits>
+#include <optional>
 #include <random>
 #include <set>
 #include <tuple>
@@ -81,9 +84,16 @@ std::string comparable_json(const std::string& path) {
 
 // The options every run of a case shares: several metrics (rays and
 // normals among their needs), a standoff, 3 rolls, a second gripper.
-std::vector<std::string> options(const std::string& layout, const std::string& threads) {
-  return {"--gripper", "simple", "--metric", "1,4,7", "--rolls", "3", "--standoff", "0.003", "--layout", layout,
-          "--threads", threads, "--formats", "ply,json", "--quiet"};
+// (With `depths`, those standoffs instead.)
+std::vector<std::string> options(const std::string& layout, const std::string& threads,
+                                 const std::string& metrics = "1,4,7", const std::string& depths = "") {
+  std::vector<std::string> o = {"--gripper", "simple", "--metric", metrics, "--rolls", "3", "--layout", layout,
+                                "--threads", threads, "--formats", "ply,json", "--quiet"};
+  if (depths.empty())
+    o.insert(o.end(), {"--standoff", "0.003"});
+  else
+    o.insert(o.end(), {"--depths", depths});
+  return o;
 }
 
 std::vector<std::string> join(std::vector<std::string> a, const std::vector<std::string>& b) {
@@ -91,15 +101,24 @@ std::vector<std::string> join(std::vector<std::string> a, const std::vector<std:
   return a;
 }
 
-// Plans `before` with --state, then the full plan and the update of `after`;
-// expects identical outputs for every metric; returns the update's summary.
+const std::vector<std::string> kThesisMaps = {"superimposition", "antipodal", "superimposition+coplanarity"};
+
+// Plans `before` with --state, then the full plan and the update of `after`,
+// each with `extra` options (`extra_before` for the state's plan, `extra`
+// when not given); expects identical outputs for every metric of `maps`;
+// returns the update's summary.
 std::string expect_update_equals_plan(const fs::path& dir, const std::string& before, const std::string& after,
-                                      const std::string& layout, const std::string& threads) {
+                                      const std::string& layout, const std::string& threads,
+                                      const std::vector<std::string>& extra = {},
+                                      const std::vector<std::string>& maps = kThesisMaps,
+                                      const std::optional<std::vector<std::string>>& extra_before = std::nullopt,
+                                      const std::string& metrics = "1,4,7", const std::string& depths = "") {
   const std::string tag = layout + threads;
-  const std::vector<std::string> o = options(layout, threads);
+  const std::vector<std::string> o = join(options(layout, threads, metrics, depths), extra);
   const std::string old_run = (dir / ("old" + tag)).string(), full = (dir / ("full" + tag)).string(),
                     upd = (dir / ("upd" + tag)).string();
-  auto r = test::run_cli(join({"plan", "--target", before, "--state", "--out", old_run}, o));
+  auto r = test::run_cli(join({"plan", "--target", before, "--state", "--out", old_run},
+                              extra_before ? join(options(layout, threads, metrics, depths), *extra_before) : o));
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(fs::exists(old_run + "/state.gmstate"));
   r = test::run_cli(join({"plan", "--target", after, "--out", full}, o));
@@ -108,7 +127,7 @@ std::string expect_update_equals_plan(const fs::path& dir, const std::string& be
   u.erase(std::find(u.begin(), u.end(), "--quiet"));
   r = test::run_cli(u);
   EXPECT_EQ(r.status, 0) << r.err;
-  for (const char* m : {"superimposition", "antipodal", "superimposition+coplanarity"}) {
+  for (const std::string& m : maps) {
     const std::string a = full + "/" + m, b = upd + "/" + m;
     const std::string ply = test::slurp(a + "/map.ply");
     EXPECT_GT(ply.size(), 1000u) << a;
@@ -168,6 +187,148 @@ TEST(Update, AnUnchangedTargetRescoresNothingAndChainsItsState) {
   EXPECT_TRUE(test::slurp(full + "/antipodal/map.ply") == test::slurp(second + "/antipodal/map.ply"));
 }
 
+namespace {
+
+// A slab floating 10 voxels above the block's top face (k = 9): beyond the
+// probes of the top face's candidates under it (their rays' growth reaches
+// 7 voxels), inside their corridors.
+Voxels with_canopy(const Voxels& base) {
+  Voxels v = base;
+  add_box(v, {8, 4, 19}, {12, 8, 19});
+  return v;
+}
+
+nlohmann::json grasps_json(const fs::path& run, const std::string& map) {
+  return nlohmann::json::parse(test::slurp((run / map / "grasps.json").string()));
+}
+
+}  // namespace
+
+TEST(Update, AnApproachCorridorRescoresTheCandidatesWhoseCorridorAChangeCrosses) {
+  test::ScratchDir dir;
+  const Voxels base = base_target();
+  const std::string a = write_target(dir.path, "a", base);
+  const std::string b = write_target(dir.path, "b", with_canopy(base));
+  const std::vector<std::string> corridor = {"--approach-clearance", "0.13"};
+  for (const char* layout : {"dense", "sparse"})
+    for (const char* threads : {"1", "2"}) {
+      const std::string out = expect_update_equals_plan(dir.path / "add", a, b, layout, threads, corridor);
+      EXPECT_GT(rescored_fraction(out), 0) << out;
+      EXPECT_LT(rescored_fraction(out), 1) << out;
+    }
+  // The canopy gone again: the candidates under it pass their corridor again.
+  expect_update_equals_plan(dir.path / "remove", b, a, "sparse", "2", corridor);
+  // With random edits besides (which reach most of this small target's candidates).
+  const std::string c = write_target(dir.path, "c", with_canopy(edited(base, 7, 3, 12)));
+  expect_update_equals_plan(dir.path / "edit", a, c, "dense", "2", corridor);
+  expect_update_equals_plan(dir.path / "edit", c, a, "sparse", "1", corridor);
+  // The canopy fails corridors that passed without it, so the reuse was put to the test.
+  const auto failed = [&](const std::string& run) {
+    return grasps_json(dir.path / run, "antipodal")["approach_corridor"]["candidates_failed"].get<uint64_t>();
+  };
+  EXPECT_GT(failed("add/fulldense1"), failed("remove/fullsparse2"));
+}
+
+TEST(Update, ConeAndReachFiltersGiveAFullPlansOutputs) {
+  test::ScratchDir dir;
+  const Voxels base = base_target();
+  Voxels after = edited(base, 5, 3, 12);
+  add_box(after, {10, -6, 3}, {14, -1, 6});  // a lug on the -y face
+  const std::string a = write_target(dir.path, "a", base), b = write_target(dir.path, "b", after);
+  const std::vector<std::string> filters = {"--approach-cone", "0", "0.3", "-1", "70", "--reach", "0.12", "0.1", "0.05",
+                                            "0.16"};
+  for (const char* layout : {"dense", "sparse"})
+    for (const char* threads : {"1", "2"}) {
+      const std::string out = expect_update_equals_plan(dir.path, a, b, layout, threads, filters);
+      EXPECT_GT(rescored_fraction(out), 0) << out;
+      EXPECT_LT(rescored_fraction(out), 1) << out;
+    }
+  // Both filters removed candidates, not all of them.
+  const nlohmann::json g = grasps_json(dir.path / "fulldense1", "antipodal")["candidate_filters"];
+  EXPECT_GT(g["approach_cone"]["candidates_filtered"].get<uint64_t>(), 0u) << g.dump();
+  EXPECT_GT(g["reach"]["candidates_filtered"].get<uint64_t>(), 0u) << g.dump();
+  EXPECT_GT(grasps_json(dir.path / "fulldense1", "antipodal")["candidates_evaluated"].get<uint64_t>(), 0u);
+  // A state planned without filters serves an update with them, and back.
+  expect_update_equals_plan(dir.path / "on", a, b, "dense", "2", filters, kThesisMaps, std::vector<std::string>{});
+  expect_update_equals_plan(dir.path / "off", a, b, "sparse", "1", {}, kThesisMaps, filters);
+}
+
+TEST(Update, FragileZonesThatMoveOrStayGiveAFullPlansOutputs) {
+  test::ScratchDir dir;
+  const Voxels base = base_target();
+  const std::string a = write_target(dir.path, "a", base);
+  const std::string b = write_target(dir.path, "b", edited(base, 9, 3, 12));
+  const std::vector<std::string> zone = {"--fragile", "box:0.04,0.03,0,0.12,0.1,0.1"};
+  const std::vector<std::string> moved = {"--fragile", "box:0.15,0.02,0.05,0.2,0.08,0.1"};
+  for (const char* layout : {"dense", "sparse"})
+    for (const char* threads : {"1", "2"}) {
+      const std::string out = expect_update_equals_plan(dir.path / "edit", a, b, layout, threads, zone);
+      EXPECT_GT(rescored_fraction(out), 0) << out;
+      EXPECT_LT(rescored_fraction(out), 1) << out;
+    }
+  // The same target, the zone moved: what the zones' change reaches is scored again.
+  const std::string out = expect_update_equals_plan(dir.path / "moved", a, a, "dense", "2", moved, kThesisMaps, zone);
+  EXPECT_GT(rescored_fraction(out), 0) << out;
+  EXPECT_LT(rescored_fraction(out), 1) << out;
+  EXPECT_NE(grasps_json(dir.path / "moved/fulldense2", "antipodal").dump(),
+            grasps_json(dir.path / "edit/fulldense2", "antipodal").dump());
+  // Zones added to a state without them, and taken away.
+  expect_update_equals_plan(dir.path / "added", a, b, "sparse", "1", zone, kThesisMaps, std::vector<std::string>{});
+  expect_update_equals_plan(dir.path / "removed", a, b, "dense", "1", {}, kThesisMaps, zone);
+}
+
+TEST(Update, DepthsGiveAFullPlansOutputs) {
+  test::ScratchDir dir;
+  const Voxels base = base_target();
+  Voxels after = base;
+  add_box(after, {10, -6, 3}, {14, -1, 6});  // a lug on the -y face
+  const std::string a = write_target(dir.path, "a", base), b = write_target(dir.path, "b", after);
+  const std::string c = write_target(dir.path, "c", edited(base, 13, 3, 12));
+  const std::string depths = "-0.004,0.003,0.012";  // the deepest first: its probes reach least far out
+  for (const char* layout : {"dense", "sparse"})
+    for (const char* threads : {"1", "2"}) {
+      const std::string out =
+          expect_update_equals_plan(dir.path / "part", a, b, layout, threads, {}, kThesisMaps, std::nullopt, "1,4,7",
+                                    depths);
+      EXPECT_GT(rescored_fraction(out), 0) << out;
+      EXPECT_LT(rescored_fraction(out), 1) << out;
+    }
+  expect_update_equals_plan(dir.path / "edit", a, c, "sparse", "2", {}, kThesisMaps, std::nullopt, "1,4,7", depths);
+  // With fragile zones, whose flags are kept per depth.
+  expect_update_equals_plan(dir.path / "fragile", a, c, "dense", "1", {"--fragile", "box:0.04,0.03,0,0.12,0.1,0.1"},
+                            kThesisMaps, std::nullopt, "1,4,7", depths);
+  // The depths were put to the test: the best grasps kept more than one of them.
+  std::set<double> kept;
+  const nlohmann::json full = grasps_json(dir.path / "part/fulldense1", "antipodal");
+  for (const auto& g : full["grasps"]) kept.insert(g["standoff"].get<double>());
+  EXPECT_GT(kept.size(), 1u);
+}
+
+TEST(Update, AMetricWithItsOwnTermsKeepsThemAndIsRescoredWholeWhenTheMassMoves) {
+  if (!fs::exists(std::string(GRASPMAP_PLUGIN_DIR) + "/gm_metrics_wrench.so"))
+    GTEST_SKIP() << "the wrench metric is built with Qhull";
+  test::ScratchDir dir;
+  const Voxels base = base_target();
+  Voxels after = base;
+  add_box(after, {2, 20, 10}, {5, 24, 11});  // a lug on the top, far from the region of interest
+  const std::string a = write_target(dir.path, "a", base), b = write_target(dir.path, "b", after);
+  const std::vector<std::string> maps = {"antipodal", "wrench"};
+  // The metric's hulls are slow: the candidates of the rail's middle, where grasps score.
+  const std::vector<std::string> rail = {"--roi", "0.29", "0.03", "0.02", "0.34", "0.08", "0.05"};
+  // Unchanged: every term and score from the state.
+  std::string out =
+      expect_update_equals_plan(dir.path / "same", a, a, "dense", "2", rail, maps, std::nullopt, "4,8");
+  EXPECT_EQ(rescored_fraction(out), 0) << out;
+  // The grasps carry the metric's own terms, taken from the state.
+  EXPECT_NE(test::slurp((dir.path / "same/upddense2/wrench/grasps.json").string()).find("epsilon"), std::string::npos);
+  // Changed: the centre of mass moved, so every candidate is scored again, and the line says why.
+  for (const char* layout : {"dense", "sparse"}) {
+    out = expect_update_equals_plan(dir.path / "edit", a, b, layout, "2", rail, maps, std::nullopt, "4,8");
+    EXPECT_EQ(rescored_fraction(out), 1) << out;
+    EXPECT_NE(out.find("metric wrench reads the target's centre of mass"), std::string::npos) << out;
+  }
+}
+
 TEST(Update, RefusalsAreOneLineExitOneAndWriteNothing) {
   test::ScratchDir dir;
   const std::string a = write_target(dir.path, "a", base_target());
@@ -199,8 +360,8 @@ TEST(Update, RefusalsAreOneLineExitOneAndWriteNothing) {
       {join({"update", "--from", not_state, "--target", a}, {"--gripper", "simple"}), "not a graspmap state file"},
       {join({"update", "--from", (dir.path / "nowhere").string(), "--target", a}, {"--gripper", "simple"}),
        "is not a folder"},
-      {join({"update", "--from", run, "--target", a, "--fragile", "box:0,0,0,0.1,0.1,0.1"}, {"--gripper", "simple"}),
-       "--fragile"},
+      {join({"update", "--from", run, "--target", a, "--depths", "0,0.01"}, {"--gripper", "simple", "--metric", "7"}),
+       "depths none"},
       {join({"update", "--from", run, "--target", a, "--backend", "mpi"}, {"--gripper", "simple"}), "mpi"},
   };
   for (const Case& c : cases) {
@@ -213,11 +374,6 @@ TEST(Update, RefusalsAreOneLineExitOneAndWriteNothing) {
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_FALSE(fs::exists(out)) << c.says;
   }
-  // plan --state refuses what no state can stand for.
-  const auto r = test::run_cli(join({"plan", "--target", a, "--state", "--fragile", "box:0,0,0,0.1,0.1,0.1", "--out",
-                                     (dir.path / "f").string()}, o));
-  EXPECT_EQ(r.status, 1);
-  EXPECT_NE(r.err.find("--fragile"), std::string::npos) << r.err;
 }
 
 TEST(Update, ChangedVoxelsAreTheSymmetricDifference) {
@@ -250,7 +406,7 @@ TEST(Update, ChangedVoxelsAreTheSymmetricDifference) {
 TEST(Update, TheBoundHoldsEveryInfluenceBoxForAnyNormal) {
   Gripper g = gripper_preset("robotiq-2f85", kLeaf);
   const ProbeSetup setup = make_probe_setup(g, kLeaf, GM_NEEDS_REGION | GM_NEEDS_BODY | GM_NEEDS_RAYS);
-  const InfluenceSetup in(setup, 0.02, 5, 4);
+  const InfluenceSetup in(setup, {0.02}, 5, 4);
   std::mt19937 rng(5);
   std::normal_distribution<double> d;
   for (int t = 0; t < 200; ++t) {
@@ -261,6 +417,49 @@ TEST(Update, TheBoundHoldsEveryInfluenceBoxForAnyNormal) {
       for (int a = 0; a < 3; ++a) {
         EXPECT_GE(r.lo[a], b.lo[a]);
         EXPECT_LE(r.hi[a], b.hi[a]);
+      }
+  }
+}
+
+// Points sampled inside every posed box a corridor at several depths reads
+// (the region, each body box swept back by the clearance), at each roll and
+// standoff, fall in a voxel that one of candidate_influence's boxes holds.
+TEST(Update, TheInfluenceHoldsTheSweptCorridorAtEveryDepth) {
+  Gripper g = gripper_preset("simple", kLeaf);
+  const ProbeSetup setup = make_probe_setup(g, kLeaf, GM_NEEDS_REGION);  // no body: the corridor's boxes alone
+  const double clearance = 0.07;
+  const std::vector<double> standoffs = {0.004, -0.012};
+  std::vector<Box> swept = g.body;
+  for (Box& b : swept) b.lo.y -= clearance;
+  const InfluenceSetup in(setup, standoffs, 3, 2, swept);
+  std::vector<Box> read = swept;
+  read.push_back(g.region());
+  std::mt19937 rng(9);
+  std::normal_distribution<double> d;
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int t = 0; t < 40; ++t) {
+    const Vec3 n = normalized(Vec3{d(rng), d(rng), d(rng)});
+    const Index3 v{int32_t(rng() % 60) - 30, int32_t(rng() % 60), int32_t(rng() % 60)};
+    const std::vector<IndexRange> boxes = candidate_influence(in, v, n);
+    const IndexRange bound = influence_bound(in, v);
+    for (double standoff : standoffs)
+      for (uint32_t k = 0; k < 3; ++k) {
+        const Frame f = candidate_frame(voxel_centre(v, kLeaf), n, standoff, k, 3);
+        for (const Box& b : read)
+          for (int p = 0; p < 50; ++p) {
+            const double x = b.lo.x + u(rng) * (b.hi.x - b.lo.x), y = b.lo.y + u(rng) * (b.hi.y - b.lo.y),
+                         z = b.lo.z + u(rng) * (b.hi.z - b.lo.z);
+            const Vec3 w = f.o + x * f.x + y * f.y + z * f.z;
+            const int64_t at[3] = {int64_t(std::floor(w.x / kLeaf)), int64_t(std::floor(w.y / kLeaf)),
+                                   int64_t(std::floor(w.z / kLeaf))};
+            const auto holds = [&](const IndexRange& r) {
+              for (int a = 0; a < 3; ++a)
+                if (at[a] < r.lo[a] || at[a] > r.hi[a]) return false;
+              return true;
+            };
+            EXPECT_TRUE(std::any_of(boxes.begin(), boxes.end(), holds)) << t << " " << standoff << " " << k;
+            EXPECT_TRUE(holds(bound)) << t;
+          }
       }
   }
 }
@@ -280,6 +479,13 @@ TEST(Update, StateFileRoundTrips) {
   s.terms = {t, {}, {}, t};
   s.settled = {0, 1, 1, 0};
   s.scores = {{0.25, 0, 0, 1}, {-0.0 + 0.0, 0.5, 1e-300, 0.75}};
+  s.fragile = {{-3, 2, -5, -4}, {7, 0, 2, 9}};
+  s.fragile_candidates = {0, 1, 1, 0};
+  s.centre_of_mass = {0.125, -3e-17, 2.5};
+  s.radius_of_gyration = 0.3;
+  s.corridor = {0, 300, 1, 70000};
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  s.metric_terms = {{}, {0.5, 2, nan, 0, -1e-9, 3, 4, nan}};  // two terms per candidate
   const std::string bytes = io::encode_run_state(s);
   test::ScratchDir dir;
   const std::string path = dir.write("s.gmstate", bytes);
@@ -297,6 +503,20 @@ TEST(Update, StateFileRoundTrips) {
   EXPECT_EQ(r.terms, s.terms);
   EXPECT_EQ(r.settled, s.settled);
   EXPECT_EQ(r.scores, s.scores);
+  ASSERT_EQ(r.fragile.size(), s.fragile.size());
+  for (size_t x = 0; x < s.fragile.size(); ++x)
+    EXPECT_TRUE(r.fragile[x].k == s.fragile[x].k && r.fragile[x].j == s.fragile[x].j &&
+                r.fragile[x].i0 == s.fragile[x].i0 && r.fragile[x].i1 == s.fragile[x].i1);
+  EXPECT_EQ(r.fragile_candidates, s.fragile_candidates);
+  EXPECT_TRUE(r.centre_of_mass.x == s.centre_of_mass.x && r.centre_of_mass.y == s.centre_of_mass.y &&
+              r.centre_of_mass.z == s.centre_of_mass.z);
+  EXPECT_EQ(r.radius_of_gyration, s.radius_of_gyration);
+  EXPECT_EQ(r.corridor, s.corridor);
+  ASSERT_EQ(r.metric_terms.size(), 2u);
+  EXPECT_TRUE(r.metric_terms[0].empty());
+  ASSERT_EQ(r.metric_terms[1].size(), 8u);
+  for (size_t x = 0; x < 8; ++x)
+    EXPECT_TRUE(std::memcmp(&r.metric_terms[1][x], &s.metric_terms[1][x], sizeof(double)) == 0) << x;
   // Cut short anywhere: refused, never read past the end.
   for (size_t cut : {size_t(9), bytes.size() / 3, bytes.size() - 1}) {
     const std::string p = dir.write("cut.gmstate", bytes.substr(0, cut));

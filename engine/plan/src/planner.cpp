@@ -186,11 +186,12 @@ SweepResult Planner::sweep(const std::vector<uint32_t>& voxels) const {
   return r;
 }
 
-PlanResult Planner::finish(SweepResult sweep) && {
+PlanResult Planner::finish(SweepResult sweep, CandidateMarks known) && {
   PlanResult out;
   out.sweep = std::move(sweep);
-  if (prepared_->fragile) plan_detail::mark_fragile(*prepared_, request_, out);
-  if (request_.approach_clearance > 0) plan_detail::mark_corridor(*prepared_, request_, out);
+  if (prepared_->fragile) plan_detail::mark_fragile(*prepared_, request_, out, std::move(known.fragile));
+  if (request_.approach_clearance > 0) plan_detail::mark_corridor(*prepared_, request_, out, std::move(known.corridor));
+  if (request_.keep_depth_scores && !out.sweep.depths.empty()) out.depth_scores = out.sweep.scores;
   keep_best_depths(out.sweep);
   const SweepResult& r = out.sweep;
   for (size_t i = 0; i < r.scores.size(); ++i) {

@@ -2,10 +2,14 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstring>
 
 #include "graspmap/core/cancel.hpp"
 #include "graspmap/core/text.hpp"
+#include "graspmap/corridor.hpp"
 #include "graspmap/influence.hpp"
+#include "graspmap/plan/mass_summary.hpp"
+#include "plan_internal.hpp"
 
 namespace graspmap {
 
@@ -70,36 +74,71 @@ std::vector<std::pair<std::string, std::string>> score_options(const PreparedPla
   np.radius = q.normal_radius;
   o.emplace_back("normal_radius", std::to_string(normal_radius(np)));
   o.emplace_back("roi", q.roi ? box_text(*q.roi) : "none");
+  o.emplace_back("approach_clearance", exact_text(q.approach_clearance));
+  std::string depths;
+  for (double d : q.depths) depths += (depths.empty() ? "" : ",") + exact_text(d);
+  o.emplace_back("depths", depths.empty() ? "none" : depths);
   return o;
 }
 
 void check_state_request(const PlanRequest& q) {
-  if (!q.fragile.empty())
-    throw UpdateRefused("--fragile is not covered by plan --state and update: run a full plan");
   if (q.at) throw UpdateRefused("a state covers a whole map; `local` scores one voxel");
-  // Their probes reach beyond the influence boxes (graspmap/influence.hpp) or
-  // their candidates are not the surface's: a state cannot say what they changed.
-  if (!q.depths.empty()) throw UpdateRefused("--depths is not covered by plan --state and update: run a full plan");
-  if (q.approach_clearance > 0)
-    throw UpdateRefused("--approach-clearance is not covered by plan --state and update: run a full plan");
-  if (!q.filters.empty())
-    throw UpdateRefused("--approach-cone and --reach are not covered by plan --state and update: run a full plan");
 }
 
 namespace {
 
-// The state keeps the probe terms and scores, not a metric's own terms.
-void check_state_metrics(const PreparedPlan& p) {
+// The fragile voxels of a plan, as sorted runs.
+std::vector<VoxelRun> fragile_runs(const PreparedPlan& p) {
+  if (!p.fragile) return {};
+  VoxelSet set;
+  set.leaf = p.target.leaf;
+  p.fragile->visit([&](const auto& g) {
+    const GridShape& sh = g.shape();
+    g.for_each_word([&](int64_t w, int64_t dj, int64_t dk, uint64_t word) {
+      while (word) {
+        const int b = __builtin_ctzll(word);
+        const uint64_t rest = ~(word >> b);
+        const int len = rest ? __builtin_ctzll(rest) : 64 - b;
+        VoxelBox x;
+        x.min = {int32_t(sh.min.i + w * 64 + b), int32_t(sh.min.j + dj), int32_t(sh.min.k + dk)};
+        x.size[0] = uint32_t(len);
+        set.boxes.push_back(x);
+        word = len + b >= 64 ? 0 : word & ~(((uint64_t(1) << len) - 1) << b);
+      }
+    });
+  });
+  return VoxelRuns(set).runs();
+}
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// Why every candidate is scored again, or "": a metric that reads contacts
+// also reads the whole target's centre of mass and radius of gyration.
+std::string whole_target_changed(const io::RunState& old, const PreparedPlan& p) {
+  const Vec3& c = p.mass.centre_of_mass;
+  if (same_bits(old.centre_of_mass.x, c.x) && same_bits(old.centre_of_mass.y, c.y) &&
+      same_bits(old.centre_of_mass.z, c.z) && same_bits(old.radius_of_gyration, radius_of_gyration(p.mass)))
+    return "";
   for (const SelectedMetric& m : p.metrics)
-    if (m.api->term_count)
-      throw UpdateRefused("metric " + m.name + " has terms of its own, which plan --state does not keep: run a full plan");
+    if (m.api->needs & GM_NEEDS_CONTACTS)
+      return "metric " + m.name + " reads the target's centre of mass and radius of gyration, which changed";
+  return "";
+}
+
+// The body boxes whose occupancy decides a candidate's result: with a
+// corridor the gripper's swept back (they hold the posed ones), with
+// fragile zones the gripper's whole body (the fragile test reads it
+// whatever the metrics need), else the probes' (InfluenceSetup's default).
+std::optional<std::vector<Box>> read_body(const PreparedPlan& p, const PlanRequest& q) {
+  if (q.approach_clearance > 0) return swept_back_gripper(p.gripper, q.approach_clearance).body;
+  if (p.fragile) return p.gripper.body;
+  return std::nullopt;
 }
 
 }  // namespace
 
 io::RunState run_state_of(const PlanResult& r, const PlanRequest& q) {
   const PreparedPlan& p = *r.prepared;
-  check_state_metrics(p);
   io::RunState s;
   s.options = score_options(p, q);
   s.leaf = p.target.leaf;
@@ -112,7 +151,16 @@ io::RunState run_state_of(const PlanResult& r, const PlanRequest& q) {
   for (uint32_t si : r.sweep.voxels) s.candidate[si] = 1;
   s.terms.assign(r.sweep.terms.begin(), r.sweep.terms.end());
   s.settled = r.sweep.settled;
-  s.scores = r.sweep.scores;
+  s.depth_blocks = r.sweep.depth_blocks();
+  if (s.depth_blocks > 1 && r.depth_scores.empty())
+    throw UpdateRefused("a state of a plan with depths needs every depth's scores (PlanRequest::keep_depth_scores)");
+  s.scores = s.depth_blocks > 1 ? r.depth_scores : r.sweep.scores;
+  s.fragile = fragile_runs(p);
+  s.fragile_candidates = r.fragile;
+  s.centre_of_mass = p.mass.centre_of_mass;
+  s.radius_of_gyration = radius_of_gyration(p.mass);
+  s.corridor = r.corridor;
+  s.metric_terms = r.sweep.metric_terms;
   return s;
 }
 
@@ -129,8 +177,13 @@ UpdateResult run_update(PlanRequest request, io::OpenedRunState earlier, PlanHoo
   planner.prepare();
   const PreparedPlan& p = planner.prepared();
   check_state(old, score_options(p, q));
-  check_state_metrics(p);
-  if (old.rolls != q.rolls || old.metrics != p.metrics.size()) throw UpdateRefused("the state's rolls or metrics differ");
+  const uint32_t D = q.depths.empty() ? 1u : uint32_t(q.depths.size());
+  if (old.rolls != q.rolls || old.metrics != p.metrics.size() || old.depth_blocks != D)
+    throw UpdateRefused("the state's rolls, metrics or depths differ");
+  if (old.corridor.size() != (q.approach_clearance > 0 ? records.size() : 0))
+    throw UpdateRefused("the state's corridor counts do not match its candidates: run a full plan");
+  if (!old.fragile_candidates.empty() && old.fragile_candidates.size() != records.size())
+    throw UpdateRefused("the state's fragile flags do not match its candidates: run a full plan");
 
   UpdateResult out;
   const auto t0 = std::chrono::steady_clock::now();
@@ -138,14 +191,26 @@ UpdateResult run_update(PlanRequest request, io::OpenedRunState earlier, PlanHoo
   out.changed_voxels = changed.count();
   NormalParams np;
   np.radius = q.normal_radius;
-  const InfluenceSetup in(p.setup, q.standoff, q.rolls, normal_radius(np));
+  const InfluenceSetup in(p.setup, q.depths.empty() ? std::vector<double>{q.standoff} : q.depths, q.rolls,
+                          normal_radius(np), read_body(p, q));
   const std::vector<Index3>& voxels = p.target.surface.voxels;
+  out.rescored_why = whole_target_changed(old, p);
   // 1 for a candidate scored again: touched by a change, or new.
-  std::vector<uint8_t> fresh = touched_voxels(changed, in, p.target.surface, p.candidates, q.threads);
+  std::vector<uint8_t> fresh(p.candidates.size(), 1);
+  if (out.rescored_why.empty()) {
+    fresh = touched_voxels(changed, in, p.target.surface, p.candidates, q.threads);
+    // A voxel that became fragile, or stopped being, changes the candidates
+    // whose boxes hold it as an occupancy change would.
+    const ChangedVoxels fragile(old.fragile, fragile_runs(p), p.target.leaf);
+    if (fragile.count()) {
+      const std::vector<uint8_t> more = touched_voxels(fragile, in, p.target.surface, p.candidates, q.threads);
+      for (size_t c = 0; c < fresh.size(); ++c) fresh[c] |= more[c];
+    }
+  }
   std::vector<uint32_t> again;
-  StateCandidates was(old);
+  StateCandidates in_state(old);
   for (size_t c = 0; c < p.candidates.size(); ++c) {
-    fresh[c] = fresh[c] || was.index_of(voxels[p.candidates[c]]) < 0;
+    fresh[c] = fresh[c] || in_state.index_of(voxels[p.candidates[c]]) < 0;
     if (fresh[c]) again.push_back(p.candidates[c]);
   }
   out.rescored = again.size();
@@ -153,42 +218,76 @@ UpdateResult run_update(PlanRequest request, io::OpenedRunState earlier, PlanHoo
 
   SweepResult part = planner.sweep(again);
   if (part.cancelled || cancelled(cancel)) throw Interrupted();
+  const std::vector<uint32_t> part_corridor =
+      q.approach_clearance > 0 ? plan_detail::count_corridor(p, q, again) : std::vector<uint32_t>{};
+  const std::vector<uint8_t> part_fragile = p.fragile ? plan_detail::count_fragile(p, q, again) : std::vector<uint8_t>{};
   // The whole sweep: the rescored candidates' results and the state's.
   const uint32_t R = q.rolls;
   SweepResult all;
   all.voxels = p.candidates;
   all.rolls = R;
+  all.standoff = part.standoff;
+  all.depths = part.depths;
   // Appended in candidate order rather than sized first: each array's
-  // pages are touched once, by the values themselves.
-  const size_t n = size_t(p.candidates.size()) * R;
+  // pages are touched once, by the values themselves. With depths, one
+  // block of every candidate per depth, as the state's records and the
+  // rescored sweep's.
+  const size_t n = size_t(p.candidates.size()) * R * D;
+  const uint64_t old_block = records.size() / D, part_block = uint64_t(again.size()) * R;
   all.terms.reserve(n);
   all.scores.resize(p.metrics.size());
   for (std::vector<double>& m : all.scores) m.reserve(n);
   const bool settled = !part.settled.empty() || records.has_settled();
   if (settled) all.settled.reserve(n);
+  const bool with_corridor = q.approach_clearance > 0;
+  CandidateMarks marks;
+  if (with_corridor) marks.corridor.reserve(n);
+  // A state without fragile zones had no fragile candidate, and a reused
+  // candidate's boxes hold no voxel whose fragility changed.
+  const bool with_fragile = p.fragile.has_value();
+  if (with_fragile) marks.fragile.reserve(n);
+  // A metric's own terms, `width` per candidate (0: none).
+  all.metric_terms.resize(p.metrics.size());
+  std::vector<size_t> width(p.metrics.size(), 0);
+  for (size_t m = 0; m < width.size(); ++m)
+    if ((width[m] = p.metrics[m].api->term_count)) {
+      if (old.metric_terms.size() <= m || old.metric_terms[m].size() != records.size() * width[m])
+        throw UpdateRefused("the state lacks metric " + p.metrics[m].name + "'s own terms: run a full plan");
+      all.metric_terms[m].reserve(n * width[m]);
+    }
   std::vector<double> scores(all.scores.size());
-  size_t next = 0;  // in `again`, which is in candidate order
-  StateCandidates record_of(old);
-  for (size_t c = 0; c < p.candidates.size(); ++c) {
-    // The state's records are in candidate order, as the candidates are.
-    if (!fresh[c]) {
-      const uint64_t first = uint64_t(record_of.index_of(voxels[p.candidates[c]])) * R;
-      while (records.position() < first) records.skip();
-    }
-    for (uint32_t k = 0; k < R; ++k) {
-      if (fresh[c]) {
-        const size_t from = next * R + k;
-        all.terms.push_back(part.terms[from]);
-        if (settled) all.settled.push_back(part.settled.empty() ? 0 : part.settled[from]);
-        for (size_t m = 0; m < all.scores.size(); ++m) all.scores[m].push_back(part.scores[m][from]);
-      } else {
-        uint8_t flag;
-        records.read(all.terms.emplace_back(), flag, scores.data());
-        if (settled) all.settled.push_back(flag);
-        for (size_t m = 0; m < all.scores.size(); ++m) all.scores[m].push_back(scores[m]);
+  for (uint32_t d = 0; d < D; ++d) {
+    size_t next = 0;  // in `again`, which is in candidate order
+    StateCandidates record_of(old);
+    for (size_t c = 0; c < p.candidates.size(); ++c) {
+      // The state's records are in candidate order, as the candidates are.
+      const uint64_t was = fresh[c] ? 0 : uint64_t(record_of.index_of(voxels[p.candidates[c]]));
+      while (!fresh[c] && records.position() < d * old_block + was * R) records.skip();
+      for (uint32_t k = 0; k < R; ++k) {
+        const size_t from = fresh[c] ? d * part_block + next * R + k : d * old_block + was * R + k;
+        if (fresh[c]) {
+          all.terms.push_back(part.terms[from]);
+          if (settled) all.settled.push_back(part.settled.empty() ? 0 : part.settled[from]);
+          for (size_t m = 0; m < all.scores.size(); ++m) all.scores[m].push_back(part.scores[m][from]);
+        } else {
+          uint8_t flag;
+          records.read(all.terms.emplace_back(), flag, scores.data());
+          if (settled) all.settled.push_back(flag);
+          for (size_t m = 0; m < all.scores.size(); ++m) all.scores[m].push_back(scores[m]);
+        }
+        if (with_corridor) marks.corridor.push_back(fresh[c] ? part_corridor[from] : old.corridor[from]);
+        if (with_fragile)
+          marks.fragile.push_back(fresh[c]                           ? part_fragile[from]
+                                  : old.fragile_candidates.empty() ? uint8_t(0)
+                                                                   : old.fragile_candidates[from]);
+        for (size_t m = 0; m < width.size(); ++m) {
+          if (!width[m]) continue;
+          const double* t = (fresh[c] ? part.metric_terms[m].data() : old.metric_terms[m].data()) + from * width[m];
+          all.metric_terms[m].insert(all.metric_terms[m].end(), t, t + width[m]);
+        }
       }
+      next += fresh[c];
     }
-    next += fresh[c];
   }
   while (records.position() < records.size()) records.skip();
   records.check_end();
@@ -200,7 +299,7 @@ UpdateResult run_update(PlanRequest request, io::OpenedRunState earlier, PlanHoo
   all.templates = part.templates;
   all.device = part.device;
   all.notes = part.notes;
-  out.plan = std::move(planner).finish(std::move(all));
+  out.plan = std::move(planner).finish(std::move(all), std::move(marks));
   return out;
 }
 
