@@ -8,6 +8,8 @@
 #include <string>
 #include <type_traits>
 
+#include "graspmap/surface_hash.hpp"
+
 namespace graspmap {
 
 gm_metric_context ProbeSetup::context() const {
@@ -387,7 +389,8 @@ bool probe_fast(const G& g, const Surface& s, const ProbeSetup& setup, const Fra
   } else if (!(tpl && probe_boxes_spans(view, tpl, opt.at, out, bp, stats))) {
     probe_boxes(view, setup.boxes, f, out, bp, stats, opt.free_body);
   }
-  if (setup.rays()) probe_rays_fast(view, surface_view(s), setup, f, out, rays, stats);
+  if (setup.rays())
+    probe_rays_fast(view, opt.surface_hash ? opt.surface_hash->view(s) : surface_view(s), setup, f, out, rays, stats);
   return false;
 }
 

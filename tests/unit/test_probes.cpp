@@ -6,6 +6,7 @@
 
 #include "graspmap/pose.hpp"
 #include "graspmap/probes.hpp"
+#include "graspmap/surface_hash.hpp"
 #include "backends/reference/octree_oracle.hpp"
 #include "backends/reference/reference_probe.hpp"
 #include "test_grids.hpp"
@@ -157,8 +158,11 @@ static void compare_paths(const Gripper& gr, double h, uint32_t seed, int poses,
   for (size_t v = 0; v < s.voxels.size(); ++v) s.normals[v] = normalized(Vec3{u(rng), u(rng), u(rng)});
   auto tree = octree_of(g);
   const BrickIndex bricks(g);
+  const SurfaceHash hash(s);
+  FastProbeOptions hashed(&bricks);
+  hashed.surface_hash = &hash;
   ProbeSetup st = make_probe_setup(gr, h, GM_NEEDS_REGION | GM_NEEDS_BODY | GM_NEEDS_RAYS | GM_NEEDS_NORMALS);
-  std::vector<gm_ray> rf(st.rays()), rr(st.rays()), rb(st.rays());
+  std::vector<gm_ray> rf(st.rays()), rr(st.rays()), rb(st.rays()), rh(st.rays());
   for (int t = 0; t < poses; ++t) {
     const Index3 c = s.voxels[rng() % s.voxels.size()];
     Vec3 n;
@@ -170,18 +174,24 @@ static void compare_paths(const Gripper& gr, double h, uint32_t seed, int poses,
       n = normalized(Vec3{u(rng), u(rng), u(rng)});
     }
     Frame f = candidate_frame(voxel_centre(c, h), n, (t % 5 == 0) ? 0.3 * h * u(rng) : 0.0, uint32_t(rng() % 4), 4);
-    gm_probes pf, pr, pb;
+    gm_probes pf, pr, pb, ph;
     probe_fast(g, s, st, f, pf, rf.data());
     probe_reference(g, s, st, f, OctreeOracle{tree.get()}, pr, rr.data());
     probe_fast(g, s, st, f, pb, rb.data(), FastProbeOptions(&bricks));
+    probe_fast(g, s, st, f, ph, rh.data(), hashed);
     ASSERT_EQ(terms_of(pf), terms_of(pr)) << "pose " << t;
     ASSERT_EQ(terms_of(pb), terms_of(pr)) << "pose " << t << " (brick index)";
+    ASSERT_EQ(terms_of(ph), terms_of(pr)) << "pose " << t << " (surface hash)";
     ASSERT_EQ(pf.region_total, pr.region_total);
     ASSERT_EQ(pf.collisions, pr.collisions) << "pose " << t;
     for (uint32_t r = 0; r < st.rays(); ++r) {
       ASSERT_EQ(rf[r].hit, rr[r].hit);
       ASSERT_EQ(rf[r].depth, rr[r].depth);
       ASSERT_EQ(rf[r].angle_deg, rr[r].angle_deg);
+      ASSERT_EQ(rh[r].has_normal, rr[r].has_normal) << "pose " << t << " ray " << r;
+      ASSERT_EQ(rh[r].surface_index, rr[r].surface_index) << "pose " << t << " ray " << r;
+      ASSERT_EQ(rh[r].depth, rr[r].depth);
+      ASSERT_EQ(rh[r].angle_deg, rr[r].angle_deg);
     }
   }
 }

@@ -1,6 +1,6 @@
 // --backend cpu: the row-span fast path (probe_fast) over the grid's own
-// layout, with the brick index, the span templates, the score floor and the
-// roll-free body boxes, none of which changes a term.
+// layout, with the brick index, the span templates, the score floor, the
+// roll-free body boxes and the surface hash, none of which changes a term.
 #include <chrono>
 #include <cstdint>
 #include <new>
@@ -8,6 +8,7 @@
 
 #include "backends/backend.hpp"
 #include "backends/host_sweep.hpp"
+#include "graspmap/surface_hash.hpp"
 
 namespace graspmap {
 
@@ -34,6 +35,8 @@ struct FastSweep {
     SpanTemplates templates = opt.span_templates ? SpanTemplates(s, in.voxels, setup.boxes, g.shape(), R, opt.standoff,
                                                                  kTemplateMinVoxels, kTemplateMaxRows)
                                                  : SpanTemplates();
+    // The jaw rays' hit cells are looked up by hash, not by binary search.
+    const SurfaceHash surface_hash = nrays ? SurfaceHash(s) : SurfaceHash();
     const int64_t plan_ns = thread_cpu_ns() - plan0;
     const RollTable roll(R);
     r.seconds_setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - in.start).count();
@@ -54,6 +57,7 @@ struct FastSweep {
       for (uint32_t k = 0; k < R && !solved_roll; ++k) solved_roll = !templates.at(size_t(v), k);
       FastProbeOptions po;
       po.bricks = bi;
+      po.surface_hash = surface_hash.empty() ? nullptr : &surface_hash;
       po.free_body = (R > 1 && !floor.active() && solved_roll) ? roll_free_body(g, setup, f0, bi) : 0;
       po.at = s.voxels[si];
       // The floor pays only where candidates settle (a candidate it does not

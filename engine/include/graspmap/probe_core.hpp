@@ -95,15 +95,36 @@ struct RaySet {
   bool want_normals = false;
 };
 
+// The slot of `key` in a table of 2^(64 - shift) slots (Fibonacci hashing:
+// the high bits of the product, which mix every bit of the key).
+GM_HD_INLINE uint64_t surface_slot(uint64_t key, int shift) {
+  return (key * 0x9E3779B97F4A7C15ull) >> shift;
+}
+
 // The surface voxels' sorted keys (GridShape::linear) and normals.
 struct SurfaceView {
   const uint64_t* keys = nullptr;
   uint64_t count = 0;
   const Vec3* normals = nullptr;
+  // Optional (SurfaceHash, surface_hash.hpp): an open-addressing table of
+  // 2^(64 - slot_shift) slots, each 0 (empty) or a surface index + 1, probed
+  // linearly from surface_slot(key). A jaw ray's hit lookup is then one or
+  // two probes instead of a binary search over every key; the index found is
+  // the same.
+  const uint32_t* slots = nullptr;
+  int slot_shift = 64;
   // Index of the surface voxel at (i, j, k) of a grid of shape `g`, or -1.
   GM_HD int64_t find(const GridShape& g, int32_t i, int32_t j, int32_t k) const {
     if (!g.in_bounds(i, j, k)) return -1;
     const uint64_t key = g.linear(i, j, k);
+    if (slots) {
+      const uint64_t mask = ~uint64_t(0) >> slot_shift;
+      for (uint64_t q = surface_slot(key, slot_shift);; q = (q + 1) & mask) {
+        const uint32_t e = slots[q];
+        if (e == 0) return -1;
+        if (keys[e - 1] == key) return int64_t(e - 1);
+      }
+    }
     uint64_t lo = 0, n = count;  // lower_bound
     while (n > 0) {
       const uint64_t half = n / 2;

@@ -22,6 +22,8 @@
 
 namespace graspmap {
 
+class SurfaceHash;  // surface_hash.hpp
+
 // Everything about the probes that does not depend on the pose.
 struct ProbeSetup {
   double leaf = 0, eps = 0;
@@ -140,6 +142,9 @@ struct FastProbeOptions {
   // unused).
   TemplateRef tpl;
   Index3 at{};
+  // Built from the same surface: the jaw rays' hit cells are looked up in it
+  // instead of by binary search (the same indices).
+  const SurfaceHash* surface_hash = nullptr;
 };
 
 // Fills `out` (and `rays`, 2P entries when rays are needed) for one pose,
