@@ -73,6 +73,7 @@ void sweep_on_host(const SweepInput& in, SweepResult& r, int64_t cpu_ns_before, 
   const gm_contact_geometry shared_contacts = contact_geometry(in.surface, opt);
   const RollTable roll(want_contacts ? R : 0);
   std::atomic<uint64_t> done{0};
+  constexpr uint64_t kProgressBatch = 4096;  // candidates a thread scores between two additions to `done`
   ParallelError error;  // jobs are items [0, jobs), voxel v is item jobs + v
   auto last_report = std::chrono::steady_clock::now();
   std::atomic<int64_t> cpu_ns{cpu_ns_before};
@@ -94,6 +95,21 @@ void sweep_on_host(const SweepInput& in, SweepResult& r, int64_t cpu_ns_before, 
       frames.resize(want_contacts ? R : 0);
     });
     contacts.frames = frames.data();
+    // The progress count is shared by the threads: each adds its candidates
+    // in batches, so that its cache line is not handed between the cores at
+    // every voxel, and only the reporting thread reads the clock.
+    uint64_t unreported = 0;
+    const bool reporter = opt.progress && omp_get_thread_num() == 0;
+    auto report = [&] {
+      const uint64_t d = done.fetch_add(unreported, std::memory_order_relaxed) + unreported;
+      unreported = 0;
+      if (!reporter) return;
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last_report > std::chrono::milliseconds(200)) {
+        last_report = now;
+        opt.progress(d, n * R);
+      }
+    };
     const int64_t c0 = thread_cpu_ns();
     uint64_t my_templated = 0;
 #pragma omp for schedule(dynamic, 1)
@@ -118,14 +134,8 @@ void sweep_on_host(const SweepInput& in, SweepResult& r, int64_t cpu_ns_before, 
                                       nt ? r.metric_terms[m].data() + size_t(v) * R * nt : nullptr);
           if (!e.empty()) throw std::runtime_error(e);
         }
-        uint64_t d = done.fetch_add(R, std::memory_order_relaxed) + R;
-        if (opt.progress && omp_get_thread_num() == 0) {
-          auto now = std::chrono::steady_clock::now();
-          if (now - last_report > std::chrono::milliseconds(200)) {
-            last_report = now;
-            opt.progress(d, n * R);
-          }
-        }
+        unreported += R;
+        if (unreported >= kProgressBatch) report();
       });
     }
     templated.fetch_add(my_templated);
