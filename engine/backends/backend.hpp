@@ -41,11 +41,6 @@ class SweepBackend {
   virtual void sweep(const SweepInput& in, SweepResult& r) const = 0;
 };
 
-// Sizes r.settled for every candidate of r.terms (all 0), its pages first
-// touched by r.threads threads as sized_sweep_result's arrays are (defined
-// with them, sweep.cpp): for a backend whose score floor settles candidates.
-void size_settled(SweepResult& r);
-
 // The backend behind `b`.
 const SweepBackend& sweep_backend(Backend b);
 

@@ -9,7 +9,6 @@
 #include <limits>
 #include <string>
 
-#include "backends/backend.hpp"
 #include "graspmap/pose.hpp"
 
 namespace graspmap {
@@ -53,15 +52,8 @@ SweepResult sized_sweep_result(const std::vector<uint32_t>& voxels, size_t metri
 
 void size_metric_terms(SweepResult& r, const std::vector<SelectedMetric>& metrics) {
   for (size_t m = 0; m < metrics.size() && m < r.metric_terms.size(); ++m)
-    if (const uint32_t n = metrics[m].api->term_count) {
-      reserve_touched(r.metric_terms[m], r.candidates() * n, r.threads);
+    if (const uint32_t n = metrics[m].api->term_count)
       r.metric_terms[m].assign(r.candidates() * n, std::numeric_limits<double>::quiet_NaN());
-    }
-}
-
-void size_settled(SweepResult& r) {
-  reserve_touched(r.settled, r.terms.size(), r.threads);
-  r.settled.assign(r.terms.size(), 0);
 }
 
 std::string checked_scores(const SelectedMetric& m, double* scores, uint32_t R, const Index3& voxel) {

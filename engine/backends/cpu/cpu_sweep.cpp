@@ -27,7 +27,7 @@ struct FastSweep {
     BrickIndex bricks;
     if (setup.needs & GM_NEEDS_BODY) bricks = BrickIndex(g);  // lets body boxes in free space be skipped
     const ScoreFloor floor = opt.exact_terms ? ScoreFloor() : ScoreFloor(in.metrics);
-    if (floor.active()) size_settled(r);
+    if (floor.active()) r.settled.assign(r.terms.size(), 0);
     const BrickIndex* bi = bricks.empty() ? nullptr : &bricks;
     // Span templates for the normals many voxels share: planned here (timed
     // as CPU time of the scoring), built by the threads before the sweep.
