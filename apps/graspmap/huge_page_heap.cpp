@@ -30,11 +30,12 @@ void keep_heap_in_huge_pages() {
   // never allocated).
   constexpr size_t kGrow = 16 * kMb;
   char* volatile grow = static_cast<char*>(std::malloc(kGrow));
-  char* const from = grow;
-  char* const end = static_cast<char*>(sbrk(0));
-  const bool on_heap = from && end > start && from + kGrow <= end && from + kGrow > start;
-  std::free(from);
-  if (on_heap) huge_pages::advise(from, size_t(end - from));
+  // Addresses as integers: the span is advised after the block is freed.
+  const uintptr_t from = reinterpret_cast<uintptr_t>(static_cast<char*>(grow));
+  const uintptr_t lo = reinterpret_cast<uintptr_t>(start), end = reinterpret_cast<uintptr_t>(sbrk(0));
+  const bool on_heap = from && end > lo && from + kGrow <= end && from + kGrow > lo;
+  std::free(grow);
+  if (on_heap) huge_pages::advise(reinterpret_cast<void*>(from), size_t(end - from));
 }
 
 }  // namespace graspmap::app
