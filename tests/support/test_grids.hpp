@@ -2,6 +2,7 @@
 #pragma once
 
 #include <functional>
+#include <random>
 
 #include "graspmap/grid.hpp"
 #include "graspmap/core/voxel_set.hpp"
@@ -39,6 +40,32 @@ inline VoxelSet voxel_block(double h, Index3 lo, Index3 hi) {
   b.size[1] = uint32_t(hi.j - lo.j + 1);
   b.size[2] = uint32_t(hi.k - lo.k + 1);
   s.boxes.push_back(b);
+  return s;
+}
+
+// Appends the box of x * y * z voxels from `lo` to `s`.
+inline void add_voxel_box(VoxelSet& s, Index3 lo, uint32_t x, uint32_t y, uint32_t z) {
+  VoxelBox v;
+  v.min = lo;
+  v.size[0] = x, v.size[1] = y, v.size[2] = z;
+  s.boxes.push_back(v);
+}
+
+// `count` random boxes of whole voxels (leaf 1 cm) around negative and
+// positive indices, sized so that many cross the 64 x 8 x 8 brick
+// boundaries and every third is longer than a row word.
+inline VoxelSet random_boxes(uint32_t seed, int count) {
+  std::mt19937 rng(seed);
+  VoxelSet s;
+  s.leaf = 0.01;
+  for (int b = 0; b < count; ++b) {
+    VoxelBox v;
+    v.min = {int32_t(rng() % 300) - 170, int32_t(rng() % 40) - 23, int32_t(rng() % 30) - 17};
+    v.size[0] = 1 + rng() % (b % 3 == 0 ? 150 : 9);
+    v.size[1] = 1 + rng() % 11;
+    v.size[2] = 1 + rng() % 7;
+    s.boxes.push_back(v);
+  }
   return s;
 }
 

@@ -14,6 +14,7 @@
 #include "graspmap/core/voxel_runs.hpp"
 #include "graspmap/grid_layout.hpp"
 #include "graspmap/grid_moments.hpp"
+#include "test_grids.hpp"
 
 using namespace graspmap;
 
@@ -27,12 +28,7 @@ VoxelSet asymmetric_set(uint32_t seed) {
   std::mt19937 rng(seed);
   VoxelSet s;
   s.leaf = 0.004;
-  auto box = [&](Index3 lo, uint32_t x, uint32_t y, uint32_t z) {
-    VoxelBox b;
-    b.min = lo;
-    b.size[0] = x, b.size[1] = y, b.size[2] = z;
-    s.boxes.push_back(b);
-  };
+  auto box = [&](Index3 lo, uint32_t x, uint32_t y, uint32_t z) { test::add_voxel_box(s, lo, x, y, z); };
   box({-40, -7, -5}, 230, 9, 6);   // the long arm
   box({-40, -30, -5}, 12, 31, 17);  // the short arm, overlapping it
   for (int b = 0; b < 60; ++b)

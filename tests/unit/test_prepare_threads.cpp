@@ -23,27 +23,11 @@
 #include "graspmap/sparse_grid.hpp"
 #include "graspmap/surface.hpp"
 #include "graspmap/sweep.hpp"
+#include "test_grids.hpp"
 
 using namespace graspmap;
 
 namespace {
-
-// Random overlapping boxes around negative and positive indices, many
-// across the 64 x 8 x 8 bricks and longer than a word.
-VoxelSet random_boxes(uint32_t seed) {
-  std::mt19937 rng(seed);
-  VoxelSet s;
-  s.leaf = 0.01;
-  for (int b = 0; b < 50; ++b) {
-    VoxelBox v;
-    v.min = {int32_t(rng() % 200) - 120, int32_t(rng() % 40) - 23, int32_t(rng() % 40) - 17};
-    v.size[0] = 1 + rng() % (b % 3 == 0 ? 120 : 9);
-    v.size[1] = 1 + rng() % 11;
-    v.size[2] = 1 + rng() % 9;
-    s.boxes.push_back(v);
-  }
-  return s;
-}
 
 // Small cubes on a jittered lattice of one per 64 x 8 x 8 brick, and a few
 // long bars: a grid of about 5 MiB in either layout, above the size from
@@ -52,12 +36,7 @@ VoxelSet spread_cubes(uint32_t seed) {
   std::mt19937 rng(seed);
   VoxelSet s;
   s.leaf = 0.01;
-  auto box = [&](Index3 lo, uint32_t x, uint32_t y, uint32_t z) {
-    VoxelBox v;
-    v.min = lo;
-    v.size[0] = x, v.size[1] = y, v.size[2] = z;
-    s.boxes.push_back(v);
-  };
+  auto box = [&](Index3 lo, uint32_t x, uint32_t y, uint32_t z) { test::add_voxel_box(s, lo, x, y, z); };
   for (int32_t k = -120; k < 120; k += 8)
     for (int32_t j = -120; j < 120; j += 8)
       for (int32_t i = -350; i < 350; i += 64)
@@ -98,7 +77,7 @@ std::vector<Index3> brute_surface(const Grid& grid) {
 }
 
 TEST(PrepareThreads, SurfaceIsTheBruteForceOneForAnyThreadCountOnBothLayouts) {
-  for (const VoxelSet& set : {random_boxes(1), random_boxes(23), spread_cubes(4)}) {
+  for (const VoxelSet& set : {test::random_boxes(1, 50), test::random_boxes(23, 50), spread_cubes(4)}) {
     for (GridLayout layout : {GridLayout::Dense, GridLayout::Sparse}) {
       const Grid g = built(set, layout);
       const std::vector<Index3> want = brute_surface(g);
@@ -118,7 +97,7 @@ TEST(PrepareThreads, SurfaceIsTheBruteForceOneForAnyThreadCountOnBothLayouts) {
 }
 
 TEST(PrepareThreads, NormalsAreTheSameBitsForAnyThreadCountOnBothLayouts) {
-  for (const VoxelSet& set : {random_boxes(7), spread_cubes(8)}) {
+  for (const VoxelSet& set : {test::random_boxes(7, 50), spread_cubes(8)}) {
     const Grid sparse = built(set, GridLayout::Sparse), dense = built(set, GridLayout::Dense);
     ASSERT_EQ(sparse.layout(), GridLayout::Sparse);
     NormalParams np;
@@ -193,7 +172,7 @@ std::vector<Grasp> fully_sorted_grasps(const SweepResult& r, const std::vector<d
 }
 
 TEST(PrepareThreads, BestGraspsAreThoseOfAFullSort) {
-  const VoxelSet set = random_boxes(11);
+  const VoxelSet set = test::random_boxes(11, 50);
   const Grid g = built(set, GridLayout::Dense);
   Surface s = extract_surface(g);
   estimate_normals(g, s, NormalParams{});

@@ -22,23 +22,6 @@ using namespace graspmap;
 
 namespace {
 
-// Random boxes of whole voxels around negative and positive indices, sized
-// so that many cross the 64 x 8 x 8 brick boundaries.
-VoxelSet random_set(uint32_t seed, int boxes) {
-  std::mt19937 rng(seed);
-  VoxelSet s;
-  s.leaf = 0.01;
-  for (int b = 0; b < boxes; ++b) {
-    VoxelBox v;
-    v.min = {int32_t(rng() % 300) - 170, int32_t(rng() % 40) - 23, int32_t(rng() % 30) - 17};
-    v.size[0] = 1 + rng() % (b % 3 == 0 ? 150 : 9);
-    v.size[1] = 1 + rng() % 11;
-    v.size[2] = 1 + rng() % 7;
-    s.boxes.push_back(v);
-  }
-  return s;
-}
-
 // Both layouts of one set, with the same margin.
 struct Pair {
   OccupancyGrid dense;
@@ -64,7 +47,7 @@ Pair both_layouts(const VoxelSet& set, int32_t margin, GridLayout* chosen_sparse
 
 TEST(SparseGrid, OccupiedAndSpansMatchDense) {
   for (uint32_t seed : {1u, 2u, 3u}) {
-    VoxelSet set = random_set(seed, 60);
+    VoxelSet set = test::random_boxes(seed, 60);
     GridLayout l = GridLayout::Dense;
     Pair p = both_layouts(set, 5, &l);
     ASSERT_EQ(l, GridLayout::Sparse);
@@ -124,7 +107,7 @@ TEST(SparseGrid, SurfaceNormalsAndProbesMatchDense) {
     bool rod = c.z >= 0 && c.x * c.x + c.y * c.y < 0.0004;
     return plate || rod;
   });
-  VoxelSet extra = random_set(9, 12);
+  VoxelSet extra = test::random_boxes(9, 12);
   extra.leaf = h;
   set.merge_voxels(extra);
   Gripper gr = gripper_preset("simple", h);

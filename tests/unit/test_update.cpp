@@ -66,6 +66,12 @@ Voxels edited(const Voxels& base, uint32_t seed, int places, int n) {
   return v;
 }
 
+// `v` with a lug on the -y face.
+Voxels with_lug(Voxels v) {
+  add_box(v, {10, -6, 3}, {14, -1, 6});
+  return v;
+}
+
 std::string write_target(const fs::path& dir, const std::string& name, const Voxels& v) {
   std::vector<Index3> idx;
   for (const auto& [k, j, i] : v) idx.push_back({i, j, k});
@@ -143,6 +149,20 @@ double rescored_fraction(const std::string& out) {
   return at == std::string::npos ? -1 : std::stod(out.substr(at + 14)) / 100;
 }
 
+// expect_update_equals_plan on both layouts at 1 and 2 threads, each
+// update rescoring some of the candidates and reusing others.
+void expect_partial_updates_equal_plans(const fs::path& dir, const std::string& before, const std::string& after,
+                                        const std::vector<std::string>& extra = {}, const std::string& depths = "") {
+  for (const char* layout : {"dense", "sparse"})
+    for (const char* threads : {"1", "2"}) {
+      const std::string out =
+          expect_update_equals_plan(dir, before, after, layout, threads, extra, kThesisMaps, std::nullopt, "1,4,7", depths);
+      const double f = rescored_fraction(out);
+      EXPECT_GT(f, 0) << out;  // something changed
+      EXPECT_LT(f, 1) << out;  // and much was reused
+    }
+}
+
 }  // namespace
 
 TEST(Update, RandomEditsGiveAFullPlansOutputsOnBothLayoutsAndThreadCounts) {
@@ -150,21 +170,13 @@ TEST(Update, RandomEditsGiveAFullPlansOutputsOnBothLayoutsAndThreadCounts) {
   const Voxels base = base_target();
   const std::string before = write_target(dir.path, "before", base);
   const std::string after = write_target(dir.path, "after", edited(base, 7, 3, 12));
-  for (const char* layout : {"dense", "sparse"})
-    for (const char* threads : {"1", "2"}) {
-      const std::string out = expect_update_equals_plan(dir.path, before, after, layout, threads);
-      const double f = rescored_fraction(out);
-      EXPECT_GT(f, 0) << out;  // something changed
-      EXPECT_LT(f, 1) << out;  // and much was reused
-    }
+  expect_partial_updates_equal_plans(dir.path, before, after);
 }
 
 TEST(Update, AWholePartAddedAndRemoved) {
   test::ScratchDir dir;
   const Voxels base = base_target();
-  Voxels with_part = base;
-  add_box(with_part, {10, -6, 3}, {14, -1, 6});  // a lug on the -y face
-  const std::string a = write_target(dir.path, "a", base), b = write_target(dir.path, "b", with_part);
+  const std::string a = write_target(dir.path, "a", base), b = write_target(dir.path, "b", with_lug(base));
   expect_update_equals_plan(dir.path / "add", a, b, "dense", "2");
   expect_update_equals_plan(dir.path / "remove", b, a, "sparse", "1");
 }
@@ -210,12 +222,7 @@ TEST(Update, AnApproachCorridorRescoresTheCandidatesWhoseCorridorAChangeCrosses)
   const std::string a = write_target(dir.path, "a", base);
   const std::string b = write_target(dir.path, "b", with_canopy(base));
   const std::vector<std::string> corridor = {"--approach-clearance", "0.13"};
-  for (const char* layout : {"dense", "sparse"})
-    for (const char* threads : {"1", "2"}) {
-      const std::string out = expect_update_equals_plan(dir.path / "add", a, b, layout, threads, corridor);
-      EXPECT_GT(rescored_fraction(out), 0) << out;
-      EXPECT_LT(rescored_fraction(out), 1) << out;
-    }
+  expect_partial_updates_equal_plans(dir.path / "add", a, b, corridor);
   // The canopy gone again: the candidates under it pass their corridor again.
   expect_update_equals_plan(dir.path / "remove", b, a, "sparse", "2", corridor);
   // With random edits besides (which reach most of this small target's candidates).
@@ -232,17 +239,11 @@ TEST(Update, AnApproachCorridorRescoresTheCandidatesWhoseCorridorAChangeCrosses)
 TEST(Update, ConeAndReachFiltersGiveAFullPlansOutputs) {
   test::ScratchDir dir;
   const Voxels base = base_target();
-  Voxels after = edited(base, 5, 3, 12);
-  add_box(after, {10, -6, 3}, {14, -1, 6});  // a lug on the -y face
+  const Voxels after = with_lug(edited(base, 5, 3, 12));
   const std::string a = write_target(dir.path, "a", base), b = write_target(dir.path, "b", after);
   const std::vector<std::string> filters = {"--approach-cone", "0", "0.3", "-1", "70", "--reach", "0.12", "0.1", "0.05",
                                             "0.16"};
-  for (const char* layout : {"dense", "sparse"})
-    for (const char* threads : {"1", "2"}) {
-      const std::string out = expect_update_equals_plan(dir.path, a, b, layout, threads, filters);
-      EXPECT_GT(rescored_fraction(out), 0) << out;
-      EXPECT_LT(rescored_fraction(out), 1) << out;
-    }
+  expect_partial_updates_equal_plans(dir.path, a, b, filters);
   // Both filters removed candidates, not all of them.
   const nlohmann::json g = grasps_json(dir.path / "fulldense1", "antipodal")["candidate_filters"];
   EXPECT_GT(g["approach_cone"]["candidates_filtered"].get<uint64_t>(), 0u) << g.dump();
@@ -260,12 +261,7 @@ TEST(Update, FragileZonesThatMoveOrStayGiveAFullPlansOutputs) {
   const std::string b = write_target(dir.path, "b", edited(base, 9, 3, 12));
   const std::vector<std::string> zone = {"--fragile", "box:0.04,0.03,0,0.12,0.1,0.1"};
   const std::vector<std::string> moved = {"--fragile", "box:0.15,0.02,0.05,0.2,0.08,0.1"};
-  for (const char* layout : {"dense", "sparse"})
-    for (const char* threads : {"1", "2"}) {
-      const std::string out = expect_update_equals_plan(dir.path / "edit", a, b, layout, threads, zone);
-      EXPECT_GT(rescored_fraction(out), 0) << out;
-      EXPECT_LT(rescored_fraction(out), 1) << out;
-    }
+  expect_partial_updates_equal_plans(dir.path / "edit", a, b, zone);
   // The same target, the zone moved: what the zones' change reaches is scored again.
   const std::string out = expect_update_equals_plan(dir.path / "moved", a, a, "dense", "2", moved, kThesisMaps, zone);
   EXPECT_GT(rescored_fraction(out), 0) << out;
@@ -280,19 +276,10 @@ TEST(Update, FragileZonesThatMoveOrStayGiveAFullPlansOutputs) {
 TEST(Update, DepthsGiveAFullPlansOutputs) {
   test::ScratchDir dir;
   const Voxels base = base_target();
-  Voxels after = base;
-  add_box(after, {10, -6, 3}, {14, -1, 6});  // a lug on the -y face
-  const std::string a = write_target(dir.path, "a", base), b = write_target(dir.path, "b", after);
+  const std::string a = write_target(dir.path, "a", base), b = write_target(dir.path, "b", with_lug(base));
   const std::string c = write_target(dir.path, "c", edited(base, 13, 3, 12));
   const std::string depths = "-0.004,0.003,0.012";  // the deepest first: its probes reach least far out
-  for (const char* layout : {"dense", "sparse"})
-    for (const char* threads : {"1", "2"}) {
-      const std::string out =
-          expect_update_equals_plan(dir.path / "part", a, b, layout, threads, {}, kThesisMaps, std::nullopt, "1,4,7",
-                                    depths);
-      EXPECT_GT(rescored_fraction(out), 0) << out;
-      EXPECT_LT(rescored_fraction(out), 1) << out;
-    }
+  expect_partial_updates_equal_plans(dir.path / "part", a, b, {}, depths);
   expect_update_equals_plan(dir.path / "edit", a, c, "sparse", "2", {}, kThesisMaps, std::nullopt, "1,4,7", depths);
   // With fragile zones, whose flags are kept per depth.
   expect_update_equals_plan(dir.path / "fragile", a, c, "dense", "1", {"--fragile", "box:0.04,0.03,0,0.12,0.1,0.1"},
