@@ -125,9 +125,10 @@ struct PreparedPlan {
   // each, the filters that removed it (io::kFilteredByCone | kFilteredByReach).
   std::vector<uint32_t> filtered_voxels;
   std::vector<uint8_t> filtered_by;
-  // The occupied voxels, from the read set that the grid consumes, when the
-  // request keeps them (keep_voxels: a capture trial's collision geometry);
-  // the mass properties are made of them either way.
+  // The occupied voxels as sorted runs, from the read set that the grid
+  // consumes, when the request keeps them (keep_voxels: a capture trial's
+  // collision geometry) or compares them with an earlier plan's (update);
+  // the mass properties come from the grid's words (grid_moments.hpp).
   std::shared_ptr<const VoxelRuns> voxels;
   MassProperties mass;
   // With an earlier state: the voxels occupied in exactly one of the two targets.
