@@ -109,7 +109,8 @@ void write_map_ply(const MapPlyView& d, const std::function<void(const char*, si
   };
   const double none = std::numeric_limits<double>::quiet_NaN();
   auto index_of = [](const int32_t* x) { return Index3{x[0], x[1], x[2]}; };
-  // A filtered voxel: its place and normal, every score NaN (never computed).
+  // A filtered voxel: its place and normal, every score NaN and every flag
+  // kNotEvaluated (never computed).
   auto put_filtered = [&](size_t f) {
     room();
     Vec3 c = voxel_centre(index_of(d.filtered_voxels + 3 * f), d.leaf);
@@ -121,10 +122,10 @@ void write_map_ply(const MapPlyView& d, const std::function<void(const char*, si
     for (uint32_t k = 0; k < d.rolls; ++k) at = put(at, none);
     at = put(at, kFragileGrey), at = put(at, kFragileGrey), at = put(at, kFragileGrey);
     if (labelled) at = put(at, uint16_t(65535));
-    if (d.fragile) at = put(at, uint8_t(0));
+    if (d.fragile) at = put(at, kNotEvaluated);
     if (d.p_success) at = put(at, none);
     if (d.best_depth) at = put(at, none);
-    for (uint32_t k = 0; d.corridor_failed && k < d.rolls; ++k) at = put(at, uint8_t(0));
+    for (uint32_t k = 0; d.corridor_failed && k < d.rolls; ++k) at = put(at, kNotEvaluated);
     at = put(at, d.filtered_by[f]);
   };
   size_t f = 0;

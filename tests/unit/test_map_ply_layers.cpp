@@ -59,9 +59,10 @@ TEST(MapPlyLayers, CorridorFlagsAndFilteredVerticesRoundTripInVoxelOrder) {
     EXPECT_EQ(std::isnan(p.columns.at("score")[v]), want_filtered[v] != 0) << v;
     EXPECT_EQ(std::isnan(p.columns.at("score_r1")[v]), want_filtered[v] != 0) << v;
   }
-  // The scored vertices' flags, roll by roll; a filtered vertex's are 0.
-  EXPECT_EQ(p.columns.at("corridor_r0"), (std::vector<double>{0, 0, 1, 0, 0, 0}));
-  EXPECT_EQ(p.columns.at("corridor_r1"), (std::vector<double>{0, 1, 1, 0, 0, 0}));
+  // The scored vertices' flags, roll by roll; a filtered vertex's are
+  // kNotEvaluated (255).
+  EXPECT_EQ(p.columns.at("corridor_r0"), (std::vector<double>{255, 0, 1, 255, 0, 255}));
+  EXPECT_EQ(p.columns.at("corridor_r1"), (std::vector<double>{255, 1, 1, 255, 0, 255}));
   EXPECT_EQ(p.columns.at("red")[0], double(io::kFragileGrey));
 
   const io::MapPlyData back = io::read_map_ply(path);

@@ -52,8 +52,9 @@ struct MapPlyData {
   // in voxel order, with their normals and the filters that removed them
   // (kFilteredByCone | kFilteredByReach). They are written as vertices of
   // their own among the scored ones, in voxel order, with `filtered` set
-  // and every score NaN (never computed); `filtered` is written (0 on the
-  // scored vertices) when filtered_voxels or has_filters is set.
+  // and every score NaN and every flag (fragile, corridor_r*)
+  // kNotEvaluated (never computed); `filtered` is written (0 on the scored
+  // vertices) when filtered_voxels or has_filters is set.
   std::vector<Index3> filtered_voxels;
   std::vector<Vec3> filtered_normals;
   std::vector<uint8_t> filtered_by;
@@ -62,6 +63,10 @@ struct MapPlyData {
 
 constexpr uint8_t kFilteredByCone = 1;
 constexpr uint8_t kFilteredByReach = 2;
+
+// A filtered vertex's `fragile` and `corridor_r*`: neither was evaluated
+// (only the scored candidates are), so neither 0 nor 1.
+constexpr uint8_t kNotEvaluated = 255;
 
 // The colour of a fragile voxel in the map and the pictures: a neutral grey,
 // outside viridis.
