@@ -34,6 +34,8 @@ add_compile_options($<$<COMPILE_LANGUAGE:C,CXX>:-ffp-contract=off> $<$<COMPILE_L
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(GRASPMAP_PLUGIN_SUBDIR ${CMAKE_INSTALL_LIBDIR}/graspmap/plugins)
 set(GRASPMAP_PLUGIN_BUILD_DIR ${CMAKE_BINARY_DIR}/${GRASPMAP_PLUGIN_SUBDIR})
+# The command modules (apps/graspmap/command_module.hpp), beside the plugins.
+set(GRASPMAP_MODULE_SUBDIR ${CMAKE_INSTALL_LIBDIR}/graspmap/modules)
 
 find_package(OpenMP REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

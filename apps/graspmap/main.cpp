@@ -5,12 +5,12 @@
 #include <stdexcept>
 
 #include "graspmap/backends/mpi/ranks.hpp"
-#include "graspmap/core/cancel.hpp"
-#include "graspmap/io/atomic_file.hpp"
 #include "backends/cuda/cuda_backend.hpp"
 #include "cli_values.hpp"
+#include "command_errors.hpp"
+#include "command_module.hpp"
+#include "depth_presets.hpp"
 #include "huge_page_heap.hpp"
-#include "graspmap/plan/error_text.hpp"
 #include "options.hpp"
 #include "targets.hpp"
 
@@ -236,7 +236,7 @@ int main(int argc, char** argv) {
   // A refusal before MPI runs happens alike on every rank a launcher started:
   // rank 0 alone prints it.
   auto speaks = [] { return mpi_active() || launcher_rank() <= 0; };
-  try {
+  return run_reporting_failures([&]() -> int {
     if (*plan) start_ranks(plan_o);
     if (*local && local_o.backend != "mpi") start_ranks(local_o);
     if (*simulate) start_ranks(sim_o);
@@ -261,14 +261,7 @@ int main(int argc, char** argv) {
     if (*bench) return run_bench();
     if (*calibrate) return run_calibrate();
     if (*route) return run_route();
-    if (*depth) return run_depthmap(depth_o);
-  } catch (const graspmap::Interrupted&) {  // SIGINT/SIGTERM during the preparation
-    graspmap::io::remove_pending_temporaries();
-    if (speaks()) std::fprintf(stderr, "graspmap: interrupted; no output was written\n");
-    return 3;
-  } catch (const std::exception& e) {  // std::bad_alloc too (error_line)
-    if (speaks()) std::fprintf(stderr, "graspmap: error: %s\n", graspmap::error_line(e).c_str());
-    return 1;
-  }
-  return 2;
+    if (*depth) return run_command_module("depthmap", &depth_o);
+    return 2;
+  }, speaks);
 }

@@ -58,7 +58,8 @@ struct RunOptions {
   std::vector<std::string> trial_params;  // --trial-param NAME=VALUE
 };
 
-// `graspmap depthmap` (run_depthmap.cpp).
+// `graspmap depthmap` (apps/modules/depthmap.cpp, the module
+// graspmap_cmd_depthmap.so: command_module.hpp).
 struct DepthOptions {
   std::string target = "builtin:satellite";
   std::string reader;
@@ -78,7 +79,6 @@ struct DepthOptions {
   bool quiet = false;
 };
 int run_depthmap(const DepthOptions& o);
-std::string depth_presets_help();
 
 int run_plan(const RunOptions& o);
 int run_simulate(const RunOptions& o);

@@ -33,17 +33,9 @@ extern "C" void on_signal(int) {
   }
 }
 
-void print_plugin_note(const PluginNote& n) {
-  std::fprintf(stderr, "graspmap: warning: plugin %s: %s\n", n.path.c_str(), n.message.c_str());
-}
 }  // namespace
 
 const std::atomic<bool>& interrupted() { return g_interrupted; }
-
-void report_plugin_notes(const PluginRegistry& reg, bool quiet) {
-  if (quiet) return;
-  for (const PluginNote& n : reg.notes()) print_plugin_note(n);
-}
 
 std::vector<double> depth_list(const RunOptions& o) {
   if (!o.depths_given) return {};

@@ -8,11 +8,9 @@
 #include "graspmap/plan/plan.hpp"
 #include "graspmap/plugin_host.hpp"
 #include "options.hpp"
+#include "plugin_notes.hpp"
 
 namespace graspmap::app {
-
-// Prints plugin refusals to stderr (one line each) unless quiet.
-void report_plugin_notes(const PluginRegistry& reg, bool quiet);
 
 // --depths as numbers (empty when not given); throws one line for an empty
 // item, a non-number, a repeat, more than 255, or --standoff given too.

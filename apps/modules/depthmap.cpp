@@ -11,6 +11,8 @@
 //   camera_pose.json  the camera's pose: world-from-camera rotation and translation
 // Camera frame: OpenCV (x right, y down, z forward); pixel (u, v) is the
 // centre of column u, row v, so its ray is ((u - cx)/fx, (v - cy)/fy, 1).
+// Built as the module graspmap_cmd_depthmap.so (../graspmap/command_module.hpp),
+// so that only this command loads assimp and Embree.
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -30,24 +32,15 @@
 #include "graspmap/target.hpp"
 #include "graspmap/core/voxel_set.hpp"
 #include "graspmap/plan/exporters.hpp"
+#include "command_errors.hpp"
+#include "command_module.hpp"
+#include "depth_presets.hpp"
 #include "options.hpp"
-#include "request.hpp"
+#include "plugin_notes.hpp"
 
 namespace graspmap::app {
 
 namespace {
-
-struct Preset {
-  const char* name;
-  int width, height;
-  double fx, fy, cx, cy;
-  const char* what;
-};
-// PhoXi S as used to train GQ-CNN 4.0 (Dex-Net 4.0); PrimeSense Carmine 1.08 (Dex-Net 2.0).
-const Preset kPresets[] = {
-    {"phoxi", 516, 386, 552.5, 552.5, 255.5, 191.75, "Photoneo PhoXi S, as used to train GQ-CNN 4.0"},
-    {"primesense", 640, 480, 525.0, 525.0, 319.5, 239.5, "PrimeSense Carmine 1.08, as used to train GQ-CNN 2.0"},
-};
 
 std::string encode_npy_f32(uint32_t h, uint32_t w, const std::vector<float>& v) {
   std::string dict = "{'descr': '<f4', 'fortran_order': False, 'shape': (" + std::to_string(h) + ", " +
@@ -67,16 +60,10 @@ Vec3 vec(const std::vector<double>& a) { return {a[0], a[1], a[2]}; }
 
 }  // namespace
 
-std::string depth_presets_help() {
-  std::string s;
-  for (const Preset& p : kPresets) s += std::string(s.empty() ? "" : ", ") + p.name;
-  return s;
-}
-
 int run_depthmap(const DepthOptions& o) {
   // The camera.
-  const Preset* preset = nullptr;
-  for (const Preset& p : kPresets)
+  const DepthCameraPreset* preset = nullptr;
+  for (const DepthCameraPreset& p : kDepthCameraPresets)
     if (o.camera == p.name) preset = &p;
   if (!preset)
     throw std::runtime_error("unknown camera preset '" + o.camera + "'; presets: " + depth_presets_help() +
@@ -226,3 +213,9 @@ int run_depthmap(const DepthOptions& o) {
 }
 
 }  // namespace graspmap::app
+
+extern "C" int graspmap_command_run(const void* options) {
+  using namespace graspmap::app;
+  return run_reporting_failures([&] { return run_depthmap(*static_cast<const DepthOptions*>(options)); },
+                                [] { return true; });
+}
