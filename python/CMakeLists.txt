@@ -38,6 +38,9 @@ file(GLOB GRASPMAP_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/
 # NO_EXTRAS: no link-time optimisation (the engine's libraries are not built for it).
 pybind11_add_module(graspmap_python MODULE NO_EXTRAS ${GRASPMAP_PYTHON_SOURCES})
 target_link_libraries(graspmap_python PRIVATE graspmap_plan)
+if(TARGET graspmap_plan_simulate)
+  target_link_libraries(graspmap_python PRIVATE graspmap_plan_simulate)  # graspmap.simulate
+endif()
 target_compile_definitions(graspmap_python PRIVATE GRASPMAP_VERSION="${PROJECT_VERSION}")
 set_target_properties(graspmap_python PROPERTIES OUTPUT_NAME _graspmap
   LIBRARY_OUTPUT_DIRECTORY ${GRASPMAP_PYTHON_PACKAGE_DIR})

@@ -12,18 +12,22 @@
 #include "depth_presets.hpp"
 #include "huge_page_heap.hpp"
 #include "options.hpp"
+#include "request.hpp"
 #include "targets.hpp"
 
 using namespace graspmap::app;
 using graspmap::launcher_rank;
-using graspmap::mpi_active;
 
 namespace {
 
-// MPI for `plan` and `simulate` (ranks.hpp), and its note unless quiet.
-void start_ranks(const RunOptions& o) {
-  const std::string note = graspmap::ranks_start(o.backend);
-  if (!note.empty() && !o.quiet) std::fprintf(stderr, "graspmap: note: %s\n", note.c_str());
+// `simulate` runs in its command module (command_module.hpp), built with MuJoCo only.
+int simulate_command(const RunOptions& o) {
+#ifdef GRASPMAP_HAVE_MUJOCO
+  return run_command_module("simulate", &o);
+#else
+  (void)o;
+  throw std::runtime_error("simulate: this graspmap was built without MuJoCo (install libmujoco-dev, then rebuild)");
+#endif
 }
 
 // What plan, local and info say of their --reader, --leaf and --gripper.
@@ -235,11 +239,9 @@ int main(int argc, char** argv) {
   } ranks_guard;
   // A refusal before MPI runs happens alike on every rank a launcher started:
   // rank 0 alone prints it.
-  auto speaks = [] { return mpi_active() || launcher_rank() <= 0; };
   return run_reporting_failures([&]() -> int {
     if (*plan) start_ranks(plan_o);
     if (*local && local_o.backend != "mpi") start_ranks(local_o);
-    if (*simulate) start_ranks(sim_o);
     if (*update && update_o.backend != "mpi") start_ranks(update_o);
     for (RunOptions* ro : {&plan_o, &local_o, &info_o, &vox_o, &sim_o, &update_o})  // several --target: shown joined by ';'
       if (!ro->targets.empty()) {
@@ -254,7 +256,7 @@ int main(int argc, char** argv) {
         throw std::runtime_error("update does not handle " + opt + " yet: run a full `graspmap plan`");
       return update_o.command = cmd, run_update(update_o);
     }
-    if (*simulate) return sim_o.command = cmd, run_simulate(sim_o);
+    if (*simulate) return sim_o.command = cmd, simulate_command(sim_o);
     if (*plugins) return run_plugins(plugin_dirs);
     if (*grippers) return run_grippers();
     if (*info) return info_o.command = cmd, run_info(info_o);
@@ -263,5 +265,5 @@ int main(int argc, char** argv) {
     if (*route) return run_route();
     if (*depth) return run_command_module("depthmap", &depth_o);
     return 2;
-  }, speaks);
+  }, this_rank_reports);
 }

@@ -81,7 +81,7 @@ struct DepthOptions {
 int run_depthmap(const DepthOptions& o);
 
 int run_plan(const RunOptions& o);
-int run_simulate(const RunOptions& o);
+int run_simulate(const RunOptions& o);  // apps/modules/simulate.cpp, graspmap_cmd_simulate.so
 int run_voxelize(const RunOptions& o);
 int run_local(const RunOptions& o);
 int run_update(const RunOptions& o);

@@ -206,6 +206,13 @@ PlanHooks command_hooks(CommandObserver& observer) {
   return h;
 }
 
+void start_ranks(const RunOptions& o) {
+  const std::string note = ranks_start(o.backend);
+  if (!note.empty() && !o.quiet) std::fprintf(stderr, "graspmap: note: %s\n", note.c_str());
+}
+
+bool this_rank_reports() { return mpi_active() || launcher_rank() <= 0; }
+
 int on_every_rank(const std::function<void()>& phase) {
   const PhaseOutcome out = on_all_ranks(phase, error_line);
   if (out.status < 0) return out.status;

@@ -55,6 +55,14 @@ class CommandObserver : public PlanObserver {
 // The observer and the interrupt flag.
 PlanHooks command_hooks(CommandObserver& observer);
 
+// Starts MPI for --backend mpi or a launcher's ranks (ranks_start,
+// graspmap/backends/mpi/ranks.hpp), and prints its note unless quiet.
+void start_ranks(const RunOptions& o);
+
+// Whether this process reports a refusal or an error: every rank once MPI
+// runs (each phase's outcome is then gathered), else only a launcher's rank 0.
+bool this_rank_reports();
+
 // One phase of a command on every rank (on_all_ranks, graspmap/backends/mpi/
 // ranks.hpp): -1 when it succeeded everywhere, else the exit status, after
 // removing the pending temporaries, rank 0 having said why once. Without

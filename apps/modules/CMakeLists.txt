@@ -21,3 +21,11 @@ endfunction()
 # `graspmap depthmap`: assimp, Embree, TBB and draco (graspmap_io_mesh).
 graspmap_command_module(depthmap ${CMAKE_CURRENT_SOURCE_DIR}/depthmap.cpp ${GRASPMAP_APP_DIR}/plugin_notes.cpp)
 target_link_libraries(graspmap_cmd_depthmap PRIVATE graspmap_plan graspmap_io_mesh OpenMP::OpenMP_CXX)
+
+# `graspmap simulate`: MuJoCo, ccd, lodepng, qhull, tinyxml2 (graspmap_sim),
+# and MPI for `simulate --backend mpi`; built where engine/sim found MuJoCo.
+if(TARGET graspmap_plan_simulate)
+  graspmap_command_module(simulate ${CMAKE_CURRENT_SOURCE_DIR}/simulate.cpp ${GRASPMAP_APP_DIR}/request.cpp
+                          ${GRASPMAP_APP_DIR}/plugin_notes.cpp)
+  target_link_libraries(graspmap_cmd_simulate PRIVATE graspmap_plan_simulate graspmap_backend_mpi)
+endif()

@@ -7,11 +7,13 @@ target_include_directories(graspmap_plan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/incl
 target_link_libraries(graspmap_plan PUBLIC graspmap_engine graspmap_io graspmap_calibration)
 
 # Capture trials through the facade (graspmap/plan/simulate.hpp): only where
-# engine/sim found MuJoCo; GRASPMAP_HAVE_MUJOCO tells the callers.
+# engine/sim found MuJoCo; GRASPMAP_HAVE_MUJOCO tells the callers. A library of
+# its own, so that only what runs trials (the simulate module, the Python
+# module, the tests) links MuJoCo.
 if(TARGET graspmap_sim)
   file(GLOB GRASPMAP_SIMULATE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/simulate/src/*.cpp)
-  target_sources(graspmap_plan PRIVATE ${GRASPMAP_SIMULATE_SOURCES})
-  target_include_directories(graspmap_plan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/simulate/include)
-  target_link_libraries(graspmap_plan PUBLIC graspmap_sim)
+  add_library(graspmap_plan_simulate STATIC ${GRASPMAP_SIMULATE_SOURCES})
+  target_include_directories(graspmap_plan_simulate PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/simulate/include)
+  target_link_libraries(graspmap_plan_simulate PUBLIC graspmap_plan graspmap_sim)
   target_compile_definitions(graspmap_plan PUBLIC GRASPMAP_HAVE_MUJOCO=1)
 endif()

@@ -1,6 +1,10 @@
 // `graspmap simulate`: capture trials of a plan's candidates in MuJoCo
 // (graspmap/plan/simulate.hpp), then trials.json, trials.csv, summary.json
-// and calibration.png, all or none.
+// and calibration.png, all or none. Built as the module
+// graspmap_cmd_simulate.so (../graspmap/command_module.hpp), so that only this
+// command loads MuJoCo; it starts and finalises MPI in its own copy of the
+// ranks (graspmap/backends/mpi/ranks.hpp), and its SIGINT handler sets its own
+// interrupt flag (request.hpp's start_run), which its phases poll.
 #include <unistd.h>
 
 #include <chrono>
@@ -20,20 +24,12 @@
 #include "progress.hpp"
 #include "request.hpp"
 
-#ifdef GRASPMAP_HAVE_MUJOCO
 #include "graspmap/plan/simulate.hpp"
 #include "graspmap/plan/trial_outputs.hpp"
-#endif
+#include "command_errors.hpp"
+#include "command_module.hpp"
 
 namespace graspmap::app {
-
-#ifndef GRASPMAP_HAVE_MUJOCO
-
-int run_simulate(const RunOptions&) {
-  throw std::runtime_error("simulate: this graspmap was built without MuJoCo (install libmujoco-dev, then rebuild)");
-}
-
-#else
 
 namespace {
 
@@ -120,6 +116,18 @@ int run_simulate(const RunOptions& o) {
   return 0;
 }
 
-#endif
-
 }  // namespace graspmap::app
+
+extern "C" int graspmap_command_run(const void* options) {
+  using namespace graspmap::app;
+  const RunOptions& o = *static_cast<const RunOptions*>(options);
+  struct RanksGuard {  // MPI is finalised on every way out
+    ~RanksGuard() { graspmap::ranks_stop(); }
+  } ranks_guard;
+  return run_reporting_failures(
+      [&] {
+        start_ranks(o);
+        return run_simulate(o);
+      },
+      this_rank_reports);
+}
