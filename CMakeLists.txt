@@ -34,8 +34,17 @@ add_compile_options($<$<COMPILE_LANGUAGE:C,CXX>:-ffp-contract=off> $<$<COMPILE_L
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(GRASPMAP_PLUGIN_SUBDIR ${CMAKE_INSTALL_LIBDIR}/graspmap/plugins)
 set(GRASPMAP_PLUGIN_BUILD_DIR ${CMAKE_BINARY_DIR}/${GRASPMAP_PLUGIN_SUBDIR})
-# The command modules (apps/graspmap/command_module.hpp), beside the plugins.
+# The modules (engine/include/graspmap/build_module.hpp): shared libraries of
+# this build opened on demand, beside the plugins. A module's build id is the
+# version, the compiler and the hashes of the headers whose types cross to it.
 set(GRASPMAP_MODULE_SUBDIR ${CMAKE_INSTALL_LIBDIR}/graspmap/modules)
+set(GRASPMAP_MODULE_BUILD_ID "${PROJECT_VERSION} ${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
+foreach(_crossing apps/graspmap/options.hpp engine/backends/mpi/src/mpi_ranks.hpp engine/include/graspmap/sweep.hpp)
+  file(SHA256 ${CMAKE_SOURCE_DIR}/${_crossing} _hash)
+  string(SUBSTRING ${_hash} 0 16 _hash)
+  string(APPEND GRASPMAP_MODULE_BUILD_ID " ${_hash}")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${_crossing})
+endforeach()
 
 find_package(OpenMP REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

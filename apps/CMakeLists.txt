@@ -1,16 +1,9 @@
 set(GRASPMAP_APP_DIR ${CMAKE_CURRENT_SOURCE_DIR}/graspmap)
-# Which build a command module belongs to (graspmap/command_module.hpp): the
-# version, the compiler and the options' header, whose structs cross to it.
-file(SHA256 ${GRASPMAP_APP_DIR}/options.hpp _options_hash)
-set(GRASPMAP_COMMAND_BUILD_ID "${PROJECT_VERSION} ${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} ${_options_hash}")
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${GRASPMAP_APP_DIR}/options.hpp)
 add_subdirectory(modules)
 
 file(GLOB GRASPMAP_APP_SOURCES CONFIGURE_DEPENDS ${GRASPMAP_APP_DIR}/*.cpp)
 add_executable(graspmap ${GRASPMAP_APP_SOURCES})
 target_link_libraries(graspmap PRIVATE graspmap_plan graspmap_backend_mpi)
-set_source_files_properties(${GRASPMAP_APP_DIR}/command_module.cpp PROPERTIES COMPILE_DEFINITIONS
-  "GRASPMAP_MODULE_SUBDIR=\"${GRASPMAP_MODULE_SUBDIR}\";GRASPMAP_COMMAND_BUILD_ID=\"${GRASPMAP_COMMAND_BUILD_ID}\"")
 if(TARGET CLI11::CLI11)
   target_link_libraries(graspmap PRIVATE CLI11::CLI11)
 endif()
@@ -18,7 +11,7 @@ get_property(_plugins GLOBAL PROPERTY GRASPMAP_PLUGINS)
 if(_plugins)
   add_dependencies(graspmap ${_plugins})
 endif()
-get_property(_modules GLOBAL PROPERTY GRASPMAP_COMMAND_MODULES)
+get_property(_modules GLOBAL PROPERTY GRASPMAP_MODULES)
 if(_modules)
   add_dependencies(graspmap ${_modules})
 endif()

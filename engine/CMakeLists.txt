@@ -26,6 +26,8 @@ target_include_directories(graspmap_engine SYSTEM PUBLIC ${OCTOMAP_INCLUDE_DIRS}
 target_link_libraries(graspmap_engine PUBLIC graspmap_core graspmap_plugin_api OpenMP::OpenMP_CXX Eigen3::Eigen ${OCTOMAP_LIBRARIES} ${CMAKE_DL_LIBS})
 target_compile_definitions(graspmap_engine PUBLIC GRASPMAP_VERSION="${PROJECT_VERSION}"
   GRASPMAP_PLUGIN_SUBDIR="${GRASPMAP_PLUGIN_SUBDIR}")
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/build_module.cpp PROPERTIES COMPILE_DEFINITIONS
+  "GRASPMAP_MODULE_SUBDIR=\"${GRASPMAP_MODULE_SUBDIR}\";GRASPMAP_MODULE_BUILD_ID=\"${GRASPMAP_MODULE_BUILD_ID}\"")
 
 # The CUDA device (backends/cuda/sweep_device.hpp): the kernels are one-line
 # wrappers of sweep_kernels.hpp's bodies. Spec section 7: no FMA contraction,

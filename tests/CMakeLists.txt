@@ -35,14 +35,15 @@ add_test(NAME plugin_example_out_of_tree
           ${CMAKE_C_COMPILER})
 set_tests_properties(plugin_example_out_of_tree PROPERTIES TIMEOUT 120 LABELS plugin)
 
-# ---- command modules (apps/graspmap/command_module.hpp): the refusals of a
+# ---- modules (engine/include/graspmap/build_module.hpp): the refusals of a
 # missing module, one of another build and a library that is not a module
 add_library(gmtest_stale_command_module MODULE ${CMAKE_CURRENT_SOURCE_DIR}/modules/stale_module.c)
 set_target_properties(gmtest_stale_command_module PROPERTIES PREFIX "" C_VISIBILITY_PRESET hidden
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/test-modules)
 add_test(NAME command_modules_refused
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/modules/test_command_modules.sh $<TARGET_FILE:graspmap>
-          $<TARGET_FILE:gmtest_stale_command_module> $<TARGET_FILE:gmtest_summary_exporter>)
+          $<TARGET_FILE:gmtest_stale_command_module> $<TARGET_FILE:gmtest_summary_exporter>
+          "$<$<BOOL:${MPI_CXX_FOUND}>:${MPIEXEC_EXECUTABLE}>")
 set_tests_properties(command_modules_refused PROPERTIES TIMEOUT 120)
 add_dependencies(graspmap_tests gmtest_stale_command_module)
 

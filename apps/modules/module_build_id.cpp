@@ -1,4 +1,4 @@
-// Which build a command module belongs to (command_module.hpp).
-#include "command_module.hpp"
+// Which build a module belongs to (graspmap/build_module.hpp).
+#include "graspmap/build_module.hpp"
 
-extern "C" const char* graspmap_command_build_id(void) { return GRASPMAP_COMMAND_BUILD_ID; }
+extern "C" const char* graspmap_module_build_id(void) { return GRASPMAP_MODULE_BUILD_ID; }

@@ -1,12 +1,13 @@
 #!/bin/sh
-# The command modules' refusals (apps/graspmap/command_module.hpp): a copy of
+# The modules' refusals (engine/include/graspmap/build_module.hpp): a copy of
 # the executable whose modules folder is missing, holds a module of another
 # build, or holds a library that is not a module must refuse `depthmap` in
 # one line naming the module, exit 1 and write nothing; the executable's own
-# tree must run it.
-# Usage: test_command_modules.sh GRASPMAP STALE_MODULE OTHER_LIBRARY
+# tree must run it. With MPIEXEC, `plan --backend mpi` under two ranks
+# without graspmap_mpi.so is refused once, in one line, too.
+# Usage: test_command_modules.sh GRASPMAP STALE_MODULE OTHER_LIBRARY [MPIEXEC]
 set -u
-exe=$1 stale=$2 other=$3
+exe=$1 stale=$2 other=$3 mpiexec=${4:-}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 mkdir -p "$tmp/bin" "$tmp/lib/graspmap/modules"
@@ -34,7 +35,7 @@ expect_refusal "no module" "which is missing"
 cp "$stale" "$tmp/lib/graspmap/modules/graspmap_cmd_depthmap.so"
 expect_refusal "module of another build" "belongs to another build (0.0.0 another build;"
 cp "$other" "$tmp/lib/graspmap/modules/graspmap_cmd_depthmap.so"
-expect_refusal "not a module" "is not a graspmap command module"
+expect_refusal "not a module" "is not a graspmap module"
 chmod 0666 "$tmp/lib/graspmap/modules/graspmap_cmd_depthmap.so"
 expect_refusal "module writable by others" "which is refused; the file is world-writable"
 
@@ -45,5 +46,19 @@ if "$exe" $args --out "$tmp/out" && [ "$(ls "$tmp/out" | wc -l)" -eq 5 ]; then
 else
   echo "FAIL (the build's module): depthmap did not write its five files"
   status=1
+fi
+if [ -n "$mpiexec" ]; then
+  rm -rf "$tmp/out"
+  OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl_vader_single_copy_mechanism=none \
+    timeout 120 "$mpiexec" -np 2 --oversubscribe --bind-to none "$tmp/bin/graspmap" plan --target builtin:box \
+    --metric 7 --backend mpi --formats json --quiet --out "$tmp/out" >"$tmp/stdout" 2>"$tmp/stderr"
+  rc=$?
+  if [ $rc -ne 1 ] || [ "$(grep -c "graspmap_mpi.so, which is missing" "$tmp/stderr")" -ne 1 ] || [ -e "$tmp/out" ]; then
+    echo "FAIL (no MPI module): exit $rc, expected exit 1 and one line naming graspmap_mpi.so:"
+    cat "$tmp/stderr"
+    status=1
+  else
+    echo "ok (no MPI module): $(grep graspmap_mpi.so "$tmp/stderr")"
+  fi
 fi
 exit $status

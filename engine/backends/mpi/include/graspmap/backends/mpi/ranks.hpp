@@ -1,8 +1,9 @@
 // `plan --backend mpi` (docs/cli.md, README "Across several machines"): the
 // ranks an MPI launcher started, the block of candidate voxels each scores,
 // the agreement on errors and the gather onto rank 0. All MPI calls live in
-// this library, built with MPI only when CMake found it; without MPI, or
-// outside a launcher, this is one rank and every call below is a no-op.
+// the module graspmap_mpi.so (src/mpi_ranks.hpp), built only when CMake found
+// MPI and opened by ranks_start; without MPI, or outside a launcher, this is
+// one rank and every call below is a no-op.
 // It wraps the single-process sweep: each rank runs run_sweep (sweep.hpp)
 // on its block, and the gather makes rank 0's SweepResult the one a single
 // process would have.
