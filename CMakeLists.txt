@@ -64,8 +64,8 @@ find_package(embree 3 CONFIG REQUIRED)
 # still stops the configure.
 find_package(PCL 1.10 REQUIRED QUIET COMPONENTS common io filters kdtree search registration)
 # ---- MPI: `plan --backend mpi` splits the surface voxels across
-# ranks. Optional: without it --backend mpi runs as one rank. Only
-# engine/backends/mpi links it (the command alone links that); the C API alone is used.
+# ranks. Optional: without it --backend mpi runs as one rank. Only the
+# module graspmap_mpi.so (engine/backends/mpi/src/ranks_mpi.cpp) links it; the C API alone is used.
 option(GRASPMAP_WITH_MPI "Build the MPI backend when CMake finds MPI (Open MPI on Debian)" ON)
 if(GRASPMAP_WITH_MPI)
   set(MPI_CXX_SKIP_MPICXX ON)

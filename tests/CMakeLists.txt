@@ -40,10 +40,13 @@ set_tests_properties(plugin_example_out_of_tree PROPERTIES TIMEOUT 120 LABELS pl
 add_library(gmtest_stale_command_module MODULE ${CMAKE_CURRENT_SOURCE_DIR}/modules/stale_module.c)
 set_target_properties(gmtest_stale_command_module PROPERTIES PREFIX "" C_VISIBILITY_PRESET hidden
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/test-modules)
+set(_modules_mpiexec "")
+if(MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
+  set(_modules_mpiexec ${MPIEXEC_EXECUTABLE})
+endif()
 add_test(NAME command_modules_refused
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/modules/test_command_modules.sh $<TARGET_FILE:graspmap>
-          $<TARGET_FILE:gmtest_stale_command_module> $<TARGET_FILE:gmtest_summary_exporter>
-          "$<$<BOOL:${MPI_CXX_FOUND}>:${MPIEXEC_EXECUTABLE}>")
+          $<TARGET_FILE:gmtest_stale_command_module> $<TARGET_FILE:gmtest_summary_exporter> "${_modules_mpiexec}")
 set_tests_properties(command_modules_refused PROPERTIES TIMEOUT 120)
 add_dependencies(graspmap_tests gmtest_stale_command_module)
 
