@@ -56,6 +56,7 @@ void wait_gently(MPI_Request& req) {
     MPI_Test(&req, &done, MPI_STATUS_IGNORE);
   }
 }
+
 void start_mpi() {
   int provided = 0;  // only the main thread calls MPI; OpenMP threads score
   MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
@@ -74,7 +75,7 @@ void stop_mpi() {
 }
 
 PhaseOutcome on_all_ranks_mpi(const std::function<void()>& phase,
-                          const std::function<std::string(const std::exception&)>& error_line) {
+                              const std::function<std::string(const std::exception&)>& error_line) {
   enum { kOk = 0, kInterrupted = 1, kError = 2 };  // the worst one wins
   int outcome = kOk;
   std::string message;
