@@ -33,17 +33,9 @@ extern "C" void on_signal(int) {
   }
 }
 
-void print_plugin_note(const PluginNote& n) {
-  std::fprintf(stderr, "graspmap: warning: plugin %s: %s\n", n.path.c_str(), n.message.c_str());
-}
 }  // namespace
 
 const std::atomic<bool>& interrupted() { return g_interrupted; }
-
-void report_plugin_notes(const PluginRegistry& reg, bool quiet) {
-  if (quiet) return;
-  for (const PluginNote& n : reg.notes()) print_plugin_note(n);
-}
 
 std::vector<double> depth_list(const RunOptions& o) {
   if (!o.depths_given) return {};
@@ -213,6 +205,13 @@ PlanHooks command_hooks(CommandObserver& observer) {
   h.cancel = &g_interrupted;
   return h;
 }
+
+void start_ranks(const RunOptions& o) {
+  const std::string note = ranks_start(o.backend);
+  if (!note.empty() && !o.quiet) std::fprintf(stderr, "graspmap: note: %s\n", note.c_str());
+}
+
+bool this_rank_reports() { return mpi_active() || launcher_rank() <= 0; }
 
 int on_every_rank(const std::function<void()>& phase) {
   const PhaseOutcome out = on_all_ranks(phase, error_line);

@@ -8,11 +8,9 @@
 #include "graspmap/plan/plan.hpp"
 #include "graspmap/plugin_host.hpp"
 #include "options.hpp"
+#include "plugin_notes.hpp"
 
 namespace graspmap::app {
-
-// Prints plugin refusals to stderr (one line each) unless quiet.
-void report_plugin_notes(const PluginRegistry& reg, bool quiet);
 
 // --depths as numbers (empty when not given); throws one line for an empty
 // item, a non-number, a repeat, more than 255, or --standoff given too.
@@ -56,6 +54,14 @@ class CommandObserver : public PlanObserver {
 
 // The observer and the interrupt flag.
 PlanHooks command_hooks(CommandObserver& observer);
+
+// Starts MPI for --backend mpi or a launcher's ranks (ranks_start,
+// graspmap/backends/mpi/ranks.hpp), and prints its note unless quiet.
+void start_ranks(const RunOptions& o);
+
+// Whether this process reports a refusal or an error: every rank once MPI
+// runs (each phase's outcome is then gathered), else only a launcher's rank 0.
+bool this_rank_reports();
 
 // One phase of a command on every rank (on_all_ranks, graspmap/backends/mpi/
 // ranks.hpp): -1 when it succeeded everywhere, else the exit status, after
