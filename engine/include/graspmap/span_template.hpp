@@ -30,6 +30,7 @@
 #include "graspmap/huge_page_allocator.hpp"
 #include "graspmap/probe_core.hpp"
 #include "graspmap/surface.hpp"
+#include "graspmap/wide_span_counts.hpp"
 
 namespace graspmap {
 
@@ -266,6 +267,8 @@ GM_HD_INLINE uint32_t probe_boxes_template(const G& g, const TemplateRef& ref, c
         const int64_t wj = sym.sy * wpr, wk = sym.sz * layer_words;
         const int64_t sj = sym.swap ? wk : wj, sk = sym.swap ? wj : wk;
         const uint64_t* at_v = g.words + bk * layer_words + bj * wpr;
+        if (!st)
+          if (const WideSpanCount wide = wide_span_count()) return wide(rs, r0, r1, at_v, sj, sk, x0, sym.sx < 0, n, cap);
         // One loop per (mirrored, statistics) pair: neither test in the loop.
         auto loop = [&](auto flip_c, auto stats_c) GM_LAMBDA_INLINE {
           constexpr bool kFlip = decltype(flip_c)::value, kStats = decltype(stats_c)::value;
