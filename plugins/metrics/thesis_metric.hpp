@@ -33,11 +33,21 @@ constexpr gm_param_info m1_weight{"m1_weight", 0.5, 0, 1, kUnit, "composite weig
 
 constexpr uint32_t kBoxNeeds = GM_NEEDS_REGION | GM_NEEDS_BODY;
 
+// The batch loop is compiled for the baseline x86-64 and for x86-64-v3,
+// picked at load time (GCC function multiversioning): gm_depth_bin's floors
+// are then an instruction instead of a libm call. The same value (floor is
+// exact), and with -ffp-contract=off every other operation stays as written.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
+#define THESIS_SCORE_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define THESIS_SCORE_CLONES
+#endif
+
 // Scores a batch with thesis formula ID (scoring.h's gm_thesis_score, which
 // the cuda backend evaluates on the GPU too); no exception crosses the C
 // boundary.
 template <uint32_t ID>
-int score(const gm_score_args* a) {
+THESIS_SCORE_CLONES int score(const gm_score_args* a) {
   try {
     for (size_t c = 0; c < a->count; ++c) a->scores[c] = gm_thesis_score(ID, a->params, a->ctx, &a->probes[c], a->scratch);
     return GM_OK;

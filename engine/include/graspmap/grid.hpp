@@ -55,6 +55,33 @@ GM_ROW_INLINE uint64_t count_row_span(const Row& r, int64_t mini, int64_t nx, in
   return count_row_bits(r, a, b);
 }
 
+// The words and masks of the span i0..i1 (world) of a row, clamped to the
+// row as count_row_span clamps it: computed once for a test repeated on many
+// rows over the same x range (a posed box's bounding range). Empty: w0 > w1.
+// No default member initialisers: the probes keep one per posed box.
+struct RowSpanMask {
+  int64_t w0, w1;
+  uint64_t m0, m1;  // the first word's mask and the last's (0 when w0 == w1: m0 holds both ends)
+};
+GM_ROW_INLINE RowSpanMask row_span_mask(int64_t mini, int64_t nx, int64_t i0, int64_t i1) {
+  const int64_t a = i0 - mini > 0 ? i0 - mini : 0;
+  const int64_t b = i1 - mini < nx - 1 ? i1 - mini : nx - 1;
+  if (a > b) return {0, -1, 0, 0};
+  const uint64_t ma = ~uint64_t(0) << (a & 63), mb = ~uint64_t(0) >> (63 - (b & 63));
+  const int64_t wa = a >> 6, wb = b >> 6;
+  return wa == wb ? RowSpanMask{wa, wb, ma & mb, 0} : RowSpanMask{wa, wb, ma, mb};
+}
+
+// Whether row r (of either layout; null: outside the grid) holds an
+// occupied voxel under m: count_row_span(...) != 0 without the popcounts.
+template <class Row>
+GM_ROW_INLINE bool row_any(const Row& r, const RowSpanMask& m) {
+  if (!r || m.w0 > m.w1) return false;
+  uint64_t v = (row_word(r, m.w0) & m.m0) | (row_word(r, m.w1) & m.m1);
+  for (int64_t w = m.w0 + 1; w < m.w1; ++w) v |= row_word(r, w);
+  return v != 0;
+}
+
 // Voxel i (world) of a row of either layout: false outside the row.
 template <class Row>
 GM_ROW_INLINE bool row_has(const Row& r, int64_t mini, int64_t nx, int32_t i) {

@@ -272,6 +272,7 @@ struct PosedBox {
   // +inf) and is tested on the row's exact coordinates instead (box_row).
   double lo0[3], hi0[3], dj[3], dk[3];
   double klo[3], khi[3];  // per layer: lo0 + k dk
+  RowSpanMask xm;         // a body box's x range r.lo[0]..r.hi[0] in a row (BoxWalk::place_body)
   GM_HD_INLINE void set(const Box& b, double eps) {
     active = true;
     j0 = 0;
@@ -641,6 +642,7 @@ struct BoxWalk {
       }
       if (!p.active) continue;
       p.set_rows(fr);
+      p.xm = row_span_mask(gmi, gnx, p.r.lo[0], p.r.hi[0]);
       for (int a = 0; a < 3; ++a) {
         all.lo[a] = hd_min(all.lo[a], p.r.lo[a]);
         all.hi[a] = hd_max(all.hi[a], p.r.hi[a]);
@@ -773,7 +775,9 @@ struct BoxWalk {
               live &= ~(uint64_t(1) << q);
               continue;
             }
-            if (count_span(row, p.r.lo[0], p.r.hi[0], w_words) == 0) continue;  // cheapest first
+            // Cheapest first: no occupied voxel over the box's x range.
+            if (st) w_words += span_words(gmi, gnx, p.r.lo[0], p.r.hi[0]);
+            if (!row_any(row, p.xm)) continue;
             int64_t a, c;
             ++w_box_rows;
             if (box_row(fr, p, fj, j, p.r.lo[0], p.r.hi[0], a, c)) iv[n++] = {a, c};
@@ -913,6 +917,7 @@ GM_HD_INLINE bool box_has_occupied(const G& g, const Box& b, double h, double ep
   p.set_rows(fr);
   const double pad = row_pad(mag, h);
   const int64_t lo = p.r.lo[0], hi = p.r.hi[0];
+  const RowSpanMask xm = row_span_mask(sh.min.i, sh.nx, lo, hi);
   for (int64_t k = hd_max<int64_t>(p.r.lo[2], sh.min.k); k <= hd_min<int64_t>(p.r.hi[2], sh.min.k + sh.nz - 1); ++k) {
     fr.set_k(k);
     p.slice_layer(k, pad);
@@ -920,7 +925,7 @@ GM_HD_INLINE bool box_has_occupied(const G& g, const Box& b, double h, double ep
     const typename G::Layer layer = g.layer_local(k - sh.min.k);
     for (int64_t j = hd_max<int64_t>(p.j0, sh.min.j); j <= hd_min<int64_t>(p.j1, sh.min.j + sh.ny - 1); ++j) {
       const Row row = g.row_in_layer(layer, j - sh.min.j);
-      if (!row || count_row_span(row, sh.min.i, sh.nx, lo, hi) == 0) continue;
+      if (!row_any(row, xm)) continue;
       int64_t a, c;
       if (box_row(fr, p, double(j), j, lo, hi, a, c) && count_row_span(row, sh.min.i, sh.nx, a, c) > 0)
         return true;
