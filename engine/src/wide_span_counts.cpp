@@ -65,7 +65,8 @@ GM_AVX512 inline __m512i count_eight(const SpanRow* rs, __mmask8 live, const lon
   const __mmask8 two = live & __mmask8(~same);
   const __m512i first = _mm512_add_epi64(off, wa), last = _mm512_add_epi64(off, wb);
   const __m512i lo = _mm512_mask_i64gather_epi64(zero, live, first, base, 8);
-  const __m512i hi = _mm512_mask_i64gather_epi64(zero, two, last, base, 8);
+  // Most spans lie in one word: then no second gather.
+  const __m512i hi = two ? _mm512_mask_i64gather_epi64(zero, two, last, base, 8) : zero;
   // count_row_bits' masks: bits from a in the first word, up to c in the last.
   const __m512i ma = _mm512_maskz_sllv_epi64(kAll, ones, _mm512_and_si512(a, k63));
   const __m512i mb = _mm512_maskz_srlv_epi64(kAll, ones, _mm512_sub_epi64(k63, _mm512_and_si512(c, k63)));
