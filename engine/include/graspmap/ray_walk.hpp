@@ -52,9 +52,10 @@ GM_HD inline RayHit walk_segment(const Vec3& A, const Vec3& B, double h, Occupie
     r.t = 0;
     return r;
   }
-  // Every crossing advances one axis by one cell; bound the loop accordingly.
-  const int64_t max_events = int64_t(std::fabs(d[0]) / h + std::fabs(d[1]) / h +
-                                     std::fabs(d[2]) / h) + 8;
+  // Every crossing advances one axis by one cell, at most |d| / h + 1 times
+  // per axis; the bound adds 8, far above the rounding of the product with
+  // one reciprocal (a division is the dear part of a short walk).
+  const int64_t max_events = int64_t((std::fabs(d[0]) + std::fabs(d[1]) + std::fabs(d[2])) * (1.0 / h)) + 8;
   // Per axis, for its next face: the face's coordinate, whether the segment
   // reaches the cell beyond it and the fraction at which it meets the face.
   // They change only when the axis crosses, so they are kept between events
