@@ -35,6 +35,36 @@ TEST(Grid, RowSpanCountMatchesBruteForce) {
   EXPECT_EQ(g.count_span(-1000, 1000, 99, -1), 0u); // a row outside the grid
 }
 
+// row_any over a span's masks computed once (row_span_mask): whether a
+// voxel of the span is occupied, by brute force, for spans inside, across and
+// outside a row of sparse voxels (so that many spans hold none).
+TEST(Grid, RowAnyMatchesBruteForce) {
+  GridShape s;
+  s.min = {-70, 0, 0};
+  s.nx = 200;
+  s.ny = 1;
+  s.nz = 1;
+  OccupancyGrid g(0.01, s);
+  std::mt19937 rng(11);
+  std::vector<bool> ref(200);
+  for (int i = 0; i < 200; ++i)
+    if (rng() % 23 == 0) {
+      ref[size_t(i)] = true;
+      g.set(-70 + i, 0, 0);
+    }
+  int some = 0, none = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    int a = int(rng() % 300) - 120, b = a + int(rng() % (trial % 2 ? 12 : 150));
+    bool any = false;
+    for (int i = a; i <= b; ++i) any = any || (i >= -70 && i < 130 && ref[size_t(i + 70)]);
+    ASSERT_EQ(row_any(g.row(0, 0), row_span_mask(s.min.i, s.nx, a, b)), any) << a << " " << b;
+    (any ? some : none) += 1;
+  }
+  EXPECT_GT(some, 300);
+  EXPECT_GT(none, 300);
+  EXPECT_FALSE(row_any(g.row(0, 0), row_span_mask(s.min.i, s.nx, 200, 100)));  // an empty span
+}
+
 TEST(Grid, SetSpanAndAccessor) {
   GridShape s;
   s.min = {0, 0, 0};
