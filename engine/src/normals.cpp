@@ -62,7 +62,6 @@ Vec3 undefined_normal() { return undefined_normal_hd(); }
 NormalTableData::NormalTableData(int r) {
   const int side = 2 * r + 1;
   ball_mask.assign(size_t(side * side), 0u);
-  hide.resize(size_t(3 * side * side * side));
   uint32_t ball = 0;
   for (int z = -r; z <= r; ++z)
     for (int y = -r; y <= r; ++y)
@@ -71,23 +70,22 @@ NormalTableData::NormalTableData(int r) {
         if (x * x + y * y + z * z <= r * r) {
           if (!ball_mask[size_t(row)]) ball_rows.push_back(uint16_t(row));
           ball_mask[size_t(row)] |= uint64_t(1) << (x + r);
+          view.ball_y[z + r] = int8_t(std::max<int>(view.ball_y[z + r], y));
           ++ball;
         }
-        for (int t = 0; t < 3; ++t) {
-          // Nearest, halves away from the centre on both sides (std::round): a mirrored
-          // neighbourhood hides the mirrored voxels, so that a mirror image
-          // of a shape gets the mirror image of its normals.
-          auto at = [&](int c) { return int(std::round(0.25 * (t + 1) * c)) + r; };
-          hide[size_t(3 * (row * side + x + r) + t)] = {uint16_t(at(y) + at(z) * side), uint16_t(at(x))};
-        }
       }
+  for (int t = 0; t < 3; ++t)
+    for (int c = -r; c <= r; ++c)
+      // Nearest, halves away from the centre on both sides (std::round): a mirrored
+      // neighbourhood hides the mirrored voxels, so that a mirror image
+      // of a shape gets the mirror image of its normals.
+      view.hide_at[t][c + r] = uint8_t(int(std::round(0.25 * (t + 1) * c)) + r);
   view.r = r;
   view.side = side;
   view.ball = ball;
   view.slices = 0;
   while ((2 * r) >> view.slices) ++view.slices;
   view.ball_mask = ball_mask.data();
-  view.hide = hide.data();
 }
 
 namespace {
@@ -109,10 +107,9 @@ GM_POPCNT_CLONES Vec3 normal_of(const View& g, const View& surf, const NormalTab
   const size_t n = size_t(t.side * t.side);
   uint64_t *occ = rows, *srf = rows + n, *inner = rows + 2 * n;
   gather_ball(g, surf, t, v, occ, srf);
-  size_t slot = 0;
-  if (const Vec3* seen = memo.find(occ, srf, slot)) return *seen;
+  if (const Vec3* seen = memo.find(occ, srf)) return *seen;
   const Vec3 normal = ball_normal(t, occ, srf, inner, pts);
-  memo.keep(slot, occ, srf, normal);
+  memo.keep(normal);
   return normal;
 }
 

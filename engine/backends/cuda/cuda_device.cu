@@ -145,14 +145,12 @@ class CudaDevice final : public SweepDevice {
   }
   void normals(const NormalTables& t, uint64_t first, uint64_t count, Vec3* out) override {
     if (!mask_ready_) surface_mask();
-    if (tables_ != t.hide) {  // uploaded once per table set, not per batch
+    if (ball_radius_ != t.r) {  // uploaded once per radius, not per batch
       ball_mask_.assign(t.ball_mask, uint64_t(t.side) * uint64_t(t.side));
-      hide_.assign(t.hide, 3 * uint64_t(t.side) * uint64_t(t.side) * uint64_t(t.side));
-      tables_ = t.hide;
+      ball_radius_ = t.r;
     }
     NormalTables d = t;
     d.ball_mask = ball_mask_.get();
-    d.hide = hide_.get();
     nrows_.resize(count * 3 * uint64_t(t.side) * uint64_t(t.side));
     pts_.resize(count * t.ball);
     nout_.resize(count);
@@ -216,8 +214,7 @@ class CudaDevice final : public SweepDevice {
   // The surface mask (grid layout) and the normal kernel's tables and scratch.
   DeviceArray<uint64_t> mask_, ball_mask_, nrows_;
   bool mask_ready_ = false;
-  const CubeSample* tables_ = nullptr;  // the host tables last uploaded
-  DeviceArray<CubeSample> hide_;
+  int ball_radius_ = -1;  // the radius of the ball mask last uploaded
   DeviceArray<normal_detail::Off> pts_;
   DeviceArray<Vec3> nout_;
 };

@@ -32,8 +32,8 @@ constexpr double kSheetOffset = 0.75;  // voxel offset from a one-voxel sheet's 
 // so found once per voxel and then read off each row with two loads.
 struct RowWindow {
   int64_t w = 0;      // the word of the first bit inside the grid
+  int64_t w1 = 0;     // the word after it, or w where the row ends there (its bits then lie outside the mask)
   int off = 0;        // that bit's offset in word w
-  bool two = false;   // the window reaches into word w + 1
   int shift = 0;      // where that bit goes in the result
   uint64_t mask = 0;  // the window's bits inside the grid; 0 when none is
 };
@@ -43,19 +43,19 @@ GM_HD_INLINE RowWindow row_window(int64_t a, int64_t len, int64_t nx, int64_t wp
   const int64_t lo = hd_max<int64_t>(a, 0), hi = hd_min<int64_t>(a + len - 1, nx - 1);
   if (lo > hi) return win;
   win.w = lo >> 6;
+  win.w1 = win.w + 1 < wpr ? win.w + 1 : win.w;
   win.off = int(lo & 63);
-  win.two = win.off && win.w + 1 < wpr;
   win.shift = int(lo - a);
   win.mask = (uint64_t(1) << (hi - lo + 1)) - 1u;
   return win;
 }
 
-// The window's bits of row r of either layout: bit 0 of the result is voxel a.
+// The window's bits of row r (inside the grid) of either layout: bit 0 of
+// the result is voxel a. Without a branch: word w1 shifted in by 64 - off
+// in two steps is nothing when off is 0.
 template <class Row>
 GM_HD_INLINE uint64_t window_bits(const Row& r, const RowWindow& win) {
-  if (!r || !win.mask) return 0;
-  uint64_t v = row_word(r, win.w) >> win.off;
-  if (win.two) v |= row_word(r, win.w + 1) << (64 - win.off);
+  const uint64_t v = (row_word(r, win.w) >> win.off) | ((row_word(r, win.w1) << 1) << (63 - win.off));
   return (v & win.mask) << win.shift;
 }
 
@@ -168,22 +168,21 @@ GM_HD inline Moments slab_moments(const Off* pts, uint32_t count, const Fit& cur
 
 }  // namespace normal_detail
 
-// A voxel of the neighbourhood cube: bit `bit` of cube row `row`.
-struct CubeSample {
-  uint16_t row, bit;
-};
-
 // The estimator's tables for one radius, as plain data: the cube [-r, r]^3
 // is side^2 rows of side = 2r+1 bits, bit x+r of row (y+r)+(z+r)*side being
-// offset (x, y, z); ball_mask[row] marks |d|^2 <= r^2; hide[3 * (row*side +
-// bit) + t] are the voxels containing t' d (t' = 1/4, 1/2, 3/4), whose being
-// interior hides offset d from the centre.
+// offset (x, y, z); ball_mask[row] marks |d|^2 <= r^2. The arrays held by
+// value travel with the tables to a device.
 struct NormalTables {
   int r = 5, side = 11;
   const uint64_t* ball_mask = nullptr;  // side^2
-  const CubeSample* hide = nullptr;     // 3 side^3
   uint32_t ball = 0;                    // offsets in the ball: the capacity `pts` needs
   int slices = 4;                       // bits of a cube row's highest index, 2r
+  // The ball's rows of layer z are y in [-ball_y[z + r], ball_y[z + r]].
+  int8_t ball_y[2 * normal_detail::kMaxRadius + 1] = {};
+  // The voxels containing t' d (t' = 1/4, 1/2, 3/4), whose being interior
+  // hides offset d from the centre, coordinate by coordinate: c t' rounded
+  // (halves away from zero), plus r, is hide_at[t][c + r].
+  uint8_t hide_at[3][2 * normal_detail::kMaxRadius + 1] = {};
 };
 
 // The fixed unit vector of voxels without a defined normal (normals.hpp).
@@ -194,21 +193,38 @@ GM_HD_INLINE Vec3 undefined_normal_hd() { return {0.0, 0.0, 1.0}; }
 // (surface), side^2 words each, of which only the rows the ball reaches are
 // written, and only their ball bits kept.
 template <class G>
-GM_HD_INLINE void gather_ball(const G& g, const G& surf, const NormalTables& t, Index3 v, uint64_t* occ,
+GM_HD_INLINE void gather_ball(const G& grid, const G& surface, const NormalTables& t, Index3 v, uint64_t* occ,
                               uint64_t* srf) {
   using namespace normal_detail;
+  // Local copies: the stores into occ and srf could otherwise alias the
+  // views' words, and every row would reload them.
+  const G g = grid, surf = surface;
+  const GridShape sh = g.shape();
   const int r = t.r, side = t.side;
-  const GridShape& sh = g.shape();
   // The cube's x = -r is local voxel v.i - min.i - r of every row.
   const RowWindow win = row_window(int64_t(v.i) - sh.min.i - r, side, sh.nx, sh.words_per_row());
-  for (int z = -r; z <= r; ++z)
-    for (int y = -r; y <= r; ++y) {
-      const int row = (y + r) + (z + r) * side;
-      const uint64_t ball = t.ball_mask[row];
-      if (!ball) continue;
-      occ[row] = window_bits(g.row(v.j + y, v.k + z), win) & ball;
-      srf[row] = window_bits(surf.row(v.j + y, v.k + z), win) & ball;
+  const int64_t dj = int64_t(v.j) - sh.min.j, dk = int64_t(v.k) - sh.min.k;
+  for (int z = -r; z <= r; ++z) {
+    // A layer at a time: its rows are found from the layer's, without the
+    // per-row bounds and offsets of row(j, k). Rows outside the grid read 0.
+    const int ry = t.ball_y[z + r], row0 = (z + r) * side + r;  // row0: y = 0
+    int lo = -ry, hi = ry;
+    if (dk + z < 0 || dk + z >= sh.nz) {
+      hi = lo - 1;
+    } else {
+      lo = int(hd_max<int64_t>(lo, -dj));
+      hi = int(hd_min<int64_t>(hi, sh.ny - 1 - dj));
     }
+    if (lo != -ry || hi != ry)
+      for (int y = -ry; y <= ry; ++y) occ[row0 + y] = srf[row0 + y] = 0;
+    if (lo > hi) continue;
+    const typename G::Layer lg = g.layer_local(dk + z), ls = surf.layer_local(dk + z);
+    for (int y = lo; y <= hi; ++y) {
+      const uint64_t ball = t.ball_mask[row0 + y];
+      occ[row0 + y] = window_bits(g.row_in_layer(lg, dj + y), win) & ball;
+      srf[row0 + y] = window_bits(surf.row_in_layer(ls, dj + y), win) & ball;
+    }
+  }
 }
 
 // The inward normal from a gathered ball (gather_ball): a function of the
@@ -221,17 +237,18 @@ GM_HD_INLINE Vec3 ball_normal(const NormalTables& t, const uint64_t* occ, const 
   // Occupied, not surface: what hides a voxel. The hiding samples t d of an
   // offset d of the ball lie in rows no farther out than d's own, inside
   // the ball.
-  for (int row = 0; row < side * side; ++row)
-    if (t.ball_mask[row]) inner[row] = occ[row] & ~srf[row];
+  for (int z = -r; z <= r; ++z)
+    for (int y = -t.ball_y[z + r], row = y + r + (z + r) * side; y <= t.ball_y[z + r]; ++y, ++row)
+      inner[row] = occ[row] & ~srf[row];
   uint64_t slice[6];
   for (int k = 0; k < t.slices; ++k) slice[k] = index_bit_mask(k);
+  const uint8_t *at0 = t.hide_at[0], *at1 = t.hide_at[1], *at2 = t.hide_at[2];
   int64_t on = 0, ox = 0, oy = 0, oz = 0;  // occupied voxels in the ball: centre of volume
   Moments visible;                         // of the visible surface voxels: the first plane
   uint32_t np = 0;
   for (int z = -r; z <= r; ++z)
-    for (int y = -r; y <= r; ++y) {
+    for (int y = -t.ball_y[z + r]; y <= t.ball_y[z + r]; ++y) {
       const int row = (y + r) + (z + r) * side;
-      if (!t.ball_mask[row]) continue;
       const uint64_t o = occ[row];
       const int64_t c = popcount64(o);
       on += c;
@@ -240,15 +257,16 @@ GM_HD_INLINE Vec3 ball_normal(const NormalTables& t, const uint64_t* occ, const 
       oz += z * c;
       // Surface voxels hidden behind an interior voxel (the far face of
       // a plate) are left out; the near face, and both faces of a wall
-      // too thin to have an interior, remain.
+      // too thin to have an interior, remain. The three sample rows are
+      // the row's own; only their bits move with x.
+      const uint64_t h0 = inner[at0[y + r] + at0[z + r] * side], h1 = inner[at1[y + r] + at1[z + r] * side],
+                     h2 = inner[at2[y + r] + at2[z + r] * side];
       int64_t rn = 0, rx = 0, rxx = 0;
       uint64_t m = srf[row];
       while (m) {
         const int bit = lowest_bit(m);
         m &= m - 1;
-        const CubeSample* h = t.hide + 3 * (int64_t(row) * side + bit);
-        const uint64_t hidden =
-            ((inner[h[0].row] >> h[0].bit) | (inner[h[1].row] >> h[1].bit) | (inner[h[2].row] >> h[2].bit)) & 1u;
+        const uint64_t hidden = ((h0 >> at0[bit]) | (h1 >> at1[bit]) | (h2 >> at2[bit])) & 1u;
         const int64_t x = bit - r, keep = int64_t(hidden) - 1;  // all ones when visible
         pts[np++] = {int8_t(x), int8_t(y), int8_t(z)};
         rn -= keep;

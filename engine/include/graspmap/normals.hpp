@@ -44,7 +44,6 @@ struct NormalTableData {
   NormalTableData(const NormalTableData&) = delete;
   NormalTableData& operator=(const NormalTableData&) = delete;
   std::vector<uint64_t> ball_mask;
-  std::vector<CubeSample> hide;
   std::vector<uint16_t> ball_rows;  // the cube rows the ball reaches, ascending
   NormalTables view;
 };
