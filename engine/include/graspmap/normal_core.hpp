@@ -53,10 +53,12 @@ GM_HD_INLINE RowWindow row_window(int64_t a, int64_t len, int64_t nx, int64_t wp
 // The window's bits of row r (inside the grid) of either layout: bit 0 of
 // the result is voxel a. Without a branch: word w1 shifted in by 64 - off
 // in two steps is nothing when off is 0.
-template <class Row>
+// Inside: the whole window lies inside the grid (no shift, every bit kept),
+// the case of most voxels, for which the compiler drops both.
+template <bool Inside, class Row>
 GM_HD_INLINE uint64_t window_bits(const Row& r, const RowWindow& win) {
   const uint64_t v = (row_word(r, win.w) >> win.off) | ((row_word(r, win.w1) << 1) << (63 - win.off));
-  return (v & win.mask) << win.shift;
+  return Inside ? v : (v & win.mask) << win.shift;
 }
 
 // The bits b of a word whose index has bit k set (k < 6).
@@ -188,6 +190,22 @@ struct NormalTables {
 // The fixed unit vector of voxels without a defined normal (normals.hpp).
 GM_HD_INLINE Vec3 undefined_normal_hd() { return {0.0, 0.0, 1.0}; }
 
+namespace normal_detail {
+
+// Rows lo..hi (y offsets) of one layer of the cube: ball (and occ, srf)
+// point at the layer's row y = 0.
+template <bool Inside, class G>
+GM_HD_INLINE void gather_rows(const G& g, const G& surf, const typename G::Layer& lg, const typename G::Layer& ls,
+                              const RowWindow& win, const uint64_t* ball, int64_t dj, int lo, int hi, uint64_t* occ,
+                              uint64_t* srf) {
+  for (int y = lo; y <= hi; ++y) {
+    occ[y] = window_bits<Inside>(g.row_in_layer(lg, dj + y), win) & ball[y];
+    srf[y] = window_bits<Inside>(surf.row_in_layer(ls, dj + y), win) & ball[y];
+  }
+}
+
+}  // namespace normal_detail
+
 // The ball's bits of surface voxel v's cube, `surf` being the grid of the
 // same layout holding the surface voxels only: occ (occupied) and srf
 // (surface), side^2 words each, of which only the rows the ball reaches are
@@ -204,6 +222,7 @@ GM_HD_INLINE void gather_ball(const G& grid, const G& surface, const NormalTable
   // The cube's x = -r is local voxel v.i - min.i - r of every row.
   const RowWindow win = row_window(int64_t(v.i) - sh.min.i - r, side, sh.nx, sh.words_per_row());
   const int64_t dj = int64_t(v.j) - sh.min.j, dk = int64_t(v.k) - sh.min.k;
+  const bool inside = win.shift == 0 && win.mask == (uint64_t(1) << side) - 1u;
   for (int z = -r; z <= r; ++z) {
     // A layer at a time: its rows are found from the layer's, without the
     // per-row bounds and offsets of row(j, k). Rows outside the grid read 0.
@@ -219,11 +238,10 @@ GM_HD_INLINE void gather_ball(const G& grid, const G& surface, const NormalTable
       for (int y = -ry; y <= ry; ++y) occ[row0 + y] = srf[row0 + y] = 0;
     if (lo > hi) continue;
     const typename G::Layer lg = g.layer_local(dk + z), ls = surf.layer_local(dk + z);
-    for (int y = lo; y <= hi; ++y) {
-      const uint64_t ball = t.ball_mask[row0 + y];
-      occ[row0 + y] = window_bits(g.row_in_layer(lg, dj + y), win) & ball;
-      srf[row0 + y] = window_bits(surf.row_in_layer(ls, dj + y), win) & ball;
-    }
+    if (inside)
+      gather_rows<true>(g, surf, lg, ls, win, t.ball_mask + row0, dj, lo, hi, occ + row0, srf + row0);
+    else
+      gather_rows<false>(g, surf, lg, ls, win, t.ball_mask + row0, dj, lo, hi, occ + row0, srf + row0);
   }
 }
 
