@@ -9,20 +9,33 @@
 
 using namespace graspmap;
 
+namespace {
+
+// A grid 200 voxels wide from x = -70 whose row (j, k) holds random voxels,
+// each with probability 1 / one_in; `ref` says which (index x + 70).
+OccupancyGrid random_row(GridShape s, int j, int k, unsigned one_in, std::mt19937& rng, std::vector<bool>& ref) {
+  s.min.i = -70;
+  s.nx = 200;
+  OccupancyGrid g(0.01, s);
+  ref.assign(200, false);
+  for (int i = 0; i < 200; ++i)
+    if (rng() % one_in == 0) {
+      ref[size_t(i)] = true;
+      g.set(-70 + i, j, k);
+    }
+  return g;
+}
+
+}  // namespace
+
 TEST(Grid, RowSpanCountMatchesBruteForce) {
   GridShape s;
   s.min = {-70, 3, -2};
-  s.nx = 200;
   s.ny = 3;
   s.nz = 2;
-  OccupancyGrid g(0.01, s);
   std::mt19937 rng(7);
-  std::vector<bool> ref(200);
-  for (int i = 0; i < 200; ++i)
-    if (rng() % 3 == 0) {
-      ref[size_t(i)] = true;
-      g.set(-70 + i, 4, -1);
-    }
+  std::vector<bool> ref;
+  const OccupancyGrid g = random_row(s, 4, -1, 3, rng, ref);
   for (int trial = 0; trial < 2000; ++trial) {
     int a = int(rng() % 260) - 100, b = int(rng() % 260) - 100;  // also outside the grid
     if (a > b) std::swap(a, b);
@@ -44,14 +57,9 @@ TEST(Grid, RowAnyMatchesBruteForce) {
   s.nx = 200;
   s.ny = 1;
   s.nz = 1;
-  OccupancyGrid g(0.01, s);
   std::mt19937 rng(11);
-  std::vector<bool> ref(200);
-  for (int i = 0; i < 200; ++i)
-    if (rng() % 23 == 0) {
-      ref[size_t(i)] = true;
-      g.set(-70 + i, 0, 0);
-    }
+  std::vector<bool> ref;
+  const OccupancyGrid g = random_row(s, 0, 0, 23, rng, ref);
   int some = 0, none = 0;
   for (int trial = 0; trial < 3000; ++trial) {
     int a = int(rng() % 300) - 120, b = a + int(rng() % (trial % 2 ? 12 : 150));
