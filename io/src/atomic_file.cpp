@@ -11,6 +11,7 @@
 #include <locale>
 #include <stdexcept>
 #include <streambuf>
+#include <type_traits>
 
 namespace graspmap::io {
 namespace {
@@ -18,12 +19,16 @@ namespace {
 // The table of pending temporaries. Fixed storage, so that the signal
 // handler reads only memory that is never freed; a slot is claimed by CAS
 // (free -> writing), filled, then published (writing -> live).
+// No initialiser: static storage starts zeroed, every state kFree, so no
+// constructor runs at load time. One would touch each slot's page (a slot is
+// a page of path), 64 page faults in every library that links this file.
 constexpr int kSlots = 64;
 enum : int { kFree = 0, kWriting = 1, kLive = 2 };
 struct Slot {
-  std::atomic<int> state{kFree};
+  std::atomic<int> state;
   char path[PATH_MAX];
 };
+static_assert(std::is_trivially_default_constructible_v<Slot>, "zero-initialised, no constructor at load time");
 Slot g_slots[kSlots];
 
 int register_temporary(const std::string& path) {
