@@ -14,5 +14,21 @@ cmake --build --preset asan --parallel "$(nproc)"
 # same code paths run on the small targets), and the MPI tests (the preset
 # builds without MPI, where they skip; Open MPI's own allocations would fill
 # LeakSanitizer's report).
-ctest --preset asan --parallel "$(nproc)" \
-  -E '^(plugin_example_out_of_tree|Cli\.RealOctomapFileIsGuardedAndPlansWithAWideGripper|Mpi\..*)$' "$@"
+log=$(mktemp)
+trap 'rm -f "$log"' EXIT
+if ctest --preset asan --parallel "$(nproc)" \
+  -E '^(plugin_example_out_of_tree|Cli\.RealOctomapFileIsGuardedAndPlansWithAWideGripper|Mpi\..*)$' "$@" 2>&1 | tee "$log"; then
+  exit 0
+fi
+# LeakSanitizer's own stop-the-world tracer now and then crashes at a
+# process's exit ("Tracer caught signal 11", google/sanitizers#1353): the
+# sanitizer failing, not reporting. Only when that is in the log and no
+# sanitizer report is, the failed tests run once more, one at a time; a
+# real failure fails again.
+if grep -q 'Tracer caught signal' "$log" &&
+  ! grep -qE 'ERROR: (AddressSanitizer|LeakSanitizer: detected)|runtime error:' "$log"; then
+  echo "== sanitize.sh: LeakSanitizer's tracer crashed at a process exit (no sanitizer report); the failed tests once more"
+  ctest --preset asan --rerun-failed
+else
+  exit 1
+fi
